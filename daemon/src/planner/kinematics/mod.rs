@@ -1,0 +1,1 @@
+//! Kinematic chains, forward kinematics, Jacobians and inverse kinematics.

@@ -1,0 +1,7 @@
+//! The pure planner core: world, robot model, kinematics, collision, accessibility, removal
+//! tree, placement and plan. No tokio, no zenoh, no clock, no global RNG, no file I/O: every
+//! function here maps its inputs to its outputs and nothing else.
+
+pub mod collision;
+pub mod kinematics;
+pub mod robot_model;

@@ -1,0 +1,91 @@
+//! Commands sent to the daemon on `command`.
+
+use std::collections::BTreeMap;
+
+use schemars::JsonSchema;
+use serde::{Deserialize, Serialize};
+
+/// A command payload. A payload that is not a JSON object is natural-style text and is
+/// handled as `CommandMsg::Text`; a JSON object is one of these forms.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(untagged)]
+pub enum CommandMsg {
+    /// `{"text": "grasp the green bottle", "arms": [...], "checks": "full"}`.
+    Text(TextCommand),
+    /// `{"task": "grasp", "target": {...}, "arms": [...], "checks": "full"}`.
+    Structured(StructuredCommand),
+}
+
+/// A natural-style command with optional overrides.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct TextCommand {
+    /// The sentence, e.g. "pick up cup_3 with the left hand".
+    pub text: String,
+    /// Arms allowed for the whole plan; overrides what the text says.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub arms: Option<Vec<ArmName>>,
+    /// `full` (IK and collision, default) or `heuristic`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub checks: Option<ChecksMode>,
+}
+
+/// A command already broken down into its parts.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct StructuredCommand {
+    /// What to do with the target.
+    pub task: Task,
+    /// Which object.
+    pub target: TargetSpec,
+    /// Arms allowed for the whole plan; default both.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub arms: Option<Vec<ArmName>>,
+    /// `full` (IK and collision, default) or `heuristic`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub checks: Option<ChecksMode>,
+}
+
+/// The tasks the planner knows.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum Task {
+    /// Grasp the target and lift it (pick up, take, fetch, ... all mean this).
+    Grasp,
+}
+
+/// Names the target: by id, or by label and attributes.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct TargetSpec {
+    /// The object's id; when given, label and attributes must match it if also given.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub id: Option<String>,
+    /// The object's label ("bottle").
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub label: Option<String>,
+    /// Attributes the object must have ({"color": "green"}).
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    pub attributes: BTreeMap<String, String>,
+}
+
+/// One of the robot's two arms.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize, JsonSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum ArmName {
+    /// The right arm (preferred on ties).
+    Right,
+    /// The left arm.
+    Left,
+}
+
+/// How thoroughly sectors are checked.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, JsonSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum ChecksMode {
+    /// Open sectors only: no IK, no collision (the paper's fast heuristic).
+    Heuristic,
+    /// IK and collision checks on every waypoint (default).
+    #[default]
+    Full,
+}

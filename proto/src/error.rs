@@ -1,0 +1,38 @@
+//! The error body every failed query is replied with (`reply_err`).
+
+use schemars::JsonSchema;
+use serde::{Deserialize, Serialize};
+
+/// `{code, message}`: the body of every error reply.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct ErrorMsg {
+    /// A stable machine-readable code.
+    pub code: ErrorCode,
+    /// A sentence for a person: what was wrong and what would be right.
+    pub message: String,
+}
+
+/// Stable error codes; clients branch on these, people read the message.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum ErrorCode {
+    /// The payload is not valid JSON, or not of the expected form.
+    MalformedPayload,
+    /// Well-formed but invalid values: NaN, negative sizes, duplicate ids, out of bounds.
+    InvalidValue,
+    /// The payload exceeds the configured size or object-count limit.
+    PayloadTooLarge,
+    /// The command names no object the world has.
+    UnknownTarget,
+    /// The command's verb is not one the parser knows.
+    UnknownVerb,
+    /// The command text is empty or says nothing plannable.
+    EmptyCommand,
+    /// The named object id does not exist (explain, deletes).
+    UnknownObject,
+    /// The planner could not be run (busy, shutting down, internal fault).
+    Unavailable,
+    /// An unexpected internal error; the message says what.
+    Internal,
+}

@@ -1,0 +1,67 @@
+//! Executor feedback on `executor/feedback` and plan status on `plans/{id}/status`.
+
+use schemars::JsonSchema;
+use serde::{Deserialize, Serialize};
+
+/// One event of an executor working through a plan.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct FeedbackMsg {
+    /// The plan being executed.
+    pub plan_id: String,
+    /// Index into the plan's `steps`.
+    pub step: usize,
+    /// What happened to that step.
+    pub event: StepEvent,
+    /// Why it failed, for a person; only with `failed`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub message: Option<String>,
+}
+
+/// What an executor reports about one step.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum StepEvent {
+    /// The executor began the step.
+    Started,
+    /// The step completed; its effect on the world is applied.
+    Succeeded,
+    /// The step failed; the plan fails and the daemon replans.
+    Failed,
+}
+
+/// The life-cycle state of a plan.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum PlanState {
+    /// The planner is working on it.
+    Planning,
+    /// Published and waiting for an executor.
+    Ready,
+    /// An executor has started a step.
+    Executing,
+    /// Every step succeeded.
+    Done,
+    /// A step failed, or planning found no plan.
+    Failed,
+    /// Replaced by a newer plan (a replan, or a scene change made it stale).
+    Superseded,
+}
+
+/// Published on `plans/{plan_id}/status` at every change of state.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct PlanStatusMsg {
+    /// The plan this status is about.
+    pub plan_id: String,
+    /// Its new state.
+    pub state: PlanState,
+    /// The world revision at this change.
+    pub world_revision: u64,
+    /// For `superseded`: the plan that replaces it, when there is one.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub superseded_by: Option<String>,
+    /// For `failed` and `superseded`: why, for a person.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub message: Option<String>,
+}
