@@ -36,3 +36,14 @@ pub enum ErrorCode {
     /// An unexpected internal error; the message says what.
     Internal,
 }
+
+/// Put on `rejected` for every put the daemon refused: puts have no reply, so this is
+/// where a perception node, commander or executor learns what was wrong.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct RejectionMsg {
+    /// The key the refused put arrived on.
+    pub key: String,
+    /// Why it was refused.
+    pub error: ErrorMsg,
+}

@@ -64,6 +64,8 @@ pub enum ParsedKey {
     Explain,
     /// `alive`.
     Alive,
+    /// `rejected`.
+    Rejected,
 }
 
 impl Keys {
@@ -139,6 +141,13 @@ impl Keys {
         self.key("alive")
     }
 
+    /// `clearway/{robot}/rejected`: the daemon puts a `RejectionMsg` here for every put it
+    /// refused (a malformed scene, a put command naming no object, bad feedback), since a put
+    /// has no reply to carry the error.
+    pub fn rejected(&self) -> String {
+        self.key("rejected")
+    }
+
     /// Says which of this robot's keys `key` is.
     pub fn parse(&self, key: &str) -> Result<ParsedKey, KeyError> {
         let not_ours = || KeyError::NotOurs { key: key.to_owned(), robot: self.robot.clone() };
@@ -155,6 +164,7 @@ impl Keys {
             ["world"] => ParsedKey::World,
             ["explain"] => ParsedKey::Explain,
             ["alive"] => ParsedKey::Alive,
+            ["rejected"] => ParsedKey::Rejected,
             _ => return Err(not_ours()),
         };
         Ok(parsed)
@@ -177,6 +187,7 @@ mod tests {
         assert_eq!(k.parse(&k.world()), Ok(ParsedKey::World));
         assert_eq!(k.parse(&k.explain()), Ok(ParsedKey::Explain));
         assert_eq!(k.parse(&k.alive()), Ok(ParsedKey::Alive));
+        assert_eq!(k.parse(&k.rejected()), Ok(ParsedKey::Rejected));
         assert_eq!(k.command(), "clearway/justin/command");
     }
 

@@ -2,6 +2,8 @@
 //! tree, placement and plan. No tokio, no zenoh, no clock, no global RNG, no file I/O: every
 //! function here maps its inputs to its outputs and nothing else.
 
+pub mod arm;
 pub mod collision;
 pub mod kinematics;
 pub mod robot_model;
+pub mod robot_spec;

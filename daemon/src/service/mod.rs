@@ -1,0 +1,1 @@
+//! The Zenoh adapter: config, world-model ingestion, command handling, publishing.
