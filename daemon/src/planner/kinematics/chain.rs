@@ -1,0 +1,284 @@
+//! A serial chain of a robot model from a base link to a tip link: forward kinematics of the
+//! tip and the geometric Jacobian, both cheap enough to run inside an IK loop.
+//!
+//! At construction the path is compiled: runs of fixed joints are folded into the constant
+//! transform in front of the next movable joint, every movable joint keeps its unit axis and
+//! the source of its value (a chain column, or a locked value read from the configuration),
+//! and the fixed tail after the last movable joint becomes one transform. Evaluating the chain
+//! is then one pass over the movable joints with no allocation.
+
+use nalgebra::{Isometry3, Matrix6xX, Translation3, UnitQuaternion, Vector3, Vector6};
+
+use super::KinematicsError;
+use crate::planner::robot_model::{JointKind, JointMotion, RobotModel};
+
+/// How a movable joint on the chain moves.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Motion {
+    Revolute,
+    Prismatic,
+}
+
+/// One movable joint of a compiled chain.
+#[derive(Debug, Clone, PartialEq)]
+struct ChainJoint {
+    /// Constant transform from the previous movable joint's frame (after its motion) to this
+    /// joint's frame (before its motion): the fixed joints in between and this joint's origin.
+    pre: Isometry3<f64>,
+    /// Unit axis in the joint frame.
+    axis: Vector3<f64>,
+    motion: Motion,
+    /// Robot variable the value comes from.
+    variable: usize,
+    /// Value = multiplier * q[variable] + offset.
+    multiplier: f64,
+    offset: f64,
+    /// The chain column this joint contributes to, when its variable is free in the chain.
+    column: Option<usize>,
+}
+
+/// A serial chain from `base` down to `tip`, with the variables IK may move.
+///
+/// Poses and Jacobians are expressed in the base link's frame (the world for Justin's arms).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Chain {
+    base_name: String,
+    tip_name: String,
+    joint_names: Vec<String>,
+    variable_count: usize,
+    joints: Vec<ChainJoint>,
+    tail: Isometry3<f64>,
+    variables: Vec<usize>,
+    variable_names: Vec<String>,
+    lower: Vec<f64>,
+    upper: Vec<f64>,
+}
+
+/// Per-call working memory of a chain: one Jacobian column per chain variable.
+///
+/// Keeping it outside the chain lets a chain be shared immutably while each caller (an IK
+/// solve) allocates its scratch once and reuses it for every iteration.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ChainScratch {
+    /// The Jacobian columns of the last [`Chain::pose_and_jacobian_into`] call.
+    pub columns: Vec<Vector6<f64>>,
+}
+
+impl Chain {
+    /// Compiles the chain from `base` down to `tip` in `model`. `locked` names robot variables
+    /// on the path that stay at their value in the configuration (the torso, usually); every
+    /// other variable driving a joint on the path (directly or through a mimic joint) is a
+    /// chain variable, in path order.
+    pub fn new<S: AsRef<str>>(model: &RobotModel, base: &str, tip: &str, locked: &[S]) -> Result<Self, KinematicsError> {
+        let base_id =
+            model.link_id(base).ok_or_else(|| KinematicsError::UnknownLink { link: base.to_owned(), role: "base" })?;
+        let tip_id =
+            model.link_id(tip).ok_or_else(|| KinematicsError::UnknownLink { link: tip.to_owned(), role: "tip" })?;
+        let mut locked_ids = Vec::with_capacity(locked.len());
+        for name in locked {
+            let id = model
+                .variable_id(name.as_ref())
+                .ok_or_else(|| KinematicsError::UnknownJoint { joint: name.as_ref().to_owned() })?;
+            locked_ids.push(id);
+        }
+        let path = model
+            .path_down(base_id, tip_id)
+            .ok_or_else(|| KinematicsError::TipNotBelowBase { base: base.to_owned(), tip: tip.to_owned() })?;
+
+        let mut joints = Vec::new();
+        let mut joint_names = Vec::new();
+        let mut variables: Vec<usize> = Vec::new();
+        let mut pending = Isometry3::identity();
+        for &link in &path[1..] {
+            let joint_id = model.links[link].parent_joint.expect("a link below the base has a parent joint");
+            let joint = &model.joints[joint_id];
+            let (variable, multiplier, offset) = match joint.motion {
+                JointMotion::Fixed => {
+                    pending *= joint.origin;
+                    continue;
+                }
+                JointMotion::Variable(v) => (v, 1.0, 0.0),
+                JointMotion::Mimic { variable, multiplier, offset } => (variable, multiplier, offset),
+            };
+            let motion = match joint.kind {
+                JointKind::Prismatic => Motion::Prismatic,
+                JointKind::Revolute | JointKind::Continuous => Motion::Revolute,
+                JointKind::Fixed => unreachable!("fixed joints have JointMotion::Fixed"),
+            };
+            let column = if locked_ids.contains(&variable) {
+                None
+            } else if let Some(c) = variables.iter().position(|&v| v == variable) {
+                Some(c)
+            } else {
+                variables.push(variable);
+                Some(variables.len() - 1)
+            };
+            joints.push(ChainJoint {
+                pre: pending * joint.origin,
+                axis: joint.axis.into_inner(),
+                motion,
+                variable,
+                multiplier,
+                offset,
+                column,
+            });
+            joint_names.push(joint.name.clone());
+            pending = Isometry3::identity();
+        }
+        if variables.is_empty() {
+            return Err(KinematicsError::NoVariables { base: base.to_owned(), tip: tip.to_owned() });
+        }
+        let variable_names = variables.iter().map(|&v| model.variables[v].name.clone()).collect();
+        let lower = variables.iter().map(|&v| model.variables[v].limits[0]).collect();
+        let upper = variables.iter().map(|&v| model.variables[v].limits[1]).collect();
+        Ok(Self {
+            base_name: base.to_owned(),
+            tip_name: tip.to_owned(),
+            joint_names,
+            variable_count: model.variables.len(),
+            joints,
+            tail: pending,
+            variables,
+            variable_names,
+            lower,
+            upper,
+        })
+    }
+
+    /// The base link's name.
+    pub fn base(&self) -> &str {
+        &self.base_name
+    }
+
+    /// The tip link's name.
+    pub fn tip(&self) -> &str {
+        &self.tip_name
+    }
+
+    /// The chain's variables as indices into the full-robot configuration, in path order.
+    pub fn variables(&self) -> &[usize] {
+        &self.variables
+    }
+
+    /// The names of the chain's variables, in the order of [`Chain::variables`].
+    pub fn variable_names(&self) -> &[String] {
+        &self.variable_names
+    }
+
+    /// The movable joints on the path (free, mimic and locked), base first.
+    pub fn joint_names(&self) -> &[String] {
+        &self.joint_names
+    }
+
+    /// Lower limits of the chain variables.
+    pub fn lower_limits(&self) -> &[f64] {
+        &self.lower
+    }
+
+    /// Upper limits of the chain variables.
+    pub fn upper_limits(&self) -> &[f64] {
+        &self.upper
+    }
+
+    /// Number of variables of the whole robot (the length of every configuration).
+    pub fn robot_variable_count(&self) -> usize {
+        self.variable_count
+    }
+
+    /// Checks that `q_full` is a full-robot configuration for this chain's robot.
+    pub fn check_configuration(&self, q_full: &[f64]) -> Result<(), KinematicsError> {
+        if q_full.len() == self.variable_count {
+            Ok(())
+        } else {
+            Err(KinematicsError::ConfigurationLength { got: q_full.len(), expected: self.variable_count })
+        }
+    }
+
+    /// A scratch sized for this chain, for [`Chain::pose_and_jacobian_into`].
+    pub fn scratch(&self) -> ChainScratch {
+        ChainScratch { columns: vec![Vector6::zeros(); self.variables.len()] }
+    }
+
+    #[inline]
+    fn joint_transform(joint: &ChainJoint, q_full: &[f64]) -> Isometry3<f64> {
+        let value = joint.multiplier * q_full[joint.variable] + joint.offset;
+        match joint.motion {
+            Motion::Revolute => {
+                let (s, c) = (0.5 * value).sin_cos();
+                let a = joint.axis * s;
+                let rot = UnitQuaternion::new_unchecked(nalgebra::Quaternion::new(c, a.x, a.y, a.z));
+                Isometry3::from_parts(joint.pre.translation, joint.pre.rotation * rot)
+            }
+            Motion::Prismatic => joint.pre * Translation3::from(joint.axis * value),
+        }
+    }
+
+    /// Pose of the tip in the base frame for the full-robot configuration `q_full`.
+    ///
+    /// Panics when `q_full` is shorter than the robot's variable count (see
+    /// [`Chain::check_configuration`] for a checked entry).
+    pub fn tip_pose(&self, q_full: &[f64]) -> Isometry3<f64> {
+        let mut pose = Isometry3::identity();
+        for joint in &self.joints {
+            pose *= Self::joint_transform(joint, q_full);
+        }
+        pose * self.tail
+    }
+
+    /// The tip pose and the geometric Jacobian (base frame, linear rows then angular rows,
+    /// at the tip) as a newly allocated 6 x n matrix, n = [`Chain::variables`]`.len()`.
+    pub fn jacobian(&self, q_full: &[f64]) -> (Isometry3<f64>, Matrix6xX<f64>) {
+        let mut scratch = self.scratch();
+        let pose = self.pose_and_jacobian_into(q_full, &mut scratch);
+        (pose, Matrix6xX::from_columns(&scratch.columns))
+    }
+
+    /// The tip pose, writing the Jacobian columns into `scratch` (no allocation).
+    ///
+    /// Column c is d(tip twist)/d(q[variables[c]]): the sum over the joints driven by that
+    /// variable of multiplier * (axis x (p_tip - p_joint), axis) for a revolute joint and
+    /// multiplier * (axis, 0) for a prismatic one.
+    pub fn pose_and_jacobian_into(&self, q_full: &[f64], scratch: &mut ChainScratch) -> Isometry3<f64> {
+        let columns = &mut scratch.columns;
+        for c in columns.iter_mut() {
+            *c = Vector6::zeros();
+        }
+        let mut pose = Isometry3::identity();
+        for joint in &self.joints {
+            // The joint frame before its motion: the axis and origin do not depend on the value.
+            let frame = pose * joint.pre;
+            if let Some(col) = joint.column {
+                let axis = frame.rotation * joint.axis * joint.multiplier;
+                let column = &mut columns[col];
+                match joint.motion {
+                    Motion::Revolute => {
+                        // Linear part finished below: axis x p_tip - axis x p_joint.
+                        let lin = -axis.cross(&frame.translation.vector);
+                        column[0] += lin.x;
+                        column[1] += lin.y;
+                        column[2] += lin.z;
+                        column[3] += axis.x;
+                        column[4] += axis.y;
+                        column[5] += axis.z;
+                    }
+                    Motion::Prismatic => {
+                        column[0] += axis.x;
+                        column[1] += axis.y;
+                        column[2] += axis.z;
+                    }
+                }
+            }
+            pose *= Self::joint_transform(joint, q_full);
+        }
+        let tip = pose * self.tail;
+        let p = tip.translation.vector;
+        for column in columns.iter_mut() {
+            let w = Vector3::new(column[3], column[4], column[5]);
+            let add = w.cross(&p);
+            column[0] += add.x;
+            column[1] += add.y;
+            column[2] += add.z;
+        }
+        tip
+    }
+}

@@ -1,0 +1,47 @@
+//! Parameters of the inverse-kinematics solver: the `ik` section of the config.
+
+use serde::{Deserialize, Serialize};
+
+/// Tolerances and budget of [`IkSolver`](super::IkSolver). Every field may be omitted from
+/// the config; the defaults are the values below.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct IkParams {
+    /// A solution's position residual must be below this, metres (default 1e-4 = 0.1 mm).
+    pub position_tolerance: f64,
+    /// A solution's orientation residual must be below this, radians (default 1e-3 = 1 mrad).
+    pub orientation_tolerance: f64,
+    /// Damped-least-squares iterations per attempt (default 60).
+    pub max_iterations: usize,
+    /// Attempts from random configurations after the one from the seed (default 60).
+    pub max_restarts: usize,
+    /// Metres per radian weighing orientation against position in the step and in the
+    /// residual that steps must decrease (default 0.2).
+    pub orientation_weight: f64,
+    /// Starting damping lambda of the Levenberg-Marquardt step, metres (default 1e-2).
+    pub initial_damping: f64,
+    /// An attempt gives up when the damping exceeds this (default 10): no step decreases
+    /// the residual any more, a local minimum or a joint limit (default 10).
+    pub max_damping: f64,
+    /// Largest change of one joint in one step, radians or metres (default 0.5).
+    pub max_step: f64,
+    /// Gain of the pull towards the preferred posture in the Jacobian's null space, per
+    /// step (default 0.2; 0 disables it).
+    pub null_space_gain: f64,
+}
+
+impl Default for IkParams {
+    fn default() -> Self {
+        Self {
+            position_tolerance: 1e-4,
+            orientation_tolerance: 1e-3,
+            max_iterations: 60,
+            max_restarts: 60,
+            orientation_weight: 0.2,
+            initial_damping: 1e-2,
+            max_damping: 10.0,
+            max_step: 0.5,
+            null_space_gain: 0.2,
+        }
+    }
+}
