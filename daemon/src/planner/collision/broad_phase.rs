@@ -1,0 +1,38 @@
+//! The broad phase: cheap lower bounds on the distance between two bodies, from bounding
+//! spheres (robot links) and world-frame AABBs (table and objects).
+//!
+//! A bound at or above the margin proves the pair free without the narrow phase; a bound below
+//! it proves nothing, and parry decides. The bounds are true lower bounds (the distance
+//! between two sets is at least the distance between sets that contain them), so the broad
+//! phase never hides a collision.
+
+use nalgebra::Point3;
+use parry3d_f64::bounding_volume::Aabb;
+
+/// A world-frame sphere that contains a body.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BoundingSphere {
+    /// Centre, world frame.
+    pub center: Point3<f64>,
+    /// Radius, metres.
+    pub radius: f64,
+}
+
+/// A lower bound on the distance between the bodies inside two spheres (negative when the
+/// spheres overlap).
+pub fn sphere_sphere_gap(a: &BoundingSphere, b: &BoundingSphere) -> f64 {
+    (a.center - b.center).norm() - a.radius - b.radius
+}
+
+/// A lower bound on the distance between the body inside a sphere and the body inside a box
+/// (negative when they overlap).
+pub fn sphere_aabb_gap(sphere: &BoundingSphere, aabb: &Aabb) -> f64 {
+    // Distance from a point to a box: the norm of the per-axis excess outside it.
+    let c = sphere.center;
+    let mut squared = 0.0;
+    for i in 0..3 {
+        let excess = (aabb.mins[i] - c[i]).max(c[i] - aabb.maxs[i]).max(0.0);
+        squared += excess * excess;
+    }
+    squared.sqrt() - sphere.radius
+}

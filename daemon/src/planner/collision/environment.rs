@@ -1,0 +1,205 @@
+//! The robot's surroundings as collision bodies: the table and the world objects.
+//!
+//! Built once per world snapshot and reused across every query of a plan. Each body keeps its
+//! world pose and its world-frame AABB, the broad phase's bound.
+
+use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
+use parry3d_f64::bounding_volume::Aabb;
+use parry3d_f64::shape::SharedShape;
+
+use super::error::CollisionError;
+use super::shapes::y_to_z;
+
+/// Index of a body in [`Environment::bodies`]: the objects in the order given, then the
+/// table when there is one.
+pub type EnvBodyId = usize;
+
+/// The name the table's body carries in reports.
+pub const TABLE_NAME: &str = "table";
+
+/// The table: an axis-aligned box whose top face is z = 0 (method.md).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TableBox {
+    /// [min, max] of the top face along world x, metres.
+    pub x: [f64; 2],
+    /// [min, max] of the top face along world y, metres.
+    pub y: [f64; 2],
+    /// Thickness below z = 0, metres.
+    pub thickness: f64,
+}
+
+impl Default for TableBox {
+    /// method.md's default table: x in [0.30, 1.10], y in [-0.80, 0.80], 0.05 thick.
+    fn default() -> Self {
+        Self { x: [0.30, 1.10], y: [-0.80, 0.80], thickness: 0.05 }
+    }
+}
+
+/// A world object's upright bounding shape (method.md).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum ObjectShape {
+    /// A vertical cylinder standing on its base.
+    Cylinder {
+        /// Radius, metres.
+        radius: f64,
+        /// Height, metres.
+        height: f64,
+    },
+    /// A box standing on its base, turned by `yaw` about world z.
+    Box {
+        /// Edge lengths along the box's own x, y, z, metres.
+        size: [f64; 3],
+        /// Rotation about world z, radians.
+        yaw: f64,
+    },
+}
+
+/// A world object as the collision checker sees it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct EnvObject {
+    /// The object's id; reports name the object by it.
+    pub id: String,
+    /// Its bounding shape.
+    pub shape: ObjectShape,
+    /// x, y of the footprint centre and z of the base, world frame, metres.
+    pub position: [f64; 3],
+}
+
+/// One body of the environment, posed in the world.
+#[derive(Debug, Clone)]
+pub struct EnvBody {
+    /// The object's id, or [`TABLE_NAME`].
+    pub name: String,
+    /// The parry shape, centred on its own frame.
+    pub shape: SharedShape,
+    /// The shape's world pose.
+    pub pose: Isometry3<f64>,
+    /// The world-frame bounding box, for the broad phase.
+    pub aabb: Aabb,
+}
+
+/// The table and the objects, ready for queries.
+#[derive(Debug, Clone)]
+pub struct Environment {
+    /// Objects first (in the order given), then the table.
+    pub bodies: Vec<EnvBody>,
+    table: Option<EnvBodyId>,
+}
+
+fn finite(what: String, value: f64) -> Result<f64, CollisionError> {
+    if value.is_finite() {
+        Ok(value)
+    } else {
+        Err(CollisionError::BadNumber { what, requirement: "finite", value })
+    }
+}
+
+fn positive(what: String, value: f64) -> Result<f64, CollisionError> {
+    if value.is_finite() && value > 0.0 {
+        Ok(value)
+    } else {
+        Err(CollisionError::BadNumber { what, requirement: "finite and > 0", value })
+    }
+}
+
+fn body(name: String, shape: SharedShape, pose: Isometry3<f64>) -> EnvBody {
+    let aabb = shape.compute_aabb(&pose);
+    EnvBody { name, shape, pose, aabb }
+}
+
+/// The collision body of the table.
+pub fn table_body(table: &TableBox) -> Result<EnvBody, CollisionError> {
+    for (axis, range) in [("x", table.x), ("y", table.y)] {
+        if !(range[0].is_finite() && range[1].is_finite() && range[0] < range[1]) {
+            return Err(CollisionError::BadTableExtent { axis, range });
+        }
+    }
+    let t = positive("table thickness".to_owned(), table.thickness)?;
+    let half = Vector3::new((table.x[1] - table.x[0]) / 2.0, (table.y[1] - table.y[0]) / 2.0, t / 2.0);
+    let centre = Translation3::new((table.x[0] + table.x[1]) / 2.0, (table.y[0] + table.y[1]) / 2.0, -t / 2.0);
+    Ok(body(
+        TABLE_NAME.to_owned(),
+        SharedShape::cuboid(half.x, half.y, half.z),
+        Isometry3::from_parts(centre, UnitQuaternion::identity()),
+    ))
+}
+
+/// The collision body of a world object: its shape standing upright on `position`.
+pub fn object_body(object: &EnvObject) -> Result<EnvBody, CollisionError> {
+    let id = &object.id;
+    let [x, y, z] = object.position;
+    let (x, y, z) = (
+        finite(format!("object {id} position x"), x)?,
+        finite(format!("object {id} position y"), y)?,
+        finite(format!("object {id} position z"), z)?,
+    );
+    Ok(match object.shape {
+        ObjectShape::Cylinder { radius, height } => {
+            let r = positive(format!("object {id} radius"), radius)?;
+            let h = positive(format!("object {id} height"), height)?;
+            // parry's cylinder runs along y; a quarter turn about x stands it up along z.
+            let pose = Isometry3::from_parts(Translation3::new(x, y, z + h / 2.0), y_to_z());
+            body(id.clone(), SharedShape::cylinder(h / 2.0, r), pose)
+        }
+        ObjectShape::Box { size, yaw } => {
+            let sx = positive(format!("object {id} size x"), size[0])?;
+            let sy = positive(format!("object {id} size y"), size[1])?;
+            let sz = positive(format!("object {id} size z"), size[2])?;
+            let yaw = finite(format!("object {id} yaw"), yaw)?;
+            let pose = Isometry3::from_parts(
+                Translation3::new(x, y, z + sz / 2.0),
+                UnitQuaternion::from_axis_angle(&Vector3::z_axis(), yaw),
+            );
+            body(id.clone(), SharedShape::cuboid(sx / 2.0, sy / 2.0, sz / 2.0), pose)
+        }
+    })
+}
+
+impl Environment {
+    /// Builds the bodies of the table (when given) and of the objects.
+    ///
+    /// Fails on a non-finite or non-positive size, a non-finite position or yaw, an empty
+    /// table or two objects with the same id.
+    pub fn new(table: Option<TableBox>, objects: &[EnvObject]) -> Result<Self, CollisionError> {
+        let mut bodies = Vec::with_capacity(objects.len() + 1);
+        for (i, object) in objects.iter().enumerate() {
+            if objects[..i].iter().any(|o| o.id == object.id) {
+                return Err(CollisionError::DuplicateObject { id: object.id.clone() });
+            }
+            bodies.push(object_body(object)?);
+        }
+        let table = match table {
+            Some(t) => {
+                bodies.push(table_body(&t)?);
+                Some(bodies.len() - 1)
+            }
+            None => None,
+        };
+        Ok(Self { bodies, table })
+    }
+
+    /// An environment with nothing in it.
+    pub fn empty() -> Self {
+        Self { bodies: Vec::new(), table: None }
+    }
+
+    /// The table's body, when there is a table.
+    pub fn table(&self) -> Option<EnvBodyId> {
+        self.table
+    }
+
+    /// The body of the object with id `id` (objects only, never the table).
+    pub fn object(&self, id: &str) -> Option<EnvBodyId> {
+        let objects = self.table.unwrap_or(self.bodies.len());
+        self.bodies[..objects].iter().position(|b| b.name == id)
+    }
+
+    /// Moves body `id` to world pose `pose` (an object carried in the hand follows the hand).
+    /// Does nothing for an id that does not exist.
+    pub fn set_pose(&mut self, id: EnvBodyId, pose: Isometry3<f64>) {
+        if let Some(b) = self.bodies.get_mut(id) {
+            b.aabb = b.shape.compute_aabb(&pose);
+            b.pose = pose;
+        }
+    }
+}

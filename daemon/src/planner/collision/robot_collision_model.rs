@@ -1,0 +1,306 @@
+//! The robot's collision model and its queries: is a configuration free, which pairs collide,
+//! how far apart is every checked pair.
+
+use nalgebra::Isometry3;
+use rand::Rng;
+use rand_chacha::rand_core::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+
+use super::allowed_contacts::AllowedContacts;
+use super::allowed_matrix::AllowedMatrix;
+use super::check_scope::{links_moved_by, CheckScope};
+use super::environment::{EnvBodyId, Environment};
+use super::error::CollisionError;
+use super::params::CollisionParams;
+use super::robot_bodies::{PosedBodies, RobotBodies};
+use super::shapes::MeshLoader;
+use crate::planner::robot_model::{JointId, LinkId, RobotModel};
+
+/// One side of a reported pair.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum BodyRef {
+    /// A robot link.
+    Link(LinkId),
+    /// A body of the environment (an object or the table).
+    Env(EnvBodyId),
+}
+
+/// A checked pair and the distance between its bodies.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CollisionPair {
+    /// The first body: always a link (the lower link id for robot pairs).
+    pub a: BodyRef,
+    /// The second body: a link or an environment body.
+    pub b: BodyRef,
+    /// Name of `a` (the link's).
+    pub a_name: String,
+    /// Name of `b` (the link's, the object's id or `table`).
+    pub b_name: String,
+    /// Distance between the two, metres; 0 when they overlap.
+    pub distance: f64,
+}
+
+/// What a pass over the pairs does.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Pass {
+    /// Stop at the first pair within the margin.
+    FirstHit,
+    /// Every pair within the margin, with its smallest distance.
+    AllHits,
+    /// The exact distance of every pair, no broad phase.
+    AllDistances,
+}
+
+/// Prebuilt collision shapes of a robot, its allowed-pairs matrix and the checked pairs.
+///
+/// Build it once per robot; every query takes the link poses of one configuration
+/// (`RobotModel::link_poses`) and an [`Environment`].
+#[derive(Clone)]
+pub struct RobotCollisionModel {
+    bodies: RobotBodies,
+    link_names: Vec<String>,
+    matrix: AllowedMatrix,
+    full: CheckScope,
+    margin: f64,
+}
+
+impl std::fmt::Debug for RobotCollisionModel {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("RobotCollisionModel")
+            .field("links", &self.bodies.slot_links.len())
+            .field("bodies", &self.bodies.bodies.len())
+            .field("self_pairs", &self.full.self_pairs.len())
+            .field("margin", &self.margin)
+            .finish()
+    }
+}
+
+impl RobotCollisionModel {
+    /// Builds the shapes of `model` (meshes refused: see [`Self::with_meshes`]) and its
+    /// allowed-pairs matrix from `params.matrix_samples` configurations drawn from `rng`.
+    pub fn new(model: &RobotModel, params: &CollisionParams, rng: &mut impl Rng) -> Result<Self, CollisionError> {
+        Self::build(model, params, None, rng)
+    }
+
+    /// As [`Self::new`], with the RNG seeded from `params.seed` (`ChaCha8Rng`).
+    pub fn from_params(model: &RobotModel, params: &CollisionParams) -> Result<Self, CollisionError> {
+        Self::build(model, params, None, &mut ChaCha8Rng::seed_from_u64(params.seed))
+    }
+
+    /// As [`Self::new`], mesh elements becoming the convex hull of the vertices `meshes` gives.
+    pub fn with_meshes(
+        model: &RobotModel,
+        params: &CollisionParams,
+        meshes: &dyn MeshLoader,
+        rng: &mut impl Rng,
+    ) -> Result<Self, CollisionError> {
+        Self::build(model, params, Some(meshes), rng)
+    }
+
+    fn build(
+        model: &RobotModel,
+        params: &CollisionParams,
+        meshes: Option<&dyn MeshLoader>,
+        rng: &mut impl Rng,
+    ) -> Result<Self, CollisionError> {
+        params.validate()?;
+        let bodies = RobotBodies::new(model, meshes)?;
+        let matrix =
+            AllowedMatrix::build(model, &bodies, &params.allowed_pairs, params.matrix_samples, params.margin, rng)?;
+        let self_pairs = matrix
+            .checked_pairs()
+            .into_iter()
+            .filter_map(|(a, b)| Some((bodies.link_slots[a]?, bodies.link_slots[b]?)))
+            .collect();
+        let full = CheckScope { self_pairs, env_slots: (0..bodies.slot_links.len()).collect() };
+        Ok(Self {
+            link_names: model.links.iter().map(|l| l.name.clone()).collect(),
+            bodies,
+            matrix,
+            full,
+            margin: params.margin,
+        })
+    }
+
+    /// The allowed-pairs matrix (print it with `{}`).
+    pub fn matrix(&self) -> &AllowedMatrix {
+        &self.matrix
+    }
+
+    /// The configured margin, metres.
+    pub fn margin(&self) -> f64 {
+        self.margin
+    }
+
+    /// The links that have collision geometry, in link order.
+    pub fn collision_links(&self) -> &[LinkId] {
+        &self.bodies.slot_links
+    }
+
+    /// The robot link pairs checked for self collision (lower link id first).
+    pub fn self_pairs(&self) -> Vec<(LinkId, LinkId)> {
+        self.full.self_pairs.iter().map(|&(a, b)| (self.bodies.slot_links[a], self.bodies.slot_links[b])).collect()
+    }
+
+    /// The name of link `link`.
+    pub fn link_name(&self, link: LinkId) -> &str {
+        &self.link_names[link]
+    }
+
+    /// Every pair: all links against the environment, all checked link pairs.
+    pub fn full_scope(&self) -> &CheckScope {
+        &self.full
+    }
+
+    /// Only the pairs that can change when `joints` move (an arm's joints): the links below
+    /// them against the environment and against every other link (the rest of the robot is
+    /// an obstacle); pairs of links that did not move are skipped.
+    pub fn scope_moving(&self, model: &RobotModel, joints: &[JointId]) -> CheckScope {
+        let moved = links_moved_by(model, joints);
+        let slot_moved = |s: usize| moved[self.bodies.slot_links[s]];
+        CheckScope {
+            self_pairs: self.full.self_pairs.iter().copied().filter(|&(a, b)| slot_moved(a) || slot_moved(b)).collect(),
+            env_slots: self.full.env_slots.iter().copied().filter(|&s| slot_moved(s)).collect(),
+        }
+    }
+
+    /// Whether the configuration whose link poses are `link_poses` keeps `margin` from the
+    /// environment and from itself (every pair of the full scope), `allowed` aside.
+    /// Stops at the first pair found within the margin.
+    pub fn is_free(&self, link_poses: &[Isometry3<f64>], env: &Environment, margin: f64, allowed: &AllowedContacts) -> bool {
+        self.is_free_in(&self.full, link_poses, env, margin, allowed)
+    }
+
+    /// [`Self::is_free`] over the pairs of `scope` only.
+    pub fn is_free_in(
+        &self,
+        scope: &CheckScope,
+        link_poses: &[Isometry3<f64>],
+        env: &Environment,
+        margin: f64,
+        allowed: &AllowedContacts,
+    ) -> bool {
+        let mut free = true;
+        self.visit(scope, link_poses, env, margin, allowed, Pass::FirstHit, |_, _, _| {
+            free = false;
+        });
+        free
+    }
+
+    /// Every pair within `margin` and its distance (diagnostics): objects and table first, in
+    /// link then body order, then robot pairs in link order.
+    pub fn collisions(
+        &self,
+        link_poses: &[Isometry3<f64>],
+        env: &Environment,
+        margin: f64,
+        allowed: &AllowedContacts,
+    ) -> Vec<CollisionPair> {
+        self.collisions_in(&self.full, link_poses, env, margin, allowed)
+    }
+
+    /// [`Self::collisions`] over the pairs of `scope` only.
+    pub fn collisions_in(
+        &self,
+        scope: &CheckScope,
+        link_poses: &[Isometry3<f64>],
+        env: &Environment,
+        margin: f64,
+        allowed: &AllowedContacts,
+    ) -> Vec<CollisionPair> {
+        let mut out = Vec::new();
+        self.visit(scope, link_poses, env, margin, allowed, Pass::AllHits, |a, b, d| {
+            out.push(self.pair(env, a, b, d));
+        });
+        out
+    }
+
+    /// The exact distance of every pair of the full scope not in `allowed` (for cross-checks
+    /// and diagnostics; no broad phase, no early exit).
+    pub fn distances(&self, link_poses: &[Isometry3<f64>], env: &Environment, allowed: &AllowedContacts) -> Vec<CollisionPair> {
+        let mut out = Vec::new();
+        self.visit(&self.full, link_poses, env, f64::INFINITY, allowed, Pass::AllDistances, |a, b, d| {
+            out.push(self.pair(env, a, b, d));
+        });
+        out
+    }
+
+    fn pair(&self, env: &Environment, a: LinkId, b: BodyRef, distance: f64) -> CollisionPair {
+        let b_name = match b {
+            BodyRef::Link(l) => self.link_names[l].clone(),
+            BodyRef::Env(e) => env.bodies[e].name.clone(),
+        };
+        CollisionPair { a: BodyRef::Link(a), b, a_name: self.link_names[a].clone(), b_name, distance }
+    }
+
+    /// Walks the pairs of `scope`, calling `hit(link, other, distance)` for each pair within
+    /// `margin` (every pair for `AllDistances`); stops after the first for `FirstHit`.
+    #[allow(clippy::too_many_arguments)]
+    fn visit(
+        &self,
+        scope: &CheckScope,
+        link_poses: &[Isometry3<f64>],
+        env: &Environment,
+        margin: f64,
+        allowed: &AllowedContacts,
+        pass: Pass,
+        mut hit: impl FnMut(LinkId, BodyRef, f64),
+    ) {
+        assert_eq!(
+            link_poses.len(),
+            self.link_names.len(),
+            "link poses: expected one per link ({}), got {}",
+            self.link_names.len(),
+            link_poses.len()
+        );
+        // Two small vectors per query; keeping them outside would make the model `!Sync`.
+        let mut posed = PosedBodies::default();
+        self.bodies.pose(link_poses, &mut posed);
+        let first = pass == Pass::FirstHit;
+        for &slot in &scope.env_slots {
+            let link = self.bodies.slot_links[slot];
+            for (e, body) in env.bodies.iter().enumerate() {
+                if allowed.allows_env(link, e) {
+                    continue;
+                }
+                let d = if pass == Pass::AllDistances {
+                    Some(self.bodies.slot_env_distance(&posed, slot, body))
+                } else {
+                    self.bodies.slot_env_within(&posed, slot, body, margin, first)
+                };
+                if let Some(d) = d {
+                    hit(link, BodyRef::Env(e), d);
+                    if first {
+                        return;
+                    }
+                }
+            }
+        }
+        for &(sa, sb) in &scope.self_pairs {
+            let (a, b) = (self.bodies.slot_links[sa], self.bodies.slot_links[sb]);
+            if allowed.allows_links(a, b) {
+                continue;
+            }
+            let d = if pass == Pass::AllDistances {
+                Some(self.bodies.slot_pair_distance(&posed, sa, sb))
+            } else {
+                self.bodies.slot_pair_within(&posed, sa, sb, margin, first)
+            };
+            if let Some(d) = d {
+                hit(a, BodyRef::Link(b), d);
+                if first {
+                    return;
+                }
+            }
+        }
+    }
+}
+
+/// Checks that a configuration has one value per variable of `model`.
+pub fn check_configuration(model: &RobotModel, q: &[f64]) -> Result<(), CollisionError> {
+    if q.len() == model.variables.len() {
+        Ok(())
+    } else {
+        Err(CollisionError::WrongLength { what: "joint values", expected: model.variables.len(), got: q.len() })
+    }
+}
