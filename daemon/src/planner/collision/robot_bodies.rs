@@ -159,12 +159,17 @@ impl RobotBodies {
 /// The narrow phase with early exit: the distance when it is below `margin`, else `None`.
 ///
 /// parry's `closest_points` with `max_dist = margin` stops GJK as soon as the shapes are proven
-/// farther apart than the margin.
+/// farther apart than the margin (that proof is a true lower bound). A distance it reports is
+/// the length between two points of the shapes, an upper bound; when it lands just above the
+/// margin it is refined (see [`distance`]) before the pair is called free.
 fn within(p1: &Isometry3<f64>, s1: &SharedShape, p2: &Isometry3<f64>, s2: &SharedShape, margin: f64) -> Option<f64> {
     match query::closest_points(p1, &**s1, p2, &**s2, margin) {
         Ok(ClosestPoints::Intersecting) => Some(TOUCHING),
         Ok(ClosestPoints::WithinMargin(a, b)) => {
-            let d = (a - b).norm();
+            let mut d = (a - b).norm();
+            if d >= margin && d < margin + REFINE_BAND {
+                d = d.min(distance(p1, s1, p2, s2));
+            }
             (d < margin).then_some(d)
         }
         Ok(ClosestPoints::Disjoint) => None,
@@ -174,15 +179,58 @@ fn within(p1: &Isometry3<f64>, s1: &SharedShape, p2: &Isometry3<f64>, s2: &Share
     }
 }
 
+/// How far above the margin a first GJK estimate is refined before a pair is called free.
+const REFINE_BAND: f64 = 1e-4;
+/// Alternating-projection steps at most, in [`distance`].
+const PROJECTION_STEPS: usize = 1000;
+
 /// The exact distance between two shapes (0 when they overlap).
 ///
-/// Taken from the world-frame witness points of `closest_points` rather than from
-/// `query::distance`: parry 0.25's `distance` for two cuboids transforms the second witness
-/// point twice and reports wrong distances (a box 0.006 m from the table came out 0.18 m).
+/// GJK (parry's `closest_points` without a distance cap) gives two witness points; they are
+/// then polished by alternating projections (the closest point of one shape to the other's
+/// witness, and back), which never lengthens the pair and converges to the closest pair of
+/// two convex shapes. parry's GJK alone can stop early on a flat face against a cylinder's
+/// rim (a box came out 2.4e-6 m too far from a cylinder); parry's `query::distance` is not
+/// used because in 0.25 it transforms one witness point twice for two cuboids (a box 0.006 m
+/// from the table came out 0.18 m).
 fn distance(p1: &Isometry3<f64>, s1: &SharedShape, p2: &Isometry3<f64>, s2: &SharedShape) -> f64 {
-    match query::closest_points(p1, &**s1, p2, &**s2, f64::MAX) {
-        Ok(ClosestPoints::WithinMargin(a, b)) => (a - b).norm(),
-        Ok(ClosestPoints::Intersecting) => TOUCHING,
-        Ok(ClosestPoints::Disjoint) | Err(_) => query::distance(p1, &**s1, p2, &**s2).unwrap_or(TOUCHING),
+    let mut a = match query::closest_points(p1, &**s1, p2, &**s2, f64::MAX) {
+        Ok(ClosestPoints::WithinMargin(a, _)) => a,
+        Ok(ClosestPoints::Intersecting) => return TOUCHING,
+        // GJK gave up (parry stops after 100 iterations): start from the first shape's centre.
+        Ok(ClosestPoints::Disjoint) | Err(_) => Point3::from(p1.translation.vector),
+    };
+    // Only projected pairs count: both points then lie on their shapes.
+    let mut best = f64::INFINITY;
+    for _ in 0..PROJECTION_STEPS {
+        let b_next = project(p2, s2, &a);
+        let a_next = project(p1, s1, &b_next);
+        let d = (a_next - b_next).norm();
+        let improved = d < best - 1e-15;
+        best = best.min(d);
+        if !improved {
+            break;
+        }
+        a = a_next;
+    }
+    best
+}
+
+/// The closest point of the solid shape `shape` at `pose` to `point`, world frame.
+///
+/// Cylinders are projected by hand: a solid cylinder is a disk times a segment, so its
+/// projection is the disk's and the segment's, exactly; parry projects onto a cylinder with
+/// GJK, whose early stop is what this refinement must get past. Other shapes use parry's
+/// projection (exact for balls, cuboids and capsules).
+fn project(pose: &Isometry3<f64>, shape: &SharedShape, point: &Point3<f64>) -> Point3<f64> {
+    match shape.as_cylinder() {
+        Some(c) => {
+            let local = pose.inverse_transform_point(point);
+            let rho = local.x.hypot(local.z);
+            let scale = if rho > c.radius { c.radius / rho } else { 1.0 };
+            let y = local.y.clamp(-c.half_height, c.half_height);
+            pose * Point3::new(local.x * scale, y, local.z * scale)
+        }
+        None => shape.project_point(pose, point, true).point,
     }
 }
