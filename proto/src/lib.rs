@@ -12,6 +12,7 @@ pub mod feedback;
 pub mod keys;
 pub mod plan;
 pub mod scene;
+pub mod schema;
 pub mod world;
 
 pub use command::*;
