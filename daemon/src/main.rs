@@ -1,13 +1,50 @@
 //! `clearwayd`: the clearway daemon and its offline tools. Glue only.
 
+use std::path::PathBuf;
+
+use anyhow::Context;
 use clap::{Parser, Subcommand};
-use clearway::tools;
+use clearway::service::{self, Config, Overrides, ZenohMode};
+use clearway::{defaults, tools};
+use clearway_proto::SceneMsg;
 
 #[derive(Debug, Parser)]
 #[command(name = "clearwayd", version, about = "Task planner for manipulation in clutter, over Zenoh")]
 struct Cli {
     #[command(subcommand)]
     tool: Option<Tool>,
+    #[command(flatten)]
+    daemon: DaemonArgs,
+}
+
+/// Flags of the daemon (the invocation without a subcommand).
+#[derive(Debug, clap::Args)]
+struct DaemonArgs {
+    /// JSON5 config file (default: the embedded config/clearway.json5).
+    #[arg(long, value_name = "FILE")]
+    config: Option<PathBuf>,
+    /// The robot's name, the {robot} of every key.
+    #[arg(long, value_name = "NAME")]
+    robot: Option<String>,
+    /// Zenoh session mode.
+    #[arg(long, value_enum)]
+    mode: Option<ZenohMode>,
+    /// Zenoh endpoint to listen on, e.g. tcp/127.0.0.1:7447 (repeatable).
+    #[arg(long, value_name = "EP")]
+    listen: Vec<String>,
+    /// Zenoh endpoint to connect to (repeatable).
+    #[arg(long, value_name = "EP")]
+    connect: Vec<String>,
+    /// A Zenoh config file, used untouched (TLS, authentication, access control).
+    #[arg(long, value_name = "FILE")]
+    zenoh_config: Option<PathBuf>,
+    /// A scene (JSON: a scene, or a fixture with a "scene" field) to start with.
+    #[arg(long, value_name = "FILE")]
+    scene: Option<PathBuf>,
+    /// Start with the paper's experiment-1 scene, plan "grasp the green bottle with the right
+    /// hand" over Zenoh, print the plan, keep serving.
+    #[arg(long)]
+    demo: bool,
 }
 
 #[derive(Debug, Subcommand)]
@@ -26,7 +63,75 @@ fn main() -> anyhow::Result<()> {
         Some(Tool::Kinematics(args)) => tools::kinematics_cli::run(&args)?,
         Some(Tool::Collision(args)) => tools::collision_cli::run(&args)?,
         Some(Tool::Plan(args)) => tools::plan_cli::run(&args)?,
-        None => anyhow::bail!("the daemon is not built yet"),
+        None => run_daemon(cli.daemon)?,
     }
     Ok(())
+}
+
+fn read_scene(path: &PathBuf) -> anyhow::Result<SceneMsg> {
+    let text = std::fs::read_to_string(path).with_context(|| format!("reading scene file {}", path.display()))?;
+    parse_scene(&text).with_context(|| format!("scene file {}", path.display()))
+}
+
+/// A scene, or a fixture object whose `scene` field is one.
+fn parse_scene(text: &str) -> anyhow::Result<SceneMsg> {
+    let value: serde_json::Value = serde_json::from_str(text)?;
+    let scene = match value.get("scene") {
+        Some(inner) => inner.clone(),
+        None => value,
+    };
+    Ok(serde_json::from_value(scene)?)
+}
+
+fn run_daemon(args: DaemonArgs) -> anyhow::Result<()> {
+    let mut config = match &args.config {
+        Some(path) => Config::from_file(path)?,
+        None => Config::from_json5(defaults::DEFAULT_CONFIG, "embedded defaults")?,
+    };
+    config.apply(&Overrides {
+        robot: args.robot,
+        mode: args.mode,
+        listen: args.listen,
+        connect: args.connect,
+        zenoh_config: args.zenoh_config,
+        demo: args.demo,
+    })?;
+    let filter = tracing_subscriber::EnvFilter::try_from_default_env()
+        .or_else(|_| tracing_subscriber::EnvFilter::try_new(&config.logging.level))
+        .context("logging.level is not a valid tracing filter")?;
+    tracing_subscriber::fmt().with_env_filter(filter).with_writer(std::io::stderr).init();
+    let scene = match (&args.scene, config.demo.enabled) {
+        (Some(path), _) => Some(read_scene(path)?),
+        (None, true) => Some(parse_scene(defaults::DEMO_SCENE).context("the embedded demo scene")?),
+        (None, false) => None,
+    };
+    let backend = service::default_backend(&config);
+    let runtime = tokio::runtime::Builder::new_multi_thread().enable_all().build()?;
+    runtime.block_on(service::run(config, backend, scene, shutdown_signal()))?;
+    Ok(())
+}
+
+/// Completes on SIGINT or SIGTERM.
+async fn shutdown_signal() {
+    let interrupt = tokio::signal::ctrl_c();
+    #[cfg(unix)]
+    {
+        let mut terminate = match tokio::signal::unix::signal(tokio::signal::unix::SignalKind::terminate()) {
+            Ok(s) => s,
+            Err(e) => {
+                tracing::error!("cannot listen for SIGTERM: {e}");
+                let _ = interrupt.await;
+                return;
+            }
+        };
+        tokio::select! {
+            _ = interrupt => {}
+            _ = terminate.recv() => {}
+        }
+    }
+    #[cfg(not(unix))]
+    {
+        let _ = interrupt.await;
+    }
+    tracing::info!("signal received");
 }

@@ -1,1 +1,27 @@
 //! The Zenoh adapter: config, world-model ingestion, command handling, publishing.
+//!
+//! `run` is the whole daemon; `main.rs` only parses flags, loads the config and waits for a
+//! signal. The planner sits behind `PlanningBackend` (see `backend`); `default_backend` picks
+//! the one the binary runs.
+
+pub mod backend;
+pub mod command;
+pub mod config;
+pub mod default_backend;
+pub mod demo;
+pub mod error;
+pub mod invalidation;
+pub mod parser;
+pub mod payload;
+pub mod plan_book;
+pub mod resolve;
+pub mod server;
+pub mod validate;
+pub mod world_model;
+pub mod zenoh_config;
+
+pub use backend::{PlanRequest, PlanningBackend};
+pub use config::{Config, ConfigError, Overrides, ZenohMode};
+pub use default_backend::default_backend;
+pub use error::ServiceError;
+pub use server::run;

@@ -1,0 +1,32 @@
+//! The boundary between the service and the planning core: a trait on wire types, called
+//! from blocking threads (never on the async runtime).
+
+use clearway_proto::{ArmName, ChecksMode, ErrorMsg, ExplainReply, ExplainRequest, ObjectMsg, PlanMsg, SceneMsg, WorldMsg};
+
+/// What the service asks the planner for, once the command is parsed and the target resolved.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PlanRequest {
+    /// The id of the object to grasp (on the table of the world planned on).
+    pub target: String,
+    /// Other objects the command matched; reported in the plan.
+    pub alternatives: Vec<String>,
+    /// The arms allowed, in order of preference (never empty).
+    pub arms: Vec<ArmName>,
+    /// Full checks or the heuristic.
+    pub checks: ChecksMode,
+}
+
+/// The planning core as the service sees it. Every method is blocking and pure in its inputs.
+pub trait PlanningBackend: Send + Sync + 'static {
+    /// Planner-specific checks of a full scene (beyond the service's: finite, positive, unique).
+    fn validate_scene(&self, scene: &SceneMsg) -> Result<(), ErrorMsg>;
+    /// Planner-specific checks of one object.
+    fn validate_object(&self, object: &ObjectMsg) -> Result<(), ErrorMsg>;
+    /// A plan for `request` in `world`; an infeasible plan is `Ok` with status `infeasible`,
+    /// `Err` means the planner could not answer. The service sets `plan_id`.
+    fn plan(&self, world: &WorldMsg, request: &PlanRequest) -> Result<PlanMsg, ErrorMsg>;
+    /// One score per candidate id, lower = more accessible; picks among ambiguous targets.
+    fn rank_candidates(&self, world: &WorldMsg, candidates: &[String], arms: &[ArmName]) -> Vec<f64>;
+    /// Histograms, reachability and the removal tree of one object, without planning.
+    fn explain(&self, world: &WorldMsg, request: &ExplainRequest) -> Result<ExplainReply, ErrorMsg>;
+}

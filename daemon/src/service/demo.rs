@@ -1,0 +1,95 @@
+//! `--demo`: the plan as a table a person can read.
+
+use clearway_proto::{ArmName, PlanMsg, PlanOutcome, StepAction};
+
+fn arm(a: ArmName) -> &'static str {
+    match a {
+        ArmName::Right => "right",
+        ArmName::Left => "left",
+    }
+}
+
+/// The plan as text: a header line and one row per step (arm, approach angle in degrees, p,
+/// placement).
+pub fn plan_table(plan: &PlanMsg) -> String {
+    let mut out = format!(
+        "plan {} for target {} (world revision {}, checks {:?}, arms {})\n",
+        plan.plan_id,
+        plan.target,
+        plan.world_revision,
+        plan.checks,
+        plan.arms.iter().map(|a| arm(*a)).collect::<Vec<_>>().join("+"),
+    );
+    if !plan.alternatives.is_empty() {
+        out.push_str(&format!("other matches: {}\n", plan.alternatives.join(", ")));
+    }
+    if plan.status == PlanOutcome::Infeasible {
+        let reason = plan.reason.as_ref().map(|r| format!("{:?}: {}", r.code, r.message)).unwrap_or_default();
+        out.push_str(&format!("infeasible: {reason}\n"));
+        return out;
+    }
+    out.push_str(&format!(
+        "{:>4}  {:<7} {:<8} {:<6} {:>6} {:>9} {:>10}  {}\n",
+        "step", "action", "object", "arm", "sector", "phi/deg", "p", "place [x, y] m"
+    ));
+    for (i, s) in plan.steps.iter().enumerate() {
+        let action = match s.action {
+            StepAction::Remove => "remove",
+            StepAction::Grasp => "grasp",
+        };
+        let place = s.place.map(|p| format!("[{:.3}, {:.3}]", p[0], p[1])).unwrap_or_else(|| "-".to_owned());
+        out.push_str(&format!(
+            "{:>4}  {:<7} {:<8} {:<6} {:>6} {:>9.1} {:>10.6}  {}\n",
+            i,
+            action,
+            s.object,
+            arm(s.arm),
+            s.sector,
+            s.phi.to_degrees(),
+            s.p,
+            place
+        ));
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use clearway_proto::{ChecksMode, DiagnosticsMsg, StepMsg};
+
+    #[test]
+    fn rows_show_degrees_p_and_placement() {
+        let step = |action, object: &str, sector, phi, p, place| StepMsg {
+            action,
+            object: object.into(),
+            arm: ArmName::Right,
+            sector,
+            phi,
+            p,
+            place,
+            waypoints: vec![],
+        };
+        let plan = PlanMsg {
+            plan_id: "p-1".into(),
+            world_revision: 4,
+            status: PlanOutcome::Ok,
+            reason: None,
+            target: "T".into(),
+            alternatives: vec![],
+            arms: vec![ArmName::Right],
+            checks: ChecksMode::Full,
+            steps: vec![
+                step(StepAction::Remove, "1", 9, 0.829, 0.0011, Some([0.4, -0.6])),
+                step(StepAction::Grasp, "T", 10, 0.916, 0.0059, None),
+            ],
+            diagnostics: DiagnosticsMsg::default(),
+        };
+        let table = plan_table(&plan);
+        let lines: Vec<&str> = table.lines().collect();
+        assert_eq!(lines.len(), 4, "{table}");
+        assert!(lines[0].contains("p-1") && lines[0].contains("revision 4"));
+        assert!(lines[2].contains("remove") && lines[2].contains("47.5") && lines[2].contains("0.001100") && lines[2].contains("[0.400, -0.600]"), "{}", lines[2]);
+        assert!(lines[3].contains("grasp") && lines[3].contains("52.5") && lines[3].trim_end().ends_with('-'), "{}", lines[3]);
+    }
+}

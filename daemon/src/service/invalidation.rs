@@ -1,0 +1,137 @@
+//! When a world change makes a waiting plan stale.
+//!
+//! A plan is made on one world revision. A later change invalidates it when it can change the
+//! plan's steps or make them unsafe:
+//! - an object the plan touches (its target, an object it removes) disappears or changes, or
+//! - the table changes (placements may leave it), or
+//! - any other object appears, disappears or changes (in either version) with its footprint
+//!   centre within `radius` of the target, of an object the plan removes, or of a placement
+//!   spot: it may block an approach sector, a placement, or free a better one.
+//!
+//! Changes further away leave the plan waiting. The radius is `replan.invalidation_radius`
+//! (default 0.25 m, about a hand's width beyond the objects near a grasp); a radius larger than
+//! the table makes every change invalidate. An invalidated plan is replanned on the new
+//! world under a new id and superseded.
+
+use std::collections::{BTreeMap, BTreeSet};
+
+use clearway_proto::{ObjectMsg, PlanMsg, WorldMsg};
+
+/// Ids the plan acts on: its target and every object a step moves.
+pub fn touched_objects(plan: &PlanMsg) -> BTreeSet<String> {
+    let mut ids: BTreeSet<String> = plan.steps.iter().map(|s| s.object.clone()).collect();
+    ids.insert(plan.target.clone());
+    ids
+}
+
+/// The [x, y] spots the plan depends on in `world`: touched objects' positions, placements.
+pub fn plan_spots(plan: &PlanMsg, world: &WorldMsg) -> Vec<[f64; 2]> {
+    let touched = touched_objects(plan);
+    let mut spots: Vec<[f64; 2]> =
+        world.objects.iter().filter(|o| touched.contains(&o.id)).map(|o| [o.position[0], o.position[1]]).collect();
+    spots.extend(plan.steps.iter().filter_map(|s| s.place));
+    spots
+}
+
+fn by_id(world: &WorldMsg) -> BTreeMap<&str, &ObjectMsg> {
+    world.objects.iter().map(|o| (o.id.as_str(), o)).collect()
+}
+
+/// Whether the change from `before` to `after` invalidates `plan` (see the module doc).
+pub fn is_invalidated(plan: &PlanMsg, before: &WorldMsg, after: &WorldMsg, radius: f64) -> bool {
+    if before.table != after.table {
+        return true;
+    }
+    let (old, new) = (by_id(before), by_id(after));
+    let touched = touched_objects(plan);
+    if touched.iter().any(|id| old.get(id.as_str()) != new.get(id.as_str())) {
+        return true;
+    }
+    let spots = plan_spots(plan, before);
+    let near = |o: &ObjectMsg| {
+        spots.iter().any(|s| (o.position[0] - s[0]).hypot(o.position[1] - s[1]) <= radius)
+    };
+    let ids: BTreeSet<&str> = old.keys().chain(new.keys()).copied().collect();
+    ids.into_iter().any(|id| {
+        let (a, b) = (old.get(id), new.get(id));
+        a != b && (a.is_some_and(|o| near(o)) || b.is_some_and(|o| near(o)))
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use clearway_proto::{ArmName, ChecksMode, DiagnosticsMsg, PlanOutcome, ShapeMsg, StepAction, StepMsg, TableMsg};
+
+    fn obj(id: &str, x: f64, y: f64) -> ObjectMsg {
+        ObjectMsg {
+            id: id.into(),
+            label: "can".into(),
+            attributes: Default::default(),
+            movable: true,
+            position: [x, y, 0.0],
+            shape: ShapeMsg::Cylinder { radius: 0.03, height: 0.1 },
+        }
+    }
+
+    fn world(objects: Vec<ObjectMsg>) -> WorldMsg {
+        WorldMsg { robot: "justin".into(), revision: 1, table: TableMsg { x: [0.3, 1.1], y: [-0.8, 0.8], thickness: 0.05 }, objects, held: vec![] }
+    }
+
+    fn step(action: StepAction, object: &str, place: Option<[f64; 2]>) -> StepMsg {
+        StepMsg { action, object: object.into(), arm: ArmName::Right, sector: 3, phi: 0.3, p: 0.01, place, waypoints: vec![] }
+    }
+
+    fn plan() -> PlanMsg {
+        PlanMsg {
+            plan_id: "p".into(),
+            world_revision: 1,
+            status: PlanOutcome::Ok,
+            reason: None,
+            target: "T".into(),
+            alternatives: vec![],
+            arms: vec![ArmName::Right],
+            checks: ChecksMode::Full,
+            steps: vec![step(StepAction::Remove, "1", Some([0.4, -0.6])), step(StepAction::Grasp, "T", None)],
+            diagnostics: DiagnosticsMsg::default(),
+        }
+    }
+
+    fn base() -> Vec<ObjectMsg> {
+        vec![obj("T", 0.62, -0.2), obj("1", 0.4, -0.29), obj("far", 1.0, 0.7)]
+    }
+
+    #[test]
+    fn changes_far_away_keep_the_plan() {
+        let before = world(base());
+        let mut moved = base();
+        moved[2].position = [1.0, 0.6, 0.0];
+        assert!(!is_invalidated(&plan(), &before, &world(moved), 0.25));
+        let mut added = base();
+        added.push(obj("new", 0.9, 0.5));
+        assert!(!is_invalidated(&plan(), &before, &world(added), 0.25));
+        assert!(!is_invalidated(&plan(), &before, &before.clone(), 0.25));
+    }
+
+    #[test]
+    fn changes_to_touched_or_nearby_objects_invalidate() {
+        let before = world(base());
+        let mut target_moved = base();
+        target_moved[0].position[0] += 0.01;
+        assert!(is_invalidated(&plan(), &before, &world(target_moved), 0.25));
+        let removed_gone: Vec<ObjectMsg> = base().into_iter().filter(|o| o.id != "1").collect();
+        assert!(is_invalidated(&plan(), &before, &world(removed_gone), 0.25));
+        let mut near_target = base();
+        near_target.push(obj("new", 0.70, -0.1));
+        assert!(is_invalidated(&plan(), &before, &world(near_target), 0.25));
+        let mut on_the_spot = base();
+        on_the_spot.push(obj("new", 0.42, -0.62));
+        assert!(is_invalidated(&plan(), &before, &world(on_the_spot), 0.25));
+        let mut far_moved_near = base();
+        far_moved_near[2].position = [0.65, -0.25, 0.0];
+        assert!(is_invalidated(&plan(), &before, &world(far_moved_near), 0.25));
+        let mut table = world(base());
+        table.table.x = [0.3, 0.9];
+        assert!(is_invalidated(&plan(), &before, &table, 0.25));
+    }
+}

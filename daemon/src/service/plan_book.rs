@@ -1,0 +1,311 @@
+//! Every plan the daemon made, its life-cycle state, and what executor feedback does:
+//! a succeeded remove moves the object, a succeeded grasp attaches the target to the hand,
+//! a failed step fails the plan and asks for a replan.
+
+use std::collections::BTreeMap;
+
+use clearway_proto::{
+    ErrorCode, ErrorMsg, FeedbackMsg, PlanMsg, PlanOutcome, PlanState, PlanStatusMsg, StepAction, StepEvent, WorldMsg,
+};
+
+use super::backend::PlanRequest;
+use super::invalidation::is_invalidated;
+use super::world_model::WorldModel;
+
+/// One plan and where it stands.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PlanRecord {
+    /// The plan as published.
+    pub plan: PlanMsg,
+    /// The request it answers (replans reuse it).
+    pub request: PlanRequest,
+    /// Its state.
+    pub state: PlanState,
+    /// The index of the first step not yet succeeded.
+    pub next_step: usize,
+}
+
+/// What one feedback message did.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct FeedbackOutcome {
+    /// Status changes to publish, in order.
+    pub statuses: Vec<PlanStatusMsg>,
+    /// Whether the world changed (a step's effect was applied).
+    pub world_changed: bool,
+    /// A failed step: replan this request and supersede this plan id.
+    pub replan: Option<(String, PlanRequest)>,
+    /// An effect that could not be applied (the object had left the world), for the log.
+    pub warning: Option<String>,
+}
+
+/// All plans by id, and the id generator.
+#[derive(Debug, Clone)]
+pub struct PlanBook {
+    prefix: String,
+    next_seq: u64,
+    plans: BTreeMap<String, PlanRecord>,
+}
+
+fn invalid(message: String) -> ErrorMsg {
+    ErrorMsg { code: ErrorCode::InvalidValue, message }
+}
+
+/// The status message of plan `plan_id` entering `state`.
+pub fn status(plan_id: &str, state: PlanState, world_revision: u64) -> PlanStatusMsg {
+    PlanStatusMsg { plan_id: plan_id.to_owned(), state, world_revision, superseded_by: None, message: None }
+}
+
+impl PlanBook {
+    /// An empty book whose ids are `{prefix}-{n}`; the prefix keeps ids unique across restarts.
+    pub fn new(prefix: &str) -> Self {
+        Self { prefix: prefix.to_owned(), next_seq: 1, plans: BTreeMap::new() }
+    }
+
+    /// A fresh plan id.
+    pub fn next_id(&mut self) -> String {
+        let id = format!("{}-{}", self.prefix, self.next_seq);
+        self.next_seq += 1;
+        id
+    }
+
+    /// One plan.
+    pub fn get(&self, plan_id: &str) -> Option<&PlanRecord> {
+        self.plans.get(plan_id)
+    }
+
+    /// Records a published plan: `ready` when it has steps, `failed` when infeasible.
+    pub fn insert(&mut self, plan: PlanMsg, request: PlanRequest) -> PlanState {
+        let state = if plan.status == PlanOutcome::Ok { PlanState::Ready } else { PlanState::Failed };
+        self.plans.insert(plan.plan_id.clone(), PlanRecord { plan, request, state, next_step: 0 });
+        state
+    }
+
+    /// Ids of waiting (`ready`) plans that the change `before` -> `after` invalidates.
+    pub fn invalidated(&self, before: &WorldMsg, after: &WorldMsg, radius: f64) -> Vec<String> {
+        self.plans
+            .values()
+            .filter(|r| r.state == PlanState::Ready && is_invalidated(&r.plan, before, after, radius))
+            .map(|r| r.plan.plan_id.clone())
+            .collect()
+    }
+
+    /// Whether `plan_id` is still waiting for an executor.
+    pub fn is_ready(&self, plan_id: &str) -> bool {
+        self.plans.get(plan_id).is_some_and(|r| r.state == PlanState::Ready)
+    }
+
+    /// Marks a plan superseded (by `by`, when a replacement exists); none when it is unknown
+    /// or already superseded.
+    pub fn supersede(&mut self, plan_id: &str, by: Option<&str>, reason: &str, world_revision: u64) -> Option<PlanStatusMsg> {
+        let record = self.plans.get_mut(plan_id)?;
+        if record.state == PlanState::Superseded {
+            return None;
+        }
+        record.state = PlanState::Superseded;
+        let mut msg = status(plan_id, PlanState::Superseded, world_revision);
+        msg.superseded_by = by.map(str::to_owned);
+        msg.message = Some(reason.to_owned());
+        Some(msg)
+    }
+
+    /// Applies one executor event to the plan and its effect to the world. Refused feedback
+    /// (unknown plan, wrong step, finished plan) changes nothing.
+    pub fn apply_feedback(&mut self, world: &mut WorldModel, feedback: &FeedbackMsg) -> Result<FeedbackOutcome, ErrorMsg> {
+        let record = self
+            .plans
+            .get_mut(&feedback.plan_id)
+            .ok_or_else(|| invalid(format!("feedback names plan {:?}, which this daemon did not make", feedback.plan_id)))?;
+        if !matches!(record.state, PlanState::Ready | PlanState::Executing) {
+            return Err(invalid(format!(
+                "plan {:?} is {:?}, not ready or executing; its feedback is refused",
+                feedback.plan_id, record.state
+            )));
+        }
+        let steps = record.plan.steps.len();
+        if feedback.step >= steps {
+            return Err(invalid(format!("plan {:?} has {steps} steps; step {} does not exist", feedback.plan_id, feedback.step)));
+        }
+        if feedback.step != record.next_step {
+            return Err(invalid(format!(
+                "plan {:?} is at step {}; feedback for step {} is out of order",
+                feedback.plan_id, record.next_step, feedback.step
+            )));
+        }
+        let mut outcome = FeedbackOutcome::default();
+        let id = feedback.plan_id.clone();
+        if record.state == PlanState::Ready && feedback.event != StepEvent::Failed {
+            record.state = PlanState::Executing;
+            outcome.statuses.push(status(&id, PlanState::Executing, world.revision()));
+        }
+        match feedback.event {
+            StepEvent::Started => {}
+            StepEvent::Succeeded => {
+                let step = &record.plan.steps[feedback.step];
+                let effect = match (step.action, step.place) {
+                    (StepAction::Remove, Some(place)) => world.move_object(&step.object, place),
+                    (StepAction::Remove, None) => Err(invalid(format!("remove of {:?} has no placement", step.object))),
+                    (StepAction::Grasp, _) => world.attach(&step.object, step.arm),
+                };
+                match effect {
+                    Ok(_) => outcome.world_changed = true,
+                    Err(e) => outcome.warning = Some(format!("step {} of plan {id:?}: {}", feedback.step, e.message)),
+                }
+                record.next_step += 1;
+                if record.next_step == steps {
+                    record.state = PlanState::Done;
+                    outcome.statuses.push(status(&id, PlanState::Done, world.revision()));
+                }
+            }
+            StepEvent::Failed => {
+                record.state = PlanState::Failed;
+                let mut failed = status(&id, PlanState::Failed, world.revision());
+                failed.message = Some(format!(
+                    "step {} ({:?} {}) failed: {}",
+                    feedback.step,
+                    record.plan.steps[feedback.step].action,
+                    record.plan.steps[feedback.step].object,
+                    feedback.message.as_deref().unwrap_or("no reason given")
+                ));
+                outcome.statuses.push(failed);
+                outcome.replan = Some((id, record.request.clone()));
+            }
+        }
+        Ok(outcome)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use clearway_proto::{ArmName, ChecksMode, DiagnosticsMsg, ObjectMsg, SceneMsg, ShapeMsg, StepMsg};
+
+    fn obj(id: &str, x: f64, y: f64) -> ObjectMsg {
+        ObjectMsg {
+            id: id.into(),
+            label: "can".into(),
+            attributes: Default::default(),
+            movable: true,
+            position: [x, y, 0.0],
+            shape: ShapeMsg::Cylinder { radius: 0.03, height: 0.1 },
+        }
+    }
+
+    fn world() -> WorldModel {
+        let mut w = WorldModel::new("justin", 10);
+        w.replace(SceneMsg { objects: vec![obj("T", 0.62, -0.2), obj("1", 0.4, -0.29)], table: None, seq: None, stamp: None })
+            .unwrap();
+        w
+    }
+
+    fn request() -> PlanRequest {
+        PlanRequest { target: "T".into(), alternatives: vec![], arms: vec![ArmName::Right], checks: ChecksMode::Full }
+    }
+
+    fn plan(id: &str) -> PlanMsg {
+        let step = |action, object: &str, place| StepMsg {
+            action,
+            object: object.into(),
+            arm: ArmName::Right,
+            sector: 9,
+            phi: 0.8,
+            p: 0.001,
+            place,
+            waypoints: vec![],
+        };
+        PlanMsg {
+            plan_id: id.into(),
+            world_revision: 1,
+            status: PlanOutcome::Ok,
+            reason: None,
+            target: "T".into(),
+            alternatives: vec![],
+            arms: vec![ArmName::Right],
+            checks: ChecksMode::Full,
+            steps: vec![step(StepAction::Remove, "1", Some([0.4, -0.6])), step(StepAction::Grasp, "T", None)],
+            diagnostics: DiagnosticsMsg::default(),
+        }
+    }
+
+    fn fb(plan_id: &str, step: usize, event: StepEvent) -> FeedbackMsg {
+        FeedbackMsg { plan_id: plan_id.into(), step, event, message: None }
+    }
+
+    #[test]
+    fn ids_are_unique_and_key_safe() {
+        let mut book = PlanBook::new("p1a2b");
+        let (a, b) = (book.next_id(), book.next_id());
+        assert_eq!((a.as_str(), b.as_str()), ("p1a2b-1", "p1a2b-2"));
+        assert!(clearway_proto::Keys::new("justin").unwrap().plan(&a).is_ok());
+    }
+
+    #[test]
+    fn executing_a_plan_moves_the_obstacle_and_attaches_the_target() {
+        let mut w = world();
+        let mut book = PlanBook::new("p");
+        assert_eq!(book.insert(plan("p-1"), request()), PlanState::Ready);
+        let out = book.apply_feedback(&mut w, &fb("p-1", 0, StepEvent::Started)).unwrap();
+        assert_eq!(out.statuses.iter().map(|s| s.state).collect::<Vec<_>>(), vec![PlanState::Executing]);
+        assert!(!out.world_changed);
+        let out = book.apply_feedback(&mut w, &fb("p-1", 0, StepEvent::Succeeded)).unwrap();
+        assert!(out.world_changed && out.statuses.is_empty());
+        assert_eq!(w.object("1").unwrap().position, [0.4, -0.6, 0.0]);
+        assert_eq!(w.revision(), 2);
+        let out = book.apply_feedback(&mut w, &fb("p-1", 1, StepEvent::Succeeded)).unwrap();
+        assert_eq!(out.statuses.iter().map(|s| s.state).collect::<Vec<_>>(), vec![PlanState::Done]);
+        let snap = w.snapshot();
+        assert_eq!(snap.revision, 3);
+        assert!(snap.objects.iter().all(|o| o.id != "T"));
+        assert_eq!((snap.held[0].arm, snap.held[0].object.id.as_str()), (ArmName::Right, "T"));
+        assert_eq!(book.get("p-1").unwrap().state, PlanState::Done);
+        // A finished plan takes no more feedback.
+        assert!(book.apply_feedback(&mut w, &fb("p-1", 1, StepEvent::Succeeded)).is_err());
+    }
+
+    #[test]
+    fn a_failed_step_fails_the_plan_and_asks_for_a_replan() {
+        let mut w = world();
+        let mut book = PlanBook::new("p");
+        let first = book.next_id();
+        book.insert(plan(&first), request());
+        let mut failed = fb("p-1", 0, StepEvent::Failed);
+        failed.message = Some("gripper slipped".into());
+        let out = book.apply_feedback(&mut w, &failed).unwrap();
+        assert_eq!(out.statuses.len(), 1);
+        assert_eq!(out.statuses[0].state, PlanState::Failed);
+        assert!(out.statuses[0].message.as_deref().unwrap().contains("gripper slipped"));
+        assert_eq!(out.replan, Some(("p-1".to_owned(), request())));
+        assert_eq!(w.revision(), 1, "a failure changes no object");
+        let replacement = book.next_id();
+        let sup = book.supersede("p-1", Some(&replacement), "replanned after a failed step", w.revision()).unwrap();
+        assert_eq!((sup.state, sup.superseded_by.as_deref()), (PlanState::Superseded, Some("p-2")));
+        assert!(book.supersede("p-1", None, "again", 1).is_none());
+    }
+
+    #[test]
+    fn wrong_feedback_is_refused_and_changes_nothing() {
+        let mut w = world();
+        let mut book = PlanBook::new("p");
+        book.insert(plan("p-1"), request());
+        for bad in [fb("nope", 0, StepEvent::Started), fb("p-1", 5, StepEvent::Succeeded), fb("p-1", 1, StepEvent::Succeeded)] {
+            assert_eq!(book.apply_feedback(&mut w, &bad).unwrap_err().code, ErrorCode::InvalidValue);
+        }
+        assert_eq!(book.get("p-1").unwrap().state, PlanState::Ready);
+        assert_eq!(w.revision(), 1);
+        let mut infeasible = plan("p-2");
+        infeasible.status = PlanOutcome::Infeasible;
+        infeasible.steps.clear();
+        assert_eq!(book.insert(infeasible, request()), PlanState::Failed);
+    }
+
+    #[test]
+    fn only_waiting_plans_are_invalidated() {
+        let mut w = world();
+        let mut book = PlanBook::new("p");
+        book.insert(plan("p-1"), request());
+        book.insert(plan("p-2"), request());
+        book.apply_feedback(&mut w, &fb("p-2", 0, StepEvent::Started)).unwrap();
+        let before = w.snapshot();
+        w.upsert(obj("new", 0.6, -0.25)).unwrap();
+        assert_eq!(book.invalidated(&before, &w.snapshot(), 0.25), vec!["p-1".to_owned()]);
+    }
+}

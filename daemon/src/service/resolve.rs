@@ -1,0 +1,258 @@
+//! Which object a command means: matching a target description against the world, and
+//! choosing the most accessible one when several match.
+
+use std::collections::BTreeMap;
+use std::fmt;
+
+use clearway_proto::{ErrorCode, ErrorMsg, ObjectMsg, TargetSpec, WorldMsg};
+
+use super::parser::TargetPhrase;
+
+/// Nouns that name no label: "the red object" matches every red object.
+const GENERIC_NOUNS: &[&str] = &["object", "objects", "thing", "item", "one"];
+
+/// A target description, from a sentence or from a structured command.
+#[derive(Debug, Clone, PartialEq, Eq, Default)]
+pub struct TargetQuery {
+    /// Exact id (structured commands).
+    pub id: Option<String>,
+    /// Exact label, case-insensitive (structured commands).
+    pub label: Option<String>,
+    /// Attributes that must match, values case-insensitive.
+    pub attributes: BTreeMap<String, String>,
+    /// A word that is the object's id or label (case-insensitive; sentences).
+    pub noun: Option<String>,
+    /// Words that must each be an attribute value or a word of the label (sentences).
+    pub modifiers: Vec<String>,
+}
+
+impl TargetQuery {
+    /// From a parsed sentence: colours become the `color` attribute.
+    pub fn from_phrase(phrase: &TargetPhrase) -> Self {
+        let mut query = TargetQuery { noun: Some(phrase.noun.clone()), modifiers: phrase.modifiers.clone(), ..Self::default() };
+        if let [only] = phrase.colours.as_slice() {
+            query.attributes.insert("color".into(), only.clone());
+        } else {
+            query.modifiers.extend(phrase.colours.iter().cloned());
+        }
+        query.modifiers.retain(|m| !GENERIC_NOUNS.contains(&m.as_str()));
+        query
+    }
+
+    /// From a structured command's target.
+    pub fn from_spec(spec: &TargetSpec) -> Self {
+        TargetQuery { id: spec.id.clone(), label: spec.label.clone(), attributes: spec.attributes.clone(), ..Self::default() }
+    }
+
+    /// Whether the query says anything at all.
+    pub fn is_empty(&self) -> bool {
+        self.id.is_none() && self.label.is_none() && self.attributes.is_empty() && self.noun.is_none() && self.modifiers.is_empty()
+    }
+
+    fn attribute_matches(object: &ObjectMsg, key: &str, value: &str) -> bool {
+        let get = |k: &str| object.attributes.get(k).is_some_and(|v| v.eq_ignore_ascii_case(value));
+        get(key) || (key == "color" && get("colour")) || (key == "colour" && get("color"))
+    }
+
+    /// Whether `object` fits the description. `exact_id` restricts the noun to exact ids.
+    fn matches(&self, object: &ObjectMsg, exact_id: bool) -> bool {
+        if self.id.as_ref().is_some_and(|id| *id != object.id) {
+            return false;
+        }
+        if self.label.as_ref().is_some_and(|l| !l.eq_ignore_ascii_case(&object.label)) {
+            return false;
+        }
+        if !self.attributes.iter().all(|(k, v)| Self::attribute_matches(object, k, v)) {
+            return false;
+        }
+        let label_words: Vec<String> = object.label.to_lowercase().split_whitespace().map(str::to_owned).collect();
+        if let Some(noun) = &self.noun {
+            let lower = noun.to_lowercase();
+            let singular = lower.strip_suffix('s').unwrap_or(&lower);
+            let fits = if exact_id {
+                *noun == object.id
+            } else {
+                GENERIC_NOUNS.contains(&lower.as_str())
+                    || object.id.eq_ignore_ascii_case(noun)
+                    || label_words.last().is_some_and(|w| *w == lower || *w == singular)
+                    || object.label.eq_ignore_ascii_case(noun)
+            };
+            if !fits {
+                return false;
+            }
+        }
+        self.modifiers.iter().all(|m| {
+            object.attributes.values().any(|v| v.eq_ignore_ascii_case(m)) || label_words.iter().any(|w| w == m)
+        })
+    }
+}
+
+impl fmt::Display for TargetQuery {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let mut words: Vec<String> = self.modifiers.clone();
+        words.extend(self.attributes.values().cloned());
+        words.extend(self.label.iter().cloned());
+        words.extend(self.noun.iter().cloned());
+        if let Some(id) = &self.id {
+            words.push(format!("id {id}"));
+        }
+        write!(f, "{}", words.join(" "))
+    }
+}
+
+/// The chosen target and the other objects that matched.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Resolution {
+    /// The object to grasp.
+    pub target: String,
+    /// The other matches, most accessible first.
+    pub alternatives: Vec<String>,
+}
+
+/// Ids of the table objects that fit `query`, sorted. An exact id match wins over label
+/// matches ("grasp T" means object T even if another object is labelled "t").
+pub fn matching_objects(world: &WorldMsg, query: &TargetQuery) -> Vec<String> {
+    let exact: Vec<String> = world.objects.iter().filter(|o| query.matches(o, true)).map(|o| o.id.clone()).collect();
+    if query.noun.is_some() && !exact.is_empty() {
+        return exact;
+    }
+    world.objects.iter().filter(|o| query.matches(o, false)).map(|o| o.id.clone()).collect()
+}
+
+/// "T (green bottle), 0 (red can)": what is on the table, for error messages.
+pub fn describe_objects(world: &WorldMsg) -> String {
+    if world.objects.is_empty() {
+        return "nothing (the world is empty)".to_owned();
+    }
+    world
+        .objects
+        .iter()
+        .map(|o| {
+            let mut words: Vec<&str> = o.attributes.values().map(String::as_str).collect();
+            words.push(&o.label);
+            format!("{} ({})", o.id, words.join(" "))
+        })
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+/// Picks the target for `query`: the only match, or among several the one `rank` scores
+/// lowest (ties: the smaller id). `rank` gets the candidates and returns one score each.
+pub fn resolve_target(
+    world: &WorldMsg,
+    query: &TargetQuery,
+    rank: impl FnOnce(&[String]) -> Vec<f64>,
+) -> Result<Resolution, ErrorMsg> {
+    if query.is_empty() {
+        return Err(ErrorMsg { code: ErrorCode::EmptyCommand, message: "the command names no target object".into() });
+    }
+    let candidates = matching_objects(world, query);
+    match candidates.len() {
+        0 => Err(ErrorMsg {
+            code: ErrorCode::UnknownTarget,
+            message: format!("no object on the table matches \"{query}\"; the table has: {}", describe_objects(world)),
+        }),
+        1 => Ok(Resolution { target: candidates[0].clone(), alternatives: Vec::new() }),
+        _ => {
+            let scores = rank(&candidates);
+            let score = |i: usize| scores.get(i).copied().filter(|s| !s.is_nan()).unwrap_or(f64::INFINITY);
+            let mut order: Vec<usize> = (0..candidates.len()).collect();
+            order.sort_by(|&a, &b| score(a).total_cmp(&score(b)).then(a.cmp(&b)));
+            let mut ranked = order.into_iter().map(|i| candidates[i].clone());
+            let target = ranked.next().unwrap_or_default();
+            Ok(Resolution { target, alternatives: ranked.collect() })
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::service::parser::parse_command;
+    use clearway_proto::{ShapeMsg, TableMsg};
+
+    fn obj(id: &str, label: &str, color: &str) -> ObjectMsg {
+        ObjectMsg {
+            id: id.into(),
+            label: label.into(),
+            attributes: [("color".to_owned(), color.to_owned())].into_iter().collect(),
+            movable: true,
+            position: [0.6, 0.0, 0.0],
+            shape: ShapeMsg::Cylinder { radius: 0.03, height: 0.1 },
+        }
+    }
+
+    fn world() -> WorldMsg {
+        WorldMsg {
+            robot: "justin".into(),
+            revision: 3,
+            table: TableMsg { x: [0.3, 1.1], y: [-0.8, 0.8], thickness: 0.05 },
+            objects: vec![
+                obj("0", "can", "red"),
+                obj("T", "bottle", "green"),
+                obj("cup_1", "cup", "white"),
+                obj("cup_2", "cup", "blue"),
+                obj("cup_3", "cup", "white"),
+            ],
+            held: vec![],
+        }
+    }
+
+    fn query(text: &str) -> TargetQuery {
+        TargetQuery::from_phrase(&parse_command(text).unwrap().target)
+    }
+
+    fn no_rank(_: &[String]) -> Vec<f64> {
+        panic!("ranking is only for ambiguous targets")
+    }
+
+    #[test]
+    fn unique_matches_by_label_colour_and_id() {
+        let w = world();
+        assert_eq!(resolve_target(&w, &query("grasp the green bottle"), no_rank).unwrap().target, "T");
+        assert_eq!(resolve_target(&w, &query("grasp the bottle"), no_rank).unwrap().target, "T");
+        assert_eq!(resolve_target(&w, &query("grasp T"), no_rank).unwrap().target, "T");
+        assert_eq!(resolve_target(&w, &query("grasp t"), no_rank).unwrap().target, "T");
+        assert_eq!(resolve_target(&w, &query("grasp object 0"), no_rank).unwrap().target, "0");
+        assert_eq!(resolve_target(&w, &query("pick up cup_2"), no_rank).unwrap().target, "cup_2");
+        assert_eq!(resolve_target(&w, &query("take the blue cup"), no_rank).unwrap().target, "cup_2");
+        assert_eq!(resolve_target(&w, &query("take the red object"), no_rank).unwrap().target, "0");
+        let spec = TargetSpec { id: None, label: Some("Cup".into()), attributes: [("color".into(), "BLUE".into())].into() };
+        assert_eq!(resolve_target(&w, &TargetQuery::from_spec(&spec), no_rank).unwrap().target, "cup_2");
+    }
+
+    #[test]
+    fn unknown_targets_list_what_is_there() {
+        let err = resolve_target(&world(), &query("grasp the purple cup"), no_rank).unwrap_err();
+        assert_eq!(err.code, ErrorCode::UnknownTarget);
+        assert!(err.message.contains("purple cup"), "{}", err.message);
+        for listed in ["T (green bottle)", "0 (red can)", "cup_2 (blue cup)"] {
+            assert!(err.message.contains(listed), "{}", err.message);
+        }
+        let spec = TargetSpec { id: Some("T".into()), label: Some("cup".into()), attributes: Default::default() };
+        assert_eq!(resolve_target(&world(), &TargetQuery::from_spec(&spec), no_rank).unwrap_err().code, ErrorCode::UnknownTarget);
+        let mut empty = world();
+        empty.objects.clear();
+        assert!(resolve_target(&empty, &query("grasp the cup"), no_rank).unwrap_err().message.contains("empty"));
+    }
+
+    #[test]
+    fn ambiguous_targets_take_the_most_accessible_and_name_the_others() {
+        let w = world();
+        let mut seen = Vec::new();
+        let r = resolve_target(&w, &query("grasp the cup"), |c| {
+            seen = c.to_vec();
+            vec![0.5, 0.01, 0.2]
+        })
+        .unwrap();
+        assert_eq!(seen, vec!["cup_1", "cup_2", "cup_3"]);
+        assert_eq!(r.target, "cup_2");
+        assert_eq!(r.alternatives, vec!["cup_3", "cup_1"]);
+        // Ties and NaN: the smaller id first, NaN last.
+        let r = resolve_target(&w, &query("grasp the white cup"), |_| vec![0.3, 0.3]).unwrap();
+        assert_eq!((r.target.as_str(), r.alternatives.clone()), ("cup_1", vec!["cup_3".to_owned()]));
+        let r = resolve_target(&w, &query("grasp the cups"), |_| vec![f64::NAN, 0.9, 0.8]).unwrap();
+        assert_eq!(r.target, "cup_3");
+        assert_eq!(r.alternatives, vec!["cup_2", "cup_1"]);
+    }
+}

@@ -1,0 +1,514 @@
+//! The Zenoh side: declares the subscribers, queryables and liveliness token of the key table,
+//! turns samples and queries into world changes and plans, and shuts down gracefully.
+//!
+//! Concurrency: the world and the plan book sit behind one `std::sync::Mutex` held only for
+//! short, non-blocking sections (never across an `.await`, never while planning). Planning and
+//! ranking run in `spawn_blocking` under a semaphore of `limits.planning_concurrency` permits.
+//! Every spawned piece of work is tracked so that shutdown can wait for it.
+
+use std::future::Future;
+use std::pin::Pin;
+use std::sync::{Arc, Mutex, MutexGuard};
+use std::time::Duration;
+
+use clearway_proto::{
+    ErrorCode, ErrorMsg, ExplainReply, ExplainRequest, FeedbackMsg, Keys, ObjectMsg, ParsedKey, PlanMsg, PlanOutcome,
+    PlanState, PlanStatusMsg, RejectionMsg, SceneMsg, WorldMsg,
+};
+use serde::Serialize;
+use tokio::sync::Semaphore;
+use tokio::task::JoinSet;
+use tracing::{debug, error, info, warn};
+use zenoh::bytes::Encoding;
+use zenoh::qos::CongestionControl;
+use zenoh::query::Query;
+use zenoh::sample::{Sample, SampleKind};
+use zenoh::Session;
+
+use super::backend::{PlanRequest, PlanningBackend};
+use super::command::{decode_command, plan_request};
+use super::config::Config;
+use super::demo::plan_table;
+use super::error::ServiceError;
+use super::invalidation::is_invalidated;
+use super::payload::{decode_json, encode_json};
+use super::plan_book::{status, PlanBook};
+use super::resolve::describe_objects;
+use super::world_model::WorldModel;
+use super::zenoh_config::zenoh_config;
+
+/// How long the demo waits for its own command's reply.
+const DEMO_TIMEOUT: Duration = Duration::from_secs(300);
+
+type Task = Pin<Box<dyn Future<Output = ()> + Send + 'static>>;
+
+struct State {
+    world: WorldModel,
+    plans: PlanBook,
+}
+
+struct Shared {
+    session: Session,
+    keys: Keys,
+    config: Config,
+    backend: Arc<dyn PlanningBackend>,
+    planning: Semaphore,
+    state: Mutex<State>,
+    tasks: Mutex<JoinSet<()>>,
+}
+
+fn internal(message: String) -> ErrorMsg {
+    ErrorMsg { code: ErrorCode::Internal, message }
+}
+
+/// A plan-id prefix unique per daemon start, so ids of a restarted daemon do not collide.
+fn plan_id_prefix() -> String {
+    let millis = std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map(|d| d.as_millis())
+        .unwrap_or_default();
+    format!("p{millis:x}{:x}", std::process::id())
+}
+
+impl Shared {
+    fn lock(&self) -> MutexGuard<'_, State> {
+        // A panic while holding the lock cannot leave the world half-changed (every mutation
+        // validates first), so a poisoned lock is still consistent.
+        self.state.lock().unwrap_or_else(|poisoned| poisoned.into_inner())
+    }
+
+    fn spawn(self: &Arc<Self>, task: Task) {
+        self.tasks.lock().unwrap_or_else(|p| p.into_inner()).spawn(task);
+    }
+
+    /// Waits until every tracked task, including those spawned meanwhile, has finished.
+    async fn drain(&self) {
+        loop {
+            let mut set = std::mem::take(&mut *self.tasks.lock().unwrap_or_else(|p| p.into_inner()));
+            if set.is_empty() {
+                return;
+            }
+            while let Some(done) = set.join_next().await {
+                if let Err(e) = done {
+                    error!("a service task failed: {e}");
+                }
+            }
+        }
+    }
+
+    async fn publish<T: Serialize>(&self, key: &str, message: &T) {
+        let put = self
+            .session
+            .put(key, encode_json(message))
+            .encoding(Encoding::APPLICATION_JSON)
+            .congestion_control(CongestionControl::Block);
+        if let Err(e) = put.await {
+            error!("publishing on {key} failed: {e}");
+        }
+    }
+
+    async fn publish_status(&self, message: &PlanStatusMsg) {
+        match self.keys.plan_status(&message.plan_id) {
+            Ok(key) => {
+                debug!(plan = %message.plan_id, state = ?message.state, "plan status");
+                self.publish(&key, message).await;
+            }
+            Err(e) => error!("{e}"),
+        }
+    }
+
+    async fn reject(&self, key: &str, error: ErrorMsg) {
+        warn!(key, code = ?error.code, "refused: {}", error.message);
+        self.publish(&self.keys.rejected(), &RejectionMsg { key: key.to_owned(), error }).await;
+    }
+
+    /// Runs `work` on the blocking pool under a planning permit.
+    async fn blocking<R: Send + 'static>(
+        &self,
+        work: impl FnOnce(&dyn PlanningBackend) -> Result<R, ErrorMsg> + Send + 'static,
+    ) -> Result<R, ErrorMsg> {
+        let _permit = self
+            .planning
+            .acquire()
+            .await
+            .map_err(|_| ErrorMsg { code: ErrorCode::Unavailable, message: "the daemon is shutting down".into() })?;
+        let backend = Arc::clone(&self.backend);
+        tokio::task::spawn_blocking(move || work(backend.as_ref()))
+            .await
+            .map_err(|e| internal(format!("the planner stopped unexpectedly: {e}")))?
+    }
+
+    /// Plans `request` on `snapshot` under a new id, publishes the plan and its status, and
+    /// schedules a replan when the world changed meanwhile in a way that invalidates it.
+    async fn make_plan(self: &Arc<Self>, request: PlanRequest, snapshot: WorldMsg) -> Result<PlanMsg, ErrorMsg> {
+        let plan_id = self.lock().plans.next_id();
+        self.publish_status(&status(&plan_id, PlanState::Planning, snapshot.revision)).await;
+        let world = Arc::new(snapshot);
+        let result = {
+            let (world, request) = (Arc::clone(&world), request.clone());
+            self.blocking(move |backend| backend.plan(&world, &request)).await
+        };
+        let mut plan = match result {
+            Ok(plan) => plan,
+            Err(e) => {
+                let mut failed = status(&plan_id, PlanState::Failed, world.revision);
+                failed.message = Some(e.message.clone());
+                self.publish_status(&failed).await;
+                return Err(e);
+            }
+        };
+        plan.plan_id = plan_id.clone();
+        plan.world_revision = world.revision;
+        plan.alternatives = request.alternatives.clone();
+        let radius = self.config.replan.invalidation_radius;
+        let (state, stale, revision) = {
+            let mut st = self.lock();
+            let state = st.plans.insert(plan.clone(), request);
+            let current = st.world.snapshot();
+            let stale = state == PlanState::Ready && current.revision != world.revision && is_invalidated(&plan, &world, &current, radius);
+            (state, stale, current.revision)
+        };
+        match self.keys.plan(&plan_id) {
+            Ok(key) => self.publish(&key, &plan).await,
+            Err(e) => error!("{e}"),
+        }
+        let mut ready = status(&plan_id, state, revision);
+        if plan.status == PlanOutcome::Infeasible {
+            ready.message = plan.reason.as_ref().map(|r| r.message.clone());
+        }
+        self.publish_status(&ready).await;
+        info!(plan = %plan_id, target = %plan.target, steps = plan.steps.len(), state = ?state, revision = world.revision, "plan published");
+        if stale {
+            self.spawn_replace(plan_id, "the world changed while it was planned".into(), true);
+        }
+        Ok(plan)
+    }
+
+    fn spawn_replace(self: &Arc<Self>, old_id: String, reason: String, invalidated: bool) {
+        let me = Arc::clone(self);
+        self.spawn(Box::pin(async move { me.replace_plan(old_id, reason, invalidated).await }));
+    }
+
+    /// Replans the request of plan `old_id` on the current world and supersedes it.
+    /// `invalidated`: the old plan is waiting and a world change made it stale (else: a step
+    /// of it failed).
+    async fn replace_plan(self: Arc<Self>, old_id: String, reason: String, invalidated: bool) {
+        let (request, snapshot) = {
+            let st = self.lock();
+            let Some(record) = st.plans.get(&old_id) else { return };
+            if invalidated && record.state != PlanState::Ready {
+                return;
+            }
+            (record.request.clone(), st.world.snapshot())
+        };
+        let mut request = request;
+        let on_table = |id: &str| snapshot.objects.iter().any(|o| o.id == id);
+        request.alternatives.retain(|id| on_table(id));
+        let outcome = if on_table(&request.target) {
+            info!(plan = %old_id, "replanning: {reason}");
+            self.make_plan(request.clone(), snapshot.clone()).await.map(|p| p.plan_id)
+        } else {
+            Err(ErrorMsg { code: ErrorCode::UnknownTarget, message: format!("target {:?} is no longer on the table", request.target) })
+        };
+        let superseded = {
+            let mut st = self.lock();
+            let revision = st.world.revision();
+            match &outcome {
+                Ok(new_id) => {
+                    if invalidated && !st.plans.is_ready(&old_id) {
+                        warn!(plan = %old_id, replacement = %new_id, "the plan started executing while it was replanned; both stay");
+                        None
+                    } else {
+                        st.plans.supersede(&old_id, Some(new_id), &reason, revision)
+                    }
+                }
+                Err(e) if invalidated => st.plans.supersede(&old_id, None, &format!("{reason}; no new plan: {}", e.message), revision),
+                Err(e) => {
+                    warn!(plan = %old_id, "no replan after the failure: {}", e.message);
+                    None
+                }
+            }
+        };
+        if let Some(message) = superseded {
+            self.publish_status(&message).await;
+        }
+    }
+
+    /// A command, from a get or a put, to a published plan.
+    async fn handle_command(self: &Arc<Self>, bytes: Vec<u8>) -> Result<PlanMsg, ErrorMsg> {
+        let input = decode_command(&bytes, self.config.limits.max_payload_bytes)?;
+        let snapshot = self.lock().world.snapshot();
+        let request = {
+            let snapshot = snapshot.clone();
+            self.blocking(move |backend| plan_request(&input, &snapshot, backend)).await?
+        };
+        self.make_plan(request, snapshot).await
+    }
+
+    async fn handle_explain(self: &Arc<Self>, bytes: Vec<u8>) -> Result<ExplainReply, ErrorMsg> {
+        let request: ExplainRequest = decode_json(&bytes, self.config.limits.max_payload_bytes, "explain request")?;
+        let snapshot = self.lock().world.snapshot();
+        if !snapshot.objects.iter().any(|o| o.id == request.object) {
+            return Err(ErrorMsg {
+                code: ErrorCode::UnknownObject,
+                message: format!("no object {:?} on the table; the table has: {}", request.object, describe_objects(&snapshot)),
+            });
+        }
+        self.blocking(move |backend| backend.explain(&snapshot, &request)).await
+    }
+
+    /// A perception sample: returns the waiting plans it invalidates.
+    fn ingest(&self, parsed: &ParsedKey, sample: &Sample) -> Result<Vec<String>, ErrorMsg> {
+        let max = self.config.limits.max_payload_bytes;
+        let bytes = sample.payload().to_bytes();
+        let radius = self.config.replan.invalidation_radius;
+        let apply = |change: &dyn Fn(&mut WorldModel) -> Result<u64, ErrorMsg>| -> Result<Vec<String>, ErrorMsg> {
+            let mut st = self.lock();
+            let before = st.world.snapshot();
+            let revision = change(&mut st.world)?;
+            let after = st.world.snapshot();
+            info!(key = %sample.key_expr(), revision, objects = after.objects.len(), "world updated");
+            Ok(st.plans.invalidated(&before, &after, radius))
+        };
+        match (parsed, sample.kind()) {
+            (ParsedKey::Scene, SampleKind::Put) => {
+                let scene: SceneMsg = decode_json(&bytes, max, "scene")?;
+                self.backend.validate_scene(&scene)?;
+                apply(&|w| w.replace(scene.clone()))
+            }
+            (ParsedKey::Scene, SampleKind::Delete) => Err(ErrorMsg {
+                code: ErrorCode::InvalidValue,
+                message: "a scene cannot be deleted; put an empty scene {\"objects\": []} instead".into(),
+            }),
+            (ParsedKey::Object(id), SampleKind::Put) => {
+                let object: ObjectMsg = decode_json(&bytes, max, "object")?;
+                if object.id != *id {
+                    return Err(ErrorMsg {
+                        code: ErrorCode::InvalidValue,
+                        message: format!("the object's id {:?} differs from the key's {id:?}", object.id),
+                    });
+                }
+                self.backend.validate_object(&object)?;
+                apply(&|w| w.upsert(object.clone()))
+            }
+            (ParsedKey::Object(id), SampleKind::Delete) => apply(&|w| w.delete(id)),
+            _ => Err(ErrorMsg { code: ErrorCode::InvalidValue, message: "not a perception key".into() }),
+        }
+    }
+
+    async fn handle_feedback(self: &Arc<Self>, sample: Sample) {
+        let key = sample.key_expr().as_str().to_owned();
+        let feedback: FeedbackMsg = match decode_json(&sample.payload().to_bytes(), self.config.limits.max_payload_bytes, "feedback") {
+            Ok(f) => f,
+            Err(e) => return self.reject(&key, e).await,
+        };
+        let radius = self.config.replan.invalidation_radius;
+        let result = {
+            let mut st = self.lock();
+            let before = st.world.snapshot();
+            let State { world, plans } = &mut *st;
+            plans.apply_feedback(world, &feedback).map(|outcome| {
+                let invalidated = if outcome.world_changed { plans.invalidated(&before, &world.snapshot(), radius) } else { vec![] };
+                (outcome, invalidated)
+            })
+        };
+        let (outcome, invalidated) = match result {
+            Ok(r) => r,
+            Err(e) => return self.reject(&key, e).await,
+        };
+        info!(plan = %feedback.plan_id, step = feedback.step, event = ?feedback.event, "executor feedback");
+        if let Some(w) = &outcome.warning {
+            warn!("{w}");
+        }
+        for message in &outcome.statuses {
+            self.publish_status(message).await;
+        }
+        if let Some((old_id, _)) = outcome.replan {
+            self.spawn_replace(old_id, "a step failed; replanned from the current world".into(), false);
+        }
+        for id in invalidated {
+            self.spawn_replace(id, "an executed step changed the world near it".into(), true);
+        }
+    }
+
+    async fn on_perception(self: &Arc<Self>, sample: Sample) {
+        let key = sample.key_expr().as_str().to_owned();
+        let outcome = match self.keys.parse(&key) {
+            Ok(parsed) => self.ingest(&parsed, &sample),
+            Err(e) => Err(ErrorMsg { code: ErrorCode::InvalidValue, message: e.to_string() }),
+        };
+        match outcome {
+            Ok(invalidated) => {
+                for id in invalidated {
+                    self.spawn_replace(id, "the scene changed near it".into(), true);
+                }
+            }
+            Err(e) => self.reject(&key, e).await,
+        }
+    }
+
+    async fn answer<T: Serialize>(&self, query: &Query, key: &str, result: Result<T, ErrorMsg>) {
+        let sent = match result {
+            Ok(message) => query.reply(key, encode_json(&message)).encoding(Encoding::APPLICATION_JSON).await,
+            Err(e) => {
+                warn!(key, code = ?e.code, "query refused: {}", e.message);
+                query.reply_err(encode_json(&e)).encoding(Encoding::APPLICATION_JSON).await
+            }
+        };
+        if let Err(e) = sent {
+            error!("replying on {key} failed: {e}");
+        }
+    }
+
+    /// Asks perception for the latest scene (a perception node answering gets refills a
+    /// restarted daemon).
+    async fn query_startup_scene(self: &Arc<Self>) {
+        let timeout = Duration::from_millis(self.config.limits.scene_query_timeout_ms);
+        let replies = match self.session.get(self.keys.scene()).timeout(timeout).await {
+            Ok(r) => r,
+            Err(e) => return warn!("start-up scene query failed: {e}"),
+        };
+        while let Ok(reply) = replies.recv_async().await {
+            let Ok(sample) = reply.result() else { continue };
+            match self.ingest(&ParsedKey::Scene, sample) {
+                Ok(_) => return info!("world filled from perception's latest scene"),
+                Err(e) => warn!("perception's latest scene was refused: {}", e.message),
+            }
+        }
+        debug!("no perception node answered the start-up scene query");
+    }
+
+    async fn run_demo(self: Arc<Self>) {
+        let command = self.config.demo.command.clone();
+        info!("demo: sending {command:?}");
+        let replies = match self.session.get(self.keys.command()).payload(command.clone()).timeout(DEMO_TIMEOUT).await {
+            Ok(r) => r,
+            Err(e) => return error!("demo query failed: {e}"),
+        };
+        match replies.recv_async().await {
+            Ok(reply) => match reply.result() {
+                Ok(sample) => match serde_json::from_slice::<PlanMsg>(&sample.payload().to_bytes()) {
+                    Ok(plan) => println!("\n\"{command}\"\n{}", plan_table(&plan)),
+                    Err(e) => error!("demo: the reply is not a plan: {e}"),
+                },
+                Err(err) => error!("demo: {}", String::from_utf8_lossy(&err.payload().to_bytes())),
+            },
+            Err(_) => error!("demo: no reply"),
+        }
+    }
+}
+
+fn payload_of(query: &Query) -> Vec<u8> {
+    query.payload().map(|p| p.to_bytes().into_owned()).unwrap_or_default()
+}
+
+/// Runs the daemon until `shutdown` completes: opens the session, fills the world (perception's
+/// latest scene, then `initial_scene` if given), declares every key, serves, then answers the
+/// queries in flight, undeclares the token and closes the session.
+pub async fn run(
+    config: Config,
+    backend: Arc<dyn PlanningBackend>,
+    initial_scene: Option<SceneMsg>,
+    shutdown: impl Future<Output = ()>,
+) -> Result<(), ServiceError> {
+    config.validate()?;
+    let keys = Keys::new(&config.robot.name)?;
+    let session = zenoh::open(zenoh_config(&config.zenoh)?).await.map_err(|e| ServiceError::zenoh("open the session", e))?;
+    let shared = Arc::new(Shared {
+        session: session.clone(),
+        keys: keys.clone(),
+        backend,
+        planning: Semaphore::new(config.limits.planning_concurrency),
+        state: Mutex::new(State {
+            world: WorldModel::new(&config.robot.name, config.limits.max_objects),
+            plans: PlanBook::new(&plan_id_prefix()),
+        }),
+        config,
+        tasks: Mutex::new(JoinSet::new()),
+    });
+    let z = |what: &'static str| move |e: zenoh::Error| ServiceError::zenoh(what, e);
+    let scene_sub = session.declare_subscriber(keys.scene()).await.map_err(z("declare the scene subscriber"))?;
+    let objects_sub = session.declare_subscriber(keys.objects_wildcard()).await.map_err(z("declare the objects subscriber"))?;
+    let feedback_sub = session.declare_subscriber(keys.feedback()).await.map_err(z("declare the feedback subscriber"))?;
+    let command_sub = session.declare_subscriber(keys.command()).await.map_err(z("declare the command subscriber"))?;
+    let command_q = session.declare_queryable(keys.command()).await.map_err(z("declare the command queryable"))?;
+    let world_q = session.declare_queryable(keys.world()).await.map_err(z("declare the world queryable"))?;
+    let explain_q = session.declare_queryable(keys.explain()).await.map_err(z("declare the explain queryable"))?;
+
+    shared.query_startup_scene().await;
+    if let Some(scene) = initial_scene {
+        shared.backend.validate_scene(&scene).map_err(|e| ServiceError::StartupScene(e.message.clone()))?;
+        let revision = shared.lock().world.replace(scene).map_err(|e| ServiceError::StartupScene(e.message))?;
+        info!(revision, "world filled from the start-up scene");
+    }
+    let token = session.liveliness().declare_token(keys.alive()).await.map_err(z("declare the liveliness token"))?;
+    info!(robot = %keys.robot(), zid = %session.zid(), "clearwayd ready");
+    if shared.config.demo.enabled {
+        let me = Arc::clone(&shared);
+        shared.spawn(Box::pin(me.run_demo()));
+    }
+
+    tokio::pin!(shutdown);
+    let served: Result<(), ServiceError> = loop {
+        tokio::select! {
+            () = &mut shutdown => break Ok(()),
+            query = command_q.recv_async() => {
+                let Ok(query) = query else { break Err(ServiceError::zenoh("receive", "the command queryable closed")) };
+                let me = Arc::clone(&shared);
+                shared.spawn(Box::pin(async move {
+                    let result = me.handle_command(payload_of(&query)).await;
+                    me.answer(&query, &me.keys.command(), result).await;
+                }));
+            }
+            query = explain_q.recv_async() => {
+                let Ok(query) = query else { break Err(ServiceError::zenoh("receive", "the explain queryable closed")) };
+                let me = Arc::clone(&shared);
+                shared.spawn(Box::pin(async move {
+                    let result = me.handle_explain(payload_of(&query)).await;
+                    me.answer(&query, &me.keys.explain(), result).await;
+                }));
+            }
+            query = world_q.recv_async() => {
+                let Ok(query) = query else { break Err(ServiceError::zenoh("receive", "the world queryable closed")) };
+                let world: WorldMsg = shared.lock().world.snapshot();
+                shared.answer(&query, &keys.world(), Ok(world)).await;
+            }
+            sample = command_sub.recv_async() => {
+                let Ok(sample) = sample else { break Err(ServiceError::zenoh("receive", "the command subscriber closed")) };
+                let me = Arc::clone(&shared);
+                shared.spawn(Box::pin(async move {
+                    let key = sample.key_expr().as_str().to_owned();
+                    let result = if sample.kind() == SampleKind::Delete {
+                        Err(ErrorMsg { code: ErrorCode::MalformedPayload, message: "a delete on command means nothing".into() })
+                    } else {
+                        me.handle_command(sample.payload().to_bytes().into_owned()).await.map(|_| ())
+                    };
+                    if let Err(e) = result {
+                        me.reject(&key, e).await;
+                    }
+                }));
+            }
+            sample = scene_sub.recv_async() => {
+                let Ok(sample) = sample else { break Err(ServiceError::zenoh("receive", "the scene subscriber closed")) };
+                shared.on_perception(sample).await;
+            }
+            sample = objects_sub.recv_async() => {
+                let Ok(sample) = sample else { break Err(ServiceError::zenoh("receive", "the objects subscriber closed")) };
+                shared.on_perception(sample).await;
+            }
+            sample = feedback_sub.recv_async() => {
+                let Ok(sample) = sample else { break Err(ServiceError::zenoh("receive", "the feedback subscriber closed")) };
+                shared.handle_feedback(sample).await;
+            }
+        }
+    };
+
+    info!("shutting down: answering the queries in flight");
+    drop((command_q, explain_q, world_q, command_sub, scene_sub, objects_sub, feedback_sub));
+    shared.drain().await;
+    shared.planning.close();
+    token.undeclare().await.map_err(z("undeclare the liveliness token"))?;
+    session.close().await.map_err(z("close the session"))?;
+    info!("clearwayd stopped");
+    served
+}

@@ -1,0 +1,134 @@
+//! Checks on perception messages that serde cannot make: finite numbers, positive sizes,
+//! unique and key-safe ids, the object-count limit.
+
+use std::collections::BTreeSet;
+
+use clearway_proto::{ErrorCode, ErrorMsg, ObjectMsg, SceneMsg, ShapeMsg, TableMsg};
+
+fn invalid(message: String) -> ErrorMsg {
+    ErrorMsg { code: ErrorCode::InvalidValue, message }
+}
+
+fn finite(what: &str, values: &[f64]) -> Result<(), ErrorMsg> {
+    match values.iter().find(|v| !v.is_finite()) {
+        Some(v) => Err(invalid(format!("{what} has a non-finite number ({v})"))),
+        None => Ok(()),
+    }
+}
+
+/// Checks one object on its own.
+pub fn validate_object(object: &ObjectMsg) -> Result<(), ErrorMsg> {
+    if object.id.is_empty() || object.id.contains(['/', '*', '$', '?', '#']) || object.id.trim() != object.id {
+        return Err(invalid(format!(
+            "object id {:?} must be non-empty, without surrounding spaces and free of '/', '*', '$', '?', '#'",
+            object.id
+        )));
+    }
+    if object.label.trim().is_empty() {
+        return Err(invalid(format!("object {:?} has an empty label", object.id)));
+    }
+    let what = format!("object {:?}", object.id);
+    finite(&format!("{what} position"), &object.position)?;
+    match &object.shape {
+        ShapeMsg::Cylinder { radius, height } => {
+            finite(&format!("{what} shape"), &[*radius, *height])?;
+            if *radius <= 0.0 || *height <= 0.0 {
+                return Err(invalid(format!("{what}: cylinder radius {radius} and height {height} must be > 0")));
+            }
+        }
+        ShapeMsg::Box { size, yaw } => {
+            finite(&format!("{what} shape"), &[size[0], size[1], size[2], *yaw])?;
+            if size.iter().any(|s| *s <= 0.0) {
+                return Err(invalid(format!("{what}: box size {size:?} must be > 0 on every axis")));
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Checks a table.
+pub fn validate_table(table: &TableMsg) -> Result<(), ErrorMsg> {
+    finite("table", &[table.x[0], table.x[1], table.y[0], table.y[1], table.thickness])?;
+    if table.x[0] >= table.x[1] || table.y[0] >= table.y[1] || table.thickness <= 0.0 {
+        return Err(invalid(format!(
+            "table x {:?} and y {:?} must be [min, max] with min < max, thickness {} > 0",
+            table.x, table.y, table.thickness
+        )));
+    }
+    Ok(())
+}
+
+/// Checks a full scene: every object, unique ids, at most `max_objects` objects.
+pub fn validate_scene(scene: &SceneMsg, max_objects: usize) -> Result<(), ErrorMsg> {
+    if scene.objects.len() > max_objects {
+        return Err(ErrorMsg {
+            code: ErrorCode::PayloadTooLarge,
+            message: format!("the scene has {} objects; the limit is {max_objects}", scene.objects.len()),
+        });
+    }
+    if let Some(stamp) = scene.stamp {
+        finite("scene stamp", &[stamp])?;
+    }
+    if let Some(table) = &scene.table {
+        validate_table(table)?;
+    }
+    let mut ids = BTreeSet::new();
+    for object in &scene.objects {
+        validate_object(object)?;
+        if !ids.insert(object.id.as_str()) {
+            return Err(invalid(format!("object id {:?} appears more than once in the scene", object.id)));
+        }
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn cyl(id: &str) -> ObjectMsg {
+        ObjectMsg {
+            id: id.into(),
+            label: "cup".into(),
+            attributes: Default::default(),
+            movable: true,
+            position: [0.6, 0.0, 0.0],
+            shape: ShapeMsg::Cylinder { radius: 0.03, height: 0.1 },
+        }
+    }
+
+    #[test]
+    fn good_objects_pass_and_bad_ones_say_why() {
+        assert!(validate_object(&cyl("a")).is_ok());
+        let mut o = cyl("a");
+        o.position[1] = f64::INFINITY;
+        assert!(validate_object(&o).unwrap_err().message.contains("non-finite"));
+        let mut o = cyl("a");
+        o.shape = ShapeMsg::Cylinder { radius: -0.1, height: 0.1 };
+        assert!(validate_object(&o).unwrap_err().message.contains("> 0"));
+        let mut o = cyl("a");
+        o.shape = ShapeMsg::Box { size: [0.1, 0.0, 0.1], yaw: 0.0 };
+        assert_eq!(validate_object(&o).unwrap_err().code, ErrorCode::InvalidValue);
+        assert!(validate_object(&cyl("a/b")).is_err());
+        assert!(validate_object(&cyl("")).is_err());
+        let mut o = cyl("a");
+        o.label = " ".into();
+        assert!(validate_object(&o).is_err());
+    }
+
+    #[test]
+    fn scenes_refuse_duplicates_and_too_many_objects() {
+        let scene = SceneMsg { objects: vec![cyl("a"), cyl("b"), cyl("a")], table: None, seq: None, stamp: None };
+        assert!(validate_scene(&scene, 10).unwrap_err().message.contains("\"a\" appears more than once"));
+        let scene = SceneMsg { objects: vec![cyl("a"), cyl("b")], table: None, seq: None, stamp: None };
+        assert!(validate_scene(&scene, 2).is_ok());
+        assert_eq!(validate_scene(&scene, 1).unwrap_err().code, ErrorCode::PayloadTooLarge);
+        let scene = SceneMsg {
+            objects: vec![],
+            table: Some(TableMsg { x: [1.0, 0.3], y: [-0.8, 0.8], thickness: 0.05 }),
+            seq: None,
+            stamp: None,
+        };
+        assert!(validate_scene(&scene, 1).is_err());
+    }
+}

@@ -1,0 +1,201 @@
+//! The daemon's world model: what perception reported, changed by executed steps, with a
+//! revision that increases by one with every change. Every mutation validates first, so a
+//! refused message leaves the world as it was.
+
+use std::collections::BTreeMap;
+
+use clearway_proto::{ArmName, ErrorCode, ErrorMsg, HeldMsg, ObjectMsg, SceneMsg, TableMsg, WorldMsg};
+
+use super::validate::{validate_object, validate_scene};
+
+/// The table of method.md when perception reports none: x in [0.30, 1.10], y in
+/// [-0.80, 0.80], 0.05 thick.
+pub fn default_table() -> TableMsg {
+    TableMsg { x: [0.30, 1.10], y: [-0.80, 0.80], thickness: 0.05 }
+}
+
+/// Objects on the table and in the hands, with a revision.
+#[derive(Debug, Clone)]
+pub struct WorldModel {
+    robot: String,
+    revision: u64,
+    table: TableMsg,
+    objects: BTreeMap<String, ObjectMsg>,
+    held: Vec<HeldMsg>,
+    max_objects: usize,
+}
+
+impl WorldModel {
+    /// An empty world (revision 0) of robot `robot` holding at most `max_objects` objects.
+    pub fn new(robot: &str, max_objects: usize) -> Self {
+        Self {
+            robot: robot.to_owned(),
+            revision: 0,
+            table: default_table(),
+            objects: BTreeMap::new(),
+            held: Vec::new(),
+            max_objects,
+        }
+    }
+
+    /// The current revision.
+    pub fn revision(&self) -> u64 {
+        self.revision
+    }
+
+    /// One object on the table.
+    pub fn object(&self, id: &str) -> Option<&ObjectMsg> {
+        self.objects.get(id)
+    }
+
+    /// The world as `WorldMsg` (objects sorted by id).
+    pub fn snapshot(&self) -> WorldMsg {
+        WorldMsg {
+            robot: self.robot.clone(),
+            revision: self.revision,
+            table: self.table.clone(),
+            objects: self.objects.values().cloned().collect(),
+            held: self.held.clone(),
+        }
+    }
+
+    fn bump(&mut self) -> u64 {
+        self.revision += 1;
+        self.revision
+    }
+
+    /// Replaces the table's objects with a full scene (held objects it lists are put back on
+    /// the table); returns the new revision.
+    pub fn replace(&mut self, scene: SceneMsg) -> Result<u64, ErrorMsg> {
+        validate_scene(&scene, self.max_objects)?;
+        self.table = scene.table.unwrap_or_else(default_table);
+        self.objects = scene.objects.into_iter().map(|o| (o.id.clone(), o)).collect();
+        let objects = &self.objects;
+        self.held.retain(|h| !objects.contains_key(&h.object.id));
+        Ok(self.bump())
+    }
+
+    /// Adds or replaces one object; returns the new revision.
+    pub fn upsert(&mut self, object: ObjectMsg) -> Result<u64, ErrorMsg> {
+        validate_object(&object)?;
+        if !self.objects.contains_key(&object.id) && self.objects.len() >= self.max_objects {
+            return Err(ErrorMsg {
+                code: ErrorCode::PayloadTooLarge,
+                message: format!("the world already holds {} objects, the limit", self.max_objects),
+            });
+        }
+        self.held.retain(|h| h.object.id != object.id);
+        self.objects.insert(object.id.clone(), object);
+        Ok(self.bump())
+    }
+
+    /// Removes one object from the table; returns the new revision.
+    pub fn delete(&mut self, id: &str) -> Result<u64, ErrorMsg> {
+        if self.objects.remove(id).is_none() {
+            return Err(self.unknown(id));
+        }
+        Ok(self.bump())
+    }
+
+    /// The effect of a succeeded `remove`: the object now stands at `place` ([x, y]).
+    pub fn move_object(&mut self, id: &str, place: [f64; 2]) -> Result<u64, ErrorMsg> {
+        if !place.iter().all(|v| v.is_finite()) {
+            return Err(ErrorMsg { code: ErrorCode::InvalidValue, message: format!("placement {place:?} is not finite") });
+        }
+        let object = self.objects.get_mut(id).ok_or_else(|| Self::unknown_in(&self.robot, id))?;
+        object.position[0] = place[0];
+        object.position[1] = place[1];
+        Ok(self.bump())
+    }
+
+    /// The effect of a succeeded `grasp`: the object leaves the table for the hand `arm`.
+    pub fn attach(&mut self, id: &str, arm: ArmName) -> Result<u64, ErrorMsg> {
+        let object = self.objects.remove(id).ok_or_else(|| Self::unknown_in(&self.robot, id))?;
+        self.held.retain(|h| h.arm != arm);
+        self.held.push(HeldMsg { arm, object });
+        self.held.sort_by_key(|h| h.arm);
+        Ok(self.bump())
+    }
+
+    fn unknown(&self, id: &str) -> ErrorMsg {
+        Self::unknown_in(&self.robot, id)
+    }
+
+    fn unknown_in(robot: &str, id: &str) -> ErrorMsg {
+        ErrorMsg { code: ErrorCode::UnknownObject, message: format!("the world of {robot} has no object {id:?} on the table") }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use clearway_proto::ShapeMsg;
+
+    fn cyl(id: &str, x: f64) -> ObjectMsg {
+        ObjectMsg {
+            id: id.into(),
+            label: "cup".into(),
+            attributes: Default::default(),
+            movable: true,
+            position: [x, 0.0, 0.0],
+            shape: ShapeMsg::Cylinder { radius: 0.03, height: 0.1 },
+        }
+    }
+
+    fn scene(objects: Vec<ObjectMsg>) -> SceneMsg {
+        SceneMsg { objects, table: None, seq: None, stamp: None }
+    }
+
+    #[test]
+    fn scenes_replace_puts_upsert_deletes_remove_and_revision_counts() {
+        let mut w = WorldModel::new("justin", 10);
+        assert_eq!(w.revision(), 0);
+        assert_eq!(w.replace(scene(vec![cyl("a", 0.5), cyl("b", 0.6)])).unwrap(), 1);
+        assert_eq!(w.replace(scene(vec![cyl("c", 0.7)])).unwrap(), 2);
+        let ids: Vec<String> = w.snapshot().objects.into_iter().map(|o| o.id).collect();
+        assert_eq!(ids, vec!["c"]);
+        assert_eq!(w.upsert(cyl("a", 0.4)).unwrap(), 3);
+        assert_eq!(w.upsert(cyl("a", 0.45)).unwrap(), 4);
+        assert_eq!(w.object("a").unwrap().position[0], 0.45);
+        assert_eq!(w.delete("c").unwrap(), 5);
+        let snap = w.snapshot();
+        assert_eq!(snap.revision, 5);
+        assert_eq!(snap.objects.len(), 1);
+        assert_eq!(snap.table, default_table());
+    }
+
+    #[test]
+    fn refused_messages_leave_the_world_unchanged() {
+        let mut w = WorldModel::new("justin", 2);
+        w.replace(scene(vec![cyl("a", 0.5)])).unwrap();
+        let before = w.snapshot();
+        let mut nan = cyl("b", 0.5);
+        nan.position[2] = f64::NAN;
+        assert!(w.upsert(nan).is_err());
+        assert!(w.replace(scene(vec![cyl("x", 0.5), cyl("x", 0.6)])).is_err());
+        assert!(w.replace(scene(vec![cyl("x", 0.5), cyl("y", 0.6), cyl("z", 0.7)])).is_err());
+        assert_eq!(w.delete("nope").unwrap_err().code, ErrorCode::UnknownObject);
+        w.upsert(cyl("b", 0.6)).unwrap();
+        assert_eq!(w.upsert(cyl("c", 0.7)).unwrap_err().code, ErrorCode::PayloadTooLarge);
+        assert_eq!(w.snapshot().revision, before.revision + 1);
+        assert!(w.object("c").is_none());
+    }
+
+    #[test]
+    fn executed_steps_move_and_attach_objects() {
+        let mut w = WorldModel::new("justin", 10);
+        w.replace(scene(vec![cyl("a", 0.5), cyl("T", 0.6)])).unwrap();
+        assert_eq!(w.move_object("a", [0.4, -0.6]).unwrap(), 2);
+        assert_eq!(w.object("a").unwrap().position, [0.4, -0.6, 0.0]);
+        assert_eq!(w.attach("T", ArmName::Right).unwrap(), 3);
+        let snap = w.snapshot();
+        assert!(snap.objects.iter().all(|o| o.id != "T"));
+        assert_eq!(snap.held.len(), 1);
+        assert_eq!(snap.held[0].arm, ArmName::Right);
+        assert_eq!(snap.held[0].object.id, "T");
+        assert!(w.attach("T", ArmName::Left).is_err(), "a held object is not on the table");
+        // Perception seeing it on the table again puts it back.
+        w.upsert(cyl("T", 0.6)).unwrap();
+        assert!(w.snapshot().held.is_empty());
+    }
+}
