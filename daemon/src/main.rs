@@ -99,7 +99,11 @@ fn run_daemon(args: DaemonArgs) -> anyhow::Result<()> {
     let filter = tracing_subscriber::EnvFilter::try_from_default_env()
         .or_else(|_| tracing_subscriber::EnvFilter::try_new(&config.logging.level))
         .context("logging.level is not a valid tracing filter")?;
-    tracing_subscriber::fmt().with_env_filter(filter).with_writer(std::io::stderr).init();
+    tracing_subscriber::fmt()
+        .with_env_filter(filter)
+        .with_writer(std::io::stderr)
+        .with_ansi(std::io::IsTerminal::is_terminal(&std::io::stderr()))
+        .init();
     let scene = match (&args.scene, config.demo.enabled) {
         (Some(path), _) => Some(read_scene(path)?),
         (None, true) => Some(parse_scene(defaults::DEMO_SCENE).context("the embedded demo scene")?),
