@@ -116,9 +116,10 @@ impl PlanBook {
             .get_mut(&feedback.plan_id)
             .ok_or_else(|| invalid(format!("feedback names plan {:?}, which this daemon did not make", feedback.plan_id)))?;
         if !matches!(record.state, PlanState::Ready | PlanState::Executing) {
+            let state = serde_json::to_value(record.state).ok().and_then(|v| v.as_str().map(str::to_owned)).unwrap_or_default();
             return Err(invalid(format!(
-                "plan {:?} is {:?}, not ready or executing; its feedback is refused",
-                feedback.plan_id, record.state
+                "plan {:?} is {state}, not ready or executing; its feedback is refused",
+                feedback.plan_id
             )));
         }
         let steps = record.plan.steps.len();

@@ -1,0 +1,125 @@
+//! The executor loop over real Zenoh: feedback moves obstacles and attaches the target; a
+//! failed step fails the plan, the daemon replans and supersedes it; a scene change near a
+//! waiting plan supersedes it too.
+
+mod common;
+
+use std::time::Duration;
+
+use clearway_proto::*;
+use common::*;
+
+fn feedback(plan_id: &str, step: usize, event: StepEvent) -> FeedbackMsg {
+    FeedbackMsg { plan_id: plan_id.into(), step, event, message: None }
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn executed_steps_change_the_world_and_finish_the_plan() {
+    let (daemon, session) = started(ScriptedBackend::new(Duration::ZERO), |_| {}).await;
+    let k = keys();
+    let statuses = session.declare_subscriber(k.plan_status_wildcard()).await.unwrap();
+    tokio::time::sleep(Duration::from_millis(200)).await;
+    let plan: PlanMsg = get(&session, &k.command(), "grasp the green bottle with the right hand").await.unwrap();
+    let id = plan.plan_id.clone();
+    let _: PlanStatusMsg = next(&statuses).await; // planning
+    let _: PlanStatusMsg = next(&statuses).await; // ready
+
+    put_json(&session, &k.feedback(), &feedback(&id, 0, StepEvent::Started)).await;
+    let executing: PlanStatusMsg = next(&statuses).await;
+    assert_eq!((executing.plan_id.as_str(), executing.state), (id.as_str(), PlanState::Executing));
+    put_json(&session, &k.feedback(), &feedback(&id, 0, StepEvent::Succeeded)).await;
+    let w = world_until(&session, |w| w.revision == 2).await;
+    let moved = w.objects.iter().find(|o| o.id == "2").unwrap();
+    assert_eq!(moved.position, [0.40, -0.60, 0.0]);
+    put_json(&session, &k.feedback(), &feedback(&id, 1, StepEvent::Succeeded)).await;
+    put_json(&session, &k.feedback(), &feedback(&id, 2, StepEvent::Started)).await;
+    put_json(&session, &k.feedback(), &feedback(&id, 2, StepEvent::Succeeded)).await;
+    let done: PlanStatusMsg = next(&statuses).await;
+    assert_eq!((done.state, done.world_revision), (PlanState::Done, 4));
+    let w = world(&session).await;
+    assert_eq!(w.revision, 4);
+    assert_eq!(w.objects.iter().find(|o| o.id == "1").unwrap().position, [0.40, -0.48, 0.0]);
+    assert!(w.objects.iter().all(|o| o.id != "T"), "the target is off the table");
+    assert_eq!(w.held.len(), 1);
+    assert_eq!((w.held[0].arm, w.held[0].object.id.as_str()), (ArmName::Right, "T"));
+    daemon.stop().await.unwrap();
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_failed_step_replans_under_a_new_id_and_supersedes_the_old_plan() {
+    let (daemon, session) = started(ScriptedBackend::new(Duration::ZERO), |_| {}).await;
+    let k = keys();
+    let plans = session.declare_subscriber(k.plans_wildcard()).await.unwrap();
+    let statuses = session.declare_subscriber(k.plan_status_wildcard()).await.unwrap();
+    tokio::time::sleep(Duration::from_millis(200)).await;
+    let first: PlanMsg = get(&session, &k.command(), "grasp the green bottle with the right hand").await.unwrap();
+    let _: PlanMsg = next(&plans).await;
+    let _: PlanStatusMsg = next(&statuses).await;
+    let _: PlanStatusMsg = next(&statuses).await;
+    put_json(&session, &k.feedback(), &feedback(&first.plan_id, 0, StepEvent::Succeeded)).await;
+    let _: PlanStatusMsg = next(&statuses).await; // executing
+    let mut failed = feedback(&first.plan_id, 1, StepEvent::Failed);
+    failed.message = Some("object slipped".into());
+    put_json(&session, &k.feedback(), &failed).await;
+
+    let status: PlanStatusMsg = next(&statuses).await;
+    assert_eq!((status.plan_id.as_str(), status.state), (first.plan_id.as_str(), PlanState::Failed));
+    assert!(status.message.unwrap().contains("object slipped"));
+    let replan: PlanMsg = next(&plans).await;
+    assert_ne!(replan.plan_id, first.plan_id);
+    assert_eq!(replan.world_revision, 2, "made on the world after the executed step");
+    assert_eq!(replan.target, "T");
+    let objects: Vec<&str> = replan.steps.iter().map(|s| s.object.as_str()).collect();
+    assert_eq!(objects, vec!["1", "T"], "obstacle 2 is already out of the way");
+    let mut seen = Vec::new();
+    for _ in 0..3 {
+        let s: PlanStatusMsg = next(&statuses).await;
+        seen.push((s.plan_id.clone(), s.state, s.superseded_by.clone()));
+    }
+    assert!(seen.contains(&(replan.plan_id.clone(), PlanState::Ready, None)), "{seen:?}");
+    assert!(seen.contains(&(first.plan_id.clone(), PlanState::Superseded, Some(replan.plan_id.clone()))), "{seen:?}");
+    // The old plan takes no more feedback.
+    let rejected = session.declare_subscriber(k.rejected()).await.unwrap();
+    tokio::time::sleep(Duration::from_millis(200)).await;
+    put_json(&session, &k.feedback(), &feedback(&first.plan_id, 1, StepEvent::Succeeded)).await;
+    let r: RejectionMsg = next(&rejected).await;
+    assert!(r.error.message.contains("is superseded"), "{}", r.error.message);
+    daemon.stop().await.unwrap();
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_scene_change_near_a_waiting_plan_supersedes_it() {
+    let (daemon, session) = started(ScriptedBackend::new(Duration::ZERO), |_| {}).await;
+    let k = keys();
+    let plans = session.declare_subscriber(k.plans_wildcard()).await.unwrap();
+    let statuses = session.declare_subscriber(k.plan_status_wildcard()).await.unwrap();
+    tokio::time::sleep(Duration::from_millis(200)).await;
+    let first: PlanMsg = get(&session, &k.command(), "grasp T with the right hand").await.unwrap();
+    let _: PlanMsg = next(&plans).await;
+    let _: PlanStatusMsg = next(&statuses).await;
+    let _: PlanStatusMsg = next(&statuses).await;
+
+    // Far away (more than 0.25 m from T, 1, 2 and the placements): the plan keeps waiting.
+    let mut far = fixture_scene("paper-exp1").objects[0].clone();
+    far.id = "far".into();
+    far.position = [0.9, 0.6, 0.0];
+    put_json(&session, &k.object("far").unwrap(), &far).await;
+    world_until(&session, |w| w.revision == 2).await;
+    assert!(nothing_within(&statuses, Duration::from_millis(300)).await);
+
+    // Next to the target: replanned and superseded.
+    let mut near = far.clone();
+    near.id = "near".into();
+    near.position = [0.70, -0.15, 0.0];
+    put_json(&session, &k.object("near").unwrap(), &near).await;
+    let replan: PlanMsg = next(&plans).await;
+    assert_eq!(replan.world_revision, 3);
+    assert!(replan.steps.iter().any(|s| s.object == "near"));
+    let mut seen = Vec::new();
+    for _ in 0..3 {
+        let s: PlanStatusMsg = next(&statuses).await;
+        seen.push((s.plan_id.clone(), s.state, s.superseded_by.clone()));
+    }
+    assert!(seen.contains(&(first.plan_id.clone(), PlanState::Superseded, Some(replan.plan_id.clone()))), "{seen:?}");
+    daemon.stop().await.unwrap();
+}
