@@ -109,3 +109,47 @@ fn an_unknown_config_key_stops_the_binary_with_its_name() {
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(stderr.contains("max_objetcs"), "{stderr}");
 }
+
+#[test]
+fn the_demo_plans_over_zenoh_prints_the_table_and_keeps_serving() {
+    let port = free_port();
+    let mut child = Command::new(env!("CARGO_BIN_EXE_clearwayd"))
+        .args(["--demo", "--listen", &format!("tcp/127.0.0.1:{port}")])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    let stdout = child.stdout.take().unwrap();
+    let (lines_tx, lines_rx) = std::sync::mpsc::channel::<String>();
+    std::thread::spawn(move || {
+        for line in std::io::BufRead::lines(std::io::BufReader::new(stdout)).map_while(Result::ok) {
+            let _ = lines_tx.send(line);
+        }
+    });
+    let mut printed = Vec::new();
+    while !printed.iter().any(|l: &String| l.trim_start().starts_with("0  ")) {
+        printed.push(lines_rx.recv_timeout(Duration::from_secs(30)).expect("the demo prints its plan"));
+    }
+    let text = printed.join("\n");
+    assert!(text.contains("\"grasp the green bottle with the right hand\""), "{text}");
+    assert!(text.contains("for target T") && text.contains("arms right"), "{text}");
+    assert!(text.contains("phi/deg"), "{text}");
+    // Still serving after the demo.
+    let runtime = tokio::runtime::Runtime::new().unwrap();
+    let w = runtime.block_on(async {
+        let session = client(port).await;
+        wait_alive(&session, &keys()).await;
+        world(&session).await
+    });
+    assert_eq!(w.objects.len(), 4, "the embedded paper-exp1 scene");
+    Command::new("kill").args(["-INT", &child.id().to_string()]).status().unwrap();
+    let start = Instant::now();
+    let status = loop {
+        if let Some(status) = child.try_wait().unwrap() {
+            break status;
+        }
+        assert!(start.elapsed() < Duration::from_secs(20), "clearwayd did not stop on SIGINT");
+        std::thread::sleep(Duration::from_millis(50));
+    };
+    assert_eq!(status.code(), Some(0));
+}

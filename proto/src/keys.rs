@@ -200,4 +200,17 @@ mod tests {
         assert!(Keys::new("").is_err());
         assert!(k.object("x*").is_err());
     }
+
+    #[test]
+    fn keys_follow_the_robot_name() {
+        let k = Keys::new("rollin").unwrap();
+        assert_eq!(k.scene(), "clearway/rollin/perception/scene");
+        assert_eq!(k.object("cup_3").unwrap(), "clearway/rollin/perception/objects/cup_3");
+        assert_eq!(k.plan_status("p-1").unwrap(), "clearway/rollin/plans/p-1/status");
+        assert_eq!(k.feedback(), "clearway/rollin/executor/feedback");
+        assert_eq!(k.objects_wildcard(), "clearway/rollin/perception/objects/*");
+        assert_eq!(k.parse("clearway/rollin/plans/p-1/status"), Ok(ParsedKey::PlanStatus("p-1".into())));
+        assert!(Keys::new("justin").unwrap().parse("clearway/rollin/command").is_err());
+        assert!(k.parse("clearway/rollin/plans/p-1/status/extra").is_err());
+    }
 }
