@@ -1,12 +1,12 @@
 //! Bad input over real Zenoh: every refused get gets an error reply, every refused put a
 //! rejection on `rejected`; the world is unchanged and the daemon keeps serving.
 
-mod common;
+mod service_common;
 
 use std::time::Duration;
 
 use clearway_proto::*;
-use common::*;
+use service_common::*;
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn refused_command_gets_are_error_replies() {

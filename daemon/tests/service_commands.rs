@@ -1,12 +1,12 @@
 //! Commands over real Zenoh on loopback: a get is answered with the plan, a put publishes it,
 //! ambiguous targets pick the most accessible, explain answers without planning.
 
-mod common;
+mod service_common;
 
 use std::time::Duration;
 
 use clearway_proto::*;
-use common::*;
+use service_common::*;
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn a_command_get_is_answered_with_the_published_plan() {

@@ -2,12 +2,12 @@
 //! failed step fails the plan, the daemon replans and supersedes it; a scene change near a
 //! waiting plan supersedes it too.
 
-mod common;
+mod service_common;
 
 use std::time::Duration;
 
 use clearway_proto::*;
-use common::*;
+use service_common::*;
 
 fn feedback(plan_id: &str, step: usize, event: StepEvent) -> FeedbackMsg {
     FeedbackMsg { plan_id: plan_id.into(), step, event, message: None }

@@ -1,13 +1,13 @@
 //! Start-up and shutdown: the daemon asks perception for the latest scene, answers in-flight
 //! queries when stopped, and the real binary exits 0 on SIGTERM.
 
-mod common;
+mod service_common;
 
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
 use clearway_proto::*;
-use common::*;
+use service_common::*;
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn shutdown_answers_the_query_in_flight() {
