@@ -1,0 +1,411 @@
+//! Sector and object accessibility in one state of the removal search, with the caches that
+//! make the search cheap.
+//!
+//! What does not depend on the other objects is computed once per plan and reused in every
+//! tree node:
+//! - each object's histogram terms from every other object at its perceived position;
+//! - the IK of an (object, arm, sector): pre-grasp from the rest posture, grasp from
+//!   pre-grasp, lift from grasp, and the joint-space approach samples in between;
+//! - the contacts of those configurations with the *perceived* scene, summarised as "blocked
+//!   whatever happens" (table, self-collision, the grasped object itself where not allowed) and
+//!   the set of objects that block while they stand where they were perceived;
+//! - whether an object put down at a lattice spot blocks those configurations.
+//!
+//! A state then only decides which blockers are still in place and which moved objects block
+//! at their new spots, which is exactly what a fresh collision check of the state's scene
+//! would answer (contacts are pairwise between a robot link and one obstacle).
+
+use std::collections::{BTreeSet, HashMap};
+
+use super::accessibility::{compare_p, is_open, obstacle_terms, preference_term, Footprint};
+use super::arm::Arm;
+use super::grasp_frame::ObjectFrame;
+use super::grasp_poses::{grasp_poses, GraspPoses};
+use super::params::PlannerParams;
+use super::plan::Checks;
+use super::robot_oracle::{Obstacle, ObstacleScene, RobotOracle};
+use super::world::{Object, World};
+
+/// A point of the placement lattice: footprint centre (grid * a, grid * b).
+pub type Spot = (i64, i64);
+
+/// Where an object is in a state.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Whereabouts {
+    /// Where perception saw it.
+    Perceived,
+    /// Put down at a lattice spot by an earlier removal.
+    Placed(Spot),
+    /// Taken off the table (only in the "every movable object gone" analysis).
+    Absent,
+}
+
+/// One state of the world: where every object is, by index in [`World::objects`].
+#[derive(Debug, Clone, PartialEq, Eq, Hash)]
+pub struct State {
+    /// Per object.
+    pub whereabouts: Vec<Whereabouts>,
+}
+
+impl State {
+    /// The scene as perceived.
+    pub fn perceived(objects: usize) -> Self {
+        Self { whereabouts: vec![Whereabouts::Perceived; objects] }
+    }
+}
+
+/// The chosen way to take an object: arm, sector and p.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Choice {
+    /// The arm.
+    pub arm: Arm,
+    /// The sector of that arm's region G.
+    pub sector: usize,
+    /// p(sector).
+    pub p: f64,
+}
+
+/// One arm's view of an object in a state: its histogram and what was checked.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ArmAccess {
+    /// The arm.
+    pub arm: Arm,
+    /// p(i), sector 0 first.
+    pub p: Vec<f64>,
+    /// Per sector: IK found for pre-grasp, grasp and lift (none where not evaluated).
+    pub ik: Vec<Option<bool>>,
+    /// Per sector: those configurations collision-free (none where not evaluated).
+    pub collision_free: Vec<Option<bool>>,
+    /// The chosen (feasible, smallest p) sector, if any.
+    pub chosen: Option<usize>,
+}
+
+/// The configurations of a sector's grasp.
+#[derive(Debug, Clone, PartialEq)]
+pub struct GraspConfigs {
+    /// At pre-grasp.
+    pub pregrasp: Vec<f64>,
+    /// At grasp.
+    pub grasp: Vec<f64>,
+    /// At lift.
+    pub lift: Vec<f64>,
+}
+
+/// A configuration to check and whether the hand may touch the grasped object in it.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct CheckedConfig {
+    pub q: Vec<f64>,
+    pub hand_may_touch: bool,
+}
+
+/// The scene-independent part of a collision verdict for a set of configurations.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct ContactSummary {
+    /// Blocked whatever the other objects do.
+    pub always_blocked: bool,
+    /// Objects (by index) that block while at their perceived position.
+    pub blockers: Vec<usize>,
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct SectorCheck {
+    pub configs: Option<GraspConfigs>,
+    pub checked: Vec<CheckedConfig>,
+    pub summary: ContactSummary,
+}
+
+/// The evaluator of one planning problem: the world as perceived, the robot, the parameters,
+/// and every cache. A pure value: its answers depend on its inputs only.
+pub struct Evaluator<'a> {
+    pub(crate) world: &'a World,
+    pub(crate) params: &'a PlannerParams,
+    pub(crate) robot: &'a dyn RobotOracle,
+    pub(crate) checks: Checks,
+    pub(crate) footprints: Vec<Footprint>,
+    pub(crate) frames: Vec<Option<ObjectFrame>>,
+    pub(crate) rest: Vec<f64>,
+    pub(crate) perceived_scene: ObstacleScene,
+    terms: Vec<Option<Vec<f64>>>,
+    sectors: HashMap<(usize, Arm, usize), SectorCheck>,
+    moved_blocks_sector: HashMap<(usize, Arm, usize, usize, Spot), bool>,
+    pub(crate) place_checks: HashMap<(usize, Arm, usize, Spot), super::placement::PlaceCheck>,
+    pub(crate) moved_blocks_place: HashMap<(usize, Arm, usize, Spot, usize, Spot), bool>,
+    pub(crate) spot_orders: HashMap<usize, Vec<Spot>>,
+    pub(crate) influence_ok: HashMap<(usize, usize, Spot), bool>,
+}
+
+fn arm_slot(arm: Arm) -> usize {
+    match arm {
+        Arm::Right => 0,
+        Arm::Left => 1,
+    }
+}
+
+impl<'a> Evaluator<'a> {
+    /// An evaluator for `world` as perceived.
+    pub fn new(world: &'a World, params: &'a PlannerParams, robot: &'a dyn RobotOracle, checks: Checks) -> Self {
+        let footprints: Vec<Footprint> =
+            world.objects().iter().map(|o| Footprint { centre: o.centre(), radius: o.footprint_radius() }).collect();
+        let frames = footprints.iter().map(|f| ObjectFrame::at(f.centre)).collect();
+        let n = world.objects().len();
+        let rest = if checks == Checks::Full { robot.rest_configuration() } else { Vec::new() };
+        Self {
+            world,
+            params,
+            robot,
+            checks,
+            footprints,
+            frames,
+            rest,
+            perceived_scene: ObstacleScene { table: Some(*world.table()), objects: world.objects().to_vec() },
+            terms: vec![None; n * n * 2],
+            sectors: HashMap::new(),
+            moved_blocks_sector: HashMap::new(),
+            place_checks: HashMap::new(),
+            moved_blocks_place: HashMap::new(),
+            spot_orders: HashMap::new(),
+            influence_ok: HashMap::new(),
+        }
+    }
+
+    /// The lattice spot's footprint centre.
+    pub fn spot_centre(&self, spot: Spot) -> nalgebra::Vector2<f64> {
+        let g = self.params.placement_grid;
+        // Rounded to the nanometre so that 7 * 0.05 reads 0.35.
+        let round = |v: f64| (v * 1e9).round() / 1e9;
+        nalgebra::Vector2::new(round(spot.0 as f64 * g), round(spot.1 as f64 * g))
+    }
+
+    /// Object `j`'s footprint in `state`, none when absent.
+    pub fn footprint_in(&self, state: &State, j: usize) -> Option<Footprint> {
+        match state.whereabouts[j] {
+            Whereabouts::Perceived => Some(self.footprints[j]),
+            Whereabouts::Placed(spot) => Some(Footprint { centre: self.spot_centre(spot), radius: self.footprints[j].radius }),
+            Whereabouts::Absent => None,
+        }
+    }
+
+    fn perceived_terms(&mut self, k: usize, j: usize, arm: Arm) -> &[f64] {
+        let n = self.footprints.len();
+        let slot = (k * n + j) * 2 + arm_slot(arm);
+        if self.terms[slot].is_none() {
+            let frame = self.frames[k].expect("frames of evaluated objects exist");
+            self.terms[slot] = Some(obstacle_terms(self.params, &frame, arm, self.footprints[k].radius, &self.footprints[j]));
+        }
+        self.terms[slot].as_deref().expect("just filled")
+    }
+
+    /// Equation 3 for object `k` (at its perceived position) and `arm` in `state`: the
+    /// preference plus every other present object's term, in index order.
+    pub fn histogram(&mut self, state: &State, k: usize, arm: Arm) -> Vec<f64> {
+        let params = self.params;
+        let mut p: Vec<f64> = (0..params.sector_count()).map(|i| preference_term(params, params.phi(i))).collect();
+        for j in 0..self.footprints.len() {
+            if j == k {
+                continue;
+            }
+            match state.whereabouts[j] {
+                Whereabouts::Absent => {}
+                Whereabouts::Perceived => {
+                    for (pi, t) in p.iter_mut().zip(self.perceived_terms(k, j, arm)) {
+                        *pi += t;
+                    }
+                }
+                Whereabouts::Placed(_) => {
+                    let frame = self.frames[k].expect("frames of evaluated objects exist");
+                    let f = self.footprint_in(state, j).expect("placed objects have a footprint");
+                    for (pi, t) in p.iter_mut().zip(obstacle_terms(params, &frame, arm, self.footprints[k].radius, &f)) {
+                        *pi += t;
+                    }
+                }
+            }
+        }
+        p
+    }
+
+    /// The approach direction of `arm`'s sector `i` for object `k`.
+    pub fn approach(&self, k: usize, arm: Arm, sector: usize) -> nalgebra::Vector2<f64> {
+        self.frames[k].expect("frames of evaluated objects exist").approach_direction(arm, self.params.phi(sector))
+    }
+
+    /// Solves pre-grasp (from rest), grasp and lift IK for object `k` approached along `u`,
+    /// and the configurations the collision rules check (pre-grasp, the approach samples,
+    /// grasp, lift).
+    pub(crate) fn grasp_ik(&self, object: &Object, arm: Arm, u: &nalgebra::Vector2<f64>) -> (Option<GraspConfigs>, Vec<CheckedConfig>) {
+        let poses: GraspPoses = grasp_poses(self.params, object, u);
+        let solve = |pose, seed: &[f64]| {
+            self.robot.solve_ik(arm, pose, seed).filter(|q| self.robot.within_limits(q))
+        };
+        let Some(pregrasp) = solve(&poses.pregrasp, &self.rest) else { return (None, Vec::new()) };
+        let Some(grasp) = solve(&poses.grasp, &pregrasp) else { return (None, Vec::new()) };
+        let Some(lift) = solve(&poses.lift, &grasp) else { return (None, Vec::new()) };
+        let mut checked = vec![CheckedConfig { q: pregrasp.clone(), hand_may_touch: false }];
+        let samples = self.params.approach_samples;
+        for s in 1..samples - 1 {
+            let t = s as f64 / (samples - 1) as f64;
+            let q = pregrasp.iter().zip(&grasp).map(|(a, b)| a + (b - a) * t).collect();
+            checked.push(CheckedConfig { q, hand_may_touch: true });
+        }
+        checked.push(CheckedConfig { q: grasp.clone(), hand_may_touch: true });
+        checked.push(CheckedConfig { q: lift.clone(), hand_may_touch: true });
+        (Some(GraspConfigs { pregrasp, grasp, lift }), checked)
+    }
+
+    /// Summarises the contacts of `checked` (acting `arm`, grasped object `k`) with `scene`,
+    /// whose object list is the world's, in index order, with object `k` possibly moved.
+    pub(crate) fn summarise_contacts(&self, checked: &[CheckedConfig], arm: Arm, k: usize, scene: &ObstacleScene) -> ContactSummary {
+        let mut always_blocked = false;
+        let mut blockers = BTreeSet::new();
+        let id_k = &self.world.objects()[k].id;
+        'configs: for c in checked {
+            for contact in self.robot.collisions(&c.q, scene, self.params.collision_margin) {
+                match &contact.obstacle {
+                    Obstacle::Table | Obstacle::RobotLink(_) => {
+                        always_blocked = true;
+                        break 'configs;
+                    }
+                    Obstacle::Object(id) => {
+                        if c.hand_may_touch && contact.is_allowed_hand_touch(arm, id_k) {
+                            continue;
+                        }
+                        match self.world.index_of(id) {
+                            Some(j) if j != k => {
+                                blockers.insert(j);
+                            }
+                            _ => {
+                                always_blocked = true;
+                                break 'configs;
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        ContactSummary { always_blocked, blockers: blockers.into_iter().collect() }
+    }
+
+    fn sector_check(&mut self, k: usize, arm: Arm, sector: usize) -> &SectorCheck {
+        if !self.sectors.contains_key(&(k, arm, sector)) {
+            let u = self.approach(k, arm, sector);
+            let object = &self.world.objects()[k];
+            let (configs, checked) = self.grasp_ik(object, arm, &u);
+            let summary = if configs.is_some() {
+                self.summarise_contacts(&checked, arm, k, &self.perceived_scene)
+            } else {
+                ContactSummary { always_blocked: true, blockers: Vec::new() }
+            };
+            self.sectors.insert((k, arm, sector), SectorCheck { configs, checked, summary });
+        }
+        &self.sectors[&(k, arm, sector)]
+    }
+
+    /// The grasp configurations of a sector, when its IK succeeded (full checks only).
+    pub fn grasp_configs(&mut self, k: usize, arm: Arm, sector: usize) -> Option<GraspConfigs> {
+        if self.checks == Checks::Heuristic {
+            return None;
+        }
+        self.sector_check(k, arm, sector).configs.clone()
+    }
+
+    /// Whether the configurations of `checked` are blocked by object `j` standing at `spot`.
+    pub(crate) fn blocked_by_object_at(&self, checked: &[CheckedConfig], j: usize, spot: Spot) -> bool {
+        let c = self.spot_centre(spot);
+        let scene = ObstacleScene { table: None, objects: vec![self.world.objects()[j].moved_to(c.x, c.y)] };
+        checked.iter().any(|cfg| !self.robot.is_free(&cfg.q, &scene, self.params.collision_margin, None))
+    }
+
+    /// IK and collision verdict of a sector of object `k` in `state`: (IK found, collision
+    /// free when IK was found).
+    pub fn sector_verdict(&mut self, state: &State, k: usize, arm: Arm, sector: usize) -> (bool, Option<bool>) {
+        let check = self.sector_check(k, arm, sector);
+        if check.configs.is_none() {
+            return (false, None);
+        }
+        if check.summary.always_blocked {
+            return (true, Some(false));
+        }
+        let still_there = check.summary.blockers.iter().any(|&j| state.whereabouts[j] == Whereabouts::Perceived);
+        if still_there {
+            return (true, Some(false));
+        }
+        for j in 0..state.whereabouts.len() {
+            if let Whereabouts::Placed(spot) = state.whereabouts[j] {
+                let key = (k, arm, sector, j, spot);
+                let blocked = match self.moved_blocks_sector.get(&key) {
+                    Some(&b) => b,
+                    None => {
+                        let checked = &self.sectors[&(k, arm, sector)].checked;
+                        let b = self.blocked_by_object_at(checked, j, spot);
+                        self.moved_blocks_sector.insert(key, b);
+                        b
+                    }
+                };
+                if blocked {
+                    return (true, Some(false));
+                }
+            }
+        }
+        (true, Some(true))
+    }
+
+    /// Object `k`'s histogram and chosen sector for `arm` in `state`. Open sectors are tried
+    /// in order of p (ties to the smaller index); with `exhaustive` every open sector is
+    /// checked (for diagnostics), otherwise the search stops at the first feasible one.
+    pub fn arm_access(&mut self, state: &State, k: usize, arm: Arm, exhaustive: bool) -> ArmAccess {
+        let p = self.histogram(state, k, arm);
+        let n = p.len();
+        let mut ik = vec![None; n];
+        let mut collision_free = vec![None; n];
+        let params = self.params;
+        let mut open: Vec<usize> = (0..n).filter(|&i| is_open(params, p[i])).collect();
+        open.sort_by(|&a, &b| compare_p(params, p[a], p[b]).then(a.cmp(&b)));
+        let mut chosen = None;
+        for &i in &open {
+            let feasible = match self.checks {
+                Checks::Heuristic => true,
+                Checks::Full => {
+                    let (found, free) = self.sector_verdict(state, k, arm, i);
+                    ik[i] = Some(found);
+                    collision_free[i] = free;
+                    found && free == Some(true)
+                }
+            };
+            if feasible && chosen.is_none() {
+                chosen = Some(i);
+                if !exhaustive {
+                    break;
+                }
+            }
+        }
+        ArmAccess { arm, p, ik, collision_free, chosen }
+    }
+
+    /// Whether object `k` is accessible in `state` by one of `arms`, and how: the arm with
+    /// the smaller chosen p, the right arm on a tie.
+    pub fn object_choice(&mut self, state: &State, k: usize, arms: &[Arm]) -> Option<Choice> {
+        let mut best: Option<Choice> = None;
+        for arm in Arm::BOTH.into_iter().filter(|a| arms.contains(a)) {
+            let access = self.arm_access(state, k, arm, false);
+            if let Some(sector) = access.chosen {
+                let candidate = Choice { arm, sector, p: access.p[sector] };
+                let better = match &best {
+                    None => true,
+                    Some(b) => compare_p(self.params, candidate.p, b.p) == std::cmp::Ordering::Less,
+                };
+                if better {
+                    best = Some(candidate);
+                }
+            }
+        }
+        best
+    }
+}
+
+impl Evaluator<'_> {
+    /// Whether sector `sector` of object `k` reaches IK and, in the world as perceived, is
+    /// blocked by objects only (not by the table or the robot itself).
+    pub fn sector_blocked_by_objects_only(&mut self, k: usize, arm: Arm, sector: usize) -> bool {
+        let check = self.sector_check(k, arm, sector);
+        check.configs.is_some() && !check.summary.always_blocked && !check.summary.blockers.is_empty()
+    }
+}

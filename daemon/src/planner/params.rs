@@ -1,0 +1,193 @@
+//! Every constant of method.md as a configuration value (config section `planner`), with
+//! method.md's defaults.
+
+use std::f64::consts::PI;
+
+use serde::{Deserialize, Serialize};
+use thiserror::Error;
+
+/// Why a parameter set was refused.
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum ParamsError {
+    /// A value that must be a positive finite number is not.
+    #[error("planner.{field} must be a positive finite number, got {value}")]
+    NotPositive {
+        /// The parameter.
+        field: &'static str,
+        /// Its value.
+        value: f64,
+    },
+    /// The sector width does not divide the quarter circle into whole sectors.
+    #[error("planner.sector_width = {value} rad does not divide 90 degrees into whole sectors")]
+    SectorWidth {
+        /// The value given.
+        value: f64,
+    },
+    /// A count that must be at least one is zero.
+    #[error("planner.{field} must be at least {min}")]
+    TooSmall {
+        /// The parameter.
+        field: &'static str,
+        /// The smallest allowed value.
+        min: usize,
+    },
+}
+
+/// The planner's parameters; `Default` carries method.md's values.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct PlannerParams {
+    /// Sector width alpha, radians (default 5 degrees, so 18 sectors per arm).
+    pub sector_width: f64,
+    /// sigma_d of equation 1, metres (default 0.175).
+    pub sigma_d: f64,
+    /// p_b of equation 2 (default 0.02).
+    pub p_b: f64,
+    /// Accessibility threshold t: a sector is open when p(i) < t (default 0.04).
+    pub threshold: f64,
+    /// p values closer than this are equal (default 1e-12).
+    pub tie_epsilon: f64,
+    /// Distance from the footprint circle to the TCP at the grasp, metres (default 0.02).
+    pub tcp_standoff: f64,
+    /// Grasp height as a fraction of the object's height (default 0.5) ...
+    pub grasp_height_fraction: f64,
+    /// ... but at least this far below its top, metres (default 0.02).
+    pub grasp_top_clearance: f64,
+    /// Pre-grasp (and retreat) distance along +u, metres (default 0.10).
+    pub pregrasp_distance: f64,
+    /// Lift height above the grasp, metres (default 0.05).
+    pub lift_height: f64,
+    /// Collision margin, metres (default 0.01).
+    pub collision_margin: f64,
+    /// Configurations checked on the joint-space segment from pre-grasp to grasp, both ends
+    /// included (default 10).
+    pub approach_samples: usize,
+    /// Deepest layer of the removal tree (default 6).
+    pub max_depth: usize,
+    /// Most nodes of the removal tree, root included (default 20 000).
+    pub max_nodes: usize,
+    /// Spacing of the placement lattice, metres (default 0.05).
+    pub placement_grid: f64,
+    /// Clearance between a placed footprint and every other footprint, metres (default 0.03).
+    pub placement_clearance: f64,
+    /// Height of place-above over place, metres (default 0.05).
+    pub place_above_height: f64,
+    /// A placed object must add less than this fraction of t to the target's p(i) in every
+    /// sector of both arms (default 0.1, i.e. t / 10).
+    pub placement_influence_fraction: f64,
+    /// Angular step of the brute-force reachability analysis, radians (default 5 degrees).
+    pub reachability_step: f64,
+}
+
+impl Default for PlannerParams {
+    fn default() -> Self {
+        Self {
+            sector_width: 5.0_f64.to_radians(),
+            sigma_d: 0.175,
+            p_b: 0.02,
+            threshold: 0.04,
+            tie_epsilon: 1e-12,
+            tcp_standoff: 0.02,
+            grasp_height_fraction: 0.5,
+            grasp_top_clearance: 0.02,
+            pregrasp_distance: 0.10,
+            lift_height: 0.05,
+            collision_margin: 0.01,
+            approach_samples: 10,
+            max_depth: 6,
+            max_nodes: 20_000,
+            placement_grid: 0.05,
+            placement_clearance: 0.03,
+            place_above_height: 0.05,
+            placement_influence_fraction: 0.1,
+            reachability_step: 5.0_f64.to_radians(),
+        }
+    }
+}
+
+impl PlannerParams {
+    /// Checks that every value is usable.
+    pub fn validate(&self) -> Result<(), ParamsError> {
+        let positive = [
+            ("sector_width", self.sector_width),
+            ("sigma_d", self.sigma_d),
+            ("threshold", self.threshold),
+            ("tcp_standoff", self.tcp_standoff),
+            ("grasp_height_fraction", self.grasp_height_fraction),
+            ("pregrasp_distance", self.pregrasp_distance),
+            ("lift_height", self.lift_height),
+            ("placement_grid", self.placement_grid),
+            ("place_above_height", self.place_above_height),
+            ("placement_influence_fraction", self.placement_influence_fraction),
+            ("reachability_step", self.reachability_step),
+        ];
+        for (field, value) in positive {
+            if !(value.is_finite() && value > 0.0) {
+                return Err(ParamsError::NotPositive { field, value });
+            }
+        }
+        let non_negative = [
+            ("p_b", self.p_b),
+            ("tie_epsilon", self.tie_epsilon),
+            ("grasp_top_clearance", self.grasp_top_clearance),
+            ("collision_margin", self.collision_margin),
+            ("placement_clearance", self.placement_clearance),
+        ];
+        for (field, value) in non_negative {
+            if !(value.is_finite() && value >= 0.0) {
+                return Err(ParamsError::NotPositive { field, value });
+            }
+        }
+        let n = (0.5 * PI / self.sector_width).round();
+        if n < 1.0 || (n * self.sector_width - 0.5 * PI).abs() > 1e-9 {
+            return Err(ParamsError::SectorWidth { value: self.sector_width });
+        }
+        if self.approach_samples < 2 {
+            return Err(ParamsError::TooSmall { field: "approach_samples", min: 2 });
+        }
+        if self.max_nodes < 1 {
+            return Err(ParamsError::TooSmall { field: "max_nodes", min: 1 });
+        }
+        Ok(())
+    }
+
+    /// The number of sectors per arm, n = 90 deg / alpha.
+    pub fn sector_count(&self) -> usize {
+        (0.5 * PI / self.sector_width).round() as usize
+    }
+
+    /// The approach angle phi_i = i alpha + alpha / 2 of sector i, radians.
+    pub fn phi(&self, sector: usize) -> f64 {
+        sector as f64 * self.sector_width + 0.5 * self.sector_width
+    }
+
+    /// The most a placed object may add to any sector of the target: t times the fraction.
+    pub fn placement_influence_limit(&self) -> f64 {
+        self.threshold * self.placement_influence_fraction
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn defaults_are_method_md() {
+        let p = PlannerParams::default();
+        p.validate().unwrap();
+        assert_eq!(p.sector_count(), 18);
+        assert!((p.phi(0).to_degrees() - 2.5).abs() < 1e-12);
+        assert!((p.phi(17).to_degrees() - 87.5).abs() < 1e-12);
+        assert!((p.placement_influence_limit() - 0.004).abs() < 1e-15);
+    }
+
+    #[test]
+    fn config_rejects_unknown_fields_and_bad_widths() {
+        let parsed: PlannerParams = serde_json::from_str(r#"{"threshold": 0.05}"#).unwrap();
+        assert_eq!(parsed.threshold, 0.05);
+        assert_eq!(parsed.sigma_d, 0.175);
+        assert!(serde_json::from_str::<PlannerParams>(r#"{"treshold": 0.05}"#).is_err());
+        let bad = PlannerParams { sector_width: 7.0_f64.to_radians(), ..PlannerParams::default() };
+        assert!(matches!(bad.validate(), Err(ParamsError::SectorWidth { .. })));
+    }
+}

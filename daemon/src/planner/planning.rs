@@ -1,0 +1,286 @@
+//! The entry points of the planning core: `plan`, `explain` and `best_root_p`. Each is a pure
+//! function of (world, robot, parameters, request).
+
+use super::accessibility::{histogram, is_open, Footprint};
+use super::arm::Arm;
+use super::feasibility::{Evaluator, State, Whereabouts};
+use super::grasp_poses::{grasp_poses, place_poses};
+use super::params::PlannerParams;
+use super::plan::{
+    Checks, Explanation, HistogramReport, Infeasibility, InfeasibleCode, Plan, PlanError, PlanRequest, Removal, RemovalTree,
+    Step, StepAction, TreeNode, Waypoint, WaypointKind,
+};
+use super::removal_tree::{search, SearchResult};
+use super::robot_oracle::RobotOracle;
+use super::world::World;
+
+fn check_inputs(world: &World, robot: &dyn RobotOracle, params: &PlannerParams, object: &str, arms: &[Arm], checks: Checks) -> Result<usize, PlanError> {
+    params.validate()?;
+    if arms.is_empty() {
+        return Err(PlanError::NoArms);
+    }
+    let target = world.index_of(object).ok_or_else(|| PlanError::UnknownObject { id: object.to_owned() })?;
+    if checks == Checks::Full {
+        let (expected, got) = (robot.variable_names().len(), robot.rest_configuration().len());
+        if expected != got {
+            return Err(PlanError::RobotLayout { expected, got });
+        }
+    }
+    Ok(target)
+}
+
+/// The allowed arms, right first, without repeats.
+fn normalised_arms(arms: &[Arm]) -> Vec<Arm> {
+    Arm::BOTH.into_iter().filter(|a| arms.contains(a)).collect()
+}
+
+/// Plans the removals and the grasp of `request.target` (method.md, all of it).
+pub fn plan(world: &World, robot: &dyn RobotOracle, params: &PlannerParams, request: &PlanRequest) -> Result<Plan, PlanError> {
+    let target = check_inputs(world, robot, params, &request.target, &request.arms, request.checks)?;
+    let arms = normalised_arms(&request.arms);
+    let mut ev = Evaluator::new(world, params, robot, request.checks);
+    let result = search(&mut ev, target, &arms);
+    let tree = tree_report(&ev, &result);
+    let variable_names = if request.checks == Checks::Full { robot.variable_names().to_vec() } else { Vec::new() };
+    let mut plan = Plan {
+        target: request.target.clone(),
+        arms: arms.clone(),
+        checks: request.checks,
+        variable_names,
+        infeasible: None,
+        steps: Vec::new(),
+        tree,
+        histograms: Vec::new(),
+    };
+    match result.chosen {
+        Some(leaf) => {
+            let path = result.path_to(leaf);
+            for &node in &path {
+                let removed = removed_ids(&ev, &result, node);
+                plan.histograms.extend(histogram_reports(&mut ev, &result.nodes[node].state, target, &arms, &removed));
+            }
+            plan.steps = build_steps(&mut ev, &result, &path, target);
+        }
+        None => {
+            plan.histograms.extend(histogram_reports(&mut ev, &result.nodes[0].state, target, &arms, &[]));
+            plan.infeasible = Some(infeasibility(&mut ev, &result, target, &arms));
+        }
+    }
+    Ok(plan)
+}
+
+/// Explains an object: its histograms at the root (every open sector checked), the
+/// brute-force reachability per allowed arm (with full checks), and the removal tree.
+pub fn explain(world: &World, robot: &dyn RobotOracle, params: &PlannerParams, object: &str, arms: &[Arm], checks: Checks) -> Result<Explanation, PlanError> {
+    let target = check_inputs(world, robot, params, object, arms, checks)?;
+    let arms = normalised_arms(arms);
+    let mut ev = Evaluator::new(world, params, robot, checks);
+    let histograms = histogram_reports(&mut ev, &State::perceived(world.objects().len()), target, &arms, &[]);
+    let reachability = match checks {
+        Checks::Full => arms.iter().map(|&arm| ev.brute_force_reachability(target, arm)).collect(),
+        Checks::Heuristic => Vec::new(),
+    };
+    let result = search(&mut ev, target, &arms);
+    let tree = tree_report(&ev, &result);
+    let infeasible = if result.chosen.is_none() { Some(infeasibility(&mut ev, &result, target, &arms)) } else { None };
+    Ok(Explanation { object: object.to_owned(), histograms, reachability, tree, infeasible })
+}
+
+/// The smallest p(i) of `object` over every sector of the allowed `arms` in the world as
+/// perceived (no IK, no collision): a cheap measure of how accessible it is, for choosing
+/// among objects an ambiguous command names. None for an unknown object or one on the base
+/// axis.
+pub fn best_root_p(world: &World, params: &PlannerParams, object: &str, arms: &[Arm]) -> Option<f64> {
+    let k = world.index_of(object)?;
+    let objects = world.objects();
+    let target = Footprint { centre: objects[k].centre(), radius: objects[k].footprint_radius() };
+    let others: Vec<Footprint> = objects
+        .iter()
+        .enumerate()
+        .filter(|&(j, _)| j != k)
+        .map(|(_, o)| Footprint { centre: o.centre(), radius: o.footprint_radius() })
+        .collect();
+    normalised_arms(arms)
+        .into_iter()
+        .filter_map(|arm| histogram(params, arm, &target, &others))
+        .flat_map(|p| p.into_iter())
+        .reduce(f64::min)
+}
+
+fn removed_ids(ev: &Evaluator<'_>, result: &SearchResult, node: usize) -> Vec<String> {
+    result.nodes[node].removed.iter().map(|&k| ev.world.objects()[k].id.clone()).collect()
+}
+
+fn histogram_reports(ev: &mut Evaluator<'_>, state: &State, target: usize, arms: &[Arm], removed: &[String]) -> Vec<HistogramReport> {
+    let params = ev.params;
+    let n = params.sector_count();
+    Arm::BOTH
+        .into_iter()
+        .map(|arm| {
+            let (p, ik, collision_free) = if arms.contains(&arm) {
+                let access = ev.arm_access(state, target, arm, true);
+                (access.p, access.ik, access.collision_free)
+            } else {
+                (ev.histogram(state, target, arm), vec![None; n], vec![None; n])
+            };
+            HistogramReport {
+                object: ev.world.objects()[target].id.clone(),
+                arm,
+                removed: removed.to_vec(),
+                phi: (0..n).map(|i| params.phi(i)).collect(),
+                open: p.iter().map(|&v| is_open(params, v)).collect(),
+                p,
+                ik,
+                collision_free,
+                threshold: params.threshold,
+            }
+        })
+        .collect()
+}
+
+fn tree_report(ev: &Evaluator<'_>, result: &SearchResult) -> RemovalTree {
+    let nodes = result
+        .nodes
+        .iter()
+        .enumerate()
+        .map(|(id, node)| TreeNode {
+            id,
+            parent: node.parent,
+            depth: node.removed.len(),
+            removed: removed_ids(ev, result, id),
+            removal: node.removal.map(|(k, choice, spot)| {
+                let c = ev.spot_centre(spot);
+                Removal { object: ev.world.objects()[k].id.clone(), arm: choice.arm, sector: choice.sector, p: choice.p, place: [c.x, c.y] }
+            }),
+            leaf: node.target.is_some(),
+            target_p: node.target.map(|c| c.p),
+        })
+        .collect();
+    RemovalTree { nodes, leaves: result.leaves.clone(), chosen_leaf: result.chosen, budget_spent: result.budget_spent }
+}
+
+fn build_steps(ev: &mut Evaluator<'_>, result: &SearchResult, path: &[usize], target: usize) -> Vec<Step> {
+    let params = ev.params;
+    let mut steps = Vec::new();
+    for &node in &path[1..] {
+        let (k, choice, spot) = result.nodes[node].removal.expect("non-root nodes record their removal");
+        let object = &ev.world.objects()[k];
+        let u = ev.approach(k, choice.arm, choice.sector);
+        let grasp = grasp_poses(params, object, &u);
+        let c = ev.spot_centre(spot);
+        let place = place_poses(params, object, &u, &c);
+        let configs = ev.grasp_configs(k, choice.arm, choice.sector);
+        let place_configs = if configs.is_some() { ev.place_configs(k, choice.arm, choice.sector, spot) } else { None };
+        let (g, pl) = (configs.as_ref(), place_configs.as_ref());
+        let waypoints = vec![
+            Waypoint { kind: WaypointKind::Pregrasp, tcp: grasp.pregrasp, joints: g.map(|g| g.pregrasp.clone()) },
+            Waypoint { kind: WaypointKind::Grasp, tcp: grasp.grasp, joints: g.map(|g| g.grasp.clone()) },
+            Waypoint { kind: WaypointKind::Lift, tcp: grasp.lift, joints: g.map(|g| g.lift.clone()) },
+            Waypoint { kind: WaypointKind::PlaceAbove, tcp: place.place_above, joints: pl.map(|p| p.place_above.clone()) },
+            Waypoint { kind: WaypointKind::Place, tcp: place.place, joints: pl.map(|p| p.place.clone()) },
+            Waypoint { kind: WaypointKind::Retreat, tcp: place.retreat, joints: pl.map(|p| p.retreat.clone()) },
+        ];
+        steps.push(Step {
+            action: StepAction::Remove,
+            object: object.id.clone(),
+            arm: choice.arm,
+            sector: choice.sector,
+            phi: params.phi(choice.sector),
+            p: choice.p,
+            place: Some([c.x, c.y]),
+            waypoints,
+        });
+    }
+    let leaf = *path.last().expect("paths start at the root");
+    let choice = result.nodes[leaf].target.expect("the chosen leaf has a target choice");
+    let object = &ev.world.objects()[target];
+    let u = ev.approach(target, choice.arm, choice.sector);
+    let grasp = grasp_poses(params, object, &u);
+    let configs = ev.grasp_configs(target, choice.arm, choice.sector);
+    let g = configs.as_ref();
+    steps.push(Step {
+        action: StepAction::Grasp,
+        object: object.id.clone(),
+        arm: choice.arm,
+        sector: choice.sector,
+        phi: params.phi(choice.sector),
+        p: choice.p,
+        place: None,
+        waypoints: vec![
+            Waypoint { kind: WaypointKind::Pregrasp, tcp: grasp.pregrasp, joints: g.map(|g| g.pregrasp.clone()) },
+            Waypoint { kind: WaypointKind::Grasp, tcp: grasp.grasp, joints: g.map(|g| g.grasp.clone()) },
+            Waypoint { kind: WaypointKind::Lift, tcp: grasp.lift, joints: g.map(|g| g.lift.clone()) },
+        ],
+    });
+    steps
+}
+
+/// Why the search found no leaf. The target is looked at with every movable object gone:
+/// - no open sector then: unmovable objects block it (`UnmovableBlocker`, naming them);
+/// - open sectors, but each fails IK or collides with unmovable objects only: if some open
+///   sector reaches IK and is blocked by unmovable objects alone, `UnmovableBlocker`,
+///   otherwise `UnreachableTarget`;
+/// - accessible then: the movable blockers cannot all be taken away, and every removal
+///   sequence leaves the target inaccessible (`UnreachableTarget`).
+///
+/// A search stopped by a limit is `BudgetSpent`.
+fn infeasibility(ev: &mut Evaluator<'_>, result: &SearchResult, target: usize, arms: &[Arm]) -> Infeasibility {
+    let id = ev.world.objects()[target].id.clone();
+    if result.budget_spent {
+        return Infeasibility {
+            code: InfeasibleCode::BudgetSpent,
+            message: format!(
+                "no removal sequence frees {id:?} within max_depth {} and max_nodes {} ({} nodes made)",
+                ev.params.max_depth,
+                ev.params.max_nodes,
+                result.nodes.len()
+            ),
+            blockers: Vec::new(),
+        };
+    }
+    let n = ev.world.objects().len();
+    let mut clear = State::perceived(n);
+    for (j, o) in ev.world.objects().iter().enumerate() {
+        if j != target && o.movable {
+            clear.whereabouts[j] = Whereabouts::Absent;
+        }
+    }
+    let names = |ev: &Evaluator<'_>, ks: &[usize]| -> Vec<String> { ks.iter().map(|&k| ev.world.objects()[k].id.clone()).collect() };
+    let mut any_open = false;
+    let mut accessible = false;
+    let mut blocked_by_unmovable = false;
+    for &arm in arms {
+        let access = ev.arm_access(&clear, target, arm, true);
+        any_open |= access.p.iter().any(|&p| is_open(ev.params, p));
+        accessible |= access.chosen.is_some();
+        for sector in 0..access.p.len() {
+            if access.ik[sector] == Some(true) && access.collision_free[sector] == Some(false) {
+                blocked_by_unmovable |= ev.sector_blocked_by_objects_only(target, arm, sector);
+            }
+        }
+    }
+    if !any_open || (!accessible && blocked_by_unmovable) {
+        let influencers = ev.unmovable_influencers(target, arms);
+        let blockers = names(ev, &influencers);
+        return Infeasibility {
+            code: InfeasibleCode::UnmovableBlocker,
+            message: format!("no accessible removal frees {id:?}: it is blocked by unmovable objects {blockers:?}"),
+            blockers,
+        };
+    }
+    if !accessible {
+        return Infeasibility {
+            code: InfeasibleCode::UnreachableTarget,
+            message: format!("{id:?} has open sectors, but none passes IK and collision checks for arms {arms:?}"),
+            blockers: Vec::new(),
+        };
+    }
+    Infeasibility {
+        code: InfeasibleCode::UnreachableTarget,
+        message: format!(
+            "{id:?} would be accessible with the movable objects gone, but no sequence of accessible, placeable removals frees it ({} nodes made)",
+            result.nodes.len()
+        ),
+        blockers: Vec::new(),
+    }
+}

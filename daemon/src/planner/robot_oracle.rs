@@ -1,0 +1,81 @@
+//! The robot as the planning core sees it: inverse and forward kinematics, joint limits and
+//! collision queries behind one trait, so that the core can be tested with a simple robot and
+//! run with the URDF robot unchanged.
+
+use nalgebra::Isometry3;
+
+use super::arm::Arm;
+use super::world::{Object, Table};
+
+/// What a configuration is checked against: the table (when present) and the objects of one
+/// state of the world. The robot's own links are always checked against each other.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ObstacleScene {
+    /// The table, or none to check against the objects alone.
+    pub table: Option<Table>,
+    /// The objects, at their positions in this state.
+    pub objects: Vec<Object>,
+}
+
+/// What a robot link touched.
+#[derive(Debug, Clone, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub enum Obstacle {
+    /// The table.
+    Table,
+    /// The object with this id.
+    Object(String),
+    /// Another link of the robot (self-collision), by link name.
+    RobotLink(String),
+}
+
+/// One contact: a robot link closer than the margin to an obstacle.
+#[derive(Debug, Clone, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub struct Contact {
+    /// The robot link, by name.
+    pub link: String,
+    /// The arm whose hand the link belongs to, when it is a hand link.
+    pub hand_of: Option<Arm>,
+    /// What it touched.
+    pub obstacle: Obstacle,
+}
+
+impl Contact {
+    /// Whether method.md allows this contact: the hand of `arm` touching object `object`.
+    pub fn is_allowed_hand_touch(&self, arm: Arm, object: &str) -> bool {
+        self.hand_of == Some(arm) && matches!(&self.obstacle, Obstacle::Object(id) if id == object)
+    }
+}
+
+/// A robot's kinematics and collision model. Every method is a pure function of its inputs
+/// (an IK solver that samples must seed its generator from its inputs), so plans are
+/// reproducible bit for bit.
+pub trait RobotOracle {
+    /// Names of the configuration variables, in the order of `q` (`RobotModel::variables`).
+    fn variable_names(&self) -> &[String];
+
+    /// Both arms at rest, the torso at its posture.
+    fn rest_configuration(&self) -> Vec<f64>;
+
+    /// A full configuration that puts `arm`'s TCP at `tcp`, changing only that arm's joints
+    /// of `seed` (and the torso's when the robot lets IK move it), within joint limits; none
+    /// when no solution is found.
+    fn solve_ik(&self, arm: Arm, tcp: &Isometry3<f64>, seed: &[f64]) -> Option<Vec<f64>>;
+
+    /// The world pose of `arm`'s TCP at configuration `q`.
+    fn tcp_pose(&self, arm: Arm, q: &[f64]) -> Isometry3<f64>;
+
+    /// Whether every variable of `q` is within its limits.
+    fn within_limits(&self, q: &[f64]) -> bool;
+
+    /// Every contact closer than `margin` of the robot at `q` with the scene and with itself,
+    /// each (link, obstacle) pair once, sorted.
+    fn collisions(&self, q: &[f64], scene: &ObstacleScene, margin: f64) -> Vec<Contact>;
+
+    /// Whether `q` is free of contacts other than the hand of `allow`'s arm touching its
+    /// object. Implementations may override this with an early exit.
+    fn is_free(&self, q: &[f64], scene: &ObstacleScene, margin: f64, allow: Option<(Arm, &str)>) -> bool {
+        self.collisions(q, scene, margin)
+            .iter()
+            .all(|c| allow.is_some_and(|(arm, object)| c.is_allowed_hand_touch(arm, object)))
+    }
+}

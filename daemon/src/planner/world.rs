@@ -1,0 +1,339 @@
+//! The planner's world: the table and the upright objects on it, validated once so that the
+//! rest of the planner can trust every number.
+//!
+//! Objects are kept sorted by id (byte order): the removal tree expands children "in id
+//! order" (method.md), and a sorted list makes that order the index order.
+
+use std::collections::{BTreeMap, BTreeSet};
+
+use nalgebra::Vector2;
+use thiserror::Error;
+
+/// Largest |x| or |y| of an object's position, metres: anything farther is a perception error.
+pub const MAX_COORDINATE: f64 = 5.0;
+/// Largest size of an object (radius, height, edge), metres.
+pub const MAX_SIZE: f64 = 2.0;
+
+/// Why a world (or one object of it) was refused. Every variant names the object and field.
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum WorldError {
+    /// An object without an id.
+    #[error("an object has an empty id")]
+    EmptyId,
+    /// Two objects share an id.
+    #[error("two objects have the id {id:?}")]
+    DuplicateId {
+        /// The repeated id.
+        id: String,
+    },
+    /// A NaN or infinity.
+    #[error("object {object:?}: {field} is not a finite number ({value})")]
+    NotFinite {
+        /// The object's id ("table" for the table).
+        object: String,
+        /// The field ("position.x", "shape.radius").
+        field: &'static str,
+        /// The value given.
+        value: f64,
+    },
+    /// A size that is zero or negative.
+    #[error("object {object:?}: {field} must be positive, got {value}")]
+    NotPositive {
+        /// The object's id ("table" for the table).
+        object: String,
+        /// The field.
+        field: &'static str,
+        /// The value given.
+        value: f64,
+    },
+    /// A number outside the sane bounds.
+    #[error("object {object:?}: {field} = {value} is outside [-{limit}, {limit}]")]
+    OutOfBounds {
+        /// The object's id.
+        object: String,
+        /// The field.
+        field: &'static str,
+        /// The value given.
+        value: f64,
+        /// The bound on its magnitude.
+        limit: f64,
+    },
+    /// The footprint centre is not over the table.
+    #[error("object {object:?}: footprint centre ({x}, {y}) is not on the table")]
+    OffTable {
+        /// The object's id.
+        object: String,
+        /// x of the centre.
+        x: f64,
+        /// y of the centre.
+        y: f64,
+    },
+    /// A table whose extent is empty or whose numbers are unusable.
+    #[error("table: {field} is invalid ({detail})")]
+    BadTable {
+        /// The field ("x", "y", "thickness").
+        field: &'static str,
+        /// What is wrong.
+        detail: String,
+    },
+}
+
+/// The table: an axis-aligned box whose top face is z = 0 (method.md, "World").
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Table {
+    /// [min, max] of the top face along world x, metres.
+    pub x: [f64; 2],
+    /// [min, max] of the top face along world y, metres.
+    pub y: [f64; 2],
+    /// Thickness below z = 0, metres.
+    pub thickness: f64,
+}
+
+impl Default for Table {
+    /// method.md's default table: x in [0.30, 1.10], y in [-0.80, 0.80], 0.05 thick.
+    fn default() -> Self {
+        Self { x: [0.30, 1.10], y: [-0.80, 0.80], thickness: 0.05 }
+    }
+}
+
+impl Table {
+    /// Checks the extent and thickness.
+    pub fn validate(&self) -> Result<(), WorldError> {
+        for (field, range) in [("x", self.x), ("y", self.y)] {
+            if !range.iter().all(|v| v.is_finite()) || range[0] >= range[1] {
+                return Err(WorldError::BadTable { field, detail: format!("range {range:?}") });
+            }
+        }
+        if !self.thickness.is_finite() || self.thickness <= 0.0 {
+            return Err(WorldError::BadTable { field: "thickness", detail: format!("{}", self.thickness) });
+        }
+        Ok(())
+    }
+
+    /// Whether the point (x, y) lies on the top face.
+    pub fn contains_point(&self, x: f64, y: f64) -> bool {
+        x >= self.x[0] && x <= self.x[1] && y >= self.y[0] && y <= self.y[1]
+    }
+
+    /// Whether a footprint circle of radius `r` at (x, y) lies inside the top face.
+    pub fn contains_circle(&self, x: f64, y: f64, r: f64) -> bool {
+        x - r >= self.x[0] && x + r <= self.x[1] && y - r >= self.y[0] && y + r <= self.y[1]
+    }
+}
+
+/// An object's upright bounding shape.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Shape {
+    /// A vertical cylinder standing on its base.
+    Cylinder {
+        /// Radius, metres.
+        radius: f64,
+        /// Height, metres.
+        height: f64,
+    },
+    /// A box standing on its base, turned by `yaw` about world z.
+    Box {
+        /// Edge lengths along the box's x, y, z, metres.
+        size: [f64; 3],
+        /// Rotation about world z, radians.
+        yaw: f64,
+    },
+}
+
+impl Shape {
+    /// The radius of the footprint circle the 2-D analysis uses: the cylinder's radius, or the
+    /// circle circumscribing the box's footprint (method.md).
+    pub fn footprint_radius(&self) -> f64 {
+        match *self {
+            Shape::Cylinder { radius, .. } => radius,
+            Shape::Box { size, .. } => 0.5 * size[0].hypot(size[1]),
+        }
+    }
+
+    /// The shape's height, metres.
+    pub fn height(&self) -> f64 {
+        match *self {
+            Shape::Cylinder { height, .. } => height,
+            Shape::Box { size, .. } => size[2],
+        }
+    }
+}
+
+/// One object on the table.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Object {
+    /// Unique id.
+    pub id: String,
+    /// What it is ("bottle").
+    pub label: String,
+    /// Free attributes such as `color`.
+    pub attributes: BTreeMap<String, String>,
+    /// Whether the robot may move it out of the way.
+    pub movable: bool,
+    /// x, y of the footprint centre and z of the base, world frame, metres.
+    pub position: [f64; 3],
+    /// The upright bounding shape.
+    pub shape: Shape,
+}
+
+impl Object {
+    /// The footprint centre (x, y).
+    pub fn centre(&self) -> Vector2<f64> {
+        Vector2::new(self.position[0], self.position[1])
+    }
+
+    /// The footprint radius of the 2-D analysis.
+    pub fn footprint_radius(&self) -> f64 {
+        self.shape.footprint_radius()
+    }
+
+    /// The same object moved to footprint centre (x, y), base height unchanged.
+    pub fn moved_to(&self, x: f64, y: f64) -> Object {
+        let mut moved = self.clone();
+        moved.position[0] = x;
+        moved.position[1] = y;
+        moved
+    }
+
+    /// Checks every number of the object against the sane bounds and the table.
+    pub fn validate(&self, table: &Table) -> Result<(), WorldError> {
+        if self.id.is_empty() {
+            return Err(WorldError::EmptyId);
+        }
+        let object = || self.id.clone();
+        let finite = |field: &'static str, value: f64| {
+            if value.is_finite() {
+                Ok(())
+            } else {
+                Err(WorldError::NotFinite { object: object(), field, value })
+            }
+        };
+        let bounded = |field: &'static str, value: f64, limit: f64| {
+            finite(field, value)?;
+            if value.abs() <= limit {
+                Ok(())
+            } else {
+                Err(WorldError::OutOfBounds { object: object(), field, value, limit })
+            }
+        };
+        let size = |field: &'static str, value: f64| {
+            bounded(field, value, MAX_SIZE)?;
+            if value > 0.0 {
+                Ok(())
+            } else {
+                Err(WorldError::NotPositive { object: object(), field, value })
+            }
+        };
+        bounded("position.x", self.position[0], MAX_COORDINATE)?;
+        bounded("position.y", self.position[1], MAX_COORDINATE)?;
+        bounded("position.z", self.position[2], MAX_SIZE)?;
+        match self.shape {
+            Shape::Cylinder { radius, height } => {
+                size("shape.radius", radius)?;
+                size("shape.height", height)?;
+            }
+            Shape::Box { size: s, yaw } => {
+                size("shape.size.x", s[0])?;
+                size("shape.size.y", s[1])?;
+                size("shape.size.z", s[2])?;
+                bounded("shape.yaw", yaw, 100.0)?;
+            }
+        }
+        if !table.contains_point(self.position[0], self.position[1]) {
+            return Err(WorldError::OffTable { object: object(), x: self.position[0], y: self.position[1] });
+        }
+        Ok(())
+    }
+}
+
+/// A validated world: the table and the objects on it, sorted by id.
+#[derive(Debug, Clone, PartialEq)]
+pub struct World {
+    table: Table,
+    objects: Vec<Object>,
+}
+
+impl World {
+    /// Validates the table and every object (unique ids, finite numbers, positive and sane
+    /// sizes, footprint centres on the table) and sorts the objects by id.
+    pub fn new(table: Table, mut objects: Vec<Object>) -> Result<Self, WorldError> {
+        table.validate()?;
+        let mut seen = BTreeSet::new();
+        for o in &objects {
+            o.validate(&table)?;
+            if !seen.insert(o.id.as_str()) {
+                return Err(WorldError::DuplicateId { id: o.id.clone() });
+            }
+        }
+        objects.sort_by(|a, b| a.id.cmp(&b.id));
+        Ok(Self { table, objects })
+    }
+
+    /// The table.
+    pub fn table(&self) -> &Table {
+        &self.table
+    }
+
+    /// The objects, sorted by id.
+    pub fn objects(&self) -> &[Object] {
+        &self.objects
+    }
+
+    /// The index (in [`World::objects`]) of the object with this id.
+    pub fn index_of(&self, id: &str) -> Option<usize> {
+        self.objects.binary_search_by(|o| o.id.as_str().cmp(id)).ok()
+    }
+
+    /// The object with this id.
+    pub fn object(&self, id: &str) -> Option<&Object> {
+        self.index_of(id).map(|i| &self.objects[i])
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn cylinder(id: &str, x: f64, y: f64) -> Object {
+        Object {
+            id: id.into(),
+            label: "cup".into(),
+            attributes: BTreeMap::new(),
+            movable: true,
+            position: [x, y, 0.0],
+            shape: Shape::Cylinder { radius: 0.04, height: 0.1 },
+        }
+    }
+
+    #[test]
+    fn objects_are_sorted_and_found_by_id() {
+        let w = World::new(Table::default(), vec![cylinder("b", 0.5, 0.0), cylinder("a", 0.6, 0.1)]).unwrap();
+        assert_eq!(w.objects()[0].id, "a");
+        assert_eq!(w.index_of("b"), Some(1));
+        assert!(w.object("c").is_none());
+    }
+
+    #[test]
+    fn bad_objects_are_refused_with_their_field() {
+        let t = Table::default();
+        let dup = World::new(t, vec![cylinder("a", 0.5, 0.0), cylinder("a", 0.6, 0.1)]);
+        assert_eq!(dup, Err(WorldError::DuplicateId { id: "a".into() }));
+        let mut nan = cylinder("n", 0.5, 0.0);
+        nan.position[1] = f64::NAN;
+        assert!(matches!(nan.validate(&t), Err(WorldError::NotFinite { field: "position.y", .. })));
+        let mut neg = cylinder("r", 0.5, 0.0);
+        neg.shape = Shape::Cylinder { radius: -0.1, height: 0.1 };
+        assert!(matches!(neg.validate(&t), Err(WorldError::NotPositive { field: "shape.radius", .. })));
+        let mut big = cylinder("h", 0.5, 0.0);
+        big.shape = Shape::Box { size: [0.1, 3.0, 0.1], yaw: 0.0 };
+        assert!(matches!(big.validate(&t), Err(WorldError::OutOfBounds { field: "shape.size.y", .. })));
+        assert!(matches!(cylinder("f", 7.0, 0.0).validate(&t), Err(WorldError::OutOfBounds { field: "position.x", .. })));
+        assert!(matches!(cylinder("o", 0.1, 0.0).validate(&t), Err(WorldError::OffTable { .. })));
+    }
+
+    #[test]
+    fn box_footprint_is_the_circumscribed_circle() {
+        let s = Shape::Box { size: [0.06, 0.08, 0.2], yaw: 0.3 };
+        assert!((s.footprint_radius() - 0.05).abs() < 1e-15);
+    }
+}
