@@ -7,6 +7,8 @@ pub mod collision;
 pub mod kinematics;
 pub mod robot_model;
 pub mod robot_spec;
+
+// The planning core.
 pub mod accessibility;
 pub mod feasibility;
 pub mod grasp_frame;
@@ -15,6 +17,7 @@ pub mod params;
 pub mod placement;
 pub mod plan;
 pub mod planning;
+pub mod random_scene;
 pub mod reach_sphere_robot;
 pub mod reachability;
 pub mod removal_tree;

@@ -7,7 +7,11 @@
 //! - `max_depth` is the deepest layer made; a non-empty last layer without a leaf is "budget
 //!   spent";
 //! - the removed-set check happens before a child is evaluated, and a set counts as made only
-//!   once its node exists (a child that turned out inaccessible does not claim its set).
+//!   once its node exists (a child that turned out inaccessible does not claim its set);
+//! - a child's arm and sector are chosen by accessibility first; its placement is then
+//!   searched for that arm and sector (an object with no admissible spot is not a child);
+//! - the search is not started when the target is inaccessible with every movable object
+//!   gone: no removal can help then, and the answer names the true reason at once.
 
 use std::cmp::Ordering;
 use std::collections::HashSet;
@@ -68,6 +72,16 @@ pub fn search(ev: &mut Evaluator<'_>, target: usize, arms: &[Arm]) -> SearchResu
         return SearchResult { nodes, leaves: vec![0], chosen: Some(0), budget_spent: false };
     }
     let movable: Vec<usize> = (0..n).filter(|&k| k != target && ev.world.objects()[k].movable).collect();
+    // Every state holds at least the unmovable objects, and histogram terms and contacts only
+    // add up: a target that is inaccessible with every movable object gone stays so whatever
+    // is removed, and the search would only spend its budget.
+    let mut clear = State::perceived(n);
+    for &k in &movable {
+        clear.whereabouts[k] = Whereabouts::Absent;
+    }
+    if !movable.is_empty() && ev.object_choice(&clear, target, arms).is_none() {
+        return SearchResult { nodes, leaves: Vec::new(), chosen: None, budget_spent: false };
+    }
     let mut layer = vec![0usize];
     let mut budget_spent = false;
     for _depth in 1..=ev.params.max_depth {

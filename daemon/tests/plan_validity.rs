@@ -1,0 +1,125 @@
+//! Full-mode plans are valid: on every fixture and on 200 seeded random scenes, an independent
+//! validator re-derives every waypoint, collision rule, accessibility order and reason.
+//! The robot is the reach-sphere robot, whose every answer can be checked by hand.
+
+mod plan_validator;
+
+use clearway::convert::{plan_to_msg, world_from_scene};
+use clearway::planner::arm::Arm;
+use clearway::planner::params::PlannerParams;
+use clearway::planner::plan::{Checks, InfeasibleCode, PlanRequest};
+use clearway::planner::planning::plan;
+use clearway::planner::random_scene::{random_scene, SceneSpec, TARGET_ID};
+use clearway::planner::reach_sphere_robot::ReachSphereRobot;
+use clearway::planner::world::{Table, World};
+use clearway_proto::{PlanOutcome, SceneMsg};
+use plan_validator::Validator;
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+fn fixture_world(name: &str) -> (World, serde_json::Value) {
+    let path = format!("{}/../tests/fixtures/scenes/{name}.json", env!("CARGO_MANIFEST_DIR"));
+    let f: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
+    let scene: SceneMsg = serde_json::from_value(f["scene"].clone()).unwrap();
+    (world_from_scene(&scene, &Table::default()).unwrap(), f)
+}
+
+fn arms_of(f: &serde_json::Value) -> Vec<Arm> {
+    f["request"]["arms"].as_array().unwrap().iter().map(|a| if a == "right" { Arm::Right } else { Arm::Left }).collect()
+}
+
+#[test]
+fn full_plans_on_the_fixtures_are_valid() {
+    let robot = ReachSphereRobot::default();
+    let params = PlannerParams::default();
+    for name in ["paper-exp1", "clutter-20", "free", "walled"] {
+        let (world, f) = fixture_world(name);
+        let request = PlanRequest { target: f["request"]["target"].as_str().unwrap().into(), arms: arms_of(&f), checks: Checks::Full };
+        let plan = plan(&world, &robot, &params, &request).unwrap();
+        let msg = plan_to_msg(&plan, "", 0);
+        let v = Validator { world: &world, robot: &robot, params: &params, arms: request.arms.clone() };
+        v.validate(&msg).unwrap_or_else(|e| panic!("{name}: {e}"));
+        if name != "walled" {
+            assert_eq!(msg.status, PlanOutcome::Ok, "{name}: {:?}", msg.reason);
+        }
+    }
+}
+
+#[test]
+fn paper_exp1_in_full_mode_removes_1_then_2() {
+    let robot = ReachSphereRobot::default();
+    let (world, f) = fixture_world("paper-exp1");
+    let request = PlanRequest { target: "T".into(), arms: arms_of(&f), checks: Checks::Full };
+    let plan = plan(&world, &robot, &PlannerParams::default(), &request).unwrap();
+    let order: Vec<&str> = plan.steps.iter().map(|s| s.object.as_str()).collect();
+    assert_eq!(order, ["1", "2", "T"]);
+    assert!(plan.steps.iter().all(|s| s.arm == Arm::Right));
+}
+
+#[test]
+fn random_scenes_give_valid_plans() {
+    let robot = ReachSphereRobot::default();
+    let params = PlannerParams::default();
+    let mut rng = ChaCha8Rng::seed_from_u64(20061009);
+    let (mut ok, mut removals, mut infeasible) = (0, 0, [0usize; 3]);
+    for scene in 0..200 {
+        let spec = SceneSpec { others: rng.gen_range(2..30), spread: rng.gen_range(0.15..0.35), ..SceneSpec::default() };
+        let world = random_scene(&mut rng, &spec);
+        let arms = match scene % 4 {
+            0 => vec![Arm::Right],
+            1 => vec![Arm::Left],
+            _ => vec![Arm::Right, Arm::Left],
+        };
+        let request = PlanRequest { target: TARGET_ID.into(), arms: arms.clone(), checks: Checks::Full };
+        let plan = plan(&world, &robot, &params, &request).unwrap();
+        let msg = plan_to_msg(&plan, "", 0);
+        let v = Validator { world: &world, robot: &robot, params: &params, arms };
+        v.validate(&msg).unwrap_or_else(|e| panic!("scene {scene} ({} objects): {e}", world.objects().len()));
+        match &plan.infeasible {
+            None => {
+                ok += 1;
+                removals += plan.steps.len() - 1;
+            }
+            Some(r) => {
+                infeasible[match r.code {
+                    InfeasibleCode::UnmovableBlocker => 0,
+                    InfeasibleCode::UnreachableTarget => 1,
+                    InfeasibleCode::BudgetSpent => 2,
+                }] += 1
+            }
+        }
+    }
+    // The sample must exercise removals and infeasible answers, not only free targets.
+    assert!(ok > 50 && removals > 50, "ok {ok}, removals {removals}, infeasible {infeasible:?}");
+    println!("ok {ok}, removals {removals}, infeasible (unmovable, unreachable, budget) {infeasible:?}");
+}
+
+#[test]
+fn the_same_request_gives_the_same_json() {
+    let robot = ReachSphereRobot::default();
+    let params = PlannerParams::default();
+    let (world, _) = fixture_world("clutter-20");
+    for checks in [Checks::Full, Checks::Heuristic] {
+        let request = PlanRequest { target: "bottle_1".into(), arms: vec![Arm::Right, Arm::Left], checks };
+        let a = serde_json::to_string(&plan_to_msg(&plan(&world, &robot, &params, &request).unwrap(), "", 0)).unwrap();
+        let b = serde_json::to_string(&plan_to_msg(&plan(&world, &robot, &params, &request).unwrap(), "", 0)).unwrap();
+        assert_eq!(a, b);
+    }
+}
+
+#[test]
+fn limits_make_the_answer_budget_spent() {
+    let robot = ReachSphereRobot::default();
+    let (world, _) = fixture_world("clutter-20");
+    let request = PlanRequest { target: "bottle_1".into(), arms: vec![Arm::Right, Arm::Left], checks: Checks::Heuristic };
+    for params in [PlannerParams { max_depth: 2, ..PlannerParams::default() }, PlannerParams { max_nodes: 5, ..PlannerParams::default() }] {
+        let plan = plan(&world, &robot, &params, &request).unwrap();
+        let reason = plan.infeasible.as_ref().expect("three removals are needed");
+        assert_eq!(reason.code, InfeasibleCode::BudgetSpent);
+        assert!(plan.tree.budget_spent);
+        assert!(plan.tree.nodes.len() <= params.max_nodes);
+        assert!(plan.tree.nodes.iter().all(|n| n.depth <= params.max_depth));
+        let msg = plan_to_msg(&plan, "", 0);
+        Validator { world: &world, robot: &robot, params: &params, arms: request.arms.clone() }.validate(&msg).unwrap();
+    }
+}
