@@ -1,18 +1,163 @@
-//! `clearwayd plan`: placeholder, replaced by its owner.
+//! `clearwayd plan`: plans offline for a scene file and prints the plan as JSON, in the form
+//! the daemon publishes (`clearway_proto::PlanMsg`, plan_id "" and world_revision 0).
+//!
+//! `clearwayd plan --scene FILE --target ID [--arms right,left] [--checks heuristic|full]
+//! [--explain] [--params FILE] [--robot justin|reach-sphere]`. The scene file is a bare scene
+//! or a fixture (whose `scene` key holds it; its `request.target` is then the default target).
+//! `--explain` prints the explanation (histograms, brute-force reachability, removal tree)
+//! instead of the plan. `--params` reads the planner parameters (JSON5, the config's
+//! `planner` section).
+
+use std::io::Write;
+use std::path::PathBuf;
+
+use clap::ValueEnum;
+use clearway_proto::SceneMsg;
+
+use crate::convert::{explanation_to_msg, plan_to_msg, world_from_scene};
+use crate::planner::arm::Arm;
+use crate::planner::params::PlannerParams;
+use crate::planner::plan::{Checks, PlanError, PlanRequest};
+use crate::planner::planning::{explain, plan};
+use crate::planner::reach_sphere_robot::ReachSphereRobot;
+use crate::planner::robot_oracle::RobotOracle;
+use crate::planner::world::{Table, WorldError};
+
+/// An arm on the command line.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum ArmArg {
+    /// The right arm.
+    Right,
+    /// The left arm.
+    Left,
+}
+
+/// The checks on the command line.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum ChecksArg {
+    /// Open sectors only, no IK, no collision.
+    Heuristic,
+    /// IK and collision (default).
+    Full,
+}
+
+/// The robot that answers IK and collision.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum RobotArg {
+    /// The simple reach-sphere robot (for tests of the planning logic).
+    ReachSphere,
+}
 
 /// Arguments of `clearwayd plan`.
 #[derive(Debug, clap::Args)]
-pub struct PlanArgs {}
+pub struct PlanArgs {
+    /// A scene file (JSON): a bare scene, or a fixture with a `scene` key.
+    #[arg(long)]
+    pub scene: PathBuf,
+    /// The target's id (default: the fixture's `request.target`).
+    #[arg(long)]
+    pub target: Option<String>,
+    /// Arms allowed, comma-separated (default both).
+    #[arg(long, value_enum, value_delimiter = ',', default_values_t = [ArmArg::Right, ArmArg::Left])]
+    pub arms: Vec<ArmArg>,
+    /// Which checks decide feasibility.
+    #[arg(long, value_enum, default_value_t = ChecksArg::Full)]
+    pub checks: ChecksArg,
+    /// Print the explanation (histograms, reachability, tree) instead of the plan.
+    #[arg(long)]
+    pub explain: bool,
+    /// Planner parameters (JSON5 object with the fields of the `planner` config section).
+    #[arg(long)]
+    pub params: Option<PathBuf>,
+    /// The robot.
+    #[arg(long, value_enum, default_value_t = RobotArg::ReachSphere)]
+    pub robot: RobotArg,
+}
 
 /// Why `clearwayd plan` failed.
 #[derive(Debug, thiserror::Error)]
 pub enum PlanCliError {
-    /// Not built yet.
-    #[error("clearwayd plan is not built yet")]
-    NotBuilt,
+    /// A file could not be read.
+    #[error("cannot read {path}: {source}")]
+    Read {
+        /// The file.
+        path: PathBuf,
+        /// The I/O error.
+        source: std::io::Error,
+    },
+    /// A file is not what it should be.
+    #[error("{path}: {message}")]
+    Parse {
+        /// The file.
+        path: PathBuf,
+        /// What is wrong.
+        message: String,
+    },
+    /// No `--target` and no fixture request to take it from.
+    #[error("no --target given and {path} has no request.target")]
+    NoTarget {
+        /// The scene file.
+        path: PathBuf,
+    },
+    /// The scene is not a valid world.
+    #[error(transparent)]
+    World(#[from] WorldError),
+    /// The planner could not answer.
+    #[error(transparent)]
+    Plan(#[from] PlanError),
+    /// Writing the answer failed.
+    #[error("cannot write the answer: {0}")]
+    Write(#[from] std::io::Error),
+}
+
+fn read(path: &PathBuf) -> Result<String, PlanCliError> {
+    std::fs::read_to_string(path).map_err(|source| PlanCliError::Read { path: path.clone(), source })
 }
 
 /// Runs `clearwayd plan`.
-pub fn run(_args: &PlanArgs) -> Result<(), PlanCliError> {
-    Err(PlanCliError::NotBuilt)
+pub fn run(args: &PlanArgs) -> Result<(), PlanCliError> {
+    let text = read(&args.scene)?;
+    let parse_err = |message: String| PlanCliError::Parse { path: args.scene.clone(), message };
+    let doc: serde_json::Value = serde_json::from_str(&text).map_err(|e| parse_err(e.to_string()))?;
+    let scene_value = doc.get("scene").cloned().unwrap_or_else(|| doc.clone());
+    let scene: SceneMsg = serde_json::from_value(scene_value).map_err(|e| parse_err(format!("not a scene: {e}")))?;
+    let target = match &args.target {
+        Some(t) => t.clone(),
+        None => doc
+            .pointer("/request/target")
+            .and_then(|t| t.as_str())
+            .map(str::to_owned)
+            .ok_or_else(|| PlanCliError::NoTarget { path: args.scene.clone() })?,
+    };
+    let params = match &args.params {
+        None => PlannerParams::default(),
+        Some(path) => json5::from_str(&read(path)?).map_err(|e| PlanCliError::Parse { path: path.clone(), message: e.to_string() })?,
+    };
+    let world = world_from_scene(&scene, &Table::default())?;
+    let arms: Vec<Arm> = args
+        .arms
+        .iter()
+        .map(|a| match a {
+            ArmArg::Right => Arm::Right,
+            ArmArg::Left => Arm::Left,
+        })
+        .collect();
+    let checks = match args.checks {
+        ChecksArg::Heuristic => Checks::Heuristic,
+        ChecksArg::Full => Checks::Full,
+    };
+    let robot: Box<dyn RobotOracle> = match args.robot {
+        RobotArg::ReachSphere => Box::new(ReachSphereRobot::default()),
+    };
+    let json = if args.explain {
+        let explanation = explain(&world, robot.as_ref(), &params, &target, &arms, checks)?;
+        serde_json::to_string_pretty(&explanation_to_msg(&explanation, 0))
+    } else {
+        let plan = plan(&world, robot.as_ref(), &params, &PlanRequest { target, arms, checks })?;
+        serde_json::to_string_pretty(&plan_to_msg(&plan, "", 0))
+    }
+    .map_err(std::io::Error::other)?;
+    let mut out = std::io::stdout().lock();
+    writeln!(out, "{json}")?;
+    Ok(())
 }
