@@ -37,7 +37,7 @@ fn full_plans_on_the_fixtures_are_valid() {
         let request = PlanRequest { target: f["request"]["target"].as_str().unwrap().into(), arms: arms_of(&f), checks: Checks::Full };
         let plan = plan(&world, &robot, &params, &request).unwrap();
         let msg = plan_to_msg(&plan, "", 0);
-        let v = Validator { world: &world, robot: &robot, params: &params, arms: request.arms.clone() };
+        let v = Validator { world: &world, robot: &robot, params: &params, arms: request.arms.clone(), heuristic: false };
         v.validate(&msg).unwrap_or_else(|e| panic!("{name}: {e}"));
         if name != "walled" {
             assert_eq!(msg.status, PlanOutcome::Ok, "{name}: {:?}", msg.reason);
@@ -73,8 +73,12 @@ fn random_scenes_give_valid_plans() {
         let request = PlanRequest { target: TARGET_ID.into(), arms: arms.clone(), checks: Checks::Full };
         let plan = plan(&world, &robot, &params, &request).unwrap();
         let msg = plan_to_msg(&plan, "", 0);
-        let v = Validator { world: &world, robot: &robot, params: &params, arms };
+        let v = Validator { world: &world, robot: &robot, params: &params, arms: arms.clone(), heuristic: false };
         v.validate(&msg).unwrap_or_else(|e| panic!("scene {scene} ({} objects): {e}", world.objects().len()));
+        let heuristic_request = PlanRequest { checks: Checks::Heuristic, ..request.clone() };
+        let heuristic = plan_to_msg(&clearway::planner::planning::plan(&world, &robot, &params, &heuristic_request).unwrap(), "", 0);
+        let vh = Validator { heuristic: true, ..v };
+        vh.validate(&heuristic).unwrap_or_else(|e| panic!("scene {scene}, heuristic: {e}"));
         match &plan.infeasible {
             None => {
                 ok += 1;
@@ -120,6 +124,6 @@ fn limits_make_the_answer_budget_spent() {
         assert!(plan.tree.nodes.len() <= params.max_nodes);
         assert!(plan.tree.nodes.iter().all(|n| n.depth <= params.max_depth));
         let msg = plan_to_msg(&plan, "", 0);
-        Validator { world: &world, robot: &robot, params: &params, arms: request.arms.clone() }.validate(&msg).unwrap();
+        Validator { world: &world, robot: &robot, params: &params, arms: request.arms.clone(), heuristic: true }.validate(&msg).unwrap();
     }
 }

@@ -146,7 +146,12 @@ impl RobotOracle for ReachSphereRobot {
     fn collisions(&self, q: &[f64], scene: &ObstacleScene, margin: f64) -> Vec<Contact> {
         let mut contacts = Vec::new();
         let arms = [self.links(q, Arm::Right), self.links(q, Arm::Left)];
+        // Broad phase: bounding spheres, which never hide a contact; then parry's distance.
         let near = |p1: &Isometry3<f64>, s1: &dyn ParryShape, p2: &Isometry3<f64>, s2: &dyn ParryShape| {
+            let (b1, b2) = (s1.compute_bounding_sphere(p1), s2.compute_bounding_sphere(p2));
+            if (b1.center - b2.center).norm() - b1.radius - b2.radius >= margin {
+                return false;
+            }
             distance(p1, s1, p2, s2).map(|d| d < margin).unwrap_or(true)
         };
         for (a, links) in Arm::BOTH.iter().zip(&arms) {

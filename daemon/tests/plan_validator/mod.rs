@@ -42,6 +42,8 @@ pub struct Validator<'a> {
     pub params: &'a PlannerParams,
     /// Arms the request allowed.
     pub arms: Vec<Arm>,
+    /// Heuristic checks: feasible = open, no joints to check.
+    pub heuristic: bool,
 }
 
 /// Objects by id with their current footprint centres.
@@ -164,7 +166,7 @@ impl Validator<'_> {
     pub fn accessible(&self, objects: &Positions, id: &str) -> bool {
         self.arms.iter().any(|&arm| {
             let h = self.histogram(objects, id, arm);
-            (0..h.len()).any(|i| h[i] < self.params.threshold && self.sector_feasible(objects, id, arm, i))
+            (0..h.len()).any(|i| h[i] < self.params.threshold && (self.heuristic || self.sector_feasible(objects, id, arm, i)))
         })
     }
 
@@ -242,6 +244,14 @@ impl Validator<'_> {
         if step.waypoints.len() != expected.len() {
             return Err(format!("{} waypoints, expected {}", step.waypoints.len(), expected.len()));
         }
+        if self.heuristic {
+            for (w, (name, pose)) in step.waypoints.iter().zip(&expected) {
+                if w.name != *name || !poses_close(&pose_of(&w.tcp), pose) || !w.joints.is_empty() {
+                    return Err(format!("{name:?}: not method.md's pose, or joints without IK"));
+                }
+            }
+            return Ok(());
+        }
         let rest = self.robot.rest_configuration();
         let names = self.robot.variable_names();
         let scene = self.scene(objects);
@@ -287,8 +297,55 @@ impl Validator<'_> {
         Ok(())
     }
 
+    /// The removal tree's shape: parents before children, one more removal per layer, no
+    /// removed set twice in a layer, leaves only in the last layer, the chosen leaf best by
+    /// method.md's rule among them.
+    pub fn check_tree(&self, msg: &PlanMsg) -> Result<(), String> {
+        let t = &msg.diagnostics.tree;
+        let mut sets = std::collections::BTreeSet::new();
+        for (i, n) in t.nodes.iter().enumerate() {
+            if n.id != i {
+                return Err(format!("node {i} has id {}", n.id));
+            }
+            match n.parent {
+                None if i != 0 => return Err(format!("node {i} has no parent")),
+                Some(p) if p >= i || t.nodes[p].depth + 1 != n.depth || t.nodes[p].leaf => {
+                    return Err(format!("node {i}: bad parent {p}"))
+                }
+                _ => {}
+            }
+            if n.removed.len() != n.depth {
+                return Err(format!("node {i}: depth {} with {} removed", n.depth, n.removed.len()));
+            }
+            let mut set = n.removed.clone();
+            set.sort();
+            if !sets.insert(set) {
+                return Err(format!("node {i}: removed set {:?} made twice", n.removed));
+            }
+        }
+        let deepest = t.nodes.iter().map(|n| n.depth).max().unwrap_or(0);
+        for &l in &t.leaves {
+            if !t.nodes[l].leaf || t.nodes[l].depth != deepest {
+                return Err(format!("leaf {l} is not a leaf of the last layer"));
+            }
+        }
+        if let Some(c) = t.chosen_leaf {
+            let best = t.leaves.iter().map(|&l| t.nodes[l].target_p.unwrap()).fold(f64::INFINITY, f64::min);
+            if t.nodes[c].target_p.unwrap() > best + self.params.tie_epsilon {
+                return Err(format!("chosen leaf {c} is not the one with the smallest target p"));
+            }
+            let path: Vec<&str> = t.nodes[c].removed.iter().map(String::as_str).collect();
+            let steps: Vec<&str> = msg.steps.iter().filter(|s| s.action == StepAction::Remove).map(|s| s.object.as_str()).collect();
+            if path != steps {
+                return Err(format!("steps {steps:?} do not follow the chosen leaf {path:?}"));
+            }
+        }
+        Ok(())
+    }
+
     /// Validates a plan: every step and waypoint, the order of accessibility, or the reason.
     pub fn validate(&self, msg: &PlanMsg) -> Result<(), String> {
+        self.check_tree(msg)?;
         let mut objects: Positions = self.world.objects().iter().map(|o| (o.id.clone(), o.clone())).collect();
         let target = msg.target.as_str();
         match msg.status {
