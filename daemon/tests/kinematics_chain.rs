@@ -215,7 +215,7 @@ fn robot_spec_default_is_justin_and_its_postures_are_within_limits() {
     assert_eq!(spec.locked_joints(), TORSO.map(String::from).as_slice());
     for arm in Arm::BOTH {
         let a = spec.arm(arm);
-        let chain = Chain::new(&model, &a.base_link, &a.tip_link, spec.locked_joints()).unwrap();
+        let chain = spec.chain(&model, arm).unwrap();
         assert_eq!(chain.tip(), format!("{arm}_tcp"));
         assert_eq!(a.hand_links, vec![format!("{arm}_hand")]);
         for posture in [&a.rest, &a.preferred] {
@@ -239,12 +239,18 @@ fn robot_spec_default_is_justin_and_its_postures_are_within_limits() {
 fn rest_postures_hang_beside_the_torso_below_the_table_and_mirror_each_other() {
     let model = justin();
     let spec = RobotSpec::default();
-    let mut q = vec![0.0; model.variables.len()];
-    for arm in Arm::BOTH {
-        for (name, value) in &spec.arm(arm).rest {
-            q[model.variable_id(name).unwrap()] = *value;
+    let q = spec.rest_configuration(&model).unwrap();
+    let preferred = spec.preferred_configuration(&model, Arm::Left).unwrap();
+    for (i, v) in model.variables.iter().enumerate() {
+        if v.name.starts_with("left_arm") {
+            assert_eq!(preferred[i], spec.left.preferred[&v.name]);
+        } else {
+            assert_eq!(preferred[i], q[i], "{}", v.name);
         }
     }
+    let mut broken = spec.clone();
+    broken.right.rest.insert("right_arm_joint8".into(), 0.0);
+    assert!(matches!(broken.rest_configuration(&model), Err(KinematicsError::UnknownJoint { .. })));
     let poses = model.link_poses(&q);
     for link in ["arm_link3", "arm_link5", "hand", "tcp"] {
         let r = poses[model.link_id(&format!("right_{link}")).unwrap()].translation.vector;

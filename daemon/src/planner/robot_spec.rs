@@ -10,6 +10,8 @@ use std::collections::BTreeMap;
 use serde::{Deserialize, Serialize};
 
 use super::arm::Arm;
+use super::kinematics::{Chain, KinematicsError};
+use super::robot_model::RobotModel;
 
 /// One arm's chain and postures.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -126,4 +128,37 @@ impl RobotSpec {
             &self.torso.joints
         }
     }
+
+    /// The IK chain of an arm: its base and tip links, the torso locked unless in the chain.
+    pub fn chain(&self, model: &RobotModel, arm: Arm) -> Result<Chain, KinematicsError> {
+        let a = self.arm(arm);
+        Chain::new(model, &a.base_link, &a.tip_link, self.locked_joints())
+    }
+
+    /// The full-robot configuration with the torso at its posture and both arms at rest
+    /// (variables named nowhere are 0).
+    pub fn rest_configuration(&self, model: &RobotModel) -> Result<Vec<f64>, KinematicsError> {
+        let mut q = vec![0.0; model.variables.len()];
+        for posture in [&self.torso.posture, &self.right.rest, &self.left.rest] {
+            set_posture(model, posture, &mut q)?;
+        }
+        Ok(q)
+    }
+
+    /// The rest configuration with `arm` at its preferred posture instead: the seed and the
+    /// preferred posture for that arm's IK.
+    pub fn preferred_configuration(&self, model: &RobotModel, arm: Arm) -> Result<Vec<f64>, KinematicsError> {
+        let mut q = self.rest_configuration(model)?;
+        set_posture(model, &self.arm(arm).preferred, &mut q)?;
+        Ok(q)
+    }
+}
+
+/// Writes a name-to-value posture into a full-robot configuration.
+fn set_posture(model: &RobotModel, posture: &BTreeMap<String, f64>, q: &mut [f64]) -> Result<(), KinematicsError> {
+    for (name, value) in posture {
+        let id = model.variable_id(name).ok_or_else(|| KinematicsError::UnknownJoint { joint: name.clone() })?;
+        q[id] = *value;
+    }
+    Ok(())
 }
