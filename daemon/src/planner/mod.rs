@@ -22,4 +22,5 @@ pub mod reach_sphere_robot;
 pub mod reachability;
 pub mod removal_tree;
 pub mod robot_oracle;
+pub mod urdf_robot;
 pub mod world;

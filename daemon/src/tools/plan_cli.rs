@@ -15,12 +15,17 @@ use clap::ValueEnum;
 use clearway_proto::SceneMsg;
 
 use crate::convert::{explanation_to_msg, plan_to_msg, world_from_scene};
+use crate::defaults::JUSTIN_URDF;
 use crate::planner::arm::Arm;
+use crate::planner::collision::CollisionParams;
+use crate::planner::kinematics::IkParams;
 use crate::planner::params::PlannerParams;
 use crate::planner::plan::{Checks, PlanError, PlanRequest};
 use crate::planner::planning::{explain, plan};
 use crate::planner::reach_sphere_robot::ReachSphereRobot;
 use crate::planner::robot_oracle::RobotOracle;
+use crate::planner::robot_spec::RobotSpec;
+use crate::planner::urdf_robot::{UrdfRobot, UrdfRobotError};
 use crate::planner::world::{Table, WorldError};
 
 /// An arm on the command line.
@@ -44,6 +49,8 @@ pub enum ChecksArg {
 /// The robot that answers IK and collision.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 pub enum RobotArg {
+    /// Justin, from the embedded `config/robots/justin.urdf` with the default spec.
+    Justin,
     /// The simple reach-sphere robot (for tests of the planning logic).
     ReachSphere,
 }
@@ -70,7 +77,7 @@ pub struct PlanArgs {
     #[arg(long)]
     pub params: Option<PathBuf>,
     /// The robot.
-    #[arg(long, value_enum, default_value_t = RobotArg::ReachSphere)]
+    #[arg(long, value_enum, default_value_t = RobotArg::Justin)]
     pub robot: RobotArg,
 }
 
@@ -105,6 +112,9 @@ pub enum PlanCliError {
     /// The planner could not answer.
     #[error(transparent)]
     Plan(#[from] PlanError),
+    /// The robot could not be built.
+    #[error(transparent)]
+    Robot(#[from] UrdfRobotError),
     /// Writing the answer failed.
     #[error("cannot write the answer: {0}")]
     Write(#[from] std::io::Error),
@@ -147,6 +157,7 @@ pub fn run(args: &PlanArgs) -> Result<(), PlanCliError> {
         ChecksArg::Full => Checks::Full,
     };
     let robot: Box<dyn RobotOracle> = match args.robot {
+        RobotArg::Justin => Box::new(UrdfRobot::new(JUSTIN_URDF, &RobotSpec::default(), IkParams::default(), &CollisionParams::default())?),
         RobotArg::ReachSphere => Box::new(ReachSphereRobot::default()),
     };
     let json = if args.explain {

@@ -1,0 +1,261 @@
+//! The URDF robot behind [`RobotOracle`]: the robot model, the arms' IK chains and the
+//! collision model, put together for the planning core.
+//!
+//! IK is seeded: each solve draws its random restarts from a `ChaCha8Rng` seeded by a hash
+//! of (arm, target pose, seed configuration), so the same question always gets the same
+//! answer, whatever was asked before. The null-space pull goes to the arm's preferred
+//! posture.
+
+use nalgebra::Isometry3;
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use thiserror::Error;
+
+use super::arm::Arm;
+use super::collision::{AllowedContacts, BodyRef, CollisionError, CollisionParams, EnvObject, Environment, ObjectShape, RobotCollisionModel, TableBox};
+use super::kinematics::{Chain, IkOutcome, IkParams, IkSolver, KinematicsError};
+use super::robot_model::{LinkId, RobotModel, RobotModelError};
+use super::robot_oracle::{Contact, Obstacle, ObstacleScene, RobotOracle};
+use super::robot_spec::RobotSpec;
+use super::world::{Object, Shape, Table};
+
+/// Why the URDF robot could not be built.
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum UrdfRobotError {
+    /// The URDF is not a usable robot model.
+    #[error(transparent)]
+    Model(#[from] RobotModelError),
+    /// The spec's chains or postures do not fit the model.
+    #[error(transparent)]
+    Kinematics(#[from] KinematicsError),
+    /// The collision model could not be built.
+    #[error(transparent)]
+    Collision(#[from] CollisionError),
+    /// A hand link of the spec is not in the URDF.
+    #[error("{arm} hand link {link:?} is not in the URDF")]
+    UnknownHandLink {
+        /// The arm.
+        arm: Arm,
+        /// The link named.
+        link: String,
+    },
+}
+
+/// The robot of a URDF with its spec, ready to answer the planner.
+#[derive(Debug, Clone)]
+pub struct UrdfRobot {
+    model: RobotModel,
+    chains: [Chain; 2],
+    preferred: [Vec<f64>; 2],
+    hand_links: [Vec<LinkId>; 2],
+    ik: IkSolver,
+    collision: RobotCollisionModel,
+    rest: Vec<f64>,
+    names: Vec<String>,
+    reach: [Option<ReachBound>; 2],
+}
+
+/// A necessary condition for IK, checked before the solver runs: the tip can be no farther
+/// from the chain's first moving joint than the sum of the joint offsets after it (each joint
+/// only rotates about its own origin). Unreachable targets then cost a subtraction instead of
+/// every restart of the solver.
+#[derive(Debug, Clone, PartialEq)]
+struct ReachBound {
+    /// The parent link of the chain's first moving joint.
+    pivot_parent: LinkId,
+    /// That joint's origin in its parent link.
+    pivot_origin: Isometry3<f64>,
+    /// Sum of the translation lengths of every joint after it down to the tip.
+    length: f64,
+}
+
+fn reach_bound(model: &RobotModel, chain: &Chain, base: &str, tip: &str) -> Option<ReachBound> {
+    use super::robot_model::{JointKind, JointMotion};
+    let path = model.path_down(model.link_id(base)?, model.link_id(tip)?)?;
+    let joints: Vec<usize> = path[1..].iter().filter_map(|&l| model.links[l].parent_joint).collect();
+    let first = joints.iter().position(|&j| matches!(model.joints[j].motion, JointMotion::Variable(v) if chain.variables().contains(&v)))?;
+    if joints[first..].iter().any(|&j| model.joints[j].kind == JointKind::Prismatic) {
+        return None;
+    }
+    let pivot = &model.joints[joints[first]];
+    let length = joints[first + 1..].iter().map(|&j| model.joints[j].origin.translation.vector.norm()).sum();
+    Some(ReachBound { pivot_parent: pivot.parent, pivot_origin: pivot.origin, length })
+}
+
+fn slot(arm: Arm) -> usize {
+    match arm {
+        Arm::Right => 0,
+        Arm::Left => 1,
+    }
+}
+
+/// FNV-1a over the bits of the inputs: the IK seed of one question.
+fn question_seed(arm: Arm, tcp: &Isometry3<f64>, seed: &[f64]) -> u64 {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    let mut eat = |v: u64| {
+        for b in v.to_le_bytes() {
+            h ^= u64::from(b);
+            h = h.wrapping_mul(0x0100_0000_01b3);
+        }
+    };
+    eat(slot(arm) as u64);
+    let t = tcp.translation.vector;
+    let r = tcp.rotation.coords;
+    for v in [t.x, t.y, t.z, r.x, r.y, r.z, r.w].iter().chain(seed) {
+        eat(v.to_bits());
+    }
+    h
+}
+
+fn env_object(o: &Object) -> EnvObject {
+    let shape = match o.shape {
+        Shape::Cylinder { radius, height } => ObjectShape::Cylinder { radius, height },
+        Shape::Box { size, yaw } => ObjectShape::Box { size, yaw },
+    };
+    EnvObject { id: o.id.clone(), shape, position: o.position }
+}
+
+fn table_box(t: &Table) -> TableBox {
+    TableBox { x: t.x, y: t.y, thickness: t.thickness }
+}
+
+impl UrdfRobot {
+    /// Loads `urdf`, builds both arms' chains from `spec`, the IK solver and the collision
+    /// model.
+    pub fn new(urdf: &str, spec: &RobotSpec, ik: IkParams, collision: &CollisionParams) -> Result<Self, UrdfRobotError> {
+        let model = RobotModel::from_urdf_str(urdf)?;
+        let chains = [spec.chain(&model, Arm::Right)?, spec.chain(&model, Arm::Left)?];
+        let preferred = [spec.preferred_configuration(&model, Arm::Right)?, spec.preferred_configuration(&model, Arm::Left)?];
+        let mut hand_links = [Vec::new(), Vec::new()];
+        for arm in Arm::BOTH {
+            for link in &spec.arm(arm).hand_links {
+                let id = model.link_id(link).ok_or_else(|| UrdfRobotError::UnknownHandLink { arm, link: link.clone() })?;
+                hand_links[slot(arm)].push(id);
+            }
+        }
+        let collision = RobotCollisionModel::from_params(&model, collision)?;
+        let rest = spec.rest_configuration(&model)?;
+        let names = model.variables.iter().map(|v| v.name.clone()).collect();
+        let reach = [Arm::Right, Arm::Left].map(|arm| {
+            let a = spec.arm(arm);
+            reach_bound(&model, &chains[slot(arm)], &a.base_link, &a.tip_link)
+        });
+        Ok(Self { model, chains, preferred, hand_links, ik: IkSolver::new(ik), collision, rest, names, reach })
+    }
+
+    /// The robot model.
+    pub fn model(&self) -> &RobotModel {
+        &self.model
+    }
+
+    fn environment(scene: &ObstacleScene) -> Environment {
+        let objects: Vec<EnvObject> = scene.objects.iter().map(env_object).collect();
+        // The planner's worlds are validated, so the collision module accepts them.
+        Environment::new(scene.table.as_ref().map(table_box), &objects).expect("validated worlds make valid environments")
+    }
+}
+
+impl RobotOracle for UrdfRobot {
+    fn variable_names(&self) -> &[String] {
+        &self.names
+    }
+
+    fn rest_configuration(&self) -> Vec<f64> {
+        self.rest.clone()
+    }
+
+    fn solve_ik(&self, arm: Arm, tcp: &Isometry3<f64>, seed: &[f64]) -> Option<Vec<f64>> {
+        if seed.len() != self.model.variables.len() {
+            return None;
+        }
+        if let Some(bound) = &self.reach[slot(arm)] {
+            let pivot = self.model.link_poses(seed)[bound.pivot_parent] * bound.pivot_origin;
+            if (tcp.translation.vector - pivot.translation.vector).norm() > bound.length + 1e-9 {
+                return None;
+            }
+        }
+        let mut rng = ChaCha8Rng::seed_from_u64(question_seed(arm, tcp, seed));
+        match self.ik.solve(&self.chains[slot(arm)], tcp, seed, Some(&self.preferred[slot(arm)]), &mut rng) {
+            Ok(IkOutcome::Solved(s)) => Some(s.q),
+            Ok(IkOutcome::NotReachable(_)) | Err(_) => None,
+        }
+    }
+
+    fn tcp_pose(&self, arm: Arm, q: &[f64]) -> Isometry3<f64> {
+        self.chains[slot(arm)].tip_pose(q)
+    }
+
+    fn within_limits(&self, q: &[f64]) -> bool {
+        q.len() == self.model.variables.len()
+            && self.model.variables.iter().zip(q).all(|(v, x)| x.is_finite() && *x >= v.limits[0] - 1e-12 && *x <= v.limits[1] + 1e-12)
+    }
+
+    fn collisions(&self, q: &[f64], scene: &ObstacleScene, margin: f64) -> Vec<Contact> {
+        let env = Self::environment(scene);
+        let poses = self.model.link_poses(q);
+        let hand_of = |link: LinkId| Arm::BOTH.into_iter().find(|&a| self.hand_links[slot(a)].contains(&link));
+        let mut contacts: Vec<Contact> = self
+            .collision
+            .collisions(&poses, &env, margin, &AllowedContacts::none())
+            .into_iter()
+            .filter_map(|pair| {
+                let BodyRef::Link(a) = pair.a else { return None };
+                let obstacle = match pair.b {
+                    BodyRef::Link(_) => Obstacle::RobotLink(pair.b_name.clone()),
+                    BodyRef::Env(id) if Some(id) == env.table() => Obstacle::Table,
+                    BodyRef::Env(_) => Obstacle::Object(pair.b_name.clone()),
+                };
+                let hand = if matches!(obstacle, Obstacle::Object(_)) { hand_of(a) } else { None };
+                Some(Contact { link: pair.a_name, hand_of: hand, obstacle })
+            })
+            .collect();
+        contacts.sort();
+        contacts.dedup();
+        contacts
+    }
+
+    fn is_free(&self, q: &[f64], scene: &ObstacleScene, margin: f64, allow: Option<(Arm, &str)>) -> bool {
+        let env = Self::environment(scene);
+        let poses = self.model.link_poses(q);
+        let mut allowed = AllowedContacts::none();
+        if let Some((arm, object)) = allow {
+            if let Some(body) = env.object(object) {
+                allowed.allow_links_env(&self.hand_links[slot(arm)], body);
+            }
+        }
+        self.collision.is_free(&poses, &env, margin, &allowed)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::{Translation3, UnitQuaternion};
+
+    const ARM: &str = r#"<robot name="r">
+      <link name="world"/><link name="a"/><link name="b"/><link name="tip"/>
+      <joint name="j1" type="revolute"><parent link="world"/><child link="a"/>
+        <origin xyz="0 0 1"/><axis xyz="0 0 1"/><limit lower="-3" upper="3" effort="1" velocity="1"/></joint>
+      <joint name="j2" type="revolute"><parent link="a"/><child link="b"/>
+        <origin xyz="0.4 0 0"/><axis xyz="0 0 1"/><limit lower="-3" upper="3" effort="1" velocity="1"/></joint>
+      <joint name="t" type="fixed"><parent link="b"/><child link="tip"/><origin xyz="0.3 0 0"/></joint>
+    </robot>"#;
+
+    #[test]
+    fn reach_bound_sums_the_offsets_after_the_first_moving_joint() {
+        let model = RobotModel::from_urdf_str(ARM).unwrap();
+        let chain = Chain::new(&model, "world", "tip", &[] as &[&str]).unwrap();
+        let bound = reach_bound(&model, &chain, "world", "tip").unwrap();
+        assert!((bound.length - 0.7).abs() < 1e-12);
+        assert_eq!(bound.pivot_origin.translation.vector.z, 1.0);
+    }
+
+    #[test]
+    fn question_seeds_depend_on_every_input() {
+        let pose = Isometry3::from_parts(Translation3::new(0.5, -0.2, 0.1), UnitQuaternion::identity());
+        let a = question_seed(Arm::Right, &pose, &[0.0, 1.0]);
+        assert_eq!(a, question_seed(Arm::Right, &pose, &[0.0, 1.0]));
+        assert_ne!(a, question_seed(Arm::Left, &pose, &[0.0, 1.0]));
+        assert_ne!(a, question_seed(Arm::Right, &pose, &[0.0, 1.0 + 1e-12]));
+    }
+}
