@@ -7,3 +7,20 @@ pub mod collision;
 pub mod kinematics;
 pub mod robot_model;
 pub mod robot_spec;
+
+// The planning core.
+pub mod accessibility;
+pub mod feasibility;
+pub mod grasp_frame;
+pub mod grasp_poses;
+pub mod params;
+pub mod placement;
+pub mod plan;
+pub mod planning;
+pub mod random_scene;
+pub mod reach_sphere_robot;
+pub mod reachability;
+pub mod removal_tree;
+pub mod robot_oracle;
+pub mod urdf_robot;
+pub mod world;
