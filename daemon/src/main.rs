@@ -109,7 +109,7 @@ fn run_daemon(args: DaemonArgs) -> anyhow::Result<()> {
         (None, true) => Some(parse_scene(defaults::DEMO_SCENE).context("the embedded demo scene")?),
         (None, false) => None,
     };
-    let backend = service::default_backend(&config);
+    let backend = service::default_backend(&config)?;
     let runtime = tokio::runtime::Builder::new_multi_thread().enable_all().build()?;
     runtime.block_on(service::run(config, backend, scene, shutdown_signal()))?;
     Ok(())

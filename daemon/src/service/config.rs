@@ -1,14 +1,19 @@
 //! The daemon's configuration: JSON5, every key optional with the defaults of
 //! `config/clearway.json5`, unknown keys refused, command-line flags applied on top.
 //!
-//! The sections `planner`, `ik` and `collision` (and `robot.spec`) belong to the planning
-//! core; this module keeps them as raw JSON and hands them to the planning backend, which
-//! validates them.
+//! The sections `planner`, `ik` and `collision` (and `robot.spec`) are the planning core's own
+//! parameter types, so that the core documents and defaults them once; this module only
+//! checks the values that the service itself uses.
 
 use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
+
+use crate::planner::collision::CollisionParams;
+use crate::planner::kinematics::IkParams;
+use crate::planner::params::PlannerParams;
+use crate::planner::robot_spec::RobotSpec;
 
 /// Why the configuration could not be loaded.
 #[derive(Debug, Error)]
@@ -45,12 +50,12 @@ pub enum ConfigError {
 pub struct Config {
     /// The robot: its name (the `{robot}` of every key), URDF and posture spec.
     pub robot: RobotSection,
-    /// Planner parameters (method.md); validated by the planning backend.
-    pub planner: serde_json::Value,
-    /// Inverse-kinematics parameters; validated by the planning backend.
-    pub ik: serde_json::Value,
-    /// Collision-checking parameters; validated by the planning backend.
-    pub collision: serde_json::Value,
+    /// Planner parameters (method.md's constants).
+    pub planner: PlannerParams,
+    /// Inverse-kinematics parameters.
+    pub ik: IkParams,
+    /// Collision-model parameters (the allowed-pairs matrix).
+    pub collision: CollisionParams,
     /// How the daemon joins the Zenoh network.
     pub zenoh: ZenohSection,
     /// Bounds on what the daemon accepts and how much it plans at once.
@@ -67,9 +72,9 @@ impl Default for Config {
     fn default() -> Self {
         Self {
             robot: RobotSection::default(),
-            planner: empty_object(),
-            ik: empty_object(),
-            collision: empty_object(),
+            planner: PlannerParams::default(),
+            ik: IkParams::default(),
+            collision: CollisionParams::default(),
             zenoh: ZenohSection::default(),
             limits: LimitsSection::default(),
             replan: ReplanSection::default(),
@@ -77,10 +82,6 @@ impl Default for Config {
             logging: LoggingSection::default(),
         }
     }
-}
-
-fn empty_object() -> serde_json::Value {
-    serde_json::Value::Object(serde_json::Map::new())
 }
 
 /// `robot`: which robot the daemon plans for.
@@ -91,13 +92,13 @@ pub struct RobotSection {
     pub name: String,
     /// A URDF file; none (default) uses the embedded Justin URDF.
     pub urdf: Option<PathBuf>,
-    /// Per-arm links and postures; validated by the planning backend (default `{}`: Justin's).
-    pub spec: serde_json::Value,
+    /// Per-arm links and postures (default: Justin's).
+    pub spec: RobotSpec,
 }
 
 impl Default for RobotSection {
     fn default() -> Self {
-        Self { name: "justin".to_owned(), urdf: None, spec: empty_object() }
+        Self { name: "justin".to_owned(), urdf: None, spec: RobotSpec::default() }
     }
 }
 
@@ -284,11 +285,8 @@ impl Config {
         if !radius.is_finite() || radius < 0.0 {
             return Err(value("replan.invalidation_radius", format!("{radius} is not a finite distance >= 0")));
         }
-        for (key, section) in [("planner", &self.planner), ("ik", &self.ik), ("collision", &self.collision), ("robot.spec", &self.robot.spec)] {
-            if !section.is_object() {
-                return Err(value(key, "must be an object".into()));
-            }
-        }
+        self.planner.validate().map_err(|e| value("planner", e.to_string()))?;
+        self.collision.validate().map_err(|e| value("collision", e.to_string()))?;
         Ok(())
     }
 }
@@ -322,12 +320,10 @@ mod tests {
         assert_eq!(config.replan, defaults.replan);
         assert_eq!(config.demo, defaults.demo);
         assert_eq!(config.logging, defaults.logging);
-        // The planning sections document method.md's defaults.
-        assert_eq!(config.planner["alpha_deg"], 5.0);
-        assert_eq!(config.planner["sigma_d"], 0.175);
-        assert_eq!(config.planner["threshold"], 0.04);
-        assert_eq!(config.planner["max_nodes"], 20000);
-        assert_eq!(config.collision["margin"], 0.01);
+        // The planning sections document the core's defaults, which are method.md's.
+        assert_eq!(config, defaults);
+        assert_eq!(config.planner.threshold, 0.04);
+        assert_eq!(config.planner.max_nodes, 20000);
     }
 
     #[test]
@@ -345,6 +341,9 @@ mod tests {
         let err = Config::from_json5("{robot: {name: 'a/b'}}", "t").unwrap_err();
         assert!(err.to_string().contains("robot.name"), "{err}");
         assert!(Config::from_json5("{planner: 3}", "t").is_err());
+        let err = Config::from_json5("{planner: {treshold: 0.1}}", "t").unwrap_err();
+        assert!(err.to_string().contains("treshold"), "{err}");
+        assert!(Config::from_json5("{planner: {threshold: -1}}", "t").is_err());
         assert!(Config::from_json5("{zenoh: {mode: 'satellite'}}", "t").is_err());
     }
 

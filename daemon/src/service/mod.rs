@@ -7,7 +7,7 @@
 pub mod backend;
 pub mod command;
 pub mod config;
-pub mod default_backend;
+pub mod planner_backend;
 pub mod demo;
 pub mod error;
 pub mod invalidation;
@@ -22,6 +22,6 @@ pub mod zenoh_config;
 
 pub use backend::{PlanRequest, PlanningBackend};
 pub use config::{Config, ConfigError, Overrides, ZenohMode};
-pub use default_backend::default_backend;
+pub use planner_backend::default_backend;
 pub use error::ServiceError;
 pub use server::run;

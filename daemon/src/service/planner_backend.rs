@@ -1,0 +1,131 @@
+//! The planning backend `clearwayd` runs: the planning core on the configured URDF robot.
+//!
+//! This is the one place where wire messages meet the planner: each call converts the world
+//! snapshot with `convert`, runs the pure planner and converts its answer back.
+
+use std::sync::Arc;
+
+use clearway_proto::{ArmName, ErrorCode, ErrorMsg, ExplainReply, ExplainRequest, ObjectMsg, PlanMsg, SceneMsg, WorldMsg};
+use thiserror::Error;
+
+use super::backend::{PlanRequest, PlanningBackend};
+use super::config::Config;
+use crate::convert;
+use crate::defaults::JUSTIN_URDF;
+use crate::planner::params::PlannerParams;
+use crate::planner::plan::{PlanError, PlanRequest as CorePlanRequest};
+use crate::planner::planning;
+use crate::planner::urdf_robot::{UrdfRobot, UrdfRobotError};
+use crate::planner::world::{Table, World};
+
+/// Why the backend could not be built from the config.
+#[derive(Debug, Error)]
+pub enum BackendError {
+    /// The configured URDF file could not be read.
+    #[error("cannot read robot.urdf {path}: {source}")]
+    ReadUrdf {
+        /// The file.
+        path: std::path::PathBuf,
+        /// The I/O error.
+        source: std::io::Error,
+    },
+    /// The URDF, the robot spec or the IK/collision parameters do not make a robot.
+    #[error("robot {name:?}: {source}")]
+    Robot {
+        /// The robot's configured name.
+        name: String,
+        /// What was wrong.
+        source: UrdfRobotError,
+    },
+}
+
+/// The backend for `config`: the planning core on the configured robot.
+pub fn default_backend(config: &Config) -> Result<Arc<dyn PlanningBackend>, BackendError> {
+    Ok(Arc::new(PlannerBackend::new(config)?))
+}
+
+/// The planning core behind [`PlanningBackend`].
+pub struct PlannerBackend {
+    robot: UrdfRobot,
+    params: PlannerParams,
+    default_table: Table,
+}
+
+impl PlannerBackend {
+    /// Loads the robot (the configured URDF file, or the embedded Justin URDF) and builds its
+    /// kinematics and collision model.
+    pub fn new(config: &Config) -> Result<Self, BackendError> {
+        let urdf = match &config.robot.urdf {
+            Some(path) => std::fs::read_to_string(path).map_err(|source| BackendError::ReadUrdf { path: path.clone(), source })?,
+            None => JUSTIN_URDF.to_owned(),
+        };
+        let robot = UrdfRobot::new(&urdf, &config.robot.spec, config.ik.clone(), &config.collision)
+            .map_err(|source| BackendError::Robot { name: config.robot.name.clone(), source })?;
+        Ok(Self { robot, params: config.planner.clone(), default_table: Table::default() })
+    }
+
+    fn world(&self, world: &WorldMsg) -> Result<World, ErrorMsg> {
+        let table = convert::table_from_msg(&world.table);
+        World::new(table, world.objects.iter().map(convert::object_from_msg).collect()).map_err(invalid)
+    }
+}
+
+fn invalid(e: impl std::fmt::Display) -> ErrorMsg {
+    ErrorMsg { code: ErrorCode::InvalidValue, message: e.to_string() }
+}
+
+fn plan_error(e: PlanError) -> ErrorMsg {
+    let code = match e {
+        PlanError::UnknownObject { .. } => ErrorCode::UnknownObject,
+        PlanError::NoArms | PlanError::Params(_) => ErrorCode::InvalidValue,
+        _ => ErrorCode::Internal,
+    };
+    ErrorMsg { code, message: e.to_string() }
+}
+
+fn arms(arms: &[ArmName]) -> Vec<crate::planner::arm::Arm> {
+    arms.iter().copied().map(convert::arm_from_msg).collect()
+}
+
+impl PlanningBackend for PlannerBackend {
+    fn validate_scene(&self, scene: &SceneMsg) -> Result<(), ErrorMsg> {
+        convert::world_from_scene(scene, &self.default_table).map(|_| ()).map_err(invalid)
+    }
+
+    fn validate_object(&self, object: &ObjectMsg) -> Result<(), ErrorMsg> {
+        convert::object_from_msg(object).validate(&self.default_table).map_err(invalid)
+    }
+
+    fn plan(&self, world: &WorldMsg, request: &PlanRequest) -> Result<PlanMsg, ErrorMsg> {
+        let core_world = self.world(world)?;
+        let core_request = CorePlanRequest {
+            target: request.target.clone(),
+            arms: arms(&request.arms),
+            checks: convert::checks_from_msg(request.checks),
+        };
+        let plan = planning::plan(&core_world, &self.robot, &self.params, &core_request).map_err(plan_error)?;
+        let mut msg = convert::plan_to_msg(&plan, "", world.revision);
+        msg.alternatives = request.alternatives.clone();
+        Ok(msg)
+    }
+
+    fn rank_candidates(&self, world: &WorldMsg, candidates: &[String], arms_allowed: &[ArmName]) -> Vec<f64> {
+        let Ok(core_world) = self.world(world) else {
+            return vec![f64::INFINITY; candidates.len()];
+        };
+        let allowed = arms(arms_allowed);
+        candidates
+            .iter()
+            .map(|id| planning::best_root_p(&core_world, &self.params, id, &allowed).unwrap_or(f64::INFINITY))
+            .collect()
+    }
+
+    fn explain(&self, world: &WorldMsg, request: &ExplainRequest) -> Result<ExplainReply, ErrorMsg> {
+        let core_world = self.world(world)?;
+        let allowed = request.arms.as_deref().map(arms).unwrap_or_else(|| crate::planner::arm::Arm::BOTH.to_vec());
+        let checks = convert::checks_from_msg(request.checks.unwrap_or_default());
+        let explanation =
+            planning::explain(&core_world, &self.robot, &self.params, &request.object, &allowed, checks).map_err(plan_error)?;
+        Ok(convert::explanation_to_msg(&explanation, world.revision))
+    }
+}
