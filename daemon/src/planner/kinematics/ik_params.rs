@@ -11,19 +11,20 @@ pub struct IkParams {
     pub position_tolerance: f64,
     /// A solution's orientation residual must be below this, radians (default 1e-3 = 1 mrad).
     pub orientation_tolerance: f64,
-    /// Damped-least-squares iterations per attempt (default 60).
+    /// Damped-least-squares iterations per attempt (default 20: a descent that will converge
+    /// does so in about ten steps; a stuck one is better restarted).
     pub max_iterations: usize,
-    /// Attempts from random configurations after the one from the seed (default 60).
+    /// Attempts from random configurations after the one from the seed (default 150).
     pub max_restarts: usize,
     /// Metres per radian weighing orientation against position in the step and in the
-    /// residual that steps must decrease (default 0.2).
+    /// residual that steps must decrease (default 0.3).
     pub orientation_weight: f64,
-    /// Starting damping lambda of the Levenberg-Marquardt step, metres (default 1e-2).
+    /// Starting damping lambda of the Levenberg-Marquardt step, metres (default 1e-3).
     pub initial_damping: f64,
-    /// An attempt gives up when the damping exceeds this (default 10): no step decreases
-    /// the residual any more, a local minimum or a joint limit (default 10).
+    /// An attempt gives up when the damping exceeds this (default 1): no step decreases
+    /// the residual any more, a local minimum or a joint limit.
     pub max_damping: f64,
-    /// Largest change of one joint in one step, radians or metres (default 0.5).
+    /// Largest change of one joint in one step, radians or metres (default 1.0).
     pub max_step: f64,
     /// Gain of the pull towards the preferred posture in the Jacobian's null space, per
     /// step (default 0.2; 0 disables it).
@@ -35,12 +36,12 @@ impl Default for IkParams {
         Self {
             position_tolerance: 1e-4,
             orientation_tolerance: 1e-3,
-            max_iterations: 60,
-            max_restarts: 60,
-            orientation_weight: 0.2,
-            initial_damping: 1e-2,
-            max_damping: 10.0,
-            max_step: 0.5,
+            max_iterations: 20,
+            max_restarts: 150,
+            orientation_weight: 0.3,
+            initial_damping: 1e-3,
+            max_damping: 1.0,
+            max_step: 1.0,
             null_space_gain: 0.2,
         }
     }
