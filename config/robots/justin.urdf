@@ -40,12 +40,16 @@
   frame about its own z axis by gamma:
       T_tcp = T_robot.md * RotZ(gamma),  right: gamma = 90 deg,  left: gamma = -90 deg.
   Why: method.md's grasp convention puts TCP z = the approach direction (horizontal, into the
-  object) and TCP x = world up. With this gamma, that convention is met with the wrist near
-  the middle of its ranges and the elbow down and outward: the side grasp a person makes
-  with the thumb up. gamma was chosen as the one (in 15 deg steps) that maximises the
-  reachable fraction of method.md's grasp poses over the table grid (x in [0.35, 0.80],
-  |y| < 0.55, z_g 0.05..0.125, every sector of the arm's region G); see
-  daemon/tests/kinematics_reach.rs. The left TCP is the mirror image of the right one.
+  object) and TCP x = world up. With gamma = +90 deg (right), a side grasp in front of the
+  chest is reached with the elbow down, wrist joints 5 and 6 at about 0 and joint 7 near the
+  middle of its range (about [-14, -120, -4, 102, 0, 0, 28] deg for an object at
+  (0.55, -0.2) approached from 45 deg right-front): the side grasp a person makes with the
+  thumb up. gamma was picked in 15 deg steps as the turn whose side grasps (four objects over
+  the table) have IK solutions with the wrist closest to the middle of its ranges; the
+  reachable fraction of method.md's grasp poses over the table grid barely depends on it
+  (0.68 to 0.74 over all turns; 0.73 at +90 deg; see daemon/tests/kinematics_reach.rs).
+  The left TCP (gamma = -90 deg) is the mirror image of the right one: equal joint values
+  give postures mirrored in the x-z plane.
 
   Collision geometry (cylinders and spheres only; urdfdom rejects <capsule>): torso column
   and the two torso segments r 0.14, chest r 0.14, shoulder housings sphere r 0.12, upper arm
