@@ -256,7 +256,7 @@ def test_verdicts_pairs_and_distances_agree_with_coal(robot):
     rng = np.random.default_rng(20261213)
     limits = {v: ref.limits(v) for v in info["variables"]}
     compared = colliding = free = skipped = distances = 0
-    worst = 0.0
+    worst, worst_pair = 0.0, None
     for _ in range(SAMPLES):
         # Half the samples over the full limits, half near the middle of the limits, where
         # free configurations are common.
@@ -277,7 +277,8 @@ def test_verdicts_pairs_and_distances_agree_with_coal(robot):
         for key, d in ours.items():
             if d > 0.0 and theirs[key] > 0.0:
                 err = abs(d - theirs[key])
-                worst = max(worst, err)
+                if err > worst:
+                    worst, worst_pair = err, key
                 assert err < DISTANCE_TOLERANCE, f"{name} {key}: ours {d} coal {theirs[key]} at {q} {objects}"
                 distances += 1
         if min(abs(d - MARGIN) for d in theirs.values()) < BOUNDARY:
@@ -293,7 +294,7 @@ def test_verdicts_pairs_and_distances_agree_with_coal(robot):
         else:
             free += 1
     print(f"{name}: compared {compared}, colliding {colliding}, free {free}, skipped {skipped}, "
-          f"distances {distances}, worst distance error {worst:.2e}")
+          f"distances {distances}, worst distance error {worst:.2e} ({worst_pair})")
     assert compared >= 0.95 * SAMPLES
     assert colliding >= 0.1 * compared and free >= 0.1 * compared, (colliding, free)
 
