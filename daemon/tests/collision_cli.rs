@@ -73,3 +73,19 @@ fn info_check_distances_and_errors() {
     assert!(table_d > 0.0);
     assert!(out[7]["error"].as_str().unwrap().contains("margin"));
 }
+
+#[test]
+fn print_matrix_lists_every_pair_with_its_verdict() {
+    let dir = std::env::temp_dir().join(format!("clearway-collision-matrix-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let urdf = dir.join("pair.urdf");
+    std::fs::write(&urdf, ROBOT).unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_clearwayd"))
+        .args(["collision", "--urdf", urdf.to_str().unwrap(), "--samples", "10", "--print-matrix"])
+        .output()
+        .unwrap();
+    assert!(out.status.success());
+    let text = String::from_utf8(out.stdout).unwrap();
+    let lines: Vec<&str> = text.lines().collect();
+    assert_eq!(lines, ["# link pairs: allowed (reason) or checked; 10 samples", "base arm adjacent"]);
+}
