@@ -5,7 +5,12 @@
 #![allow(missing_docs)]
 
 use clearway::convert::world_from_scene;
+use clearway::defaults::JUSTIN_URDF;
 use clearway::planner::arm::Arm;
+use clearway::planner::collision::CollisionParams;
+use clearway::planner::kinematics::IkParams;
+use clearway::planner::robot_spec::RobotSpec;
+use clearway::planner::urdf_robot::UrdfRobot;
 use clearway::planner::params::PlannerParams;
 use clearway::planner::plan::{Checks, PlanRequest};
 use clearway::planner::planning::plan;
@@ -33,6 +38,13 @@ fn bench_robot(c: &mut Criterion, name: &str, robot: &dyn RobotOracle) {
 }
 
 fn benches(c: &mut Criterion) {
+    let justin = UrdfRobot::new(JUSTIN_URDF, &RobotSpec::default(), IkParams::default(), &CollisionParams::default()).unwrap();
+    bench_robot(c, "justin", &justin);
+    // The same robot with a planning IK budget of 4 random restarts instead of 60: an
+    // unreachable pose is what costs, and most sectors' poses are unreachable.
+    let budget = IkParams { max_restarts: 4, ..IkParams::default() };
+    let justin_fast = UrdfRobot::new(JUSTIN_URDF, &RobotSpec::default(), budget, &CollisionParams::default()).unwrap();
+    bench_robot(c, "justin-4-restarts", &justin_fast);
     bench_robot(c, "reach-sphere", &ReachSphereRobot::default());
 }
 

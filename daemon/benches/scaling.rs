@@ -11,7 +11,12 @@
 
 use std::time::Instant;
 
+use clearway::defaults::JUSTIN_URDF;
 use clearway::planner::arm::Arm;
+use clearway::planner::collision::CollisionParams;
+use clearway::planner::kinematics::IkParams;
+use clearway::planner::robot_spec::RobotSpec;
+use clearway::planner::urdf_robot::UrdfRobot;
 use clearway::planner::params::PlannerParams;
 use clearway::planner::plan::{Checks, PlanRequest};
 use clearway::planner::feasibility::{Evaluator, State};
@@ -89,5 +94,7 @@ fn main() {
         println!("scaling: run with `cargo bench --bench scaling` for the table");
         return;
     }
+    let justin = UrdfRobot::new(JUSTIN_URDF, &RobotSpec::default(), IkParams::default(), &CollisionParams::default()).unwrap();
+    table("justin", &justin);
     table("reach-sphere", &ReachSphereRobot::default());
 }

@@ -85,9 +85,14 @@ impl Evaluator<'_> {
         let frame = self.frames[target].expect("frames of evaluated objects exist");
         let placed = super::accessibility::Footprint { centre: self.spot_centre(spot), radius: self.footprints[k].radius };
         let limit = self.params.placement_influence_limit();
-        let ok = Arm::BOTH.iter().all(|&arm| {
-            obstacle_terms(self.params, &frame, arm, self.footprints[target].radius, &placed).iter().all(|&t| t < limit)
-        });
+        // Every term is at most its peak 1 / (2 pi sigma_d sigma_s) exp(-(d / sigma_d)^2), with
+        // sigma_s >= 1: a spot whose peak is below the limit passes without the sector terms.
+        let gap = ((placed.centre - frame.centre).norm() - self.footprints[target].radius - placed.radius).max(0.0);
+        let peak = (-(gap / self.params.sigma_d).powi(2)).exp() / (2.0 * std::f64::consts::PI * self.params.sigma_d);
+        let ok = peak < limit * (1.0 - 1e-12)
+            || Arm::BOTH.iter().all(|&arm| {
+                obstacle_terms(self.params, &frame, arm, self.footprints[target].radius, &placed).iter().all(|&t| t < limit)
+            });
         self.influence_ok.insert((target, k, spot), ok);
         ok
     }
@@ -164,21 +169,29 @@ impl Evaluator<'_> {
             Checks::Heuristic => None,
             Checks::Full => Some(self.grasp_configs(k, arm, sector)?.lift),
         };
-        let order = self.spot_order(k).to_vec();
-        for spot in order {
+        self.spot_order(k);
+        // Borrow the order out of the cache for the scan (no copy), and put it back after.
+        let order = self.spot_orders.remove(&k).expect("just computed");
+        let mut found = None;
+        for &spot in &order {
             if !self.spot_is_clear(state, k, spot) || !self.spot_spares_target(target, k, spot) {
                 continue;
             }
             match &lift {
-                None => return Some(spot),
+                None => {
+                    found = Some(spot);
+                    break;
+                }
                 Some(lift) => {
                     if self.spot_is_reachable(state, k, arm, sector, spot, lift) {
-                        return Some(spot);
+                        found = Some(spot);
+                        break;
                     }
                 }
             }
         }
-        None
+        self.spot_orders.insert(k, order);
+        found
     }
 
     /// The configurations of putting `k` down at `spot` (full checks, after `find_spot`).

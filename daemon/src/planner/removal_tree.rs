@@ -88,6 +88,7 @@ pub fn search(ev: &mut Evaluator<'_>, target: usize, arms: &[Arm]) -> SearchResu
         let mut made: HashSet<Vec<usize>> = HashSet::new();
         let mut next = Vec::new();
         'layer: for &parent in &layer {
+            let parent_state = nodes[parent].state.clone();
             for &k in &movable {
                 if nodes[parent].removed.contains(&k) {
                     continue;
@@ -98,15 +99,14 @@ pub fn search(ev: &mut Evaluator<'_>, target: usize, arms: &[Arm]) -> SearchResu
                 if made.contains(&set) {
                     continue;
                 }
-                let state = nodes[parent].state.clone();
-                let Some(choice) = ev.object_choice(&state, k, arms) else { continue };
-                let Some(spot) = ev.find_spot(&state, target, k, choice.arm, choice.sector) else { continue };
+                let Some(choice) = ev.object_choice(&parent_state, k, arms) else { continue };
+                let Some(spot) = ev.find_spot(&parent_state, target, k, choice.arm, choice.sector) else { continue };
                 if nodes.len() >= ev.params.max_nodes {
                     budget_spent = true;
                     break 'layer;
                 }
                 made.insert(set);
-                let mut child_state = state;
+                let mut child_state = parent_state.clone();
                 child_state.whereabouts[k] = Whereabouts::Placed(spot);
                 let target_choice = ev.object_choice(&child_state, target, arms);
                 let mut removed = nodes[parent].removed.clone();
