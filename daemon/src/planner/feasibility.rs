@@ -130,8 +130,7 @@ pub struct Evaluator<'a> {
     moved_blocks_sector: HashMap<(usize, Arm, usize, usize, Spot), bool>,
     pub(crate) place_checks: HashMap<(usize, Arm, usize, Spot), super::placement::PlaceCheck>,
     pub(crate) moved_blocks_place: HashMap<(usize, Arm, usize, Spot, usize, Spot), bool>,
-    pub(crate) spot_orders: HashMap<usize, Vec<Spot>>,
-    pub(crate) influence_ok: HashMap<(usize, usize, Spot), bool>,
+    pub(crate) spot_orders: HashMap<(usize, usize), Vec<Spot>>,
 }
 
 fn arm_slot(arm: Arm) -> usize {
@@ -164,7 +163,6 @@ impl<'a> Evaluator<'a> {
             place_checks: HashMap::new(),
             moved_blocks_place: HashMap::new(),
             spot_orders: HashMap::new(),
-            influence_ok: HashMap::new(),
         }
     }
 

@@ -41,29 +41,30 @@ pub(crate) struct PlaceCheck {
 }
 
 impl Evaluator<'_> {
-    /// Object `k`'s candidate spots, nearest first.
-    fn spot_order(&mut self, k: usize) -> &[Spot] {
-        if !self.spot_orders.contains_key(&k) {
-            let table = *self.world.table();
-            let g = self.params.placement_grid;
-            let r = self.footprints[k].radius;
-            let origin = self.footprints[k].centre;
-            let (a0, a1) = ((table.x[0] / g).floor() as i64 - 1, (table.x[1] / g).ceil() as i64 + 1);
-            let (b0, b1) = ((table.y[0] / g).floor() as i64 - 1, (table.y[1] / g).ceil() as i64 + 1);
-            let mut spots = Vec::new();
-            for a in a0..=a1 {
-                for b in b0..=b1 {
-                    let c = self.spot_centre((a, b));
-                    if table.contains_circle(c.x, c.y, r) {
-                        let d = ((c - origin).norm() * 1e9).round() as i64;
-                        spots.push((d, a, b));
-                    }
+    /// Object `k`'s candidate spots for target `target`, nearest first: inside the table and
+    /// sparing the target (rule 2), which depends on neither the state nor the robot.
+    fn spot_order(&mut self, target: usize, k: usize) {
+        if self.spot_orders.contains_key(&(target, k)) {
+            return;
+        }
+        let table = *self.world.table();
+        let g = self.params.placement_grid;
+        let r = self.footprints[k].radius;
+        let origin = self.footprints[k].centre;
+        let (a0, a1) = ((table.x[0] / g).floor() as i64 - 1, (table.x[1] / g).ceil() as i64 + 1);
+        let (b0, b1) = ((table.y[0] / g).floor() as i64 - 1, (table.y[1] / g).ceil() as i64 + 1);
+        let mut spots = Vec::new();
+        for a in a0..=a1 {
+            for b in b0..=b1 {
+                let c = self.spot_centre((a, b));
+                if table.contains_circle(c.x, c.y, r) && self.spot_spares_target(target, k, (a, b)) {
+                    let d = ((c - origin).norm() * 1e9).round() as i64;
+                    spots.push((d, a, b));
                 }
             }
-            spots.sort();
-            self.spot_orders.insert(k, spots.into_iter().map(|(_, a, b)| (a, b)).collect());
         }
-        &self.spot_orders[&k]
+        spots.sort();
+        self.spot_orders.insert((target, k), spots.into_iter().map(|(_, a, b)| (a, b)).collect());
     }
 
     /// Rule 1: clearance from every other present object in `state`.
@@ -78,10 +79,7 @@ impl Evaluator<'_> {
 
     /// Rule 2: object `k` at `spot` adds less than the limit to every sector of both arms of
     /// the target `target`.
-    pub(crate) fn spot_spares_target(&mut self, target: usize, k: usize, spot: Spot) -> bool {
-        if let Some(&ok) = self.influence_ok.get(&(target, k, spot)) {
-            return ok;
-        }
+    pub(crate) fn spot_spares_target(&self, target: usize, k: usize, spot: Spot) -> bool {
         let frame = self.frames[target].expect("frames of evaluated objects exist");
         let placed = super::accessibility::Footprint { centre: self.spot_centre(spot), radius: self.footprints[k].radius };
         let limit = self.params.placement_influence_limit();
@@ -93,7 +91,6 @@ impl Evaluator<'_> {
             || Arm::BOTH.iter().all(|&arm| {
                 obstacle_terms(self.params, &frame, arm, self.footprints[target].radius, &placed).iter().all(|&t| t < limit)
             });
-        self.influence_ok.insert((target, k, spot), ok);
         ok
     }
 
@@ -169,12 +166,12 @@ impl Evaluator<'_> {
             Checks::Heuristic => None,
             Checks::Full => Some(self.grasp_configs(k, arm, sector)?.lift),
         };
-        self.spot_order(k);
+        self.spot_order(target, k);
         // Borrow the order out of the cache for the scan (no copy), and put it back after.
-        let order = self.spot_orders.remove(&k).expect("just computed");
+        let order = self.spot_orders.remove(&(target, k)).expect("just computed");
         let mut found = None;
         for &spot in &order {
-            if !self.spot_is_clear(state, k, spot) || !self.spot_spares_target(target, k, spot) {
+            if !self.spot_is_clear(state, k, spot) {
                 continue;
             }
             match &lift {
@@ -190,7 +187,7 @@ impl Evaluator<'_> {
                 }
             }
         }
-        self.spot_orders.insert(k, order);
+        self.spot_orders.insert((target, k), order);
         found
     }
 
