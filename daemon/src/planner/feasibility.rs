@@ -126,6 +126,7 @@ pub struct Evaluator<'a> {
     pub(crate) rest: Vec<f64>,
     pub(crate) perceived_scene: ObstacleScene,
     terms: Vec<Option<Vec<f64>>>,
+    placed_terms: HashMap<(usize, usize, Spot, Arm), Vec<f64>>,
     sectors: HashMap<(usize, Arm, usize), SectorCheck>,
     moved_blocks_sector: HashMap<(usize, Arm, usize, usize, Spot), bool>,
     pub(crate) place_checks: HashMap<(usize, Arm, usize, Spot), super::placement::PlaceCheck>,
@@ -158,6 +159,7 @@ impl<'a> Evaluator<'a> {
             rest,
             perceived_scene: ObstacleScene { table: Some(*world.table()), objects: world.objects().to_vec() },
             terms: vec![None; n * n * 2],
+            placed_terms: HashMap::new(),
             sectors: HashMap::new(),
             moved_blocks_sector: HashMap::new(),
             place_checks: HashMap::new(),
@@ -209,10 +211,14 @@ impl<'a> Evaluator<'a> {
                         *pi += t;
                     }
                 }
-                Whereabouts::Placed(_) => {
-                    let frame = self.frames[k].expect("frames of evaluated objects exist");
-                    let f = self.footprint_in(state, j).expect("placed objects have a footprint");
-                    for (pi, t) in p.iter_mut().zip(obstacle_terms(params, &frame, arm, self.footprints[k].radius, &f)) {
+                Whereabouts::Placed(spot) => {
+                    if !self.placed_terms.contains_key(&(k, j, spot, arm)) {
+                        let frame = self.frames[k].expect("frames of evaluated objects exist");
+                        let f = self.footprint_in(state, j).expect("placed objects have a footprint");
+                        let terms = obstacle_terms(params, &frame, arm, self.footprints[k].radius, &f);
+                        self.placed_terms.insert((k, j, spot, arm), terms);
+                    }
+                    for (pi, t) in p.iter_mut().zip(&self.placed_terms[&(k, j, spot, arm)]) {
                         *pi += t;
                     }
                 }
