@@ -1,0 +1,104 @@
+"""`Commander`: sends commands to the daemon and asks it about its world."""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Mapping, Sequence
+from typing import Any
+
+import zenoh
+
+from clearway.errors import DaemonError, NoReplyError
+from clearway.keys import Keys
+
+JSON = zenoh.Encoding.APPLICATION_JSON
+
+
+class Commander:
+    """Commands the daemon of one robot over a Zenoh session it does not own.
+
+    Every call is a Zenoh get that waits for the daemon's single reply: the plan (or world,
+    or explain reply) as a dict, or a `DaemonError` carrying the daemon's `{code, message}`.
+    """
+
+    def __init__(self, session: zenoh.Session, robot: str = "justin", timeout: float = 30.0) -> None:
+        self.session = session
+        self.keys = Keys(robot)
+        self.timeout = timeout
+
+    def command(
+        self,
+        command: str | Mapping[str, Any],
+        *,
+        arms: Sequence[str] | None = None,
+        checks: str | None = None,
+        timeout: float | None = None,
+    ) -> dict[str, Any]:
+        """Sends a command and returns the plan.
+
+        `command` is natural-style text ("grasp the green bottle") or a structured command
+        (`{"task": "grasp", "target": {...}}`); `arms` and `checks` override what it says.
+        An infeasible plan is returned, not raised: it is an answer, with its `reason`.
+        """
+        if isinstance(command, str):
+            body: dict[str, Any] = {"text": command}
+        else:
+            body = dict(command)
+        if arms is not None:
+            body["arms"] = list(arms)
+        if checks is not None:
+            body["checks"] = checks
+        return self.query(self.keys.command, json.dumps(body), timeout=timeout)
+
+    def world(self, timeout: float | None = None) -> dict[str, Any]:
+        """The daemon's world model with its revision."""
+        return self.query(self.keys.world, None, timeout=timeout)
+
+    def explain(
+        self,
+        object_id: str,
+        *,
+        arms: Sequence[str] | None = None,
+        checks: str | None = None,
+        timeout: float | None = None,
+    ) -> dict[str, Any]:
+        """Histograms, reachability and removal tree of one object, without planning."""
+        body: dict[str, Any] = {"object": object_id}
+        if arms is not None:
+            body["arms"] = list(arms)
+        if checks is not None:
+            body["checks"] = checks
+        return self.query(self.keys.explain, json.dumps(body), timeout=timeout)
+
+    def query(self, key: str, payload: str | bytes | None, *, timeout: float | None = None) -> dict[str, Any]:
+        """One get on `key`: the first reply's JSON body, or the error it carries."""
+        wait = self.timeout if timeout is None else timeout
+        kwargs: dict[str, Any] = {"timeout": wait}
+        if payload is not None:
+            kwargs["payload"] = payload
+            kwargs["encoding"] = JSON
+        for reply in self.session.get(key, **kwargs):
+            if reply.ok is not None:
+                text = reply.ok.payload.to_bytes().decode("utf-8")
+                try:
+                    return json.loads(text)
+                except ValueError as err:
+                    raise DaemonError("internal", f"reply on {key} is not JSON: {err}", key) from err
+            raise DaemonError.from_body(reply.err.payload.to_bytes(), key)
+        raise NoReplyError(key, wait)
+
+    def is_alive(self, timeout: float = 1.0) -> bool:
+        """Whether the daemon's liveliness token is visible."""
+        replies = self.session.liveliness().get(self.keys.alive, timeout=timeout)
+        return any(reply.ok is not None for reply in replies)
+
+    def wait_alive(self, timeout: float = 30.0) -> None:
+        """Waits until the daemon's liveliness token appears, or raises `NoReplyError`."""
+        import time
+
+        deadline = time.monotonic() + timeout
+        while time.monotonic() < deadline:
+            if self.is_alive(timeout=min(1.0, max(0.1, deadline - time.monotonic()))):
+                return
+            time.sleep(0.05)
+        raise NoReplyError(self.keys.alive, timeout)

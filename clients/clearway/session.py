@@ -1,0 +1,43 @@
+"""Opening Zenoh sessions the way every clearway client does."""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Sequence
+
+import zenoh
+
+
+def session_config(
+    *,
+    connect: Sequence[str] = (),
+    listen: Sequence[str] = (),
+    mode: str = "peer",
+    multicast: bool = False,
+) -> zenoh.Config:
+    """A Zenoh config: `mode` (peer, client or router), endpoints, multicast scouting off by default.
+
+    With multicast off, sessions only find each other through `connect`/`listen` endpoints,
+    which keeps tests on loopback and away from other Zenoh nodes on the network.
+    """
+    if mode not in ("peer", "client", "router"):
+        raise ValueError(f"mode must be peer, client or router, not {mode!r}")
+    config = zenoh.Config()
+    config.insert_json5("mode", json.dumps(mode))
+    config.insert_json5("scouting/multicast/enabled", "true" if multicast else "false")
+    if connect:
+        config.insert_json5("connect/endpoints", json.dumps(list(connect)))
+    if listen:
+        config.insert_json5("listen/endpoints", json.dumps(list(listen)))
+    return config
+
+
+def open_session(
+    *,
+    connect: Sequence[str] = (),
+    listen: Sequence[str] = (),
+    mode: str = "peer",
+    multicast: bool = False,
+) -> zenoh.Session:
+    """Opens a session with `session_config`; the caller closes it."""
+    return zenoh.open(session_config(connect=connect, listen=listen, mode=mode, multicast=multicast))

@@ -1,0 +1,325 @@
+"""Shared, opt-in fixtures of the pytest suite: nothing here is autouse.
+
+`daemon` starts the real `clearwayd` binary once per session on a free loopback port with
+multicast scouting off, and waits for its liveliness token before any test queries it;
+`DaemonProcess` starts further daemons (other robots, routers, restarts) inside a test.
+`FakeDaemon` is a small in-process Zenoh responder for the client tests, which need no binary.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import socket
+import subprocess
+import tempfile
+import threading
+import time
+from collections.abc import Callable, Iterator, Sequence
+from pathlib import Path
+from typing import Any
+
+import pytest
+import zenoh
+
+from clearway import Commander, PerceptionPublisher, open_session
+from clearway.keys import Keys
+
+REPO = Path(__file__).resolve().parent.parent
+SCENES_DIR = REPO / "tests" / "fixtures" / "scenes"
+SCHEMA_DIR = REPO / "proto" / "schema"
+URDF = REPO / "config" / "robots" / "justin.urdf"
+JSON = zenoh.Encoding.APPLICATION_JSON
+
+
+def free_port() -> int:
+    """A TCP port on 127.0.0.1 that nothing listens on right now."""
+    with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as sock:
+        sock.bind(("127.0.0.1", 0))
+        return int(sock.getsockname()[1])
+
+
+def endpoint(port: int) -> str:
+    """The Zenoh endpoint of a loopback port."""
+    return f"tcp/127.0.0.1:{port}"
+
+
+def daemon_binary(profile: str = "debug") -> Path:
+    """`CLEARWAYD_BIN`, else `$CARGO_TARGET_DIR/{profile}/clearwayd`, else `target/{profile}/clearwayd`."""
+    if profile == "debug" and os.environ.get("CLEARWAYD_BIN"):
+        return Path(os.environ["CLEARWAYD_BIN"])
+    if os.environ.get("CARGO_TARGET_DIR"):
+        return Path(os.environ["CARGO_TARGET_DIR"]) / profile / "clearwayd"
+    return REPO / "target" / profile / "clearwayd"
+
+
+def load_fixture(name: str) -> dict[str, Any]:
+    """A fixture file of tests/fixtures/scenes by stem ("paper-exp1")."""
+    return json.loads((SCENES_DIR / f"{name}.json").read_text(encoding="utf-8"))
+
+
+FIXTURE_NAMES = sorted(p.stem for p in SCENES_DIR.glob("*.json"))
+
+
+class DaemonProcess:
+    """One `clearwayd` process: started with `start`, stopped with SIGTERM by `stop`.
+
+    Its standard output and error go to a log file, shown when a start fails.
+    """
+
+    def __init__(
+        self,
+        robot: str = "justin",
+        *,
+        listen: Sequence[str] = (),
+        connect: Sequence[str] = (),
+        mode: str | None = None,
+        extra_args: Sequence[str] = (),
+        binary: Path | None = None,
+    ) -> None:
+        self.robot = robot
+        self.listen = list(listen)
+        self.connect = list(connect)
+        self.mode = mode
+        self.extra_args = list(extra_args)
+        self.binary = binary or daemon_binary()
+        self.proc: subprocess.Popen[bytes] | None = None
+        self.log_path = Path(tempfile.mkstemp(prefix=f"clearwayd-{robot}-", suffix=".log")[1])
+
+    def argv(self) -> list[str]:
+        """The daemon's command line: robot, Zenoh endpoints and mode, multicast scouting off."""
+        args = [str(self.binary), "--robot", self.robot, "--no-multicast-scouting"]
+        for ep in self.listen:
+            args += ["--listen", ep]
+        for ep in self.connect:
+            args += ["--connect", ep]
+        if self.mode is not None:
+            args += ["--mode", self.mode]
+        return args + self.extra_args
+
+    def start(self, wait_endpoint: str | None = None, timeout: float = 60.0) -> "DaemonProcess":
+        """Starts the process and waits for its liveliness token, seen through `wait_endpoint`
+        (default: its first listen endpoint)."""
+        if not self.binary.exists():
+            raise FileNotFoundError(
+                f"clearwayd binary not found at {self.binary}: build it (cargo build) or set CLEARWAYD_BIN"
+            )
+        log = self.log_path.open("ab")
+        env = dict(os.environ)
+        env.setdefault("RUST_LOG", "info")
+        self.proc = subprocess.Popen(self.argv(), stdout=log, stderr=subprocess.STDOUT, env=env)
+        log.close()
+        ep = wait_endpoint or (self.listen[0] if self.listen else None)
+        if ep is None:
+            raise ValueError("a daemon without a listen endpoint needs wait_endpoint")
+        session = open_session(connect=[ep])
+        try:
+            deadline = time.monotonic() + timeout
+            commander = Commander(session, self.robot)
+            while time.monotonic() < deadline:
+                if self.proc.poll() is not None:
+                    raise RuntimeError(f"clearwayd exited with {self.proc.returncode} at start:\n{self.log_tail()}")
+                if commander.is_alive(timeout=0.5):
+                    return self
+                time.sleep(0.1)
+            raise TimeoutError(f"clearwayd showed no liveliness token within {timeout} s:\n{self.log_tail()}")
+        finally:
+            session.close()
+
+    def stop(self, timeout: float = 20.0) -> int:
+        """SIGTERM, then waits; returns the exit code (kills and raises after `timeout`)."""
+        assert self.proc is not None
+        if self.proc.poll() is None:
+            self.proc.send_signal(signal.SIGTERM)
+        try:
+            return self.proc.wait(timeout=timeout)
+        except subprocess.TimeoutExpired:
+            self.proc.kill()
+            self.proc.wait()
+            raise AssertionError(f"clearwayd did not exit within {timeout} s of SIGTERM:\n{self.log_tail()}")
+
+    def running(self) -> bool:
+        """Whether the process is still alive."""
+        return self.proc is not None and self.proc.poll() is None
+
+    def log_tail(self, lines: int = 40) -> str:
+        """The end of the process's log."""
+        text = self.log_path.read_text(encoding="utf-8", errors="replace")
+        return "\n".join(text.splitlines()[-lines:])
+
+
+@pytest.fixture(scope="session")
+def daemon() -> Iterator[DaemonProcess]:
+    """The session's daemon (robot `justin`), listening on a free loopback port."""
+    proc = DaemonProcess("justin", listen=[endpoint(free_port())]).start()
+    yield proc
+    code = proc.stop()
+    assert code == 0, f"clearwayd exited with {code} after SIGTERM:\n{proc.log_tail()}"
+
+
+@pytest.fixture(scope="session")
+def session(daemon: DaemonProcess) -> Iterator[zenoh.Session]:
+    """A client session connected to the session's daemon."""
+    s = open_session(connect=daemon.listen)
+    yield s
+    s.close()
+
+
+@pytest.fixture(scope="session")
+def commander(session: zenoh.Session) -> Commander:
+    """A commander of the session's daemon."""
+    return Commander(session, "justin", timeout=60.0)
+
+
+@pytest.fixture(scope="session")
+def perception(session: zenoh.Session) -> Iterator[PerceptionPublisher]:
+    """The session's perception publisher (one, so that gets on the scene key have one answer)."""
+    pub = PerceptionPublisher(session, "justin")
+    yield pub
+    pub.close()
+
+
+class Rejections:
+    """Collects every `RejectionMsg` the daemon puts on `rejected`."""
+
+    def __init__(self, session: zenoh.Session, robot: str) -> None:
+        self._lock = threading.Lock()
+        self.messages: list[dict[str, Any]] = []
+        self._sub = session.declare_subscriber(Keys(robot).rejected, self._on_sample)
+
+    def _on_sample(self, sample: zenoh.Sample) -> None:
+        doc = json.loads(sample.payload.to_bytes())
+        with self._lock:
+            self.messages.append(doc)
+
+    def wait_new(self, seen: int, timeout: float = 10.0) -> dict[str, Any]:
+        """The first rejection after the first `seen` ones."""
+        deadline = time.monotonic() + timeout
+        while time.monotonic() < deadline:
+            with self._lock:
+                if len(self.messages) > seen:
+                    return self.messages[seen]
+            time.sleep(0.02)
+        raise TimeoutError(f"no rejection within {timeout} s")
+
+    def count(self) -> int:
+        """How many have arrived."""
+        with self._lock:
+            return len(self.messages)
+
+    def close(self) -> None:
+        """Undeclares the subscriber."""
+        self._sub.undeclare()
+
+
+@pytest.fixture(scope="session")
+def rejections(session: zenoh.Session) -> Iterator[Rejections]:
+    """The session daemon's rejections."""
+    r = Rejections(session, "justin")
+    yield r
+    r.close()
+
+
+@pytest.fixture(scope="session")
+def validate() -> Callable[[str, Any], None]:
+    """`validate("plan", doc)` checks `doc` against proto/schema/plan.json."""
+    import jsonschema
+
+    cache: dict[str, Any] = {}
+
+    def check(name: str, doc: Any) -> None:
+        if name not in cache:
+            path = SCHEMA_DIR / f"{name}.json"
+            assert path.exists(), f"JSON Schema {path} is missing"
+            schema = json.loads(path.read_text(encoding="utf-8"))
+            cache[name] = jsonschema.validators.validator_for(schema)(schema)
+        errors = sorted(cache[name].iter_errors(doc), key=lambda e: list(e.path))
+        assert not errors, f"{name} message fails its schema: " + "; ".join(
+            f"{list(e.path)}: {e.message}" for e in errors[:5]
+        )
+
+    return check
+
+
+def wait_until(predicate: Callable[[], bool], timeout: float = 10.0, what: str = "condition") -> None:
+    """Polls `predicate` until it holds, or fails the test."""
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        if predicate():
+            return
+        time.sleep(0.02)
+    raise AssertionError(f"{what} did not hold within {timeout} s")
+
+
+def publish_and_wait(perception: PerceptionPublisher, commander: Commander, scene: Any) -> dict[str, Any]:
+    """Publishes a scene and waits until the daemon's world has exactly its objects; returns the world."""
+    doc = perception.publish_scene(scene)
+    want = sorted(o["id"] for o in doc["objects"])
+    result: dict[str, Any] = {}
+
+    def arrived() -> bool:
+        world = commander.world()
+        result.update(world)
+        return sorted(o["id"] for o in world["objects"]) == want and not world.get("held")
+
+    wait_until(arrived, 20.0, "the published scene reaching the daemon")
+    return result
+
+
+class FakeDaemon:
+    """An in-process stand-in of the daemon for the client tests: answers `command`, `world`
+    and `explain` gets with whatever `respond(key, payload)` returns (a dict, or an
+    `("err", body)` pair for an error reply), and records what it received."""
+
+    def __init__(self, respond: Callable[[str, bytes | None], Any], robot: str = "justin") -> None:
+        self.port = free_port()
+        self.endpoint = endpoint(self.port)
+        self.session = open_session(listen=[self.endpoint])
+        self.keys = Keys(robot)
+        self.respond = respond
+        self.received: list[tuple[str, bytes | None]] = []
+        self._queryables = [self.session.declare_queryable(k)
+                            for k in (self.keys.command, self.keys.world, self.keys.explain)]
+        self._token = self.session.liveliness().declare_token(self.keys.alive)
+        self._threads = [threading.Thread(target=self._serve, args=(q,), daemon=True) for q in self._queryables]
+        for t in self._threads:
+            t.start()
+
+    def _serve(self, queryable: zenoh.Queryable) -> None:
+        for query in queryable:
+            try:
+                key = str(query.key_expr)
+                payload = None if query.payload is None else query.payload.to_bytes()
+                self.received.append((key, payload))
+                answer = self.respond(key, payload)
+                if isinstance(answer, tuple) and answer[0] == "err":
+                    query.reply_err(json.dumps(answer[1]), encoding=JSON)
+                elif answer is not None:
+                    query.reply(key, json.dumps(answer), encoding=JSON)
+            finally:
+                query.drop()
+
+    def close(self) -> None:
+        """Undeclares everything and closes the session."""
+        self._token.undeclare()
+        for q in self._queryables:
+            q.undeclare()
+        for t in self._threads:
+            t.join(timeout=5.0)
+        self.session.close()
+
+
+@pytest.fixture
+def fake_daemon() -> Iterator[Callable[[Callable[[str, bytes | None], Any]], FakeDaemon]]:
+    """Makes `FakeDaemon`s that are closed at the end of the test."""
+    made: list[FakeDaemon] = []
+
+    def make(respond: Callable[[str, bytes | None], Any]) -> FakeDaemon:
+        fake = FakeDaemon(respond)
+        made.append(fake)
+        return fake
+
+    yield make
+    for fake in made:
+        fake.close()

@@ -1,0 +1,37 @@
+"""The client's key table against architecture.md's."""
+
+import pytest
+
+from clearway.keys import Keys
+
+
+def test_every_key_of_the_table() -> None:
+    k = Keys("justin")
+    assert k.scene == "clearway/justin/perception/scene"
+    assert k.object("cup_3") == "clearway/justin/perception/objects/cup_3"
+    assert k.command == "clearway/justin/command"
+    assert k.plan("p1") == "clearway/justin/plans/p1"
+    assert k.plan_status("p1") == "clearway/justin/plans/p1/status"
+    assert k.plans_wildcard == "clearway/justin/plans/*"
+    assert k.plan_status_wildcard == "clearway/justin/plans/*/status"
+    assert k.feedback == "clearway/justin/executor/feedback"
+    assert k.world == "clearway/justin/world"
+    assert k.explain == "clearway/justin/explain"
+    assert k.alive == "clearway/justin/alive"
+    assert k.rejected == "clearway/justin/rejected"
+    assert Keys("justin_b").command == "clearway/justin_b/command"
+
+
+def test_plan_id_parsing() -> None:
+    k = Keys("justin")
+    assert k.plan_id_of("clearway/justin/plans/abc") == "abc"
+    assert k.plan_id_of("clearway/justin/plans/abc/status") is None
+    assert k.plan_id_of("clearway/justin_b/plans/abc") is None
+
+
+@pytest.mark.parametrize("bad", ["", "a/b", "x*", "q?", "h#", "d$"])
+def test_reserved_characters_are_refused(bad: str) -> None:
+    with pytest.raises(ValueError):
+        Keys(bad)
+    with pytest.raises(ValueError):
+        Keys("justin").object(bad)
