@@ -323,3 +323,113 @@ def fake_daemon() -> Iterator[Callable[[Callable[[str, bytes | None], Any]], Fak
     yield make
     for fake in made:
         fake.close()
+
+
+SCHEMA_DIR_OVERRIDE = os.environ.get("CLEARWAY_SCHEMA_DIR")
+if SCHEMA_DIR_OVERRIDE:
+    SCHEMA_DIR = Path(SCHEMA_DIR_OVERRIDE)
+
+WAYPOINTS = {
+    "remove": ["pregrasp", "grasp", "lift", "place_above", "place", "retreat"],
+    "grasp": ["pregrasp", "grasp", "lift"],
+}
+ALPHA = 5.0 * 3.141592653589793 / 180.0
+
+
+def urdf_joint_limits(path: Path = URDF) -> dict[str, tuple[float, float] | None]:
+    """The robot's movable non-mimic joints in URDF order, with [lower, upper] (None: unlimited)."""
+    import xml.etree.ElementTree as ET
+
+    root = ET.parse(path).getroot()
+    limits: dict[str, tuple[float, float] | None] = {}
+    for joint in root.findall("joint"):
+        kind = joint.get("type")
+        if kind in ("fixed", "floating", "planar") or joint.find("mimic") is not None:
+            continue
+        limit = joint.find("limit")
+        if kind == "continuous" or limit is None:
+            limits[str(joint.get("name"))] = None
+        else:
+            limits[str(joint.get("name"))] = (float(limit.get("lower", "0")), float(limit.get("upper", "0")))
+    return limits
+
+
+def rotate(q: Sequence[float], v: Sequence[float]) -> tuple[float, float, float]:
+    """Rotates vector `v` by the unit quaternion `q` = [x, y, z, w]."""
+    x, y, z, w = q
+    vx, vy, vz = v
+    # v' = v + 2 w (u x v) + 2 u x (u x v), u = (x, y, z)
+    cx, cy, cz = y * vz - z * vy, z * vx - x * vz, x * vy - y * vx
+    ccx, ccy, ccz = y * cz - z * cy, z * cx - x * cz, x * cy - y * cx
+    return (vx + 2 * (w * cx + ccx), vy + 2 * (w * cy + ccy), vz + 2 * (w * cz + ccz))
+
+
+def check_plan_structure(plan: dict[str, Any], scene: dict[str, Any], target: str) -> None:
+    """method.md's structural rules of an `ok` plan: steps, waypoints, joints, poses, sectors."""
+    import math
+
+    from clearway.scene import approach_direction, footprint_radius
+
+    limits = urdf_joint_limits()
+    assert limits, f"{URDF} names no movable joint"
+    objects = {o["id"]: copy_obj(o) for o in scene["objects"]}
+    steps = plan["steps"]
+    assert plan["status"] == "ok" and plan["target"] == target
+    assert steps and steps[-1]["action"] == "grasp" and steps[-1]["object"] == target
+    removed = [s["object"] for s in steps[:-1]]
+    assert all(s["action"] == "remove" for s in steps[:-1])
+    assert target not in removed and len(set(removed)) == len(removed)
+    n_sectors = round((math.pi / 2) / ALPHA)
+    for k, step in enumerate(steps):
+        where = f"step {k} ({step['action']} {step['object']})"
+        obj = objects[step["object"]]
+        assert obj.get("movable", True), f"{where}: the object is not movable"
+        assert step["arm"] in plan["arms"], f"{where}: arm {step['arm']} not allowed"
+        assert 0 <= step["sector"] < n_sectors
+        assert step["phi"] == approx_abs((step["sector"] + 0.5) * ALPHA), f"{where}: phi does not match its sector"
+        names = [w["name"] for w in step["waypoints"]]
+        assert names == WAYPOINTS[step["action"]], f"{where}: waypoints {names}"
+        for w in step["waypoints"]:
+            q = w["tcp"]["quaternion"]
+            assert abs(math.sqrt(sum(c * c for c in q)) - 1.0) < 1e-6, f"{where} {w['name']}: quaternion not unit"
+            assert set(w["joints"]) == set(limits), (
+                f"{where} {w['name']}: joints differ from the URDF's: "
+                f"missing {sorted(set(limits) - set(w['joints']))}, extra {sorted(set(w['joints']) - set(limits))}")
+            for name, value in w["joints"].items():
+                assert math.isfinite(value), f"{where} {w['name']}: {name} = {value}"
+                lim = limits[name]
+                if lim is not None:
+                    assert lim[0] - 1e-9 <= value <= lim[1] + 1e-9, f"{where} {w['name']}: {name} = {value} outside {lim}"
+        # The grasp pose of method.md: TCP at c + (r + 0.02) u, at z_g, its z axis along -u.
+        c = obj["position"]
+        u = approach_direction((c[0], c[1]), step["arm"], step["phi"])
+        h = obj["shape"]["height"] if obj["shape"]["type"] == "cylinder" else obj["shape"]["size"][2]
+        r = footprint_radius(obj) + 0.02
+        grasp = step["waypoints"][1]["tcp"]
+        want = (c[0] + r * u[0], c[1] + r * u[1], c[2] + min(0.5 * h, h - 0.02))
+        assert max(abs(a - b) for a, b in zip(grasp["position"], want)) < 1e-6, f"{where}: grasp TCP {grasp['position']} != {want}"
+        z_axis = rotate(grasp["quaternion"], (0.0, 0.0, 1.0))
+        assert max(abs(a + b) for a, b in zip(z_axis, (u[0], u[1], 0.0))) < 1e-6, f"{where}: TCP z is not -u"
+        pre = step["waypoints"][0]["tcp"]["position"]
+        assert max(abs(pre[i] - (want[i] + 0.10 * (u[0], u[1], 0.0)[i])) for i in range(3)) < 1e-6
+        if step["action"] == "remove":
+            px, py = step["place"]
+            obj["position"] = [px, py, c[2]]
+
+
+def copy_obj(o: dict[str, Any]) -> dict[str, Any]:
+    """A deep copy of an object."""
+    return json.loads(json.dumps(o))
+
+
+def approx_abs(value: float, tol: float = 1e-9) -> Any:
+    """`pytest.approx` with an absolute tolerance."""
+    return pytest.approx(value, abs=tol)
+
+
+def request_arms(fixture: dict[str, Any]) -> list[str] | None:
+    """The fixture's `request.arms` where its text does not name a hand (it then says itself)."""
+    text = fixture["request"]["command"].lower()
+    if "right hand" in text or "left hand" in text or "right arm" in text or "left arm" in text:
+        return None
+    return list(fixture["request"]["arms"])

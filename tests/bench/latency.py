@@ -1,0 +1,168 @@
+#!/usr/bin/env python3
+"""Command-to-plan latency of clearwayd over Zenoh, from Python, on the clutter-20 scene.
+
+Starts a release daemon itself (`CLEARWAYD_RELEASE_BIN`, else
+`$CARGO_TARGET_DIR/release/clearwayd`, else `target/release/clearwayd`; build it first with
+`cargo build --release --bin clearwayd`), then measures:
+
+1. 200 commands one after another: p50, p99, throughput;
+2. 8 clients at once (each its own session), 200 commands each: p50, p99, throughput;
+3. the daemon's RSS (VmRSS from /proc) sampled over 10 000 commands, and whether it stays flat.
+
+Goals: p50 < 20 ms, p99 < 50 ms.
+
+    python tests/bench/latency.py [--checks full|heuristic] [--rss-commands 10000]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import signal
+import socket
+import statistics
+import subprocess
+import sys
+import threading
+import time
+from pathlib import Path
+
+from clearway import Commander, PerceptionPublisher, open_session
+
+REPO = Path(__file__).resolve().parents[2]
+COMMAND = "grasp the green bottle"
+
+
+def release_binary() -> Path:
+    if os.environ.get("CLEARWAYD_RELEASE_BIN"):
+        return Path(os.environ["CLEARWAYD_RELEASE_BIN"])
+    if os.environ.get("CARGO_TARGET_DIR"):
+        return Path(os.environ["CARGO_TARGET_DIR"]) / "release" / "clearwayd"
+    return REPO / "target" / "release" / "clearwayd"
+
+
+def free_port() -> int:
+    with socket.socket() as sock:
+        sock.bind(("127.0.0.1", 0))
+        return int(sock.getsockname()[1])
+
+
+def rss_kib(pid: int) -> int:
+    for line in Path(f"/proc/{pid}/status").read_text().splitlines():
+        if line.startswith("VmRSS:"):
+            return int(line.split()[1])
+    raise RuntimeError("no VmRSS")
+
+
+def percentile(values: list[float], q: float) -> float:
+    ordered = sorted(values)
+    k = min(len(ordered) - 1, max(0, round(q * (len(ordered) - 1))))
+    return ordered[k]
+
+
+def timed_commands(commander: Commander, n: int, checks: str) -> list[float]:
+    out = []
+    for _ in range(n):
+        t0 = time.perf_counter()
+        plan = commander.command(COMMAND, checks=checks)
+        out.append(time.perf_counter() - t0)
+        if plan.get("target") != "bottle_1":
+            raise RuntimeError(f"unexpected plan: {json.dumps(plan)[:200]}")
+    return out
+
+
+def report(name: str, latencies: list[float], wall: float) -> tuple[float, float]:
+    p50, p99 = percentile(latencies, 0.50) * 1e3, percentile(latencies, 0.99) * 1e3
+    print(f"| {name:<24} | {len(latencies):>6} | {p50:>8.2f} | {p99:>8.2f} | {len(latencies) / wall:>10.1f} |")
+    return p50, p99
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--checks", choices=["full", "heuristic"], default="full")
+    parser.add_argument("--sequential", type=int, default=200)
+    parser.add_argument("--clients", type=int, default=8)
+    parser.add_argument("--per-client", type=int, default=200)
+    parser.add_argument("--rss-commands", type=int, default=10_000)
+    args = parser.parse_args()
+
+    binary = release_binary()
+    if not binary.exists():
+        print(f"{binary} missing: cargo build --release --bin clearwayd", file=sys.stderr)
+        return 2
+    ep = f"tcp/127.0.0.1:{free_port()}"
+    proc = subprocess.Popen([str(binary), "--robot", "justin", "--listen", ep],
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    session = open_session(connect=[ep])
+    ok = True
+    try:
+        commander = Commander(session, "justin", timeout=60)
+        commander.wait_alive(timeout=60)
+        perception = PerceptionPublisher(session, "justin")
+        perception.publish_scene(REPO / "tests" / "fixtures" / "scenes" / "clutter-20.json")
+        deadline = time.monotonic() + 20
+        while len(commander.world()["objects"]) != 20:
+            if time.monotonic() > deadline:
+                raise RuntimeError("scene did not arrive")
+            time.sleep(0.05)
+        timed_commands(commander, 10, args.checks)  # warm-up
+
+        print(f"clearwayd {binary}, clutter-20, checks={args.checks}")
+        print("| run                      |      n | p50 (ms) | p99 (ms) | plans / s  |")
+        print("|--------------------------|--------|----------|----------|------------|")
+        t0 = time.perf_counter()
+        seq = timed_commands(commander, args.sequential, args.checks)
+        p50, p99 = report("sequential", seq, time.perf_counter() - t0)
+        ok &= p50 < 20 and p99 < 50
+
+        results: list[list[float]] = [[] for _ in range(args.clients)]
+        sessions = [open_session(connect=[ep]) for _ in range(args.clients)]
+        try:
+            barrier = threading.Barrier(args.clients + 1)
+
+            def client(i: int) -> None:
+                c = Commander(sessions[i], "justin", timeout=120)
+                barrier.wait()
+                results[i] = timed_commands(c, args.per_client, args.checks)
+
+            threads = [threading.Thread(target=client, args=(i,)) for i in range(args.clients)]
+            for t in threads:
+                t.start()
+            barrier.wait()
+            t0 = time.perf_counter()
+            for t in threads:
+                t.join()
+            wall = time.perf_counter() - t0
+        finally:
+            for s in sessions:
+                s.close()
+        report(f"{args.clients} clients at once", [x for r in results for x in r], wall)
+
+        samples: list[tuple[int, int]] = [(0, rss_kib(proc.pid))]
+        step = max(1, args.rss_commands // 20)
+        done = 0
+        while done < args.rss_commands:
+            n = min(step, args.rss_commands - done)
+            timed_commands(commander, n, args.checks)
+            done += n
+            samples.append((done, rss_kib(proc.pid)))
+        print("\nRSS (MiB) after n commands: " + ", ".join(f"{n}: {kib / 1024:.1f}" for n, kib in samples))
+        half = len(samples) // 2
+        first_half_max = max(k for _, k in samples[:half + 1])
+        second_half_max = max(k for _, k in samples[half:])
+        growth = (second_half_max - first_half_max) / 1024
+        flat = growth <= max(2.0, 0.05 * first_half_max / 1024)
+        print(f"RSS growth from the first to the second half: {growth:+.1f} MiB -> {'flat' if flat else 'GROWING'}")
+        print(f"goals p50 < 20 ms and p99 < 50 ms (sequential): {'met' if ok else 'NOT met'}")
+        perception.close()
+    finally:
+        session.close()
+        proc.send_signal(signal.SIGTERM)
+        code = proc.wait(timeout=30)
+        print(f"clearwayd exited with {code}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

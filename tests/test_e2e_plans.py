@@ -1,0 +1,126 @@
+"""Every fixture scene through the real daemon: published, commanded by its text, plan checked."""
+
+from __future__ import annotations
+
+import copy
+from typing import Any, Callable
+
+import pytest
+from conftest import (
+    FIXTURE_NAMES,
+    check_plan_structure,
+    load_fixture,
+    publish_and_wait,
+    approx_abs,
+    request_arms,
+)
+
+from clearway import Commander, PerceptionPublisher
+from clearway.accessibility import histogram
+
+
+def _reference_histograms(scene: dict[str, Any], target: str, steps: list[dict[str, Any]]) -> dict[tuple[str, ...], dict[str, list[float]]]:
+    """The Python reference histograms of the target at the root and after each removal."""
+    objects = copy.deepcopy(scene["objects"])
+    out = {}
+    removed: list[str] = []
+    for step in [None, *steps]:
+        if step is not None:
+            for o in objects:
+                if o["id"] == step["object"]:
+                    o["position"] = [step["place"][0], step["place"][1], o["position"][2]]
+            removed.append(step["object"])
+        t = next(o for o in objects if o["id"] == target)
+        others = [o for o in objects if o["id"] != target]
+        out[tuple(removed)] = {arm: histogram(t, others, arm) for arm in ("right", "left")}
+    return out
+
+
+@pytest.mark.parametrize("name", FIXTURE_NAMES)
+def test_heuristic_plan_is_exactly_the_expected_one(
+    name: str, perception: PerceptionPublisher, commander: Commander, validate: Callable[[str, Any], None]
+) -> None:
+    fixture = load_fixture(name)
+    world = publish_and_wait(perception, commander, fixture)
+    validate("world", world)
+    plan = commander.command(fixture["request"]["command"], arms=request_arms(fixture), checks="heuristic")
+    validate("plan", plan)
+    expect = fixture["expect_heuristic"]
+    assert plan["target"] == fixture["request"]["target"]
+    assert plan["checks"] == "heuristic"
+    assert sorted(plan["arms"]) == sorted(fixture["request"]["arms"])
+    assert plan["world_revision"] == world["revision"]
+    assert plan["status"] == expect["status"], plan.get("reason")
+    if expect["status"] == "infeasible":
+        assert plan["steps"] == []
+        assert plan["reason"]["code"] == "unmovable_blocker", plan["reason"]
+        assert plan["reason"]["message"]
+        return
+    removals = plan["steps"][:-1]
+    assert [(s["action"], s["object"], s["arm"], s["sector"]) for s in removals] == [
+        ("remove", r["id"], r["arm"], r["sector"]) for r in expect["removals"]]
+    for step, want in zip(removals, expect["removals"]):
+        assert step["place"] == [approx_abs(want["place"][0]), approx_abs(want["place"][1])]
+    grasp = plan["steps"][-1]
+    assert (grasp["action"], grasp["object"], grasp["arm"], grasp["sector"]) == (
+        "grasp", plan["target"], expect["target"]["arm"], expect["target"]["sector"])
+    assert grasp["p"] == approx_abs(expect["target"]["p"])
+    # The diagnostics carry the target's histograms at the root and after each removal.
+    reference = _reference_histograms(fixture["scene"], plan["target"], removals)
+    seen = set()
+    for h in plan["diagnostics"]["histograms"]:
+        assert h["object"] == plan["target"]
+        key = tuple(h["removed"])
+        assert key in reference, f"histogram after removing {key} is not a state of the plan"
+        want = reference[key][h["arm"]]
+        assert len(h["p"]) == len(want) == len(h["phi"]) == len(h["open"])
+        for i, (got, ref) in enumerate(zip(h["p"], want)):
+            assert got == approx_abs(ref), f"{h['arm']} after {key}, sector {i}"
+        assert h["open"] == [v < h["threshold"] for v in h["p"]]
+        seen.add((key, h["arm"]))
+    assert {((), arm) for arm in plan["arms"]} <= seen
+    root = {h["arm"]: h["p"] for h in plan["diagnostics"]["histograms"] if not h["removed"]}
+    for arm, values in root.items():
+        for got, ref in zip(values, fixture["reference_histograms_at_root"][arm]):
+            assert got == approx_abs(ref)
+    tree = plan["diagnostics"]["tree"]
+    assert tree["chosen_leaf"] in tree["leaves"]
+
+
+@pytest.mark.parametrize("name", FIXTURE_NAMES)
+def test_full_plan_is_structurally_valid(
+    name: str, perception: PerceptionPublisher, commander: Commander, validate: Callable[[str, Any], None]
+) -> None:
+    fixture = load_fixture(name)
+    publish_and_wait(perception, commander, fixture)
+    plan = commander.command(fixture["request"]["command"], arms=request_arms(fixture), timeout=300)
+    validate("plan", plan)
+    assert plan["checks"] == "full"
+    assert plan["target"] == fixture["request"]["target"]
+    if plan["status"] == "infeasible":
+        assert name == "walled", f"{name}: {plan.get('reason')}"
+        assert plan["steps"] == [] and plan["reason"]["message"]
+        return
+    assert name != "walled", "the walled target cannot be reached"
+    check_plan_structure(plan, fixture["scene"], fixture["request"]["target"])
+
+
+def test_structured_command_and_explain(
+    perception: PerceptionPublisher, commander: Commander, validate: Callable[[str, Any], None]
+) -> None:
+    fixture = load_fixture("paper-exp1")
+    world = publish_and_wait(perception, commander, fixture)
+    plan = commander.command({"task": "grasp", "target": {"label": "bottle", "attributes": {"color": "green"}},
+                              "arms": ["right"], "checks": "heuristic"})
+    validate("plan", plan)
+    assert plan["target"] == "T"
+    assert [s["object"] for s in plan["steps"]] == ["1", "2", "T"]
+    explain = commander.explain("T", arms=["right"], checks="heuristic")
+    validate("explain_reply", explain)
+    assert explain["object"] == "T" and explain["world_revision"] == world["revision"]
+    right_root = next(h for h in explain["histograms"] if h["arm"] == "right" and not h["removed"])
+    for got, ref in zip(right_root["p"], fixture["reference_histograms_at_root"]["right"]):
+        assert got == approx_abs(ref)
+    tree = explain["tree"]
+    assert tree["chosen_leaf"] in tree["leaves"]
+    assert commander.world()["revision"] == world["revision"], "explain and commands do not change the world"
