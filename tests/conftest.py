@@ -88,8 +88,9 @@ class DaemonProcess:
         self.log_path = Path(tempfile.mkstemp(prefix=f"clearwayd-{robot}-", suffix=".log")[1])
 
     def argv(self) -> list[str]:
-        """The daemon's command line: robot, Zenoh endpoints and mode, multicast scouting off."""
-        args = [str(self.binary), "--robot", self.robot, "--no-multicast-scouting"]
+        """The daemon's command line: robot, Zenoh endpoints and mode. Multicast scouting is off
+        in the daemon's default configuration, so it only meets the endpoints named here."""
+        args = [str(self.binary), "--robot", self.robot]
         for ep in self.listen:
             args += ["--listen", ep]
         for ep in self.connect:
@@ -253,15 +254,18 @@ def wait_until(predicate: Callable[[], bool], timeout: float = 10.0, what: str =
 
 
 def publish_and_wait(perception: PerceptionPublisher, commander: Commander, scene: Any) -> dict[str, Any]:
-    """Publishes a scene and waits until the daemon's world has exactly its objects; returns the world."""
+    """Publishes a scene and waits until the daemon's world has taken it (a newer revision with
+    exactly its objects, none held); returns that world."""
+    before = commander.world()["revision"]
     doc = perception.publish_scene(scene)
     want = sorted(o["id"] for o in doc["objects"])
     result: dict[str, Any] = {}
 
     def arrived() -> bool:
         world = commander.world()
+        result.clear()
         result.update(world)
-        return sorted(o["id"] for o in world["objects"]) == want and not world.get("held")
+        return world["revision"] > before and sorted(o["id"] for o in world["objects"]) == want and not world.get("held")
 
     wait_until(arrived, 20.0, "the published scene reaching the daemon")
     return result

@@ -57,7 +57,7 @@ BAD_SCENES: dict[str, tuple[str | bytes, set[str]]] = {
 }
 
 
-@pytest.fixture
+@pytest.fixture(scope="module")
 def known_world(perception: PerceptionPublisher, commander: Commander) -> dict[str, Any]:
     """paper-exp1 plus two red cups, as the daemon holds it."""
     fixture = load_fixture("paper-exp1")

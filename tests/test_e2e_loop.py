@@ -37,10 +37,12 @@ class StatusLog:
 
 
 @pytest.fixture
-def statuses(session: zenoh.Session) -> Any:
+def statuses(session: zenoh.Session, perception: PerceptionPublisher, commander: Commander) -> Any:
+    """The status log; afterwards, the scene is published again so that no hand holds anything."""
     log = StatusLog(session)
     yield log
     log.sub.undeclare()
+    publish_and_wait(perception, commander, load_fixture("paper-exp1"))
 
 
 def _assert_final_world(world: dict[str, Any], expect: dict[str, Any], target: str) -> None:

@@ -11,7 +11,7 @@ from collections.abc import Iterator
 from typing import Any
 
 import pytest
-from conftest import DaemonProcess, endpoint, free_port, load_fixture, publish_and_wait
+from conftest import DaemonProcess, endpoint, free_port, load_fixture, publish_and_wait, wait_until
 
 from clearway import Commander, PerceptionPublisher, open_session
 
@@ -78,8 +78,8 @@ def test_restarted_daemon_is_refilled_and_serves_the_same_clients(router: str) -
             assert daemon.stop() == 0
             daemon = _client_daemon("justin", router)
             # The new daemon asked for the latest scene at start-up: no new publish needed.
-            world = commander.world()
-            assert sorted(o["id"] for o in world["objects"]) == ["0", "1", "2", "T"]
+            wait_until(lambda: sorted(o["id"] for o in commander.world()["objects"]) == ["0", "1", "2", "T"],
+                       10, "the restarted daemon refilled from the perception queryable")
             after = commander.command("grasp the green bottle with the right hand", checks="heuristic")
             assert after["plan_id"] != before["plan_id"]
             assert [s["object"] for s in after["steps"]] == [s["object"] for s in before["steps"]]
