@@ -368,13 +368,19 @@ def rotate(q: Sequence[float], v: Sequence[float]) -> tuple[float, float, float]
     return (vx + 2 * (w * cx + ccx), vy + 2 * (w * cy + ccy), vz + 2 * (w * cz + ccz))
 
 
-def check_plan_structure(plan: dict[str, Any], scene: dict[str, Any], target: str) -> None:
-    """method.md's structural rules of an `ok` plan: steps, waypoints, joints, poses, sectors."""
+def check_plan_structure(
+    plan: dict[str, Any],
+    scene: dict[str, Any],
+    target: str,
+    limits: dict[str, tuple[float, float] | None] | None = None,
+) -> None:
+    """method.md's structural rules of an `ok` plan: steps, waypoints, joints (all of the
+    URDF's movable non-mimic joints, within `limits`, default the URDF's), poses, sectors."""
     import math
 
     from clearway.scene import approach_direction, footprint_radius
 
-    limits = urdf_joint_limits()
+    limits = urdf_joint_limits() if limits is None else limits
     assert limits, f"{URDF} names no movable joint"
     objects = {o["id"]: copy_obj(o) for o in scene["objects"]}
     steps = plan["steps"]
@@ -414,10 +420,22 @@ def check_plan_structure(plan: dict[str, Any], scene: dict[str, Any], target: st
         assert max(abs(a - b) for a, b in zip(grasp["position"], want)) < 1e-6, f"{where}: grasp TCP {grasp['position']} != {want}"
         z_axis = rotate(grasp["quaternion"], (0.0, 0.0, 1.0))
         assert max(abs(a + b) for a, b in zip(z_axis, (u[0], u[1], 0.0))) < 1e-6, f"{where}: TCP z is not -u"
-        pre = step["waypoints"][0]["tcp"]["position"]
-        assert max(abs(pre[i] - (want[i] + 0.10 * (u[0], u[1], 0.0)[i])) for i in range(3)) < 1e-6
+        u3 = (u[0], u[1], 0.0)
+        up = (0.0, 0.0, 1.0)
+
+        def near(name: str, got: Sequence[float], expected: Sequence[float]) -> None:
+            assert max(abs(a - b) for a, b in zip(got, expected)) < 1e-6, f"{where} {name}: {got} != {expected}"
+
+        poses = {w["name"]: w["tcp"] for w in step["waypoints"]}
+        near("pregrasp", poses["pregrasp"]["position"], [want[i] + 0.10 * u3[i] for i in range(3)])
+        near("lift", poses["lift"]["position"], [want[i] + 0.05 * up[i] for i in range(3)])
         if step["action"] == "remove":
             px, py = step["place"]
+            place = (want[0] + px - c[0], want[1] + py - c[1], want[2])
+            near("place", poses["place"]["position"], place)
+            near("place_above", poses["place_above"]["position"], [place[i] + 0.05 * up[i] for i in range(3)])
+            near("retreat", poses["retreat"]["position"], [place[i] + 0.10 * u3[i] for i in range(3)])
+            near("place orientation", rotate(poses["place"]["quaternion"], (0.0, 0.0, 1.0)), z_axis)
             obj["position"] = [px, py, c[2]]
 
 
