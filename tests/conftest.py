@@ -455,3 +455,28 @@ def request_arms(fixture: dict[str, Any]) -> list[str] | None:
     if "right hand" in text or "left hand" in text or "right arm" in text or "left arm" in text:
         return None
     return list(fixture["request"]["arms"])
+
+
+class DaemonClients:
+    """A daemon of its own with a session, commander and perception publisher connected to it."""
+
+    def __init__(self, daemon: DaemonProcess) -> None:
+        self.daemon = daemon
+        self.session = open_session(connect=daemon.listen)
+        self.commander = Commander(self.session, daemon.robot, timeout=60.0)
+        self.perception = PerceptionPublisher(self.session, daemon.robot)
+
+    def close(self) -> int:
+        """Closes the clients, stops the daemon and returns its exit code."""
+        self.perception.close()
+        self.session.close()
+        return self.daemon.stop()
+
+
+@pytest.fixture
+def fresh_daemon() -> Iterator[DaemonClients]:
+    """A daemon started for one test (no plans of other tests in its plan book)."""
+    clients = DaemonClients(DaemonProcess("justin", listen=[endpoint(free_port())]).start())
+    yield clients
+    code = clients.close()
+    assert code == 0, f"clearwayd exited with {code} after SIGTERM:\n{clients.daemon.log_tail()}"

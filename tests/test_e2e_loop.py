@@ -1,4 +1,7 @@
-"""The whole loop: command, plan, execution by ExecutorSim, feedback, world; and a replan."""
+"""The whole loop: command, plan, execution by ExecutorSim, feedback, world; and a replan.
+
+Each test has a daemon of its own: the executor runs every plan it sees, so no plan of
+another test may be waiting in the daemon (a world change would replan and republish it)."""
 
 from __future__ import annotations
 
@@ -8,9 +11,9 @@ from typing import Any, Callable
 
 import pytest
 import zenoh
-from conftest import load_fixture, publish_and_wait, approx_abs, wait_until
+from conftest import DaemonClients, approx_abs, load_fixture, publish_and_wait, wait_until
 
-from clearway import Commander, ExecutorSim, FailureInjection, PerceptionPublisher
+from clearway import ExecutorSim, FailureInjection
 from clearway.keys import Keys
 
 
@@ -37,12 +40,10 @@ class StatusLog:
 
 
 @pytest.fixture
-def statuses(session: zenoh.Session, perception: PerceptionPublisher, commander: Commander) -> Any:
-    """The status log; afterwards, the scene is published again so that no hand holds anything."""
-    log = StatusLog(session)
+def statuses(fresh_daemon: DaemonClients) -> Any:
+    log = StatusLog(fresh_daemon.session)
     yield log
     log.sub.undeclare()
-    publish_and_wait(perception, commander, load_fixture("paper-exp1"))
 
 
 def _assert_final_world(world: dict[str, Any], expect: dict[str, Any], target: str) -> None:
@@ -54,9 +55,9 @@ def _assert_final_world(world: dict[str, Any], expect: dict[str, Any], target: s
 
 
 def test_executor_runs_the_plan_to_the_target_in_hand(
-    session: zenoh.Session, perception: PerceptionPublisher, commander: Commander, statuses: StatusLog,
-    validate: Callable[[str, Any], None],
+    fresh_daemon: DaemonClients, statuses: StatusLog, validate: Callable[[str, Any], None]
 ) -> None:
+    session, perception, commander = fresh_daemon.session, fresh_daemon.perception, fresh_daemon.commander
     fixture = load_fixture("paper-exp1")
     world0 = publish_and_wait(perception, commander, fixture)
     with ExecutorSim(session, scene=fixture) as executor:
@@ -79,9 +80,8 @@ def test_executor_runs_the_plan_to_the_target_in_hand(
     assert world["revision"] > world0["revision"]
 
 
-def test_injected_failure_is_replanned_and_the_replan_succeeds(
-    session: zenoh.Session, perception: PerceptionPublisher, commander: Commander, statuses: StatusLog,
-) -> None:
+def test_injected_failure_is_replanned_and_the_replan_succeeds(fresh_daemon: DaemonClients, statuses: StatusLog) -> None:
+    session, perception, commander = fresh_daemon.session, fresh_daemon.perception, fresh_daemon.commander
     fixture = load_fixture("paper-exp1")
     publish_and_wait(perception, commander, fixture)
     with ExecutorSim(session, scene=fixture, failures=[FailureInjection(0, 1, "gripper slipped")]) as executor:
