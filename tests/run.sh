@@ -16,21 +16,32 @@ section "cargo build (debug, workspace, all targets)"
 cargo build --workspace --all-targets
 
 section "python environment ($VENV)"
+# The pinned wheels (pin, coal, pytracik) exist for CPython 3.11: prefer it when installed.
+PYTHON="$(command -v python3.11 || command -v python3 || true)"
+if [ -z "$PYTHON" ] && [ "$(id -u)" = "0" ] && command -v apt-get >/dev/null; then
+    apt-get update
+    DEBIAN_FRONTEND=noninteractive apt-get install -y python3 python3-venv
+    PYTHON="$(command -v python3)"
+fi
+if [ -z "$PYTHON" ]; then
+    echo "no python3 found" >&2
+    exit 1
+fi
+echo "python: $PYTHON ($("$PYTHON" --version))"
 if [ ! -x "$VENV/bin/python" ]; then
-    if ! python3 -m venv "$VENV"; then
+    if ! "$PYTHON" -m venv "$VENV"; then
         if [ "$(id -u)" = "0" ] && command -v apt-get >/dev/null; then
-            echo "python3 -m venv failed; installing python3-venv"
+            echo "$PYTHON -m venv failed; installing python3-venv"
             rm -rf "$VENV"
             apt-get update
             DEBIAN_FRONTEND=noninteractive apt-get install -y python3-venv
-            python3 -m venv "$VENV"
+            "$PYTHON" -m venv "$VENV"
         else
-            echo "python3 -m venv failed (install python3-venv)" >&2
+            echo "$PYTHON -m venv failed (install python3-venv)" >&2
             exit 1
         fi
     fi
 fi
-"$VENV/bin/python" -m pip install --quiet --upgrade pip
 "$VENV/bin/python" -m pip install --quiet -r tests/requirements.txt
 "$VENV/bin/python" -m pip install --quiet -e clients
 
