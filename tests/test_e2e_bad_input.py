@@ -142,7 +142,8 @@ def test_bad_command_is_answered_by_an_error(
 
 def test_raw_text_and_raw_bad_payloads_on_command(session: zenoh.Session, known_world: dict[str, Any], commander: Commander) -> None:
     # A payload that is not a JSON object is natural-style text.
-    plan = commander.query(KEYS.command, "grasp the green bottle with the right hand")
+    plan = commander.query(KEYS.command, "grasp the green bottle with the right hand",
+                           encoding=zenoh.Encoding.TEXT_PLAIN)
     assert plan["target"] == "T" and plan["arms"] == ["right"]
     for payload, code in ((b"\xff\xfe\xfd", "malformed_payload"), ("x" * (2 << 20), "payload_too_large")):
         with pytest.raises(DaemonError) as info:

@@ -70,13 +70,21 @@ class Commander:
             body["checks"] = checks
         return self.query(self.keys.explain, json.dumps(body), timeout=timeout)
 
-    def query(self, key: str, payload: str | bytes | None, *, timeout: float | None = None) -> dict[str, Any]:
-        """One get on `key`: the first reply's JSON body, or the error it carries."""
+    def query(
+        self,
+        key: str,
+        payload: str | bytes | None,
+        *,
+        timeout: float | None = None,
+        encoding: zenoh.Encoding = JSON,
+    ) -> dict[str, Any]:
+        """One get on `key` (payload sent with `encoding`): the first reply's JSON body, or
+        the error it carries."""
         wait = self.timeout if timeout is None else timeout
         kwargs: dict[str, Any] = {"timeout": wait}
         if payload is not None:
             kwargs["payload"] = payload
-            kwargs["encoding"] = JSON
+            kwargs["encoding"] = encoding
         for reply in self.session.get(key, **kwargs):
             if reply.ok is not None:
                 text = reply.ok.payload.to_bytes().decode("utf-8")
