@@ -209,3 +209,10 @@ def test_executor_stops_a_superseded_plan(pair: Any) -> None:
         assert record.outcome == "superseded" and record.steps_done == 1
     finally:
         executor.close()
+
+
+def test_failure_injection_counts_negative_steps_from_the_end() -> None:
+    last = FailureInjection(0, -1)
+    assert last.fails(0, 2, 3) and not last.fails(0, 1, 3) and not last.fails(1, 2, 3)
+    second = FailureInjection(1, 1)
+    assert second.fails(1, 1, 3) and not second.fails(0, 1, 3)

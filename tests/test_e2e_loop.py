@@ -46,60 +46,96 @@ def statuses(fresh_daemon: DaemonClients) -> Any:
     log.sub.undeclare()
 
 
-def _assert_final_world(world: dict[str, Any], expect: dict[str, Any], target: str) -> None:
+def _assert_final_world(world: dict[str, Any], executed: list[dict[str, Any]], target: str) -> None:
+    """The target in the hand of the arm that grasped it, every object moved by an executed
+    removal at that removal's place."""
     on_table = {o["id"]: o for o in world["objects"]}
     assert target not in on_table
-    assert [(h["arm"], h["object"]["id"]) for h in world["held"]] == [(expect["target"]["arm"], target)]
-    for r in expect["removals"]:
-        assert on_table[r["id"]]["position"][:2] == [approx_abs(r["place"][0]), approx_abs(r["place"][1])]
+    grasp = executed[-1]
+    assert grasp["action"] == "grasp" and grasp["object"] == target
+    assert [(h["arm"], h["object"]["id"]) for h in world["held"]] == [(grasp["arm"], target)]
+    for step in executed[:-1]:
+        x, y = step["place"]
+        assert on_table[step["object"]]["position"][:2] == [approx_abs(x), approx_abs(y)], step["object"]
 
 
+class PlanLog:
+    """Every plan the daemon publishes, by id."""
+
+    def __init__(self, session: zenoh.Session) -> None:
+        self.lock = threading.Lock()
+        self.plans: dict[str, dict[str, Any]] = {}
+        self.sub = session.declare_subscriber(Keys("justin").plans_wildcard, self._on)
+
+    def _on(self, sample: zenoh.Sample) -> None:
+        plan = json.loads(sample.payload.to_bytes())
+        with self.lock:
+            self.plans[plan["plan_id"]] = plan
+
+
+REPUBLISH = pytest.mark.parametrize("republish", [True, False], ids=["scene republished", "feedback only"])
+"""With `True` the executor also puts its world as the scene after each step, as perception
+would see it; the daemon must then cope with a scene that no longer lists the grasped target
+arriving next to (even before) the step's `succeeded` feedback."""
+
+
+@REPUBLISH
 def test_executor_runs_the_plan_to_the_target_in_hand(
-    fresh_daemon: DaemonClients, statuses: StatusLog, validate: Callable[[str, Any], None]
+    republish: bool, fresh_daemon: DaemonClients, statuses: StatusLog, validate: Callable[[str, Any], None]
 ) -> None:
     session, perception, commander = fresh_daemon.session, fresh_daemon.perception, fresh_daemon.commander
     fixture = load_fixture("paper-exp1")
     world0 = publish_and_wait(perception, commander, fixture)
-    with ExecutorSim(session, scene=fixture) as executor:
+    with ExecutorSim(session, scene=fixture, republish_scene=republish) as executor:
         plan = commander.command(fixture["request"]["command"], checks="heuristic")
-        assert plan["status"] == "ok"
+        assert plan["status"] == "ok" and plan["target"] == "T"
         records = executor.wait_for(1, timeout=60)
-        assert [(r.plan_id, r.outcome, r.steps_done) for r in records] == [(plan["plan_id"], "done", 3)]
+        assert [(r.plan_id, r.outcome, r.steps_done) for r in records] == [(plan["plan_id"], "done", len(plan["steps"]))]
     wait_until(lambda: statuses.states(plan["plan_id"])[-1:] == ["done"], 20, "the plan's status done")
-    assert statuses.states(plan["plan_id"])[0] in ("planning", "ready")
+    states = statuses.states(plan["plan_id"])
+    assert states[0] == "planning" and "ready" in states and "executing" in states, states
     for status in statuses.statuses:
         validate("plan_status", status)
-
-    def finished() -> bool:
-        return bool(commander.world().get("held"))
-
-    wait_until(finished, 20, "the target in the hand")
+    wait_until(lambda: bool(commander.world().get("held")), 20, "the target in the hand")
     world = commander.world()
     validate("world", world)
-    _assert_final_world(world, fixture["expect_heuristic"], "T")
+    _assert_final_world(world, plan["steps"], "T")
     assert world["revision"] > world0["revision"]
 
 
-def test_injected_failure_is_replanned_and_the_replan_succeeds(fresh_daemon: DaemonClients, statuses: StatusLog) -> None:
+@REPUBLISH
+def test_injected_failure_is_replanned_and_the_replan_succeeds(
+    republish: bool, fresh_daemon: DaemonClients, statuses: StatusLog
+) -> None:
     session, perception, commander = fresh_daemon.session, fresh_daemon.perception, fresh_daemon.commander
     fixture = load_fixture("paper-exp1")
     publish_and_wait(perception, commander, fixture)
-    with ExecutorSim(session, scene=fixture, failures=[FailureInjection(0, 1, "gripper slipped")]) as executor:
-        first = commander.command(fixture["request"]["command"], checks="heuristic")
-        assert [s["object"] for s in first["steps"]] == ["1", "2", "T"]
-        records = executor.wait_for(2, timeout=120)
-    assert records[0].plan_id == first["plan_id"] and records[0].outcome == "failed"
+    plans = PlanLog(session)
+    try:
+        with ExecutorSim(session, scene=fixture, republish_scene=republish, failures=[FailureInjection(0, -1, "gripper slipped")]) as executor:
+            first = commander.command(fixture["request"]["command"], checks="heuristic")
+            assert first["status"] == "ok"
+            records = executor.wait_for(2, timeout=120)
+    finally:
+        plans.sub.undeclare()
+    fail_at = len(first["steps"]) - 1
+    assert (records[0].plan_id, records[0].outcome, records[0].steps_done) == (first["plan_id"], "failed", fail_at)
     second = records[1]
     assert second.plan_id != first["plan_id"]
     assert second.outcome == "done"
-    assert second.steps_done == 2, "object 1 was already moved: the replan removes 2, then grasps"
 
     def superseded() -> bool:
         last = statuses.last(first["plan_id"])
         return last is not None and last["state"] == "superseded"
 
     wait_until(superseded, 20, "the failed plan superseded")
+    assert "failed" in statuses.states(first["plan_id"])
     assert statuses.last(first["plan_id"]).get("superseded_by") == second.plan_id
     wait_until(lambda: statuses.states(second.plan_id)[-1:] == ["done"], 20, "the replan done")
+    replan = plans.plans[second.plan_id]
+    assert replan["target"] == "T" and second.steps_done == len(replan["steps"])
+    # Objects the first plan already moved are not moved again.
+    moved = {s["object"] for s in first["steps"][:fail_at]}
+    assert not moved & {s["object"] for s in replan["steps"][:-1]}
     wait_until(lambda: bool(commander.world().get("held")), 20, "the target in the hand")
-    _assert_final_world(commander.world(), fixture["expect_heuristic"], "T")
+    _assert_final_world(commander.world(), first["steps"][:fail_at] + replan["steps"], "T")

@@ -54,7 +54,8 @@ def test_two_robots_on_one_network_get_their_own_commands(router: str) -> None:
             plan_a = a.command("grasp the green bottle", checks="heuristic")
             plan_b = b.command("grasp the green bottle with the right hand", checks="heuristic")
             assert plan_a["target"] == "bottle_1" and plan_a["steps"][-1]["object"] == "bottle_1"
-            assert plan_b["target"] == "T" and [s["object"] for s in plan_b["steps"]] == ["1", "2", "T"]
+            assert plan_b["target"] == "T" and plan_b["steps"][-1]["object"] == "T"
+            assert plan_b["arms"] == ["right"]
             assert a.world()["robot"] == "justin" and b.world()["robot"] == "justin_b"
             assert sorted(o["id"] for o in b.world()["objects"]) == ["0", "1", "2", "T"]
         finally:

@@ -25,7 +25,13 @@ class FailureInjection:
 
     plan_index: int
     step: int
+    """The step index; negative counts from the end (-1: the final grasp)."""
     message: str = "injected failure"
+
+    def fails(self, plan_index: int, step: int, n_steps: int) -> bool:
+        """Whether step `step` of a plan of `n_steps` steps, the `plan_index`-th received, fails."""
+        wanted = self.step if self.step >= 0 else n_steps + self.step
+        return plan_index == self.plan_index and step == wanted
 
 
 @dataclass
@@ -82,9 +88,9 @@ class ExecutionRecord:
 class ExecutorSim:
     """Subscribes to `plans/*` and executes each plan step by step.
 
-    For each step it puts `started`, applies the step to its own world (or fails it when a
-    `FailureInjection` says so), puts `succeeded` or `failed` on `executor/feedback`, and
-    republishes its world as the scene. A failed plan stops; the daemon replans and the new
+    For each step it puts `started` on `executor/feedback`, applies the step to its own world
+    (or puts `failed` when a `FailureInjection` says so), republishes its world as the scene
+    (a grasped target is no longer on the table), then puts `succeeded`. A failed plan stops; the daemon replans and the new
     plan arrives like any other. Plans are handed from the Zenoh callback to a worker thread
     through a queue, so no callback ever blocks.
     """
@@ -201,7 +207,7 @@ class ExecutorSim:
             self.world = self._fetch_world()
             if self.world is None:
                 return ExecutionRecord(plan_id, "skipped")
-        failure = next((f for f in self.failures if f.plan_index == index), None)
+        failures = list(self.failures)
         for k, step in enumerate(steps):
             with self._lock:
                 if plan_id in self._superseded:
@@ -209,7 +215,8 @@ class ExecutorSim:
             self._feedback(plan_id, k, "started")
             if self.step_delay > 0:
                 time.sleep(self.step_delay)
-            if failure is not None and failure.step == k:
+            failure = next((f for f in failures if f.fails(index, k, len(steps))), None)
+            if failure is not None:
                 self._feedback(plan_id, k, "failed", failure.message)
                 return ExecutionRecord(plan_id, "failed", k)
             try:
@@ -217,7 +224,8 @@ class ExecutorSim:
             except (KeyError, ValueError) as err:
                 self._feedback(plan_id, k, "failed", str(err))
                 return ExecutionRecord(plan_id, "failed", k)
-            self._feedback(plan_id, k, "succeeded")
             if self.republish_scene:
+                # As a camera would: perception sees the effect no later than the executor reports it.
                 self.session.put(self.keys.scene, json.dumps(self.world.scene()), encoding=JSON)
+            self._feedback(plan_id, k, "succeeded")
         return ExecutionRecord(plan_id, "done", len(steps))
