@@ -85,9 +85,10 @@ def main() -> int:
     parser.add_argument("--clients", type=int, default=8)
     parser.add_argument("--per-client", type=int, default=200)
     parser.add_argument("--rss-commands", type=int, default=10_000)
+    parser.add_argument("--binary", type=Path, help="the daemon to measure (default: the release build)")
     args = parser.parse_args()
 
-    binary = release_binary()
+    binary = args.binary or release_binary()
     if not binary.exists():
         print(f"{binary} missing: cargo build --release --bin clearwayd", file=sys.stderr)
         return 2
