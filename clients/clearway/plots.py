@@ -24,7 +24,7 @@ from matplotlib.figure import Figure  # noqa: E402
 
 from clearway.scene import approach_direction, footprint_radius  # noqa: E402
 
-DEFAULT_TABLE = {"x": [0.30, 1.10], "y": [-0.80, 0.80], "thickness": 0.05}
+DEFAULT_TABLE: dict[str, Any] = {"x": [0.30, 1.10], "y": [-0.80, 0.80], "thickness": 0.05}
 DEFAULT_ALPHA = math.radians(5.0)
 ARM_COLORS = {"right": "tab:blue", "left": "tab:orange"}
 
@@ -99,8 +99,8 @@ def draw_top_view(
 
     The view is from above with the robot at the bottom: world x points up, world y to the left.
     """
-    table = table or DEFAULT_TABLE
-    tx, ty = table["x"], table["y"]
+    used: Mapping[str, Any] = table or DEFAULT_TABLE
+    tx, ty = used["x"], used["y"]
     ax.add_patch(mpatches.Rectangle((ty[0], tx[0]), ty[1] - ty[0], tx[1] - tx[0],
                                     facecolor="#f3eee4", edgecolor="#a89f8c", zorder=0))
     by_id = {str(o["id"]): o for o in objects}
@@ -123,9 +123,10 @@ def draw_top_view(
             ax.annotate(label, (y, x), ha="center", va="center", fontsize=10,
                         fontweight="bold", color="navy", zorder=6)
     for h in handlings:
-        obj = by_id.get(h.object)
-        if obj is None:
+        found = by_id.get(h.object)
+        if found is None:
             continue
+        obj = found
         x, y = float(obj["position"][0]), float(obj["position"][1])
         r = footprint_radius(obj)
         ux, uy = approach_direction((x, y), h.arm, h.phi)
@@ -196,7 +197,8 @@ def draw_histograms(fig: Figure, histograms: Sequence[Mapping[str, Any]], slot: 
             ax.plot(phi, h["p"], marker="o", markersize=3, color=color, label=_state_label(h["removed"]))
             opened = [(f, p) for f, p, o in zip(phi, h["p"], h["open"]) if o]
             if opened:
-                ax.scatter(*zip(*opened), s=28, facecolors="none", edgecolors=color, zorder=4)
+                ax.scatter([f for f, _ in opened], [p for _, p in opened], s=28, facecolors="none",
+                           edgecolors=color, zorder=4)
             for row, (name, values) in enumerate((("IK", h["ik"]), ("coll. free", h["collision_free"]))):
                 yrow = k * 2 + row
                 cols = ["#bbbbbb" if v is None else ("#2ca02c" if v else "#d62728") for v in values]
