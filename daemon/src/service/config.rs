@@ -321,6 +321,10 @@ mod tests {
         assert_eq!(config.demo, defaults.demo);
         assert_eq!(config.logging, defaults.logging);
         // The planning sections document the core's defaults, which are method.md's.
+        assert_eq!(config.robot.spec, defaults.robot.spec);
+        assert_eq!(config.planner, defaults.planner);
+        assert_eq!(config.ik, defaults.ik);
+        assert_eq!(config.collision, defaults.collision);
         assert_eq!(config, defaults);
         assert_eq!(config.planner.threshold, 0.04);
         assert_eq!(config.planner.max_nodes, 20000);

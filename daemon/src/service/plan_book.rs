@@ -5,7 +5,8 @@
 use std::collections::BTreeMap;
 
 use clearway_proto::{
-    ErrorCode, ErrorMsg, FeedbackMsg, PlanMsg, PlanOutcome, PlanState, PlanStatusMsg, StepAction, StepEvent, WorldMsg,
+    ErrorCode, ErrorMsg, FeedbackMsg, ObjectMsg, PlanMsg, PlanOutcome, PlanState, PlanStatusMsg, StepAction, StepEvent,
+    WorldMsg,
 };
 
 use super::backend::PlanRequest;
@@ -23,7 +24,24 @@ pub struct PlanRecord {
     pub state: PlanState,
     /// The index of the first step not yet succeeded.
     pub next_step: usize,
+    /// The target as it stood in the world the plan was made on. Perception may report the
+    /// target gone from the table (it is in the hand) before the executor reports the grasp
+    /// succeeded; the grasp then attaches this copy.
+    pub target_object: Option<ObjectMsg>,
+    /// Insertion order, for evicting the oldest finished plans.
+    seq: u64,
 }
+
+impl PlanRecord {
+    fn is_finished(&self) -> bool {
+        matches!(self.state, PlanState::Done | PlanState::Failed | PlanState::Superseded)
+    }
+}
+
+/// How many plans the book keeps; beyond it the oldest finished ones (done, failed,
+/// superseded) are forgotten, so a long-running daemon's memory stays flat. Feedback for a
+/// forgotten plan is refused like feedback for an unknown one.
+pub const MAX_KEPT_PLANS: usize = 256;
 
 /// What one feedback message did.
 #[derive(Debug, Clone, PartialEq, Default)]
@@ -44,6 +62,7 @@ pub struct PlanBook {
     prefix: String,
     next_seq: u64,
     plans: BTreeMap<String, PlanRecord>,
+    inserted: u64,
 }
 
 fn invalid(message: String) -> ErrorMsg {
@@ -58,7 +77,7 @@ pub fn status(plan_id: &str, state: PlanState, world_revision: u64) -> PlanStatu
 impl PlanBook {
     /// An empty book whose ids are `{prefix}-{n}`; the prefix keeps ids unique across restarts.
     pub fn new(prefix: &str) -> Self {
-        Self { prefix: prefix.to_owned(), next_seq: 1, plans: BTreeMap::new() }
+        Self { prefix: prefix.to_owned(), next_seq: 1, plans: BTreeMap::new(), inserted: 0 }
     }
 
     /// A fresh plan id.
@@ -74,10 +93,37 @@ impl PlanBook {
     }
 
     /// Records a published plan: `ready` when it has steps, `failed` when infeasible.
-    pub fn insert(&mut self, plan: PlanMsg, request: PlanRequest) -> PlanState {
+    /// `target_object` is the target as the plan's world had it.
+    pub fn insert(&mut self, plan: PlanMsg, request: PlanRequest, target_object: Option<ObjectMsg>) -> PlanState {
         let state = if plan.status == PlanOutcome::Ok { PlanState::Ready } else { PlanState::Failed };
-        self.plans.insert(plan.plan_id.clone(), PlanRecord { plan, request, state, next_step: 0 });
+        self.inserted += 1;
+        let record = PlanRecord { plan, request, state, next_step: 0, target_object, seq: self.inserted };
+        self.plans.insert(record.plan.plan_id.clone(), record);
+        self.evict_finished();
         state
+    }
+
+    /// How many plans the book holds.
+    pub fn len(&self) -> usize {
+        self.plans.len()
+    }
+
+    /// Whether the book holds no plan.
+    pub fn is_empty(&self) -> bool {
+        self.plans.is_empty()
+    }
+
+    fn evict_finished(&mut self) {
+        if self.plans.len() <= MAX_KEPT_PLANS {
+            return;
+        }
+        let mut finished: Vec<(u64, String)> =
+            self.plans.values().filter(|r| r.is_finished()).map(|r| (r.seq, r.plan.plan_id.clone())).collect();
+        finished.sort_unstable();
+        let excess = self.plans.len() - MAX_KEPT_PLANS;
+        for (_, id) in finished.into_iter().take(excess) {
+            self.plans.remove(&id);
+        }
     }
 
     /// Ids of waiting (`ready`) plans that the change `before` -> `after` invalidates.
@@ -145,7 +191,10 @@ impl PlanBook {
                 let effect = match (step.action, step.place) {
                     (StepAction::Remove, Some(place)) => world.move_object(&step.object, place),
                     (StepAction::Remove, None) => Err(invalid(format!("remove of {:?} has no placement", step.object))),
-                    (StepAction::Grasp, _) => world.attach(&step.object, step.arm),
+                    (StepAction::Grasp, _) => match (world.attach(&step.object, step.arm), &record.target_object) {
+                        (Err(_), Some(target)) if target.id == step.object => world.hold(target.clone(), step.arm),
+                        (result, _) => result,
+                    },
                 };
                 match effect {
                     Ok(_) => outcome.world_changed = true,
@@ -243,7 +292,7 @@ mod tests {
     fn executing_a_plan_moves_the_obstacle_and_attaches_the_target() {
         let mut w = world();
         let mut book = PlanBook::new("p");
-        assert_eq!(book.insert(plan("p-1"), request()), PlanState::Ready);
+        assert_eq!(book.insert(plan("p-1"), request(), None), PlanState::Ready);
         let out = book.apply_feedback(&mut w, &fb("p-1", 0, StepEvent::Started)).unwrap();
         assert_eq!(out.statuses.iter().map(|s| s.state).collect::<Vec<_>>(), vec![PlanState::Executing]);
         assert!(!out.world_changed);
@@ -267,7 +316,7 @@ mod tests {
         let mut w = world();
         let mut book = PlanBook::new("p");
         let first = book.next_id();
-        book.insert(plan(&first), request());
+        book.insert(plan(&first), request(), None);
         let mut failed = fb("p-1", 0, StepEvent::Failed);
         failed.message = Some("gripper slipped".into());
         let out = book.apply_feedback(&mut w, &failed).unwrap();
@@ -286,7 +335,7 @@ mod tests {
     fn wrong_feedback_is_refused_and_changes_nothing() {
         let mut w = world();
         let mut book = PlanBook::new("p");
-        book.insert(plan("p-1"), request());
+        book.insert(plan("p-1"), request(), None);
         for bad in [fb("nope", 0, StepEvent::Started), fb("p-1", 5, StepEvent::Succeeded), fb("p-1", 1, StepEvent::Succeeded)] {
             assert_eq!(book.apply_feedback(&mut w, &bad).unwrap_err().code, ErrorCode::InvalidValue);
         }
@@ -295,18 +344,50 @@ mod tests {
         let mut infeasible = plan("p-2");
         infeasible.status = PlanOutcome::Infeasible;
         infeasible.steps.clear();
-        assert_eq!(book.insert(infeasible, request()), PlanState::Failed);
+        assert_eq!(book.insert(infeasible, request(), None), PlanState::Failed);
     }
 
     #[test]
     fn only_waiting_plans_are_invalidated() {
         let mut w = world();
         let mut book = PlanBook::new("p");
-        book.insert(plan("p-1"), request());
-        book.insert(plan("p-2"), request());
+        book.insert(plan("p-1"), request(), None);
+        book.insert(plan("p-2"), request(), None);
         book.apply_feedback(&mut w, &fb("p-2", 0, StepEvent::Started)).unwrap();
         let before = w.snapshot();
         w.upsert(obj("new", 0.6, -0.25)).unwrap();
         assert_eq!(book.invalidated(&before, &w.snapshot(), 0.25), vec!["p-1".to_owned()]);
+    }
+
+    #[test]
+    fn a_grasp_reported_after_perception_lost_the_target_still_attaches_it() {
+        let mut w = world();
+        let target = w.snapshot().objects.iter().find(|o| o.id == "T").cloned();
+        let mut book = PlanBook::new("p");
+        book.insert(plan("p-1"), request(), target);
+        book.apply_feedback(&mut w, &fb("p-1", 0, StepEvent::Succeeded)).unwrap();
+        // The camera sees the target leave the table before the executor reports the grasp.
+        w.replace(SceneMsg { objects: vec![obj("1", 0.4, -0.6)], table: None, seq: None, stamp: None }).unwrap();
+        let outcome = book.apply_feedback(&mut w, &fb("p-1", 1, StepEvent::Succeeded)).unwrap();
+        assert_eq!(outcome.warning, None);
+        let snapshot = w.snapshot();
+        assert_eq!(snapshot.held.len(), 1);
+        assert_eq!(snapshot.held[0].object.id, "T");
+        assert_eq!(book.get("p-1").unwrap().state, PlanState::Done);
+    }
+
+    #[test]
+    fn the_book_forgets_the_oldest_finished_plans_only() {
+        let mut book = PlanBook::new("p");
+        book.insert(plan("keep"), request(), None);
+        for n in 0..(MAX_KEPT_PLANS + 50) {
+            let id = format!("q-{n}");
+            book.insert(plan(&id), request(), None);
+            book.supersede(&id, None, "test", 1);
+        }
+        assert_eq!(book.len(), MAX_KEPT_PLANS);
+        assert!(book.get("keep").is_some(), "a waiting plan is never forgotten");
+        assert!(book.get("q-0").is_none());
+        assert!(book.get(&format!("q-{}", MAX_KEPT_PLANS + 49)).is_some());
     }
 }

@@ -163,7 +163,8 @@ impl Shared {
         let radius = self.config.replan.invalidation_radius;
         let (state, stale, revision) = {
             let mut st = self.lock();
-            let state = st.plans.insert(plan.clone(), request);
+            let target_object = world.objects.iter().find(|o| o.id == plan.target).cloned();
+            let state = st.plans.insert(plan.clone(), request, target_object);
             let current = st.world.snapshot();
             let stale = state == PlanState::Ready && current.revision != world.revision && is_invalidated(&plan, &world, &current, radius);
             (state, stale, current.revision)

@@ -117,6 +117,16 @@ impl WorldModel {
         Ok(self.bump())
     }
 
+    /// The effect of a succeeded `grasp` whose target perception already took off the table:
+    /// the hand `arm` now holds `object`.
+    pub fn hold(&mut self, object: ObjectMsg, arm: ArmName) -> Result<u64, ErrorMsg> {
+        self.objects.remove(&object.id);
+        self.held.retain(|h| h.arm != arm && h.object.id != object.id);
+        self.held.push(HeldMsg { arm, object });
+        self.held.sort_by_key(|h| h.arm);
+        Ok(self.bump())
+    }
+
     fn unknown(&self, id: &str) -> ErrorMsg {
         Self::unknown_in(&self.robot, id)
     }
