@@ -116,7 +116,7 @@ fn env_object(o: &Object) -> EnvObject {
 }
 
 fn table_box(t: &Table) -> TableBox {
-    TableBox { x: t.x, y: t.y, thickness: t.thickness }
+    *t
 }
 
 impl UrdfRobot {

@@ -17,23 +17,8 @@ pub type EnvBodyId = usize;
 /// The name the table's body carries in reports.
 pub const TABLE_NAME: &str = "table";
 
-/// The table: an axis-aligned box whose top face is z = 0 (method.md).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct TableBox {
-    /// [min, max] of the top face along world x, metres.
-    pub x: [f64; 2],
-    /// [min, max] of the top face along world y, metres.
-    pub y: [f64; 2],
-    /// Thickness below z = 0, metres.
-    pub thickness: f64,
-}
-
-impl Default for TableBox {
-    /// method.md's default table: x in [0.30, 1.10], y in [-0.80, 0.80], 0.05 thick.
-    fn default() -> Self {
-        Self { x: [0.30, 1.10], y: [-0.80, 0.80], thickness: 0.05 }
-    }
-}
+/// The table: the planner's own table type (an axis-aligned box whose top face is z = 0).
+pub use crate::planner::world::Table as TableBox;
 
 /// A world object's upright bounding shape (method.md).
 #[derive(Debug, Clone, Copy, PartialEq)]
