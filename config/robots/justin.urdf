@@ -51,13 +51,24 @@
   The left TCP (gamma = -90 deg) is the mirror image of the right one: equal joint values
   give postures mirrored in the x-z plane.
 
-  Collision geometry (cylinders and spheres only; urdfdom rejects <capsule>): torso column
-  and the two torso segments r 0.14, chest r 0.14, shoulder housings sphere r 0.12, upper arm
-  cylinder r 0.09 over 0.40 m and forearm r 0.09 over 0.39 m with end spheres r 0.09 at the
-  elbow and wrist. The hand is a cylinder r 0.10 along the TCP z axis from the wrist to
-  0.032 m beyond the TCP (0.15 m long): with the TCP 0.02 m off the object's surface
-  (method.md's standoff) the finger tips reach 0.012 m past that surface, wrapping the front
-  of the object - a grasp in which the hand touches the target, as method.md allows.
+  Collision geometry (boxes, cylinders and spheres; no meshes, and urdfdom rejects
+  <capsule>): torso column and the two torso segments r 0.14, chest r 0.14, shoulder housings
+  sphere r 0.12, upper arm cylinder r 0.09 over 0.40 m with a sphere r 0.09 at the elbow.
+  The forearm is a cylinder r 0.075 from the elbow to 0.08 m short of the wrist centre
+  (0.31 m long): the LWR forearm tapers towards its pitch-pitch wrist, and stopping short
+  lets the forearm come down at an angle onto a hand held level. The wrist is a sphere
+  r 0.04 at the wrist centre (the flange housing of joints 6 and 7).
+  The hand is shaped for method.md's side grasp: the approach (TCP z) is horizontal and
+  TCP x points up, so the fingers close horizontally around an upright object and the hand's
+  vertical extent is only the palm and finger stack, a few cm either side of the grasp axis.
+  It is one box, in the hand frame (TCP z = hand y, TCP x = hand z, TCP y = hand x, on both
+  sides): 0.11 m across the fingers (hand x, half-width 0.055), 0.06 m high (hand z,
+  half-height 0.03), along the approach from the wrist flange 0.04 m past the wrist centre to
+  0.03 m beyond the TCP (hand y 0.04..0.148). With the TCP 0.02 m off the object's surface
+  (method.md's standoff) the finger tips reach 0.01 m past that surface, wrapping the front of
+  the object - a grasp in which the hand touches the target, as method.md allows. At the
+  lowest grasp height of the fixtures (0.05 m, an object 0.10 m high) the hand's underside is
+  0.02 m and the wrist's 0.01 m above the table top.
 -->
 <robot name="justin">
   <link name="world"/>
@@ -177,12 +188,12 @@
   </joint>
   <link name="right_arm_link5">
     <collision>
-      <origin xyz="0.0 0.0 -0.195" rpy="0.0 0.0 0.0"/>
-      <geometry><cylinder radius="0.09" length="0.39"/></geometry>
+      <origin xyz="0.0 0.0 -0.235" rpy="0.0 0.0 0.0"/>
+      <geometry><cylinder radius="0.075" length="0.31"/></geometry>
     </collision>
     <collision>
       <origin xyz="0.0 0.0 0.0" rpy="0.0 0.0 0.0"/>
-      <geometry><sphere radius="0.09"/></geometry>
+      <geometry><sphere radius="0.04"/></geometry>
     </collision>
   </link>
   <joint name="right_arm_joint5" type="revolute">
@@ -207,8 +218,8 @@
   </joint>
   <link name="right_hand">
     <collision>
-      <origin xyz="0.0 0.075 0.0" rpy="-1.5707963267948966 0.0 0.0"/>
-      <geometry><cylinder radius="0.1" length="0.15"/></geometry>
+      <origin xyz="0.0 0.094 0.0" rpy="0.0 0.0 0.0"/>
+      <geometry><box size="0.11 0.108 0.06"/></geometry>
     </collision>
   </link>
   <joint name="right_hand_joint" type="fixed">
@@ -269,12 +280,12 @@
   </joint>
   <link name="left_arm_link5">
     <collision>
-      <origin xyz="0.0 0.0 0.195" rpy="0.0 0.0 0.0"/>
-      <geometry><cylinder radius="0.09" length="0.39"/></geometry>
+      <origin xyz="0.0 0.0 0.235" rpy="0.0 0.0 0.0"/>
+      <geometry><cylinder radius="0.075" length="0.31"/></geometry>
     </collision>
     <collision>
       <origin xyz="0.0 0.0 0.0" rpy="0.0 0.0 0.0"/>
-      <geometry><sphere radius="0.09"/></geometry>
+      <geometry><sphere radius="0.04"/></geometry>
     </collision>
   </link>
   <joint name="left_arm_joint5" type="revolute">
@@ -299,8 +310,8 @@
   </joint>
   <link name="left_hand">
     <collision>
-      <origin xyz="0.0 0.075 0.0" rpy="-1.5707963267948966 0.0 0.0"/>
-      <geometry><cylinder radius="0.1" length="0.15"/></geometry>
+      <origin xyz="0.0 0.094 0.0" rpy="0.0 0.0 0.0"/>
+      <geometry><box size="0.11 0.108 0.06"/></geometry>
     </collision>
   </link>
   <joint name="left_hand_joint" type="fixed">

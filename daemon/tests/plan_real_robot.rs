@@ -10,7 +10,7 @@ use clearway::convert::{plan_to_msg, world_from_scene};
 use clearway::defaults::JUSTIN_URDF;
 use clearway::planner::arm::Arm;
 use clearway::planner::collision::CollisionParams;
-use clearway::planner::feasibility::{Evaluator, State};
+use clearway::planner::feasibility::{Evaluator, State, Whereabouts};
 use clearway::planner::kinematics::IkParams;
 use clearway::planner::params::PlannerParams;
 use clearway::planner::plan::{Checks, InfeasibleCode, PlanRequest};
@@ -41,14 +41,19 @@ fn request(f: &serde_json::Value) -> PlanRequest {
     }
 }
 
-/// Why object `id` is not accessible at the root for `arms`: per open sector, "no IK" or the
-/// contacts at its first colliding configuration (pre-grasp, grasp or lift).
-fn why_not(world: &World, robot: &UrdfRobot, id: &str, arms: &[Arm]) -> Vec<(Arm, usize, Option<BTreeSet<Obstacle>>)> {
+/// Why object `id` is not accessible for `arms` once the objects `gone` are off the table:
+/// per open sector, `None` when IK fails, else the contacts (other than the hand touching
+/// `id`) of its first colliding configuration (pre-grasp, grasp or lift), as (link, obstacle).
+fn why_not(world: &World, robot: &UrdfRobot, id: &str, gone: &[&str], arms: &[Arm]) -> Vec<(Arm, usize, Option<BTreeSet<(String, Obstacle)>>)> {
     let params = PlannerParams::default();
     let mut ev = Evaluator::new(world, &params, robot, Checks::Full);
     let k = world.index_of(id).unwrap();
-    let state = State::perceived(world.objects().len());
-    let scene = ObstacleScene { table: Some(*world.table()), objects: world.objects().to_vec() };
+    let mut state = State::perceived(world.objects().len());
+    for g in gone {
+        state.whereabouts[world.index_of(g).unwrap()] = Whereabouts::Absent;
+    }
+    let objects = world.objects().iter().filter(|o| !gone.contains(&o.id.as_str())).cloned().collect();
+    let scene = ObstacleScene { table: Some(*world.table()), objects };
     let mut out = Vec::new();
     for &arm in arms {
         let access = ev.arm_access(&state, k, arm, true);
@@ -58,8 +63,8 @@ fn why_not(world: &World, robot: &UrdfRobot, id: &str, arms: &[Arm]) -> Vec<(Arm
                 [&g.pregrasp, &g.grasp, &g.lift]
                     .iter()
                     .map(|q| robot.collisions(q, &scene, params.collision_margin))
-                    .find(|c| c.iter().any(|c| !c.is_allowed_hand_touch(arm, id)))
-                    .map(|c| c.into_iter().filter(|c| !c.is_allowed_hand_touch(arm, id)).map(|c| c.obstacle).collect())
+                    .map(|c| c.into_iter().filter(|c| !c.is_allowed_hand_touch(arm, id)).map(|c| (c.link, c.obstacle)).collect::<BTreeSet<_>>())
+                    .find(|c| !c.is_empty())
                     .unwrap_or_default()
             });
             out.push((arm, i, contacts));
@@ -79,6 +84,10 @@ fn fixtures_with_justin_are_valid() {
         let msg = plan_to_msg(&plan, "", 0);
         let v = Validator { world: &world, robot: &robot, params: &params, arms: req.arms.clone(), heuristic: false };
         v.validate(&msg).unwrap_or_else(|e| panic!("{name}: {e}"));
+        let expected = if name == "walled" { clearway_proto::PlanOutcome::Infeasible } else { clearway_proto::PlanOutcome::Ok };
+        if name != "clutter-20" {
+            assert_eq!(msg.status, expected, "{name}");
+        }
         println!("{name}: {:?} {:?}", msg.status, msg.steps.iter().map(|s| (&s.object, s.arm, s.sector)).collect::<Vec<_>>());
     }
 }
@@ -93,33 +102,26 @@ fn free_is_grasped_at_once_by_justin() {
     assert_eq!(plan.steps[0].object, "bottle_1");
 }
 
-/// paper-exp1 (right arm): the heuristic removes 1, then 2. Justin's hand (a cylinder of
-/// radius 0.10 m about the approach axis) cannot side-grasp the jar (h 0.16 m) or the mug
-/// (h 0.11 m) at method.md's grasp height (half the height: 0.08 m and 0.055 m): every open
-/// sector either fails IK or puts the hand into the table. The target itself (h 0.25 m) would
-/// be accessible with the blockers gone, so the answer is `unreachable_target`.
+/// paper-exp1 (right arm): as in the heuristic plan, Justin removes 1, then 2, then grasps
+/// T, all with the right arm.
 #[test]
-fn paper_exp1_with_justin_shows_why_the_blockers_stay() {
+fn paper_exp1_with_justin_removes_1_then_2() {
     let robot = justin();
     let (world, f) = fixture("paper-exp1");
-    let plan = plan(&world, &robot, &PlannerParams::default(), &request(&f)).unwrap();
-    let reason = plan.infeasible.as_ref().expect("Justin's hand cannot take the blockers");
-    assert_eq!(reason.code, InfeasibleCode::UnreachableTarget);
-    // 1: open sectors 0-5 reach IK with the hand in the table; sectors 6-17 fail IK.
-    let why = why_not(&world, &robot, "1", &[Arm::Right]);
-    println!("1: {why:?}");
-    assert_eq!(why.len(), 18);
-    let blocked: Vec<_> = why.iter().filter_map(|(_, _, c)| c.as_ref()).collect();
-    assert!(!blocked.is_empty());
-    assert!(blocked.iter().all(|c| c.contains(&Obstacle::Table)), "{blocked:?}");
-    // 2 has no open sector before 1 is gone.
-    assert!(why_not(&world, &robot, "2", &[Arm::Right]).is_empty());
-    assert_eq!(plan.tree.nodes.len(), 1, "no object can be removed at the root");
+    let req = request(&f);
+    assert_eq!(req.arms, vec![Arm::Right]);
+    let plan = plan(&world, &robot, &PlannerParams::default(), &req).unwrap();
+    assert!(plan.infeasible.is_none(), "{:?}", plan.infeasible);
+    let steps: Vec<_> = plan.steps.iter().map(|s| (s.object.as_str(), s.arm)).collect();
+    assert_eq!(steps, vec![("1", Arm::Right), ("2", Arm::Right), ("T", Arm::Right)]);
 }
 
-/// clutter-20: the heuristic needs three removals (jar_7, cup_16, jar_8); with Justin the
-/// target is blocked and none of the short objects around it can be side-grasped clear of the
-/// table, so no removal exists and the answer says so.
+/// clutter-20: the heuristic removes jar_7, cup_16 and jar_8. Justin can take jar_7 (its
+/// first removal), but not cup_16 (h 0.12 m, grasped 0.06 m above the table) even with
+/// jar_7 gone: cup_16 stands 0.54 m out, where the wrist comes down to grasp height with
+/// the elbow hanging 0.09 m above the table, so the forearm lies almost flat (2-5 deg) and
+/// reaches into the table, or the hand meets the neighbours (jar_0, jar_8, cup_13). With
+/// cup_16 in the way the target stays blocked, and the answer says so.
 #[test]
 fn clutter_20_with_justin_needs_removals_and_shows_why() {
     let robot = justin();
@@ -128,22 +130,20 @@ fn clutter_20_with_justin_needs_removals_and_shows_why() {
     let plan = plan(&world, &robot, &PlannerParams::default(), &req).unwrap();
     // The target is not accessible at the root: removals are needed.
     assert!(!plan.tree.nodes[0].leaf);
-    match &plan.infeasible {
-        None => assert!(plan.steps.len() >= 2, "removals expected"),
-        Some(reason) => {
-            assert_eq!(reason.code, InfeasibleCode::UnreachableTarget);
-            // jar_7, the heuristic's first removal: every open sector with IK has the hand in
-            // the table. cup_16 and jar_8 have no open sector before jar_7 is gone.
-            let why = why_not(&world, &robot, "jar_7", &req.arms);
-            println!("jar_7: {why:?}");
-            let blocked: Vec<_> = why.iter().filter_map(|(_, _, c)| c.as_ref()).collect();
-            assert!(!blocked.is_empty());
-            assert!(blocked.iter().all(|c| c.contains(&Obstacle::Table)), "{blocked:?}");
-            for id in ["cup_16", "jar_8"] {
-                assert!(why_not(&world, &robot, id, &req.arms).is_empty(), "{id}");
-            }
-        }
-    }
+    let reason = plan.infeasible.as_ref().expect("cup_16 cannot be taken by Justin");
+    assert_eq!(reason.code, InfeasibleCode::UnreachableTarget);
+    // The tree did remove objects, jar_7 among them.
+    assert!(plan.tree.nodes.iter().any(|n| n.removed.iter().any(|r| r == "jar_7")));
+    // cup_16 with jar_7 gone: open sectors for the right arm only, each blocked.
+    let why = why_not(&world, &robot, "cup_16", &["jar_7"], &req.arms);
+    println!("cup_16: {why:?}");
+    assert!(!why.is_empty() && why.iter().all(|(arm, _, _)| *arm == Arm::Right), "{why:?}");
+    assert!(why.iter().all(|(_, _, c)| c.as_ref().map_or(true, |c| !c.is_empty())), "{why:?}");
+    let forearm_in_table = why
+        .iter()
+        .filter(|(_, _, c)| c.as_ref().is_some_and(|c| c.contains(&("right_arm_link5".to_string(), Obstacle::Table))))
+        .count();
+    assert!(2 * forearm_in_table >= why.len(), "{forearm_in_table} of {}: {why:?}", why.len());
 }
 
 #[test]
@@ -167,4 +167,17 @@ fn random_scenes_with_justin_give_valid_answers() {
     }
     assert!(ok > 0, "no scene was plannable with Justin");
     println!("Justin: {ok} of 40 random scenes planned");
+}
+
+/// walled: the target stands inside a ring of unmovable posts; Justin cannot reach it, and
+/// the answer names the posts.
+#[test]
+fn walled_with_justin_is_blocked_by_the_posts() {
+    let robot = justin();
+    let (world, f) = fixture("walled");
+    let plan = plan(&world, &robot, &PlannerParams::default(), &request(&f)).unwrap();
+    let reason = plan.infeasible.as_ref().expect("the posts block the bottle");
+    assert_eq!(reason.code, InfeasibleCode::UnmovableBlocker);
+    assert_eq!(reason.blockers.len(), 10, "{:?}", reason.blockers);
+    assert!(reason.blockers.iter().all(|b| b.starts_with("post_")));
 }
