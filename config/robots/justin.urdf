@@ -42,7 +42,7 @@
   Why: method.md's grasp convention puts TCP z = the approach direction (horizontal, into the
   object) and TCP x = world up. With gamma = +90 deg (right), a side grasp in front of the
   chest is reached with the elbow down, wrist joints 5 and 6 at about 0 and joint 7 near the
-  middle of its range (about [-14, -120, -4, 102, 0, 0, 28] deg for an object at
+  middle of its range (with the elbow hanging, about [-14, -120, -4, 102, 0, 0, 28] deg for an object at
   (0.55, -0.2) approached from 45 deg right-front): the side grasp a person makes with the
   thumb up. gamma was picked in 15 deg steps as the turn whose side grasps (four objects over
   the table) have IK solutions with the wrist closest to the middle of its ranges; the

@@ -85,9 +85,7 @@ fn fixtures_with_justin_are_valid() {
         let v = Validator { world: &world, robot: &robot, params: &params, arms: req.arms.clone(), heuristic: false };
         v.validate(&msg).unwrap_or_else(|e| panic!("{name}: {e}"));
         let expected = if name == "walled" { clearway_proto::PlanOutcome::Infeasible } else { clearway_proto::PlanOutcome::Ok };
-        if name != "clutter-20" {
-            assert_eq!(msg.status, expected, "{name}");
-        }
+        assert_eq!(msg.status, expected, "{name}");
         println!("{name}: {:?} {:?}", msg.status, msg.steps.iter().map(|s| (&s.object, s.arm, s.sector)).collect::<Vec<_>>());
     }
 }
@@ -116,29 +114,46 @@ fn paper_exp1_with_justin_removes_1_then_2() {
     assert_eq!(steps, vec![("1", Arm::Right), ("2", Arm::Right), ("T", Arm::Right)]);
 }
 
-/// clutter-20: the heuristic removes jar_7, cup_16 and jar_8. Justin can take jar_7 (its
-/// first removal), but not cup_16 (h 0.12 m, grasped 0.06 m above the table) even with
-/// jar_7 gone: cup_16 stands 0.54 m out, where the wrist comes down to grasp height with
-/// the elbow hanging 0.09 m above the table, so the forearm lies almost flat (2-5 deg) and
-/// reaches into the table, or the hand meets the neighbours (jar_0, jar_8, cup_13). With
-/// cup_16 in the way the target stays blocked, and the answer says so.
+/// clutter-20 (both arms): the heuristic removes jar_7, cup_16 and jar_8. Justin removes
+/// those three too, in that order, but first can_14 and jar_0 (they stand on the right arm's
+/// side of jar_7 and cup_16); then it grasps the bottle, every step with the right arm.
 #[test]
-fn clutter_20_with_justin_needs_removals_and_shows_why() {
+fn clutter_20_with_justin_needs_removals() {
     let robot = justin();
+    let params = PlannerParams::default();
     let (world, f) = fixture("clutter-20");
     let req = request(&f);
-    let plan = plan(&world, &robot, &PlannerParams::default(), &req).unwrap();
-    // The target is not accessible at the root: removals are needed.
-    assert!(!plan.tree.nodes[0].leaf);
-    let reason = plan.infeasible.as_ref().expect("cup_16 cannot be taken by Justin");
-    assert_eq!(reason.code, InfeasibleCode::UnreachableTarget);
-    // The tree did remove objects, jar_7 among them.
-    assert!(plan.tree.nodes.iter().any(|n| n.removed.iter().any(|r| r == "jar_7")));
-    // cup_16 with jar_7 gone: open sectors for the right arm only, each blocked.
-    let why = why_not(&world, &robot, "cup_16", &["jar_7"], &req.arms);
-    println!("cup_16: {why:?}");
-    assert!(!why.is_empty() && why.iter().all(|(arm, _, _)| *arm == Arm::Right), "{why:?}");
-    assert!(why.iter().all(|(_, _, c)| c.as_ref().map_or(true, |c| !c.is_empty())), "{why:?}");
+    let plan = plan(&world, &robot, &params, &req).unwrap();
+    assert!(plan.infeasible.is_none(), "{:?}", plan.infeasible);
+    assert!(!plan.tree.nodes[0].leaf, "the target is blocked at the root");
+    let steps: Vec<_> = plan.steps.iter().map(|s| (s.object.as_str(), s.arm)).collect();
+    assert_eq!(
+        steps,
+        vec![
+            ("can_14", Arm::Right),
+            ("jar_0", Arm::Right),
+            ("jar_7", Arm::Right),
+            ("cup_16", Arm::Right),
+            ("jar_8", Arm::Right),
+            ("bottle_1", Arm::Right)
+        ]
+    );
+    let msg = plan_to_msg(&plan, "", 0);
+    Validator { world: &world, robot: &robot, params: &params, arms: req.arms.clone(), heuristic: false }
+        .validate(&msg)
+        .unwrap();
+    // Without the preferred posture's raised elbow the forearm is the problem: with jar_7
+    // gone, cup_16's open sectors are all blocked when IK starts from the hanging arm.
+    let mut hanging = RobotSpec::default();
+    for (side, arm) in [("right", &mut hanging.right), ("left", &mut hanging.left)] {
+        for (i, v) in [-0.25, -1.9, 0.0, 1.75, 0.0, 0.0, 0.5].into_iter().enumerate() {
+            arm.preferred.insert(format!("{side}_arm_joint{}", i + 1), v);
+        }
+    }
+    let hanging = UrdfRobot::new(JUSTIN_URDF, &hanging, IkParams::default(), &CollisionParams::default()).unwrap();
+    let why = why_not(&world, &hanging, "cup_16", &["jar_7"], &req.arms);
+    println!("cup_16 with the elbow hanging: {why:?}");
+    assert!(!why.is_empty() && why.iter().all(|(_, _, c)| c.as_ref().map_or(true, |c| !c.is_empty())), "{why:?}");
     let forearm_in_table = why
         .iter()
         .filter(|(_, _, c)| c.as_ref().is_some_and(|c| c.contains(&("right_arm_link5".to_string(), Obstacle::Table))))

@@ -63,8 +63,13 @@ pub struct RobotSpec {
 pub const JUSTIN_RIGHT_REST: [f64; 7] = [0.0, -1.9, 0.0, 0.25, 0.0, 0.0, 0.0];
 
 /// Justin's preferred posture of the right arm for IK, joints 1..7 in radians: a side grasp
-/// in front of the chest with the elbow down, the wrist near the middle of its ranges.
-pub const JUSTIN_RIGHT_PREFERRED: [f64; 7] = [-0.25, -1.9, 0.0, 1.75, 0.0, 0.0, 0.5];
+/// in front of the chest with the upper arm raised forward (joint 2 at -1.0 instead of
+/// hanging at -1.9) and turned out (joint 3 at -1.5), so that the elbow stands out to the
+/// side and above the table and the forearm comes down onto the level hand; the wrist near
+/// the middle of its ranges. With the elbow hanging down instead, grasps 0.06 m above the
+/// table 0.5 m out leave the elbow 0.09 m above the table and the forearm almost flat, in
+/// the table (clutter-20's cup_16).
+pub const JUSTIN_RIGHT_PREFERRED: [f64; 7] = [-0.25, -1.0, -1.5, 1.75, 0.0, 0.0, 0.5];
 
 /// Joint name to value for one side's arm joints 1..7. The left arm uses the right arm's
 /// values: robot.md's left DH table (and the left TCP turn) mirror the right ones so that
