@@ -38,9 +38,11 @@ impl PlanRecord {
     }
 }
 
-/// How many plans the book keeps; beyond it the oldest finished ones (done, failed,
-/// superseded) are forgotten, so a long-running daemon's memory stays flat. Feedback for a
-/// forgotten plan is refused like feedback for an unknown one.
+/// How many plans the book keeps, so a long-running daemon's memory stays flat. Beyond it
+/// the oldest finished plans (done, failed, superseded) are forgotten first, then the oldest
+/// waiting (ready) ones, which no executor took up while 256 newer plans were made; a plan
+/// being executed is never forgotten. Feedback for a forgotten plan is refused like feedback
+/// for an unknown one.
 pub const MAX_KEPT_PLANS: usize = 256;
 
 /// What one feedback message did.
@@ -117,11 +119,16 @@ impl PlanBook {
         if self.plans.len() <= MAX_KEPT_PLANS {
             return;
         }
-        let mut finished: Vec<(u64, String)> =
-            self.plans.values().filter(|r| r.is_finished()).map(|r| (r.seq, r.plan.plan_id.clone())).collect();
-        finished.sort_unstable();
+        // Finished plans sort before waiting ones, older before newer.
+        let mut evictable: Vec<(bool, u64, String)> = self
+            .plans
+            .values()
+            .filter(|r| r.state != PlanState::Executing)
+            .map(|r| (!r.is_finished(), r.seq, r.plan.plan_id.clone()))
+            .collect();
+        evictable.sort_unstable();
         let excess = self.plans.len() - MAX_KEPT_PLANS;
-        for (_, id) in finished.into_iter().take(excess) {
+        for (_, _, id) in evictable.into_iter().take(excess) {
             self.plans.remove(&id);
         }
     }
@@ -386,8 +393,23 @@ mod tests {
             book.supersede(&id, None, "test", 1);
         }
         assert_eq!(book.len(), MAX_KEPT_PLANS);
-        assert!(book.get("keep").is_some(), "a waiting plan is never forgotten");
+        assert!(book.get("keep").is_some(), "finished plans go before a waiting one");
         assert!(book.get("q-0").is_none());
         assert!(book.get(&format!("q-{}", MAX_KEPT_PLANS + 49)).is_some());
+    }
+
+    #[test]
+    fn waiting_plans_are_forgotten_oldest_first_but_executing_ones_never() {
+        let mut w = world();
+        let mut book = PlanBook::new("p");
+        book.insert(plan("running"), request(), None);
+        book.apply_feedback(&mut w, &fb("running", 0, StepEvent::Started)).unwrap();
+        for n in 0..(MAX_KEPT_PLANS + 10) {
+            book.insert(plan(&format!("w-{n}")), request(), None);
+        }
+        assert_eq!(book.len(), MAX_KEPT_PLANS);
+        assert_eq!(book.get("running").unwrap().state, PlanState::Executing);
+        assert!(book.get("w-0").is_none() && book.get("w-10").is_none());
+        assert!(book.get("w-11").is_some());
     }
 }
