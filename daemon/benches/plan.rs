@@ -1,4 +1,5 @@
-//! The whole plan of `clutter-20` (three removals), full and heuristic checks, single thread.
+//! The whole plan of `clutter-20` (three removals in heuristic mode, five with Justin in full
+//! mode), full and heuristic checks, single thread.
 //! Goal: median at most 10 ms in full mode. Run with `cargo bench --bench plan`.
 
 // criterion's macros generate undocumented items.
@@ -40,7 +41,7 @@ fn bench_robot(c: &mut Criterion, name: &str, robot: &dyn RobotOracle) {
 fn benches(c: &mut Criterion) {
     let justin = UrdfRobot::new(JUSTIN_URDF, &RobotSpec::default(), IkParams::default(), &CollisionParams::default()).unwrap();
     bench_robot(c, "justin", &justin);
-    // The same robot with a planning IK budget of 4 random restarts instead of 60: an
+    // The same robot with a planning IK budget of 4 random restarts instead of the default: an
     // unreachable pose is what costs, and most sectors' poses are unreachable.
     let budget = IkParams { max_restarts: 4, ..IkParams::default() };
     let justin_fast = UrdfRobot::new(JUSTIN_URDF, &RobotSpec::default(), budget, &CollisionParams::default()).unwrap();
