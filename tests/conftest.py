@@ -54,6 +54,18 @@ def daemon_binary(profile: str = "debug") -> Path:
     return REPO / "target" / profile / "clearwayd"
 
 
+def run_tool_lines(tool: str, args: Sequence[str], requests: Sequence[Any]) -> list[Any]:
+    """Runs `clearwayd TOOL ARGS`, sends the requests as JSON lines and returns one parsed
+    answer per request (the offline tools' protocol)."""
+    binary = daemon_binary()
+    assert binary.exists(), f"build clearwayd first (cargo build): {binary} is missing"
+    text = "".join(json.dumps(r) + "\n" for r in requests)
+    out = subprocess.run([str(binary), tool, *args], input=text, capture_output=True, text=True, check=True)
+    answers = [json.loads(line) for line in out.stdout.splitlines()]
+    assert len(answers) == len(requests)
+    return answers
+
+
 def load_fixture(name: str) -> dict[str, Any]:
     """A fixture file of tests/fixtures/scenes by stem ("paper-exp1")."""
     return json.loads((SCENES_DIR / f"{name}.json").read_text(encoding="utf-8"))

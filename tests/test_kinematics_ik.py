@@ -7,14 +7,12 @@ target within 0.1 mm and 1 mrad by Pinocchio's FK and lie within the joint limit
 (example-robot-data's baxter.urdf, `base` -> `left_gripper`, joints s0..w2).
 """
 
-import json
-import os
 import pathlib
-import subprocess
 import sysconfig
 
 import numpy as np
 import pinocchio as pin
+from conftest import run_tool_lines
 import pytest
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
@@ -25,23 +23,9 @@ BAXTER = (
 TARGETS = 10_000
 
 
-def clearwayd():
-    """The daemon binary: $CLEARWAYD_BIN, else $CARGO_TARGET_DIR/debug, else target/debug."""
-    if os.environ.get("CLEARWAYD_BIN"):
-        return os.environ["CLEARWAYD_BIN"]
-    target = os.environ.get("CARGO_TARGET_DIR", str(ROOT / "target"))
-    path = pathlib.Path(target) / "debug" / "clearwayd"
-    assert path.exists(), f"build clearwayd first (cargo build): {path} is missing"
-    return str(path)
-
-
 def run_lines(args, requests):
-    """Sends JSON requests, one per line, and returns the parsed answers."""
-    text = "".join(json.dumps(r) + "\n" for r in requests)
-    out = subprocess.run([clearwayd(), "kinematics", *args], input=text, capture_output=True, text=True, check=True)
-    answers = [json.loads(line) for line in out.stdout.splitlines()]
-    assert len(answers) == len(requests)
-    return answers
+    """Sends JSON requests to `clearwayd kinematics ARGS` and returns the parsed answers."""
+    return run_tool_lines("kinematics", args, requests)
 
 
 CASES = [

@@ -6,36 +6,20 @@ joints (`torso_joint4a`, `torso_joint4b`) as ordinary joints here, so their valu
 the mimic rule: q4a = -q2, q4b = -q3.
 """
 
-import json
-import os
 import pathlib
-import subprocess
 
 import numpy as np
 import pinocchio as pin
+from conftest import run_tool_lines
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 URDF = ROOT / "config" / "robots" / "justin.urdf"
 MIMIC = {"torso_joint4a": ("torso_joint2", -1.0), "torso_joint4b": ("torso_joint3", -1.0)}
 
 
-def clearwayd():
-    """The daemon binary: $CLEARWAYD_BIN, else $CARGO_TARGET_DIR/debug, else target/debug."""
-    if os.environ.get("CLEARWAYD_BIN"):
-        return os.environ["CLEARWAYD_BIN"]
-    target = os.environ.get("CARGO_TARGET_DIR", str(ROOT / "target"))
-    path = pathlib.Path(target) / "debug" / "clearwayd"
-    assert path.exists(), f"build clearwayd first (cargo build): {path} is missing"
-    return str(path)
-
-
 def run_lines(args, requests):
-    """Sends JSON requests, one per line, and returns the parsed answers."""
-    text = "".join(json.dumps(r) + "\n" for r in requests)
-    out = subprocess.run([clearwayd(), "kinematics", *args], input=text, capture_output=True, text=True, check=True)
-    answers = [json.loads(line) for line in out.stdout.splitlines()]
-    assert len(answers) == len(requests)
-    return answers
+    """Sends JSON requests to `clearwayd kinematics ARGS` and returns the parsed answers."""
+    return run_tool_lines("kinematics", args, requests)
 
 
 def pin_configuration(model, values):
