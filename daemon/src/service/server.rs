@@ -169,15 +169,17 @@ impl Shared {
             let stale = state == PlanState::Ready && current.revision != world.revision && is_invalidated(&plan, &world, &current, radius);
             (state, stale, current.revision)
         };
-        match self.keys.plan(&plan_id) {
-            Ok(key) => self.publish(&key, &plan).await,
-            Err(e) => error!("{e}"),
-        }
+        // The status goes out before the plan: an executor acts on the plan at once, and every
+        // status its feedback causes (executing, failed, superseded) must come after `ready`.
         let mut ready = status(&plan_id, state, revision);
         if plan.status == PlanOutcome::Infeasible {
             ready.message = plan.reason.as_ref().map(|r| r.message.clone());
         }
         self.publish_status(&ready).await;
+        match self.keys.plan(&plan_id) {
+            Ok(key) => self.publish(&key, &plan).await,
+            Err(e) => error!("{e}"),
+        }
         info!(plan = %plan_id, target = %plan.target, steps = plan.steps.len(), state = ?state, revision = world.revision, "plan published");
         if stale {
             self.spawn_replace(plan_id, "the world changed while it was planned".into(), true);
