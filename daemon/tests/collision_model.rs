@@ -3,54 +3,7 @@
 //! every error path.
 
 /// A two-arm toy robot: boxes, cylinders (rotated origins), spheres and a mimic joint.
-const TOY_URDF: &str = r#"<?xml version="1.0"?>
-<robot name="toy">
-  <link name="world"/>
-  <joint name="base_joint" type="fixed"><parent link="world"/><child link="base_plate"/><origin xyz="0 0 -1.0"/></joint>
-  <link name="base_plate"><collision><geometry><box size="0.3 0.3 0.1"/></geometry></collision></link>
-  <joint name="torso_joint1" type="revolute"><parent link="base_plate"/><child link="torso1"/>
-    <origin xyz="0 0 0.05"/><axis xyz="0 0 1"/><limit lower="-2.0" upper="2.0" effort="1" velocity="1"/></joint>
-  <link name="torso1"><collision><origin xyz="0 0 0.3"/><geometry><cylinder radius="0.14" length="0.55"/></geometry></collision></link>
-  <joint name="torso_joint2" type="revolute"><parent link="torso1"/><child link="torso2"/>
-    <origin xyz="0 0 0.6"/><axis xyz="0 1 0"/><limit lower="-0.5" upper="0.5" effort="1" velocity="1"/></joint>
-  <link name="torso2"><collision><origin xyz="0 0 0.2" rpy="0.1 0 0"/><geometry><cylinder radius="0.12" length="0.35"/></geometry></collision></link>
-  <joint name="torso_joint3" type="revolute"><parent link="torso2"/><child link="chest"/>
-    <origin xyz="0 0 0.4"/><axis xyz="0 1 0"/><limit lower="-0.5" upper="0.5" effort="1" velocity="1"/>
-    <mimic joint="torso_joint2" multiplier="-1"/></joint>
-  <link name="chest"><collision><origin xyz="0 0 0.05"/><geometry><box size="0.2 0.4 0.2"/></geometry></collision></link>
-
-  <joint name="right_arm_joint1" type="revolute"><parent link="chest"/><child link="right_shoulder"/>
-    <origin xyz="0 -0.3 0.05"/><axis xyz="0 1 0"/><limit lower="-3.0" upper="3.0" effort="1" velocity="1"/></joint>
-  <link name="right_shoulder"><collision><geometry><sphere radius="0.1"/></geometry></collision></link>
-  <joint name="right_arm_joint2" type="revolute"><parent link="right_shoulder"/><child link="right_upper_arm"/>
-    <origin xyz="0 0 0"/><axis xyz="1 0 0"/><limit lower="-2.0" upper="2.0" effort="1" velocity="1"/></joint>
-  <link name="right_upper_arm"><collision><origin xyz="0 0 -0.175"/><geometry><cylinder radius="0.07" length="0.35"/></geometry></collision></link>
-  <joint name="right_arm_joint3" type="revolute"><parent link="right_upper_arm"/><child link="right_forearm"/>
-    <origin xyz="0 0 -0.35"/><axis xyz="0 1 0"/><limit lower="-2.5" upper="2.5" effort="1" velocity="1"/></joint>
-  <link name="right_forearm"><collision><origin xyz="0 0 -0.15"/><geometry><cylinder radius="0.06" length="0.3"/></geometry></collision>
-    <collision><origin xyz="0 0 -0.3"/><geometry><sphere radius="0.06"/></geometry></collision></link>
-  <joint name="right_arm_joint4" type="revolute"><parent link="right_forearm"/><child link="right_hand"/>
-    <origin xyz="0 0 -0.3" rpy="0 0 0.3"/><axis xyz="0 0 1"/><limit lower="-3.0" upper="3.0" effort="1" velocity="1"/></joint>
-  <link name="right_hand"><collision><origin xyz="0 0 -0.085" rpy="0.2 0 0"/><geometry><box size="0.08 0.12 0.15"/></geometry></collision></link>
-  <joint name="right_tcp_joint" type="fixed"><parent link="right_hand"/><child link="right_tcp"/><origin xyz="0 0 -0.16"/></joint>
-  <link name="right_tcp"/>
-
-  <joint name="left_arm_joint1" type="revolute"><parent link="chest"/><child link="left_shoulder"/>
-    <origin xyz="0 0.3 0.05"/><axis xyz="0 1 0"/><limit lower="-3.0" upper="3.0" effort="1" velocity="1"/></joint>
-  <link name="left_shoulder"><collision><geometry><sphere radius="0.1"/></geometry></collision></link>
-  <joint name="left_arm_joint2" type="revolute"><parent link="left_shoulder"/><child link="left_upper_arm"/>
-    <origin xyz="0 0 0"/><axis xyz="1 0 0"/><limit lower="-2.0" upper="2.0" effort="1" velocity="1"/></joint>
-  <link name="left_upper_arm"><collision><origin xyz="0 0 -0.175"/><geometry><cylinder radius="0.07" length="0.35"/></geometry></collision></link>
-  <joint name="left_arm_joint3" type="revolute"><parent link="left_upper_arm"/><child link="left_forearm"/>
-    <origin xyz="0 0 -0.35"/><axis xyz="0 1 0"/><limit lower="-2.5" upper="2.5" effort="1" velocity="1"/></joint>
-  <link name="left_forearm"><collision><origin xyz="0 0 -0.15"/><geometry><cylinder radius="0.06" length="0.3"/></geometry></collision>
-    <collision><origin xyz="0 0 -0.3"/><geometry><sphere radius="0.06"/></geometry></collision></link>
-  <joint name="left_arm_joint4" type="revolute"><parent link="left_forearm"/><child link="left_hand"/>
-    <origin xyz="0 0 -0.3" rpy="0 0 0.3"/><axis xyz="0 0 1"/><limit lower="-3.0" upper="3.0" effort="1" velocity="1"/></joint>
-  <link name="left_hand"><collision><origin xyz="0 0 -0.085" rpy="0.2 0 0"/><geometry><box size="0.08 0.12 0.15"/></geometry></collision></link>
-  <joint name="left_tcp_joint" type="fixed"><parent link="left_hand"/><child link="left_tcp"/><origin xyz="0 0 -0.16"/></joint>
-  <link name="left_tcp"/>
-</robot>"#;
+const TOY_URDF: &str = include_str!("../../tests/fixtures/robots/toy.urdf");
 
 use clearway::planner::collision::{
     random_configuration, sphere_aabb_gap, sphere_sphere_gap, AllowReason, AllowedContacts, BodyRef, BoundingSphere,
