@@ -6,7 +6,7 @@
 const TOY_URDF: &str = include_str!("../../tests/fixtures/robots/toy.urdf");
 
 use clearway::planner::collision::{
-    random_configuration, sphere_aabb_gap, sphere_sphere_gap, AllowReason, AllowedContacts, BodyRef, BoundingSphere,
+    aabb_aabb_gap, random_configuration, sphere_aabb_gap, sphere_sphere_gap, AllowReason, AllowedContacts, BodyRef, BoundingSphere,
     CollisionError, CollisionParams, EnvObject, Environment, MeshLoader, ObjectShape, RobotCollisionModel, TableBox,
 };
 use clearway::planner::robot_model::RobotModel;
@@ -304,7 +304,35 @@ fn broad_phase_bounds_are_lower_bounds() {
         let bb = BoundingSphere { center: p2 * sb.center(), radius: sb.radius() };
         assert!(sphere_sphere_gap(&ba, &bb) <= d + EPS);
         assert!(sphere_aabb_gap(&ba, &b.compute_aabb(&p2)) <= d + EPS);
+        let boxes = aabb_aabb_gap(&a.compute_aabb(&p1), &b.compute_aabb(&p2));
+        assert!(boxes <= d + EPS);
+        // Overlapping bodies have overlapping boxes, which must not pass a margin of 0.
+        if d == 0.0 {
+            assert!(boxes <= 0.0);
+        }
     }
+}
+
+#[test]
+fn overlapping_boxes_have_a_negative_gap_and_the_object_box_holds_every_object() {
+    let unit = |c: f64| parry3d_f64::bounding_volume::Aabb::new(Point3::new(c, 0.0, 0.0), Point3::new(c + 1.0, 1.0, 1.0));
+    assert!((aabb_aabb_gap(&unit(0.0), &unit(0.5)) + 0.5).abs() < 1e-12);
+    assert!((aabb_aabb_gap(&unit(0.0), &unit(1.25)) - 0.25).abs() < 1e-12);
+    let table = TableBox { x: [0.3, 1.1], y: [-0.8, 0.8], thickness: 0.05 };
+    let env = Environment::new(
+        Some(table),
+        &[box_object("a", [0.5, 0.2, 0.0], [0.05, 0.05, 0.1], 0.3), box_object("b", [0.7, -0.3, 0.0], [0.04, 0.06, 0.2], 0.0)],
+    )
+    .unwrap();
+    let all = env.objects_aabb().unwrap();
+    for id in 0..2 {
+        assert!(env.is_object(id));
+        let b = &env.bodies[id].aabb;
+        assert!((0..3).all(|i| all.mins[i] <= b.mins[i] && all.maxs[i] >= b.maxs[i]));
+    }
+    // The table is not an object and stays outside the objects' box.
+    assert!(!env.is_object(env.table().unwrap()));
+    assert!(all.mins.z >= 0.0);
 }
 
 #[test]

@@ -148,23 +148,27 @@ fn unreachable_pose_reports_the_best_residual() {
     let model = justin();
     let chain = Chain::new(&model, "world", "right_tcp", &TORSO).unwrap();
     let far = Isometry3::from_parts(Translation3::new(2.0, -0.3, 0.1), UnitQuaternion::identity());
-    let params = IkParams { max_restarts: 3, ..IkParams::default() };
     // The torso stays at its seed value: upright.
     let mut seed = model.mid_configuration();
     for joint in TORSO {
         seed[model.variable_id(joint).unwrap()] = 0.0;
     }
-    let outcome = IkSolver::new(params.clone())
-        .solve(&chain, &far, &seed, None, &mut ChaCha8Rng::seed_from_u64(1))
-        .unwrap();
-    let IkOutcome::NotReachable(failure) = &outcome else { panic!("a point 1.9 m from the shoulder was reached") };
-    // The arm is 0.908 m long from the shoulder at (0.088, -0.256, 0.484) to the TCP.
-    let shoulder = Vector3::new(0.088, -0.256, 0.484);
-    let gap = (Vector3::new(2.0, -0.3, 0.1) - shoulder).norm() - (0.4 + 0.39 + 0.118);
-    assert!(failure.position_error >= gap - 1e-9 && failure.position_error < gap + 0.05, "{}", failure.position_error);
-    assert_eq!(failure.restarts, 3);
-    assert!(failure.iterations <= 4 * params.max_iterations);
-    assert!(matches!(outcome.into_result(), Err(KinematicsError::Unreachable { .. })));
+    // With the closed-form sweep the pose is known unreachable after the seed's attempt;
+    // without it every random restart is spent.
+    for (sweep, restarts) in [(171, 0), (0, 3)] {
+        let params = IkParams { max_restarts: 3, free_joint_samples: sweep, ..IkParams::default() };
+        let outcome = IkSolver::new(params.clone())
+            .solve(&chain, &far, &seed, None, &mut ChaCha8Rng::seed_from_u64(1))
+            .unwrap();
+        let IkOutcome::NotReachable(failure) = &outcome else { panic!("a point 1.9 m from the shoulder was reached") };
+        // The arm is 0.908 m long from the shoulder at (0.088, -0.256, 0.484) to the TCP.
+        let shoulder = Vector3::new(0.088, -0.256, 0.484);
+        let gap = (Vector3::new(2.0, -0.3, 0.1) - shoulder).norm() - (0.4 + 0.39 + 0.118);
+        assert!(failure.position_error >= gap - 1e-9 && failure.position_error < gap + 0.05, "{}", failure.position_error);
+        assert_eq!(failure.restarts, restarts);
+        assert!(failure.iterations <= (restarts + 1) * params.max_iterations);
+        assert!(matches!(outcome.into_result(), Err(KinematicsError::Unreachable { .. })));
+    }
 }
 
 #[test]
@@ -262,5 +266,30 @@ fn rest_postures_hang_beside_the_torso_below_the_table_and_mirror_each_other() {
     for link in ["right_arm_link5", "right_tcp"] {
         let p = poses[model.link_id(link).unwrap()].translation.vector;
         assert!(p.z < -0.15 && p.x < 0.30, "{link} at {p}");
+    }
+}
+
+#[test]
+fn link_poses_near_a_reference_equal_link_poses_bit_for_bit() {
+    let model = justin();
+    let mut rng = ChaCha8Rng::seed_from_u64(5);
+    let right: Vec<usize> = (1..=7).map(|i| model.variable_id(&format!("right_arm_joint{i}")).unwrap()).collect();
+    for trial in 0..200 {
+        let reference = random_q(&model, &mut rng);
+        let reference_poses = model.link_poses(&reference);
+        let other = random_q(&model, &mut rng);
+        // One arm moved (what the planner asks), the torso moved (everything below it), or
+        // nothing moved.
+        let mut q = reference.clone();
+        match trial % 3 {
+            0 => right.iter().for_each(|&v| q[v] = other[v]),
+            1 => q[model.variable_id("torso_joint2").unwrap()] = other[model.variable_id("torso_joint2").unwrap()],
+            _ => {}
+        }
+        let near = model.link_poses_near(&q, &reference, &reference_poses);
+        let full = model.link_poses(&q);
+        for (l, (a, b)) in near.iter().zip(&full).enumerate() {
+            assert_eq!(a.to_homogeneous(), b.to_homogeneous(), "trial {trial}: link {}", model.links[l].name);
+        }
     }
 }

@@ -15,7 +15,12 @@
 //! at their new spots, which is exactly what a fresh collision check of the state's scene
 //! would answer (contacts are pairwise between a robot link and one obstacle).
 
-use std::collections::{BTreeSet, HashMap};
+use std::collections::BTreeSet;
+use std::hash::BuildHasherDefault;
+
+/// The caches' map: ahash with fixed keys is several times cheaper than SipHash on these
+/// small integer keys, and seeds nothing from the process, so runs are identical.
+pub(crate) type HashMap<K, V> = std::collections::HashMap<K, V, BuildHasherDefault<ahash::AHasher>>;
 
 use super::accessibility::{compare_p, is_open, obstacle_terms, preference_term, Footprint};
 use super::arm::Arm;
@@ -23,7 +28,7 @@ use super::grasp_frame::ObjectFrame;
 use super::grasp_poses::{grasp_poses, GraspPoses};
 use super::params::PlannerParams;
 use super::plan::Checks;
-use super::robot_oracle::{Obstacle, ObstacleScene, RobotOracle};
+use super::robot_oracle::{Obstacle, ObstacleScene, PreparedScene, RobotOracle};
 use super::world::{Object, World};
 
 /// A point of the placement lattice: footprint centre (grid * a, grid * b).
@@ -107,6 +112,46 @@ pub(crate) struct ContactSummary {
     pub blockers: Vec<usize>,
 }
 
+/// Folds contacts into a [`ContactSummary`] under method.md's rules.
+#[derive(Default)]
+struct SummaryBuilder {
+    always_blocked: bool,
+    blockers: BTreeSet<usize>,
+}
+
+impl SummaryBuilder {
+    /// Adds one configuration's contacts (acting `arm`, grasped object `k`, which the hand may
+    /// touch when `hand_may_touch`). False once the summary is "always blocked": nothing
+    /// more can change it.
+    fn add(&mut self, world: &World, contacts: &[super::robot_oracle::Contact], hand_may_touch: bool, arm: Arm, k: usize) -> bool {
+        let id_k = &world.objects()[k].id;
+        for contact in contacts {
+            match &contact.obstacle {
+                Obstacle::Table | Obstacle::RobotLink(_) => self.always_blocked = true,
+                Obstacle::Object(id) => {
+                    if hand_may_touch && contact.is_allowed_hand_touch(arm, id_k) {
+                        continue;
+                    }
+                    match world.index_of(id) {
+                        Some(j) if j != k => {
+                            self.blockers.insert(j);
+                        }
+                        _ => self.always_blocked = true,
+                    }
+                }
+            }
+            if self.always_blocked {
+                return false;
+            }
+        }
+        true
+    }
+
+    fn finish(self) -> ContactSummary {
+        ContactSummary { always_blocked: self.always_blocked, blockers: self.blockers.into_iter().collect() }
+    }
+}
+
 #[derive(Debug, Clone, PartialEq)]
 pub(crate) struct SectorCheck {
     pub configs: Option<GraspConfigs>,
@@ -125,9 +170,12 @@ pub struct Evaluator<'a> {
     pub(crate) frames: Vec<Option<ObjectFrame>>,
     pub(crate) rest: Vec<f64>,
     pub(crate) perceived_scene: ObstacleScene,
+    /// The perceived scene prepared for the robot's collision queries.
+    pub(crate) perceived: PreparedScene,
     terms: Vec<Option<Vec<f64>>>,
     placed_terms: HashMap<(usize, usize, Spot, Arm), Vec<f64>>,
     sectors: HashMap<(usize, Arm, usize), SectorCheck>,
+
     moved_blocks_sector: HashMap<(usize, Arm, usize, usize, Spot), bool>,
     pub(crate) place_checks: HashMap<(usize, Arm, usize, Spot), super::placement::PlaceCheck>,
     pub(crate) moved_blocks_place: HashMap<(usize, Arm, usize, Spot, usize, Spot), bool>,
@@ -149,6 +197,8 @@ impl<'a> Evaluator<'a> {
         let frames = footprints.iter().map(|f| ObjectFrame::at(f.centre)).collect();
         let n = world.objects().len();
         let rest = if checks == Checks::Full { robot.rest_configuration() } else { Vec::new() };
+        let perceived_scene = ObstacleScene { table: Some(*world.table()), objects: world.objects().to_vec() };
+        let perceived = robot.prepare(&perceived_scene);
         Self {
             world,
             params,
@@ -157,15 +207,22 @@ impl<'a> Evaluator<'a> {
             footprints,
             frames,
             rest,
-            perceived_scene: ObstacleScene { table: Some(*world.table()), objects: world.objects().to_vec() },
+            perceived_scene,
+            perceived,
             terms: vec![None; n * n * 2],
-            placed_terms: HashMap::new(),
-            sectors: HashMap::new(),
-            moved_blocks_sector: HashMap::new(),
-            place_checks: HashMap::new(),
-            moved_blocks_place: HashMap::new(),
-            spot_orders: HashMap::new(),
+            placed_terms: HashMap::default(),
+            sectors: HashMap::default(),
+
+            moved_blocks_sector: HashMap::default(),
+            place_checks: HashMap::default(),
+            moved_blocks_place: HashMap::default(),
+            spot_orders: HashMap::default(),
         }
+    }
+
+    /// The perceived scene, prepared.
+    pub(crate) fn perceived(&self) -> &PreparedScene {
+        &self.perceived
     }
 
     /// The lattice spot's footprint centre.
@@ -257,35 +314,15 @@ impl<'a> Evaluator<'a> {
 
     /// Summarises the contacts of `checked` (acting `arm`, grasped object `k`) with `scene`,
     /// whose object list is the world's, in index order, with object `k` possibly moved.
-    pub(crate) fn summarise_contacts(&self, checked: &[CheckedConfig], arm: Arm, k: usize, scene: &ObstacleScene) -> ContactSummary {
-        let mut always_blocked = false;
-        let mut blockers = BTreeSet::new();
-        let id_k = &self.world.objects()[k].id;
-        'configs: for c in checked {
-            for contact in self.robot.collisions(&c.q, scene, self.params.collision_margin) {
-                match &contact.obstacle {
-                    Obstacle::Table | Obstacle::RobotLink(_) => {
-                        always_blocked = true;
-                        break 'configs;
-                    }
-                    Obstacle::Object(id) => {
-                        if c.hand_may_touch && contact.is_allowed_hand_touch(arm, id_k) {
-                            continue;
-                        }
-                        match self.world.index_of(id) {
-                            Some(j) if j != k => {
-                                blockers.insert(j);
-                            }
-                            _ => {
-                                always_blocked = true;
-                                break 'configs;
-                            }
-                        }
-                    }
-                }
+    pub(crate) fn summarise_contacts(&self, checked: &[CheckedConfig], arm: Arm, k: usize, scene: &PreparedScene) -> ContactSummary {
+        let mut summary = SummaryBuilder::default();
+        for c in checked {
+            let contacts = self.robot.collisions_in(&c.q, scene, self.params.collision_margin);
+            if !summary.add(self.world, &contacts, c.hand_may_touch, arm, k) {
+                break;
             }
         }
-        ContactSummary { always_blocked, blockers: blockers.into_iter().collect() }
+        summary.finish()
     }
 
     fn sector_check(&mut self, k: usize, arm: Arm, sector: usize) -> &SectorCheck {
@@ -294,7 +331,7 @@ impl<'a> Evaluator<'a> {
             let object = &self.world.objects()[k];
             let (configs, checked) = self.grasp_ik(object, arm, &u);
             let summary = if configs.is_some() {
-                self.summarise_contacts(&checked, arm, k, &self.perceived_scene)
+                self.summarise_contacts(&checked, arm, k, self.perceived())
             } else {
                 ContactSummary { always_blocked: true, blockers: Vec::new() }
             };
@@ -314,8 +351,9 @@ impl<'a> Evaluator<'a> {
     /// Whether the configurations of `checked` are blocked by object `j` standing at `spot`.
     pub(crate) fn blocked_by_object_at(&self, checked: &[CheckedConfig], j: usize, spot: Spot) -> bool {
         let c = self.spot_centre(spot);
-        let scene = ObstacleScene { table: None, objects: vec![self.world.objects()[j].moved_to(c.x, c.y)] };
-        checked.iter().any(|cfg| !self.robot.is_free(&cfg.q, &scene, self.params.collision_margin, None))
+        // Self-collision and the table were checked with the perceived scene already.
+        let scene = self.robot.prepare(&ObstacleScene { table: None, objects: vec![self.world.objects()[j].moved_to(c.x, c.y)] });
+        checked.iter().any(|cfg| self.robot.touches_scene(&cfg.q, &scene, self.params.collision_margin))
     }
 
     /// IK and collision verdict of a sector of object `k` in `state`: (IK found, collision

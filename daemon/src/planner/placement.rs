@@ -117,7 +117,7 @@ impl Evaluator<'_> {
                     ];
                     let mut scene = self.perceived_scene.clone();
                     scene.objects[k] = object.moved_to(c.x, c.y);
-                    let summary = self.summarise_contacts(&checked, arm, k, &scene);
+                    let summary = self.summarise_contacts(&checked, arm, k, &self.robot.prepare(&scene));
                     (checked, summary)
                 }
             };

@@ -25,7 +25,7 @@ impl Evaluator<'_> {
                 let (configs, checked) = self.grasp_ik(object, arm, &u);
                 let ik = configs.is_some();
                 let collision_free = ik && {
-                    let summary = self.summarise_contacts(&checked, arm, k, &self.perceived_scene);
+                    let summary = self.summarise_contacts(&checked, arm, k, self.perceived());
                     !summary.always_blocked && summary.blockers.is_empty()
                 };
                 ReachSample { angle, ik, collision_free }

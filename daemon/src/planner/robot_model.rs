@@ -566,8 +566,35 @@ impl RobotModel {
         assert_eq!(q.len(), self.variables.len(), "configuration has {} values, robot has {} variables", q.len(), self.variables.len());
         let mut poses = vec![Isometry3::identity(); self.links.len()];
         for (id, joint) in self.joints.iter().enumerate() {
-            let value = self.joint_value(id, q);
-            poses[joint.child] = poses[joint.parent] * joint.origin * joint.motion_transform(value);
+            poses[joint.child] = self.child_pose(id, &poses[joint.parent], q);
+        }
+        poses
+    }
+
+    fn child_pose(&self, joint_id: JointId, parent: &Isometry3<f64>, q: &[f64]) -> Isometry3<f64> {
+        let joint = &self.joints[joint_id];
+        if joint.kind == JointKind::Fixed {
+            parent * joint.origin
+        } else {
+            parent * joint.origin * joint.motion_transform(self.joint_value(joint_id, q))
+        }
+    }
+
+    /// [`RobotModel::link_poses`] of `q`, reusing `reference_poses` (the link poses of
+    /// `reference`) for every link whose chain from the root has the same joint values in
+    /// both: when one arm moves, the torso and the other arm cost a copy. Bit for bit the
+    /// same as `link_poses(q)`.
+    pub fn link_poses_near(&self, q: &[f64], reference: &[f64], reference_poses: &[Isometry3<f64>]) -> Vec<Isometry3<f64>> {
+        assert_eq!(q.len(), self.variables.len(), "configuration has {} values, robot has {} variables", q.len(), self.variables.len());
+        assert_eq!(reference.len(), q.len(), "the reference configuration has {} values, expected {}", reference.len(), q.len());
+        let mut poses = reference_poses.to_vec();
+        let mut moved = vec![false; self.links.len()];
+        for (id, joint) in self.joints.iter().enumerate() {
+            let same = joint.kind == JointKind::Fixed || self.joint_value(id, q).to_bits() == self.joint_value(id, reference).to_bits();
+            if moved[joint.parent] || !same {
+                poses[joint.child] = self.child_pose(id, &poses[joint.parent], q);
+                moved[joint.child] = true;
+            }
         }
         poses
     }

@@ -5,6 +5,7 @@
 use nalgebra::Isometry3;
 
 use super::arm::Arm;
+use super::collision::Environment;
 use super::world::{Object, Table};
 
 /// What a configuration is checked against: the table (when present) and the objects of one
@@ -15,6 +16,23 @@ pub struct ObstacleScene {
     pub table: Option<Table>,
     /// The objects, at their positions in this state.
     pub objects: Vec<Object>,
+}
+
+/// A scene made ready for many queries by [`RobotOracle::prepare`]: the scene and, for
+/// robots with a collision model, its collision bodies, built once instead of per query.
+#[derive(Debug, Clone)]
+pub struct PreparedScene {
+    /// The scene as given.
+    pub scene: ObstacleScene,
+    /// Its collision bodies, when the oracle uses them.
+    pub(crate) environment: Option<Environment>,
+}
+
+impl PreparedScene {
+    /// A scene without prepared bodies: queries on it see `scene` itself.
+    pub fn plain(scene: ObstacleScene) -> Self {
+        Self { scene, environment: None }
+    }
 }
 
 /// What a robot link touched.
@@ -77,5 +95,27 @@ pub trait RobotOracle {
         self.collisions(q, scene, margin)
             .iter()
             .all(|c| allow.is_some_and(|(arm, object)| c.is_allowed_hand_touch(arm, object)))
+    }
+
+    /// Whether some robot link at `q` comes within `margin` of the table or an object of
+    /// `scene`; self-collision is not checked (the caller knows it already).
+    fn touches_scene(&self, q: &[f64], scene: &PreparedScene, margin: f64) -> bool {
+        self.collisions_in(q, scene, margin).iter().any(|c| !matches!(c.obstacle, Obstacle::RobotLink(_)))
+    }
+
+    /// `scene` made ready for the `_in` queries below; the planner prepares each scene it
+    /// checks many configurations against once.
+    fn prepare(&self, scene: &ObstacleScene) -> PreparedScene {
+        PreparedScene::plain(scene.clone())
+    }
+
+    /// [`RobotOracle::collisions`] against a prepared scene.
+    fn collisions_in(&self, q: &[f64], scene: &PreparedScene, margin: f64) -> Vec<Contact> {
+        self.collisions(q, &scene.scene, margin)
+    }
+
+    /// [`RobotOracle::is_free`] against a prepared scene.
+    fn is_free_in(&self, q: &[f64], scene: &PreparedScene, margin: f64, allow: Option<(Arm, &str)>) -> bool {
+        self.is_free(q, &scene.scene, margin, allow)
     }
 }

@@ -12,10 +12,10 @@ use rand_chacha::ChaCha8Rng;
 use thiserror::Error;
 
 use super::arm::Arm;
-use super::collision::{AllowedContacts, BodyRef, CollisionError, CollisionParams, EnvObject, Environment, ObjectShape, RobotCollisionModel, TableBox};
+use super::collision::{AllowedContacts, BodyRef, CheckScope, CollisionError, CollisionPair, CollisionParams, EnvObject, Environment, ObjectShape, RobotCollisionModel, TableBox};
 use super::kinematics::{Chain, IkOutcome, IkParams, IkSolver, KinematicsError};
 use super::robot_model::{LinkId, RobotModel, RobotModelError};
-use super::robot_oracle::{Contact, Obstacle, ObstacleScene, RobotOracle};
+use super::robot_oracle::{Contact, Obstacle, ObstacleScene, PreparedScene, RobotOracle};
 use super::robot_spec::RobotSpec;
 use super::world::{Object, Shape, Table};
 
@@ -51,8 +51,11 @@ pub struct UrdfRobot {
     ik: IkSolver,
     collision: RobotCollisionModel,
     rest: Vec<f64>,
+    /// Link poses at rest: a query that moves one arm recomputes that arm's links only.
+    rest_poses: Vec<Isometry3<f64>>,
     names: Vec<String>,
     reach: [Option<ReachBound>; 2],
+    environment_scope: CheckScope,
 }
 
 /// A necessary condition for IK, checked before the solver runs: the tip can be no farther
@@ -140,12 +143,47 @@ impl UrdfRobot {
             let a = spec.arm(arm);
             reach_bound(&model, &chains[slot(arm)], &a.base_link, &a.tip_link)
         });
-        Ok(Self { model, chains, preferred, hand_links, ik: IkSolver::new(ik), collision, rest, names, reach })
+        let rest_poses = model.link_poses(&rest);
+        let environment_scope = collision.environment_scope();
+        Ok(Self { model, chains, preferred, hand_links, ik: IkSolver::new(ik), collision, rest, rest_poses, names, reach, environment_scope })
     }
 
     /// The robot model.
     pub fn model(&self) -> &RobotModel {
         &self.model
+    }
+
+    fn link_poses(&self, q: &[f64]) -> Vec<Isometry3<f64>> {
+        self.model.link_poses_near(q, &self.rest, &self.rest_poses)
+    }
+
+    /// The oracle's contacts of the collision model's pairs: sorted, each once.
+    fn contacts_of(&self, pairs: Vec<CollisionPair>, env: &Environment) -> Vec<Contact> {
+        let hand_of = |link: LinkId| Arm::BOTH.into_iter().find(|&a| self.hand_links[slot(a)].contains(&link));
+        let mut contacts: Vec<Contact> = pairs
+            .into_iter()
+            .filter_map(|pair| {
+                let BodyRef::Link(a) = pair.a else { return None };
+                let obstacle = match pair.b {
+                    BodyRef::Link(_) => Obstacle::RobotLink(pair.b_name),
+                    BodyRef::Env(id) if Some(id) == env.table() => Obstacle::Table,
+                    BodyRef::Env(_) => Obstacle::Object(pair.b_name),
+                };
+                let hand = if matches!(obstacle, Obstacle::Object(_)) { hand_of(a) } else { None };
+                Some(Contact { link: pair.a_name, hand_of: hand, obstacle })
+            })
+            .collect();
+        contacts.sort();
+        contacts.dedup();
+        contacts
+    }
+
+    /// The prepared scene's bodies, built here when it has none.
+    fn environment_of(scene: &PreparedScene) -> std::borrow::Cow<'_, Environment> {
+        match &scene.environment {
+            Some(env) => std::borrow::Cow::Borrowed(env),
+            None => std::borrow::Cow::Owned(Self::environment(&scene.scene)),
+        }
     }
 
     fn environment(scene: &ObstacleScene) -> Environment {
@@ -169,7 +207,7 @@ impl RobotOracle for UrdfRobot {
             return None;
         }
         if let Some(bound) = &self.reach[slot(arm)] {
-            let pivot = self.model.link_poses(seed)[bound.pivot_parent] * bound.pivot_origin;
+            let pivot = self.link_poses(seed)[bound.pivot_parent] * bound.pivot_origin;
             if (tcp.translation.vector - pivot.translation.vector).norm() > bound.length + 1e-9 {
                 return None;
             }
@@ -191,39 +229,40 @@ impl RobotOracle for UrdfRobot {
     }
 
     fn collisions(&self, q: &[f64], scene: &ObstacleScene, margin: f64) -> Vec<Contact> {
-        let env = Self::environment(scene);
-        let poses = self.model.link_poses(q);
-        let hand_of = |link: LinkId| Arm::BOTH.into_iter().find(|&a| self.hand_links[slot(a)].contains(&link));
-        let mut contacts: Vec<Contact> = self
-            .collision
-            .collisions(&poses, &env, margin, &AllowedContacts::none())
-            .into_iter()
-            .filter_map(|pair| {
-                let BodyRef::Link(a) = pair.a else { return None };
-                let obstacle = match pair.b {
-                    BodyRef::Link(_) => Obstacle::RobotLink(pair.b_name.clone()),
-                    BodyRef::Env(id) if Some(id) == env.table() => Obstacle::Table,
-                    BodyRef::Env(_) => Obstacle::Object(pair.b_name.clone()),
-                };
-                let hand = if matches!(obstacle, Obstacle::Object(_)) { hand_of(a) } else { None };
-                Some(Contact { link: pair.a_name, hand_of: hand, obstacle })
-            })
-            .collect();
-        contacts.sort();
-        contacts.dedup();
-        contacts
+        self.collisions_in(q, &self.prepare(scene), margin)
     }
 
     fn is_free(&self, q: &[f64], scene: &ObstacleScene, margin: f64, allow: Option<(Arm, &str)>) -> bool {
-        let env = Self::environment(scene);
-        let poses = self.model.link_poses(q);
+        self.is_free_in(q, &self.prepare(scene), margin, allow)
+    }
+
+    fn prepare(&self, scene: &ObstacleScene) -> PreparedScene {
+        PreparedScene { scene: scene.clone(), environment: Some(Self::environment(scene)) }
+    }
+
+    fn collisions_in(&self, q: &[f64], scene: &PreparedScene, margin: f64) -> Vec<Contact> {
+        let env = &*Self::environment_of(scene);
+        let poses = self.link_poses(q);
+        let pairs = self.collision.collisions(&poses, env, margin, &AllowedContacts::none());
+        self.contacts_of(pairs, env)
+    }
+
+
+    fn touches_scene(&self, q: &[f64], scene: &PreparedScene, margin: f64) -> bool {
+        let env = &*Self::environment_of(scene);
+        !self.collision.is_free_in(&self.environment_scope, &self.link_poses(q), env, margin, &AllowedContacts::none())
+    }
+
+    fn is_free_in(&self, q: &[f64], scene: &PreparedScene, margin: f64, allow: Option<(Arm, &str)>) -> bool {
+        let env = &*Self::environment_of(scene);
+        let poses = self.link_poses(q);
         let mut allowed = AllowedContacts::none();
         if let Some((arm, object)) = allow {
             if let Some(body) = env.object(object) {
                 allowed.allow_links_env(&self.hand_links[slot(arm)], body);
             }
         }
-        self.collision.is_free(&poses, &env, margin, &allowed)
+        self.collision.is_free(&poses, env, margin, &allowed)
     }
 }
 

@@ -1,5 +1,6 @@
 //! The broad phase: cheap lower bounds on the distance between two bodies, from bounding
-//! spheres (robot links) and world-frame AABBs (table and objects).
+//! spheres (robot links), world-frame AABBs (table and objects, and robot links that pass
+//! the sphere test).
 //!
 //! A bound at or above the margin proves the pair free without the narrow phase; a bound below
 //! it proves nothing, and parry decides. The bounds are true lower bounds (the distance
@@ -35,4 +36,25 @@ pub fn sphere_aabb_gap(sphere: &BoundingSphere, aabb: &Aabb) -> f64 {
         squared += excess * excess;
     }
     squared.sqrt() - sphere.radius
+}
+
+/// A lower bound on the distance between the bodies inside two boxes: the norm of the
+/// per-axis gaps, or, when the boxes overlap, minus their smallest per-axis overlap (so that
+/// overlapping boxes never pass for free, even with a margin of 0).
+pub fn aabb_aabb_gap(a: &Aabb, b: &Aabb) -> f64 {
+    let mut squared = 0.0;
+    let mut least_overlap = f64::INFINITY;
+    for i in 0..3 {
+        let gap = (a.mins[i] - b.maxs[i]).max(b.mins[i] - a.maxs[i]);
+        if gap > 0.0 {
+            squared += gap * gap;
+        } else {
+            least_overlap = least_overlap.min(-gap);
+        }
+    }
+    if squared > 0.0 {
+        squared.sqrt()
+    } else {
+        -least_overlap
+    }
 }

@@ -4,7 +4,7 @@
 //! world pose and its world-frame AABB, the broad phase's bound.
 
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
-use parry3d_f64::bounding_volume::Aabb;
+use parry3d_f64::bounding_volume::{Aabb, BoundingVolume};
 use parry3d_f64::shape::SharedShape;
 
 use super::error::CollisionError;
@@ -69,21 +69,26 @@ pub struct Environment {
     /// Objects first (in the order given), then the table.
     pub bodies: Vec<EnvBody>,
     table: Option<EnvBodyId>,
+    /// The box around every object's box, none without objects: a robot body clear of it is
+    /// clear of every object, with one test instead of one per object.
+    objects_aabb: Option<Aabb>,
 }
 
-fn finite(what: String, value: f64) -> Result<f64, CollisionError> {
+// The names of checked numbers are built only on failure: environments are rebuilt for
+// every query of the planner, and formatting them each time cost more than the shapes.
+fn finite(what: impl FnOnce() -> String, value: f64) -> Result<f64, CollisionError> {
     if value.is_finite() {
         Ok(value)
     } else {
-        Err(CollisionError::BadNumber { what, requirement: "finite", value })
+        Err(CollisionError::BadNumber { what: what(), requirement: "finite", value })
     }
 }
 
-fn positive(what: String, value: f64) -> Result<f64, CollisionError> {
+fn positive(what: impl FnOnce() -> String, value: f64) -> Result<f64, CollisionError> {
     if value.is_finite() && value > 0.0 {
         Ok(value)
     } else {
-        Err(CollisionError::BadNumber { what, requirement: "finite and > 0", value })
+        Err(CollisionError::BadNumber { what: what(), requirement: "finite and > 0", value })
     }
 }
 
@@ -99,7 +104,7 @@ pub fn table_body(table: &TableBox) -> Result<EnvBody, CollisionError> {
             return Err(CollisionError::BadTableExtent { axis, range });
         }
     }
-    let t = positive("table thickness".to_owned(), table.thickness)?;
+    let t = positive(|| "table thickness".to_owned(), table.thickness)?;
     let half = Vector3::new((table.x[1] - table.x[0]) / 2.0, (table.y[1] - table.y[0]) / 2.0, t / 2.0);
     let centre = Translation3::new((table.x[0] + table.x[1]) / 2.0, (table.y[0] + table.y[1]) / 2.0, -t / 2.0);
     Ok(body(
@@ -114,23 +119,23 @@ pub fn object_body(object: &EnvObject) -> Result<EnvBody, CollisionError> {
     let id = &object.id;
     let [x, y, z] = object.position;
     let (x, y, z) = (
-        finite(format!("object {id} position x"), x)?,
-        finite(format!("object {id} position y"), y)?,
-        finite(format!("object {id} position z"), z)?,
+        finite(|| format!("object {id} position x"), x)?,
+        finite(|| format!("object {id} position y"), y)?,
+        finite(|| format!("object {id} position z"), z)?,
     );
     Ok(match object.shape {
         ObjectShape::Cylinder { radius, height } => {
-            let r = positive(format!("object {id} radius"), radius)?;
-            let h = positive(format!("object {id} height"), height)?;
+            let r = positive(|| format!("object {id} radius"), radius)?;
+            let h = positive(|| format!("object {id} height"), height)?;
             // parry's cylinder runs along y; a quarter turn about x stands it up along z.
             let pose = Isometry3::from_parts(Translation3::new(x, y, z + h / 2.0), y_to_z());
             body(id.clone(), SharedShape::cylinder(h / 2.0, r), pose)
         }
         ObjectShape::Box { size, yaw } => {
-            let sx = positive(format!("object {id} size x"), size[0])?;
-            let sy = positive(format!("object {id} size y"), size[1])?;
-            let sz = positive(format!("object {id} size z"), size[2])?;
-            let yaw = finite(format!("object {id} yaw"), yaw)?;
+            let sx = positive(|| format!("object {id} size x"), size[0])?;
+            let sy = positive(|| format!("object {id} size y"), size[1])?;
+            let sz = positive(|| format!("object {id} size z"), size[2])?;
+            let yaw = finite(|| format!("object {id} yaw"), yaw)?;
             let pose = Isometry3::from_parts(
                 Translation3::new(x, y, z + sz / 2.0),
                 UnitQuaternion::from_axis_angle(&Vector3::z_axis(), yaw),
@@ -160,12 +165,29 @@ impl Environment {
             }
             None => None,
         };
-        Ok(Self { bodies, table })
+        let mut env = Self { bodies, table, objects_aabb: None };
+        env.bound_objects();
+        Ok(env)
+    }
+
+    fn bound_objects(&mut self) {
+        let objects = self.table.unwrap_or(self.bodies.len());
+        self.objects_aabb = self.bodies[..objects].iter().map(|b| b.aabb).reduce(|a, b| a.merged(&b));
+    }
+
+    /// The box around every object (the table aside), none without objects.
+    pub fn objects_aabb(&self) -> Option<&Aabb> {
+        self.objects_aabb.as_ref()
+    }
+
+    /// Whether body `id` is an object (not the table).
+    pub fn is_object(&self, id: EnvBodyId) -> bool {
+        id < self.table.unwrap_or(self.bodies.len())
     }
 
     /// An environment with nothing in it.
     pub fn empty() -> Self {
-        Self { bodies: Vec::new(), table: None }
+        Self { bodies: Vec::new(), table: None, objects_aabb: None }
     }
 
     /// The table's body, when there is a table.
@@ -185,6 +207,7 @@ impl Environment {
         if let Some(b) = self.bodies.get_mut(id) {
             b.aabb = b.shape.compute_aabb(&pose);
             b.pose = pose;
+            self.bound_objects();
         }
     }
 }

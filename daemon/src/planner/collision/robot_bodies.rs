@@ -7,7 +7,9 @@ use nalgebra::{Isometry3, Point3};
 use parry3d_f64::query::{self, ClosestPoints};
 use parry3d_f64::shape::SharedShape;
 
-use super::broad_phase::{sphere_aabb_gap, sphere_sphere_gap, BoundingSphere};
+use parry3d_f64::bounding_volume::Aabb;
+
+use super::broad_phase::{aabb_aabb_gap, sphere_aabb_gap, sphere_sphere_gap, BoundingSphere};
 use super::environment::EnvBody;
 use super::error::CollisionError;
 use super::shapes::{shape_of_geometry, MeshLoader};
@@ -49,6 +51,14 @@ pub struct PosedBodies {
     pub poses: Vec<Isometry3<f64>>,
     /// World bounding sphere of every body.
     pub spheres: Vec<BoundingSphere>,
+    /// World AABB of every body, computed when a sphere test first fails to separate it.
+    pub aabbs: Vec<Option<Aabb>>,
+}
+
+impl PosedBodies {
+    fn aabb(&mut self, bodies: &[RobotBody], i: usize) -> &Aabb {
+        self.aabbs[i].get_or_insert_with(|| bodies[i].shape.compute_aabb(&self.poses[i]))
+    }
 }
 
 /// The distance between two shapes that overlap or touch: parry reports 0.
@@ -88,6 +98,8 @@ impl RobotBodies {
     pub fn pose(&self, link_poses: &[Isometry3<f64>], out: &mut PosedBodies) {
         out.poses.clear();
         out.spheres.clear();
+        out.aabbs.clear();
+        out.aabbs.resize(self.bodies.len(), None);
         for b in &self.bodies {
             let pose = link_poses[b.link] * b.local;
             out.spheres.push(BoundingSphere { center: pose * b.sphere_center, radius: b.sphere_radius });
@@ -96,13 +108,18 @@ impl RobotBodies {
     }
 
     /// The distance of two slots when it is below `margin` (the smallest over their bodies),
-    /// `None` when the pair keeps the margin. `first_hit` stops at the first body pair found
+    /// `None` when the pair keeps the margin. Bounding spheres, then AABBs, prove most pairs
+    /// free before the narrow phase. `first_hit` stops at the first body pair found
     /// within the margin instead of looking for the smallest distance.
-    pub fn slot_pair_within(&self, posed: &PosedBodies, a: usize, b: usize, margin: f64, first_hit: bool) -> Option<f64> {
+    pub fn slot_pair_within(&self, posed: &mut PosedBodies, a: usize, b: usize, margin: f64, first_hit: bool) -> Option<f64> {
         let mut best: Option<f64> = None;
         for i in self.slot_bodies[a].clone() {
             for j in self.slot_bodies[b].clone() {
                 if sphere_sphere_gap(&posed.spheres[i], &posed.spheres[j]) >= margin {
+                    continue;
+                }
+                let box_i = *posed.aabb(&self.bodies, i);
+                if aabb_aabb_gap(&box_i, posed.aabb(&self.bodies, j)) >= margin {
                     continue;
                 }
                 let d = within(&posed.poses[i], &self.bodies[i].shape, &posed.poses[j], &self.bodies[j].shape, margin);
@@ -117,11 +134,20 @@ impl RobotBodies {
         best
     }
 
+    /// Whether some body of slot `a` may come within `margin` of the box `aabb` (false proves
+    /// every body inside the box farther than the margin).
+    pub fn slot_near_box(&self, posed: &PosedBodies, a: usize, aabb: &Aabb, margin: f64) -> bool {
+        self.slot_bodies[a].clone().any(|i| sphere_aabb_gap(&posed.spheres[i], aabb) < margin)
+    }
+
     /// The distance of a slot to an environment body when it is below `margin`.
-    pub fn slot_env_within(&self, posed: &PosedBodies, a: usize, env: &EnvBody, margin: f64, first_hit: bool) -> Option<f64> {
+    pub fn slot_env_within(&self, posed: &mut PosedBodies, a: usize, env: &EnvBody, margin: f64, first_hit: bool) -> Option<f64> {
         let mut best: Option<f64> = None;
         for i in self.slot_bodies[a].clone() {
             if sphere_aabb_gap(&posed.spheres[i], &env.aabb) >= margin {
+                continue;
+            }
+            if aabb_aabb_gap(posed.aabb(&self.bodies, i), &env.aabb) >= margin {
                 continue;
             }
             if let Some(d) = within(&posed.poses[i], &self.bodies[i].shape, &env.pose, &env.shape, margin) {

@@ -164,6 +164,12 @@ impl RobotCollisionModel {
         }
     }
 
+    /// Every link against the environment, no robot pairs: for checks of configurations
+    /// whose self-collision is already known.
+    pub fn environment_scope(&self) -> CheckScope {
+        CheckScope { self_pairs: Vec::new(), env_slots: self.full.env_slots.clone() }
+    }
+
     /// Whether the configuration whose link poses are `link_poses` keeps `margin` from the
     /// environment and from itself (every pair of the full scope), `allowed` aside.
     /// Stops at the first pair found within the margin.
@@ -259,14 +265,18 @@ impl RobotCollisionModel {
         let first = pass == Pass::FirstHit;
         for &slot in &scope.env_slots {
             let link = self.bodies.slot_links[slot];
+            // Links clear of the box around all objects (most of the robot, most of the time)
+            // skip the objects one by one.
+            let near_objects = pass == Pass::AllDistances
+                || env.objects_aabb().is_some_and(|b| self.bodies.slot_near_box(&posed, slot, b, margin));
             for (e, body) in env.bodies.iter().enumerate() {
-                if allowed.allows_env(link, e) {
+                if allowed.allows_env(link, e) || (!near_objects && env.is_object(e)) {
                     continue;
                 }
                 let d = if pass == Pass::AllDistances {
                     Some(self.bodies.slot_env_distance(&posed, slot, body))
                 } else {
-                    self.bodies.slot_env_within(&posed, slot, body, margin, first)
+                    self.bodies.slot_env_within(&mut posed, slot, body, margin, first)
                 };
                 if let Some(d) = d {
                     hit(link, BodyRef::Env(e), d);
@@ -284,7 +294,7 @@ impl RobotCollisionModel {
             let d = if pass == Pass::AllDistances {
                 Some(self.bodies.slot_pair_distance(&posed, sa, sb))
             } else {
-                self.bodies.slot_pair_within(&posed, sa, sb, margin, first)
+                self.bodies.slot_pair_within(&mut posed, sa, sb, margin, first)
             };
             if let Some(d) = d {
                 hit(a, BodyRef::Link(b), d);

@@ -37,6 +37,23 @@ struct ChainJoint {
     column: Option<usize>,
 }
 
+/// One movable joint's axis line in the base frame, at some configuration.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct JointAxis {
+    /// A point on the axis: the joint frame's origin.
+    pub point: Vector3<f64>,
+    /// The unit axis direction.
+    pub direction: Vector3<f64>,
+    /// Whether the joint rotates (else it slides).
+    pub revolute: bool,
+    /// The chain column it drives, none when its variable is locked.
+    pub column: Option<usize>,
+    /// Joint value = multiplier * variable + offset.
+    pub multiplier: f64,
+    /// See `multiplier`.
+    pub offset: f64,
+}
+
 /// A serial chain from `base` down to `tip`, with the variables IK may move.
 ///
 /// Poses and Jacobians are expressed in the base link's frame (the world for Justin's arms).
@@ -54,7 +71,8 @@ pub struct Chain {
     upper: Vec<f64>,
 }
 
-/// Per-call working memory of a chain: one Jacobian column per chain variable.
+/// Per-call working memory of a chain: one Jacobian column per chain variable, and the
+/// leading locked joints folded into one transform.
 ///
 /// Keeping it outside the chain lets a chain be shared immutably while each caller (an IK
 /// solve) allocates its scratch once and reuses it for every iteration.
@@ -62,6 +80,10 @@ pub struct Chain {
 pub struct ChainScratch {
     /// The Jacobian columns of the last [`Chain::pose_and_jacobian_into`] call.
     pub columns: Vec<Vector6<f64>>,
+    /// The product of the joints before `start`.
+    prefix: Isometry3<f64>,
+    /// The first joint evaluated per call.
+    start: usize,
 }
 
 impl Chain {
@@ -196,7 +218,31 @@ impl Chain {
 
     /// A scratch sized for this chain, for [`Chain::pose_and_jacobian_into`].
     pub fn scratch(&self) -> ChainScratch {
-        ChainScratch { columns: vec![Vector6::zeros(); self.variables.len()] }
+        ChainScratch { columns: vec![Vector6::zeros(); self.variables.len()], prefix: Isometry3::identity(), start: 0 }
+    }
+
+    /// A scratch that folds the locked joints in front of the first chain variable at their
+    /// values in `q_full` (the torso under an arm), so that every later call skips them.
+    /// Valid for configurations with those values, which IK never changes.
+    pub fn scratch_at(&self, q_full: &[f64]) -> ChainScratch {
+        let mut scratch = self.scratch();
+        for joint in &self.joints {
+            if joint.column.is_some() {
+                break;
+            }
+            scratch.prefix *= Self::joint_transform(joint, q_full);
+            scratch.start += 1;
+        }
+        scratch
+    }
+
+    /// [`Chain::tip_pose`] with the locked prefix of `scratch` (see [`Chain::scratch_at`]).
+    pub fn tip_pose_in(&self, q_full: &[f64], scratch: &ChainScratch) -> Isometry3<f64> {
+        let mut pose = scratch.prefix;
+        for joint in &self.joints[scratch.start..] {
+            pose *= Self::joint_transform(joint, q_full);
+        }
+        pose * self.tail
     }
 
     #[inline]
@@ -225,6 +271,26 @@ impl Chain {
         pose * self.tail
     }
 
+    /// Every movable joint's axis line (base frame) at `q_full`, base first: what
+    /// closed-form solvers read the chain's geometry from.
+    pub fn joint_axes(&self, q_full: &[f64]) -> Vec<JointAxis> {
+        let mut pose = Isometry3::identity();
+        let mut axes = Vec::with_capacity(self.joints.len());
+        for joint in &self.joints {
+            let frame = pose * joint.pre;
+            axes.push(JointAxis {
+                point: frame.translation.vector,
+                direction: frame.rotation * joint.axis,
+                revolute: joint.motion == Motion::Revolute,
+                column: joint.column,
+                multiplier: joint.multiplier,
+                offset: joint.offset,
+            });
+            pose *= Self::joint_transform(joint, q_full);
+        }
+        axes
+    }
+
     /// The tip pose and the geometric Jacobian (base frame, linear rows then angular rows,
     /// at the tip) as a newly allocated 6 x n matrix, n = [`Chain::variables`]`.len()`.
     pub fn jacobian(&self, q_full: &[f64]) -> (Isometry3<f64>, Matrix6xX<f64>) {
@@ -233,7 +299,8 @@ impl Chain {
         (pose, Matrix6xX::from_columns(&scratch.columns))
     }
 
-    /// The tip pose, writing the Jacobian columns into `scratch` (no allocation).
+    /// The tip pose, writing the Jacobian columns into `scratch` (no allocation). A scratch
+    /// from [`Chain::scratch_at`] must come from a configuration with the same locked prefix.
     ///
     /// Column c is d(tip twist)/d(q[variables[c]]): the sum over the joints driven by that
     /// variable of multiplier * (axis x (p_tip - p_joint), axis) for a revolute joint and
@@ -243,8 +310,8 @@ impl Chain {
         for c in columns.iter_mut() {
             *c = Vector6::zeros();
         }
-        let mut pose = Isometry3::identity();
-        for joint in &self.joints {
+        let mut pose = scratch.prefix;
+        for joint in &self.joints[scratch.start..] {
             // The joint frame before its motion: the axis and origin do not depend on the value.
             let frame = pose * joint.pre;
             if let Some(col) = joint.column {

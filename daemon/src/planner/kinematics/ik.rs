@@ -10,14 +10,17 @@
 //! posture is given, the damped null-space projection of k (q_pref - q). The new q is clamped
 //! to the joint limits and each step is capped at `max_step`. A trial that lowers |e_w| is
 //! kept and lambda shrinks; otherwise lambda grows, and past `max_damping` the attempt stops.
-//! The first attempt starts at the seed, later ones at configurations drawn uniformly within
-//! the limits from the caller's RNG. The result is a pure function of (chain, target, seed,
+//! The first attempt starts at the seed. For an S-R-S arm the later ones start at the
+//! closed-form solutions and near misses of [`SphericalArm`], nearest the seed first, and
+//! when those are spent (or there are none) the pose is reported unreachable. For other
+//! chains later attempts start at configurations drawn uniformly within the limits from the
+//! caller's RNG, up to `max_restarts`. The result is a pure function of (chain, target, seed,
 //! preferred, RNG state).
 
 use nalgebra::{Isometry3, Matrix6, Vector3, Vector6};
 use rand::Rng;
 
-use super::{Chain, ChainScratch, IkParams, KinematicsError};
+use super::{Chain, ChainScratch, IkParams, KinematicsError, SphericalArm};
 
 /// A configuration that reaches the target within tolerance.
 #[derive(Debug, Clone, PartialEq)]
@@ -30,7 +33,7 @@ pub struct IkSolution {
     pub orientation_error: f64,
     /// Steps tried over all attempts.
     pub iterations: usize,
-    /// Attempts from random configurations that were needed (0: the seed's attempt succeeded).
+    /// Attempts after the seed's that were needed (0: the seed's attempt succeeded).
     pub restarts: usize,
 }
 
@@ -45,7 +48,7 @@ pub struct IkFailure {
     pub orientation_error: f64,
     /// Steps tried over all attempts.
     pub iterations: usize,
-    /// Random restarts made.
+    /// Attempts made after the seed's (closed-form starts and random restarts).
     pub restarts: usize,
 }
 
@@ -95,6 +98,9 @@ pub struct IkSolver {
 /// The state of one attempt, kept in preallocated buffers.
 struct Work {
     scratch: ChainScratch,
+    /// The trial's pose and Jacobian: an accepted step's Jacobian is then ready without
+    /// evaluating the chain twice.
+    trial_scratch: ChainScratch,
     q: Vec<f64>,
     trial: Vec<f64>,
     dq: Vec<f64>,
@@ -131,7 +137,8 @@ impl IkSolver {
         }
         let n = chain.variables().len();
         let mut work = Work {
-            scratch: chain.scratch(),
+            scratch: chain.scratch_at(seed_full),
+            trial_scratch: chain.scratch_at(seed_full),
             q: seed_full.to_vec(),
             trial: seed_full.to_vec(),
             dq: vec![0.0; n],
@@ -143,14 +150,51 @@ impl IkSolver {
         for (c, &v) in chain.variables().iter().enumerate() {
             work.q[v] = work.q[v].clamp(lower[c], upper[c]);
         }
+        let seed = work.q.clone();
         let mut best_q = work.q.clone();
         let mut best_cost = f64::INFINITY;
         let mut iterations = 0;
-        for attempt in 0..=self.params.max_restarts {
+        // Starting points after the seed: the closed-form solutions when the chain is an
+        // S-R-S arm (none at all means unreachable), then random configurations.
+        let mut starts: Vec<[f64; 7]> = Vec::new();
+        let mut sweep_done = false;
+        let mut swept = false;
+        let mut attempt = 0;
+        let mut restarts = 0;
+        loop {
             if attempt > 0 {
-                for (c, &v) in chain.variables().iter().enumerate() {
-                    let (lo, hi) = sample_range(lower[c], upper[c]);
-                    work.q[v] = rng.gen_range(lo..=hi);
+                if !sweep_done {
+                    sweep_done = true;
+                    if let Some(arm) = (self.params.free_joint_samples > 0).then(|| SphericalArm::of(chain, &seed)).flatten() {
+                        let mut near = [0.0; 7];
+                        for (c, &v) in chain.variables().iter().enumerate() {
+                            near[c] = seed[v];
+                        }
+                        // The sweep covers the arm's whole self-motion: random restarts
+                        // after its starts would only search it again.
+                        swept = true;
+                        let sweep = arm.solutions(target, &near, self.params.free_joint_samples);
+                        if sweep.is_empty() {
+                            break;
+                        }
+                        starts = sweep.solutions;
+                        starts.extend(sweep.near_misses);
+                        starts.reverse();
+                    }
+                }
+                if let Some(start) = starts.pop() {
+                    for (c, &v) in chain.variables().iter().enumerate() {
+                        work.q[v] = start[c].clamp(lower[c], upper[c]);
+                    }
+                } else {
+                    if swept || restarts == self.params.max_restarts {
+                        break;
+                    }
+                    restarts += 1;
+                    for (c, &v) in chain.variables().iter().enumerate() {
+                        let (lo, hi) = sample_range(lower[c], upper[c]);
+                        work.q[v] = rng.gen_range(lo..=hi);
+                    }
                 }
             }
             let (cost, converged, used) = self.attempt(chain, target, preferred, &mut work);
@@ -169,6 +213,7 @@ impl IkSolver {
                 best_cost = cost;
                 best_q.copy_from_slice(&work.q);
             }
+            attempt += 1;
         }
         let (dp, dr) = pose_error(&chain.tip_pose(&best_q), target);
         Ok(IkOutcome::NotReachable(IkFailure {
@@ -176,7 +221,7 @@ impl IkSolver {
             position_error: dp.norm(),
             orientation_error: dr.norm(),
             iterations,
-            restarts: self.params.max_restarts,
+            restarts: attempt - 1,
         }))
     }
 
@@ -239,13 +284,13 @@ impl IkSolver {
             for (k, &v) in vars.iter().enumerate() {
                 work.trial[v] = (work.q[v] + scale * work.dq[k]).clamp(lower[k], upper[k]);
             }
-            let trial_pose = chain.tip_pose(&work.trial);
+            let trial_pose = chain.pose_and_jacobian_into(&work.trial, &mut work.trial_scratch);
             let (tdp, tdr) = pose_error(&trial_pose, target);
             let te = self.weighted(&tdp, &tdr);
             let tcost = te.norm_squared();
             if tcost < cost {
                 std::mem::swap(&mut work.q, &mut work.trial);
-                chain.pose_and_jacobian_into(&work.q, &mut work.scratch);
+                std::mem::swap(&mut work.scratch, &mut work.trial_scratch);
                 (dp, dr, e, cost) = (tdp, tdr, te, tcost);
                 lambda = (lambda * 0.3).max(1e-9);
                 use_null = preferred.is_some() && p.null_space_gain > 0.0;

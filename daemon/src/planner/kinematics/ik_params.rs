@@ -14,7 +14,8 @@ pub struct IkParams {
     /// Damped-least-squares iterations per attempt (default 20: a descent that will converge
     /// does so in about ten steps; a stuck one is better restarted).
     pub max_iterations: usize,
-    /// Attempts from random configurations after the one from the seed (default 150).
+    /// Attempts from random configurations after the one from the seed (default 150), for
+    /// chains without a closed-form sweep.
     pub max_restarts: usize,
     /// Metres per radian weighing orientation against position in the step and in the
     /// residual that steps must decrease (default 0.3).
@@ -29,6 +30,11 @@ pub struct IkParams {
     /// Gain of the pull towards the preferred posture in the Jacobian's null space, per
     /// step (default 0.2; 0 disables it).
     pub null_space_gain: f64,
+    /// Samples of joint 3 over its limits in the closed-form sweep of S-R-S arms (default
+    /// 171: every 2 degrees over +-170); 0 turns the sweep off. For such arms attempts after
+    /// the seed's start from the sweep's solutions instead of random configurations, and a
+    /// pose the sweep does not reach is reported unreachable.
+    pub free_joint_samples: usize,
 }
 
 impl Default for IkParams {
@@ -43,6 +49,7 @@ impl Default for IkParams {
             max_damping: 1.0,
             max_step: 1.0,
             null_space_gain: 0.2,
+            free_joint_samples: 171,
         }
     }
 }

@@ -9,7 +9,8 @@
 //!   geometric Jacobian (6 x n, base frame, linear rows then angular rows, at the tip).
 //! - [`IkSolver`]: damped least squares with an adaptive (Levenberg-Marquardt) damping,
 //!   joint-limit clamping, a null-space pull to a preferred posture and random restarts from
-//!   an injected RNG; it returns an [`IkOutcome`]. Configured by [`IkParams`] (config
+//!   an injected RNG; it returns an [`IkOutcome`]. For S-R-S arms (Justin's) a closed-form
+//!   sweep ([`SphericalArm`]) proves poses unreachable and gives the restarts their starts. Configured by [`IkParams`] (config
 //!   section `ik`).
 //!
 //! Every function maps a full-robot configuration (one value per [`RobotModel::variables`]
@@ -22,8 +23,10 @@ mod chain;
 mod error;
 mod ik;
 mod ik_params;
+mod spherical_arm;
 
-pub use chain::{Chain, ChainScratch};
+pub use chain::{Chain, ChainScratch, JointAxis};
 pub use error::KinematicsError;
 pub use ik::{IkFailure, IkOutcome, IkSolution, IkSolver};
 pub use ik_params::IkParams;
+pub use spherical_arm::{SphericalArm, Sweep};
