@@ -1,5 +1,6 @@
 //! The whole plan of `clutter-20` (three removals in heuristic mode, five with Justin in full
-//! mode), full and heuristic checks, single thread.
+//! mode), full and heuristic checks, single thread; and Justin without the IK's closed-form
+//! sweep, for comparison.
 //! Goal: median at most 10 ms in full mode. Run with `cargo bench --bench plan`.
 
 // criterion's macros generate undocumented items.
@@ -41,12 +42,18 @@ fn bench_robot(c: &mut Criterion, name: &str, robot: &dyn RobotOracle) {
 fn benches(c: &mut Criterion) {
     let justin = UrdfRobot::new(JUSTIN_URDF, &RobotSpec::default(), IkParams::default(), &CollisionParams::default()).unwrap();
     bench_robot(c, "justin", &justin);
-    // The same robot with a planning IK budget of 4 random restarts instead of the default: an
-    // unreachable pose is what costs, and most sectors' poses are unreachable.
-    let budget = IkParams { max_restarts: 4, ..IkParams::default() };
-    let justin_fast = UrdfRobot::new(JUSTIN_URDF, &RobotSpec::default(), budget, &CollisionParams::default()).unwrap();
-    bench_robot(c, "justin-4-restarts", &justin_fast);
     bench_robot(c, "reach-sphere", &ReachSphereRobot::default());
+    // The same robot without the closed-form sweep: an unreachable pose then costs the whole
+    // random-restart budget, which is what the sweep saves. Few samples: it is slow.
+    let no_sweep = IkParams { free_joint_samples: 0, ..IkParams::default() };
+    let justin_no_sweep = UrdfRobot::new(JUSTIN_URDF, &RobotSpec::default(), no_sweep, &CollisionParams::default()).unwrap();
+    let world = clutter_20();
+    let params = PlannerParams::default();
+    let request = PlanRequest { target: "bottle_1".into(), arms: vec![Arm::Right, Arm::Left], checks: Checks::Full };
+    let mut group = c.benchmark_group("clutter-20/justin-without-sweep");
+    group.sample_size(10);
+    group.bench_function("full", |b| b.iter(|| plan(&world, &justin_no_sweep, &params, &request).unwrap()));
+    group.finish();
 }
 
 criterion_group!(plan_benches, benches);

@@ -18,10 +18,6 @@
 use std::collections::BTreeSet;
 use std::hash::BuildHasherDefault;
 
-/// The caches' map: ahash with fixed keys is several times cheaper than SipHash on these
-/// small integer keys, and seeds nothing from the process, so runs are identical.
-pub(crate) type HashMap<K, V> = std::collections::HashMap<K, V, BuildHasherDefault<ahash::AHasher>>;
-
 use super::accessibility::{compare_p, is_open, obstacle_terms, preference_term, Footprint};
 use super::arm::Arm;
 use super::grasp_frame::ObjectFrame;
@@ -30,6 +26,10 @@ use super::params::PlannerParams;
 use super::plan::Checks;
 use super::robot_oracle::{Obstacle, ObstacleScene, PreparedScene, RobotOracle};
 use super::world::{Object, World};
+
+/// The caches' map: ahash with fixed keys is several times cheaper than SipHash on these
+/// small integer keys, and seeds nothing from the process, so runs are identical.
+pub(crate) type HashMap<K, V> = std::collections::HashMap<K, V, BuildHasherDefault<ahash::AHasher>>;
 
 /// A point of the placement lattice: footprint centre (grid * a, grid * b).
 pub type Spot = (i64, i64);
@@ -171,11 +171,10 @@ pub struct Evaluator<'a> {
     pub(crate) rest: Vec<f64>,
     pub(crate) perceived_scene: ObstacleScene,
     /// The perceived scene prepared for the robot's collision queries.
-    pub(crate) perceived: PreparedScene,
+    perceived: PreparedScene,
     terms: Vec<Option<Vec<f64>>>,
     placed_terms: HashMap<(usize, usize, Spot, Arm), Vec<f64>>,
     sectors: HashMap<(usize, Arm, usize), SectorCheck>,
-
     moved_blocks_sector: HashMap<(usize, Arm, usize, usize, Spot), bool>,
     pub(crate) place_checks: HashMap<(usize, Arm, usize, Spot), super::placement::PlaceCheck>,
     pub(crate) moved_blocks_place: HashMap<(usize, Arm, usize, Spot, usize, Spot), bool>,
@@ -212,7 +211,6 @@ impl<'a> Evaluator<'a> {
             terms: vec![None; n * n * 2],
             placed_terms: HashMap::default(),
             sectors: HashMap::default(),
-
             moved_blocks_sector: HashMap::default(),
             place_checks: HashMap::default(),
             moved_blocks_place: HashMap::default(),

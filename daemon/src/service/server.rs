@@ -78,7 +78,15 @@ impl Shared {
     }
 
     fn spawn(self: &Arc<Self>, task: Task) {
-        self.tasks.lock().unwrap_or_else(|p| p.into_inner()).spawn(task);
+        let mut tasks = self.tasks.lock().unwrap_or_else(|p| p.into_inner());
+        // A JoinSet keeps every finished task until it is joined: reap them here, or a
+        // long-running daemon grows by one entry per command.
+        while let Some(done) = tasks.try_join_next() {
+            if let Err(e) = done {
+                error!("a service task failed: {e}");
+            }
+        }
+        tasks.spawn(task);
     }
 
     /// Waits until every tracked task, including those spawned meanwhile, has finished.

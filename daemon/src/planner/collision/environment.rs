@@ -74,8 +74,9 @@ pub struct Environment {
     objects_aabb: Option<Aabb>,
 }
 
-// The names of checked numbers are built only on failure: environments are rebuilt for
-// every query of the planner, and formatting them each time cost more than the shapes.
+// The names of checked numbers are built only on failure: environments are built often (a
+// scene per planning state checked), and formatting the names each time cost more than the
+// shapes.
 fn finite(what: impl FnOnce() -> String, value: f64) -> Result<f64, CollisionError> {
     if value.is_finite() {
         Ok(value)

@@ -154,46 +154,34 @@ impl IkSolver {
         let mut best_q = work.q.clone();
         let mut best_cost = f64::INFINITY;
         let mut iterations = 0;
-        // Starting points after the seed: the closed-form solutions when the chain is an
-        // S-R-S arm (none at all means unreachable), then random configurations.
-        let mut starts: Vec<[f64; 7]> = Vec::new();
-        let mut sweep_done = false;
-        let mut swept = false;
+        // Attempts after the seed's: for an S-R-S arm from the sweep's starts, and no more (the
+        // sweep covers the arm's whole self-motion, so random restarts would only search it
+        // again; a pose it does not reach at all is unreachable); otherwise from random
+        // configurations, up to `max_restarts`.
+        let mut sweep: Option<std::vec::IntoIter<[f64; 7]>> = None;
+        let mut random_restarts = 0;
         let mut attempt = 0;
-        let mut restarts = 0;
         loop {
+            if attempt == 1 {
+                sweep = self.sweep_starts(chain, target, &seed);
+            }
             if attempt > 0 {
-                if !sweep_done {
-                    sweep_done = true;
-                    if let Some(arm) = (self.params.free_joint_samples > 0).then(|| SphericalArm::of(chain, &seed)).flatten() {
-                        let mut near = [0.0; 7];
+                match &mut sweep {
+                    Some(starts) => {
+                        let Some(start) = starts.next() else { break };
                         for (c, &v) in chain.variables().iter().enumerate() {
-                            near[c] = seed[v];
+                            work.q[v] = start[c].clamp(lower[c], upper[c]);
                         }
-                        // The sweep covers the arm's whole self-motion: random restarts
-                        // after its starts would only search it again.
-                        swept = true;
-                        let sweep = arm.solutions(target, &near, self.params.free_joint_samples);
-                        if sweep.is_empty() {
+                    }
+                    None => {
+                        if random_restarts == self.params.max_restarts {
                             break;
                         }
-                        starts = sweep.solutions;
-                        starts.extend(sweep.near_misses);
-                        starts.reverse();
-                    }
-                }
-                if let Some(start) = starts.pop() {
-                    for (c, &v) in chain.variables().iter().enumerate() {
-                        work.q[v] = start[c].clamp(lower[c], upper[c]);
-                    }
-                } else {
-                    if swept || restarts == self.params.max_restarts {
-                        break;
-                    }
-                    restarts += 1;
-                    for (c, &v) in chain.variables().iter().enumerate() {
-                        let (lo, hi) = sample_range(lower[c], upper[c]);
-                        work.q[v] = rng.gen_range(lo..=hi);
+                        random_restarts += 1;
+                        for (c, &v) in chain.variables().iter().enumerate() {
+                            let (lo, hi) = sample_range(lower[c], upper[c]);
+                            work.q[v] = rng.gen_range(lo..=hi);
+                        }
                     }
                 }
             }
@@ -223,6 +211,24 @@ impl IkSolver {
             iterations,
             restarts: attempt - 1,
         }))
+    }
+
+    /// The closed-form starts for `target` when `chain` is an S-R-S arm (solutions nearest
+    /// `seed` first, then near misses; empty when the pose is out of reach), none for other
+    /// chains or with the sweep turned off.
+    fn sweep_starts(&self, chain: &Chain, target: &Isometry3<f64>, seed: &[f64]) -> Option<std::vec::IntoIter<[f64; 7]>> {
+        if self.params.free_joint_samples == 0 {
+            return None;
+        }
+        let arm = SphericalArm::of(chain, seed)?;
+        let mut near = [0.0; 7];
+        for (c, &v) in chain.variables().iter().enumerate() {
+            near[c] = seed[v];
+        }
+        let sweep = arm.solutions(target, &near, self.params.free_joint_samples);
+        let mut starts = sweep.solutions;
+        starts.extend(sweep.near_misses);
+        Some(starts.into_iter())
     }
 
     fn converged(&self, dp: &Vector3<f64>, dr: &Vector3<f64>) -> bool {
