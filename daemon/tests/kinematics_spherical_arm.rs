@@ -145,3 +145,33 @@ fn solver_with_the_sweep_solves_random_targets_and_says_unreachable_fast() {
     }
     assert!(solved as f64 >= 0.999 * trials as f64, "solved {solved} of {trials}");
 }
+
+#[test]
+fn a_continuous_third_joint_is_swept_over_one_turn() {
+    let urdf = JUSTIN_URDF.replace(r#"<joint name="right_arm_joint3" type="revolute">"#, r#"<joint name="right_arm_joint3" type="continuous">"#);
+    assert_ne!(urdf, JUSTIN_URDF);
+    let model = RobotModel::from_urdf_str(&urdf).unwrap();
+    let chain = Chain::new(&model, "world", "right_tcp", &TORSO).unwrap();
+    let j3 = chain.variable_names().iter().position(|n| n == "right_arm_joint3").unwrap();
+    assert!(chain.lower_limits()[j3].is_infinite());
+    let mut rng = ChaCha8Rng::seed_from_u64(13);
+    for _ in 0..200 {
+        let mut q: Vec<f64> = model.variables.iter().map(|v| if v.limits[0].is_finite() { rng.gen_range(v.limits[0]..=v.limits[1]) } else { rng.gen_range(-3.0..3.0) }).collect();
+        for t in TORSO {
+            q[model.variable_id(t).unwrap()] = 0.0;
+        }
+        let target = chain.tip_pose(&q);
+        let arm = SphericalArm::of(&chain, &q).unwrap();
+        let sweep = arm.solutions(&target, &chain_values(&chain, &q), 171);
+        assert!(!sweep.is_empty());
+        for s in sweep.solutions.iter().chain(&sweep.near_misses) {
+            assert!(s.iter().all(|v| v.is_finite()));
+            let mut full = q.clone();
+            for (c, &v) in chain.variables().iter().enumerate() {
+                full[v] = s[c];
+            }
+            let (dp, dr) = pose_gap(&chain.tip_pose(&full), &target);
+            assert!(dp < 1e-9 && dr < 1e-9);
+        }
+    }
+}

@@ -246,7 +246,7 @@ impl SphericalArm {
     /// Solutions for the tip pose `target`, from the samples of q3 nearest `near[2]`
     /// outwards: all branches of the first sample of q3 that has any within limits, nearest
     /// `near` first; or, when no sample has one, the near misses of the whole sweep.
-    /// `samples` values of q3 span its limits evenly (ends included).
+    /// `samples` values of q3 span its limits (at most one turn) evenly, ends included.
     pub fn solutions(&self, target: &Isometry3<f64>, near: &[f64; 7], samples: usize) -> Sweep {
         let motion = target * self.home.inverse();
         let wrist_target = (motion * Point3::from(self.wrist)).coords;
@@ -254,7 +254,8 @@ impl SphericalArm {
         if elbows.is_empty() || samples == 0 {
             return Sweep::default();
         }
-        let (lo, hi) = (self.lower[2], self.upper[2]);
+        // One turn covers every orientation of joint 3, also when it is continuous.
+        let (lo, hi) = (self.lower[2].max(-std::f64::consts::PI), self.upper[2].min(std::f64::consts::PI));
         let mut grid: Vec<f64> = if samples == 1 || hi <= lo {
             vec![near[2].clamp(lo, hi)]
         } else {
