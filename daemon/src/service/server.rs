@@ -149,6 +149,15 @@ impl Shared {
     /// Plans `request` on `snapshot` under a new id, publishes the plan and its status, and
     /// schedules a replan when the world changed meanwhile in a way that invalidates it.
     async fn make_plan(self: &Arc<Self>, request: PlanRequest, snapshot: WorldMsg) -> Result<PlanMsg, ErrorMsg> {
+        let made = self.make_plan_replacing(request, snapshot, None).await?;
+        Ok(made.expect("a plan that replaces nothing is always published"))
+    }
+
+    /// [`Self::make_plan`] for a replacement of the waiting plan `replacing`: when that plan
+    /// has started executing by the time the new one is ready, the new one is withdrawn
+    /// (never published; its status says superseded by the old plan) and this returns none.
+    /// Otherwise an executor would run both plans for one command.
+    async fn make_plan_replacing(self: &Arc<Self>, request: PlanRequest, snapshot: WorldMsg, replacing: Option<&str>) -> Result<Option<PlanMsg>, ErrorMsg> {
         let plan_id = self.lock().plans.next_id();
         self.publish_status(&status(&plan_id, PlanState::Planning, snapshot.revision)).await;
         let world = Arc::new(snapshot);
@@ -169,6 +178,18 @@ impl Shared {
         plan.world_revision = world.revision;
         plan.alternatives = request.alternatives.clone();
         let radius = self.config.replan.invalidation_radius;
+        let withdrawn = {
+            let st = self.lock();
+            replacing.filter(|old| !st.plans.is_ready(old)).map(|old| (old.to_owned(), st.world.revision()))
+        };
+        if let Some((old_id, revision)) = withdrawn {
+            warn!(plan = %old_id, replacement = %plan_id, "the plan started executing while it was replanned; the replacement is withdrawn");
+            let mut message = status(&plan_id, PlanState::Superseded, revision);
+            message.superseded_by = Some(old_id.clone());
+            message.message = Some(format!("withdrawn: plan {old_id}, which it was to replace, started executing"));
+            self.publish_status(&message).await;
+            return Ok(None);
+        }
         let (state, stale, revision) = {
             let mut st = self.lock();
             let target_object = world.objects.iter().find(|o| o.id == plan.target).cloned();
@@ -192,7 +213,7 @@ impl Shared {
         if stale {
             self.spawn_replace(plan_id, "the world changed while it was planned".into(), true);
         }
-        Ok(plan)
+        Ok(Some(plan))
     }
 
     fn spawn_replace(self: &Arc<Self>, old_id: String, reason: String, invalidated: bool) {
@@ -217,7 +238,12 @@ impl Shared {
         request.alternatives.retain(|id| on_table(id));
         let outcome = if on_table(&request.target) {
             info!(plan = %old_id, "replanning: {reason}");
-            self.make_plan(request.clone(), snapshot.clone()).await.map(|p| p.plan_id)
+            match self.make_plan_replacing(request.clone(), snapshot.clone(), invalidated.then_some(old_id.as_str())).await {
+                Ok(Some(plan)) => Ok(plan.plan_id),
+                // Withdrawn: the old plan is being executed and stays.
+                Ok(None) => return,
+                Err(e) => Err(e),
+            }
         } else {
             Err(ErrorMsg { code: ErrorCode::UnknownTarget, message: format!("target {:?} is no longer on the table", request.target) })
         };
@@ -227,8 +253,10 @@ impl Shared {
             match &outcome {
                 Ok(new_id) => {
                     if invalidated && !st.plans.is_ready(&old_id) {
-                        warn!(plan = %old_id, replacement = %new_id, "the plan started executing while it was replanned; both stay");
-                        None
+                        // It started just after the replacement was published: withdraw that.
+                        warn!(plan = %old_id, replacement = %new_id, "the plan started executing while it was replanned; the replacement is withdrawn");
+                        let message = format!("withdrawn: plan {old_id}, which it was to replace, started executing");
+                        st.plans.supersede(new_id, Some(&old_id), &message, revision)
                     } else {
                         st.plans.supersede(&old_id, Some(new_id), &reason, revision)
                     }
