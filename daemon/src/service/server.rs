@@ -466,9 +466,27 @@ pub async fn run(
         tasks: Mutex::new(JoinSet::new()),
     });
     let z = |what: &'static str| move |e: zenoh::Error| ServiceError::zenoh(what, e);
-    let scene_sub = session.declare_subscriber(keys.scene()).await.map_err(z("declare the scene subscriber"))?;
-    let objects_sub = session.declare_subscriber(keys.objects_wildcard()).await.map_err(z("declare the objects subscriber"))?;
-    let feedback_sub = session.declare_subscriber(keys.feedback()).await.map_err(z("declare the feedback subscriber"))?;
+    // Perception and executor feedback share one queue, so they are handled in the order they
+    // arrived: an executor reports a step, republishes the scene it changed, reports the next;
+    // handled out of order, a stale scene would undo a step's effect or make a started plan
+    // look waiting. (Zenoh's default queue size; a full queue holds the sender back.)
+    let (world_tx, world_rx) = flume::bounded::<Sample>(256);
+    let scene_sub = session
+        .declare_subscriber(keys.scene())
+        .with((world_tx.clone(), world_rx.clone()))
+        .await
+        .map_err(z("declare the scene subscriber"))?;
+    let objects_sub = session
+        .declare_subscriber(keys.objects_wildcard())
+        .with((world_tx.clone(), world_rx.clone()))
+        .await
+        .map_err(z("declare the objects subscriber"))?;
+    let feedback_sub = session
+        .declare_subscriber(keys.feedback())
+        .with((world_tx, world_rx.clone()))
+        .await
+        .map_err(z("declare the feedback subscriber"))?;
+    let feedback_key = keys.feedback();
     let command_sub = session.declare_subscriber(keys.command()).await.map_err(z("declare the command subscriber"))?;
     let command_q = session.declare_queryable(keys.command()).await.map_err(z("declare the command queryable"))?;
     let world_q = session.declare_queryable(keys.world()).await.map_err(z("declare the world queryable"))?;
@@ -527,17 +545,13 @@ pub async fn run(
                     }
                 }));
             }
-            sample = scene_sub.recv_async() => {
-                let Ok(sample) = sample else { break Err(ServiceError::zenoh("receive", "the scene subscriber closed")) };
-                shared.on_perception(sample).await;
-            }
-            sample = objects_sub.recv_async() => {
-                let Ok(sample) = sample else { break Err(ServiceError::zenoh("receive", "the objects subscriber closed")) };
-                shared.on_perception(sample).await;
-            }
-            sample = feedback_sub.recv_async() => {
-                let Ok(sample) = sample else { break Err(ServiceError::zenoh("receive", "the feedback subscriber closed")) };
-                shared.handle_feedback(sample).await;
+            sample = world_rx.recv_async() => {
+                let Ok(sample) = sample else { break Err(ServiceError::zenoh("receive", "the perception and feedback subscribers closed")) };
+                if sample.key_expr().as_str() == feedback_key {
+                    shared.handle_feedback(sample).await;
+                } else {
+                    shared.on_perception(sample).await;
+                }
             }
         }
     };
