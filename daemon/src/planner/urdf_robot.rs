@@ -229,11 +229,11 @@ impl RobotOracle for UrdfRobot {
     }
 
     fn collisions(&self, q: &[f64], scene: &ObstacleScene, margin: f64) -> Vec<Contact> {
-        self.collisions_in(q, &self.prepare(scene), margin)
+        self.collisions_with(q, &Self::environment(scene), margin)
     }
 
     fn is_free(&self, q: &[f64], scene: &ObstacleScene, margin: f64, allow: Option<(Arm, &str)>) -> bool {
-        self.is_free_in(q, &self.prepare(scene), margin, allow)
+        self.is_free_with(q, &Self::environment(scene), margin, allow)
     }
 
     fn prepare(&self, scene: &ObstacleScene) -> PreparedScene {
@@ -241,12 +241,8 @@ impl RobotOracle for UrdfRobot {
     }
 
     fn collisions_in(&self, q: &[f64], scene: &PreparedScene, margin: f64) -> Vec<Contact> {
-        let env = &*Self::environment_of(scene);
-        let poses = self.link_poses(q);
-        let pairs = self.collision.collisions(&poses, env, margin, &AllowedContacts::none());
-        self.contacts_of(pairs, env)
+        self.collisions_with(q, &Self::environment_of(scene), margin)
     }
-
 
     fn touches_scene(&self, q: &[f64], scene: &PreparedScene, margin: f64) -> bool {
         let env = &*Self::environment_of(scene);
@@ -254,15 +250,24 @@ impl RobotOracle for UrdfRobot {
     }
 
     fn is_free_in(&self, q: &[f64], scene: &PreparedScene, margin: f64, allow: Option<(Arm, &str)>) -> bool {
-        let env = &*Self::environment_of(scene);
-        let poses = self.link_poses(q);
+        self.is_free_with(q, &Self::environment_of(scene), margin, allow)
+    }
+}
+
+impl UrdfRobot {
+    fn collisions_with(&self, q: &[f64], env: &Environment, margin: f64) -> Vec<Contact> {
+        let pairs = self.collision.collisions(&self.link_poses(q), env, margin, &AllowedContacts::none());
+        self.contacts_of(pairs, env)
+    }
+
+    fn is_free_with(&self, q: &[f64], env: &Environment, margin: f64, allow: Option<(Arm, &str)>) -> bool {
         let mut allowed = AllowedContacts::none();
         if let Some((arm, object)) = allow {
             if let Some(body) = env.object(object) {
                 allowed.allow_links_env(&self.hand_links[slot(arm)], body);
             }
         }
-        self.collision.is_free(&poses, env, margin, &allowed)
+        self.collision.is_free(&self.link_poses(q), env, margin, &allowed)
     }
 }
 
