@@ -6,7 +6,7 @@
 const TOY_URDF: &str = include_str!("../../tests/fixtures/robots/toy.urdf");
 
 use clearway::planner::collision::{
-    aabb_aabb_gap, random_configuration, sphere_aabb_gap, sphere_sphere_gap, AllowReason, AllowedContacts, BodyRef, BoundingSphere,
+    aabb_aabb_gap, aabb_of, random_configuration, sphere_aabb_gap, sphere_sphere_gap, AllowReason, AllowedContacts, BodyRef, BoundingSphere,
     CollisionError, CollisionParams, EnvObject, Environment, MeshLoader, ObjectShape, RobotCollisionModel, TableBox,
 };
 use clearway::planner::robot_model::RobotModel;
@@ -465,4 +465,48 @@ fn environment_bodies_follow_set_pose() {
     env.set_pose(0, Isometry3::translation(0.0, 0.0, 0.3));
     assert!(!collision.is_free(&poses, &env, 0.01, &AllowedContacts::none()));
     let _ = Vector3::<f64>::zeros();
+}
+
+#[test]
+fn closed_form_cylinder_boxes_hold_the_cylinder_and_match_parry() {
+    let mut rng = ChaCha8Rng::seed_from_u64(4);
+    for _ in 0..500 {
+        let pose = Isometry3::from_parts(
+            Translation3::new(rng.gen_range(-1.0..1.0), rng.gen_range(-1.0..1.0), rng.gen_range(-1.0..1.0)),
+            UnitQuaternion::from_euler_angles(rng.gen_range(-3.0..3.0), rng.gen_range(-3.0..3.0), rng.gen_range(-3.0..3.0)),
+        );
+        let shape = SharedShape::cylinder(rng.gen_range(0.01..0.5), rng.gen_range(0.01..0.3));
+        let ours = aabb_of(&shape, &pose);
+        let parry = shape.compute_aabb(&pose);
+        for i in 0..3 {
+            // parry's box is tight: ours holds it, and is no larger than rounding.
+            assert!(ours.mins[i] <= parry.mins[i] && ours.maxs[i] >= parry.maxs[i], "axis {i}: {ours:?} vs {parry:?}");
+            assert!((ours.mins[i] - parry.mins[i]).abs() < 1e-9 && (ours.maxs[i] - parry.maxs[i]).abs() < 1e-9, "axis {i}");
+        }
+    }
+    // Other shapes keep parry's box.
+    let cuboid = SharedShape::cuboid(0.1, 0.2, 0.3);
+    let pose = Isometry3::translation(0.1, 0.2, 0.3);
+    assert_eq!(aabb_of(&cuboid, &pose), cuboid.compute_aabb(&pose));
+}
+
+#[test]
+fn a_replaced_object_is_the_body_a_fresh_environment_would_build() {
+    let table = TableBox::default();
+    let objects = [cylinder_object("cup", 0.5, 0.1, 0.0, 0.03, 0.1), box_object("box", [0.6, -0.2, 0.0], [0.05, 0.06, 0.1], 0.4)];
+    let mut env = Environment::new(Some(table), &objects).unwrap();
+    let moved = cylinder_object("cup", 0.9, -0.3, 0.0, 0.03, 0.1);
+    env.replace_object(0, &moved).unwrap();
+    let fresh = Environment::new(Some(table), &[moved.clone(), objects[1].clone()]).unwrap();
+    for (a, b) in env.bodies.iter().zip(&fresh.bodies) {
+        assert_eq!((&a.name, a.pose, a.aabb), (&b.name, b.pose, b.aabb));
+    }
+    let (ours, theirs) = (env.objects_aabb().unwrap(), fresh.objects_aabb().unwrap());
+    assert_eq!((ours.mins, ours.maxs), (theirs.mins, theirs.maxs));
+    // The table is not an object, and ids stay unique.
+    let table_id = env.table().unwrap();
+    assert!(matches!(env.replace_object(table_id, &moved), Err(CollisionError::NotAnObject { index, objects: 2 }) if index == table_id));
+    assert!(matches!(env.replace_object(0, &box_object("box", [0.7, 0.0, 0.0], [0.05; 3], 0.0)), Err(CollisionError::DuplicateObject { .. })));
+    // A bad object is refused like `Environment::new` refuses it.
+    assert!(matches!(env.replace_object(0, &cylinder_object("cup", 0.9, -0.3, 0.0, -0.03, 0.1)), Err(CollisionError::BadNumber { .. })));
 }

@@ -270,7 +270,7 @@ fn rest_postures_hang_beside_the_torso_below_the_table_and_mirror_each_other() {
 }
 
 #[test]
-fn link_poses_near_a_reference_equal_link_poses_bit_for_bit() {
+fn link_poses_near_a_reference_and_single_link_poses_equal_link_poses_bit_for_bit() {
     let model = justin();
     let mut rng = ChaCha8Rng::seed_from_u64(5);
     let right: Vec<usize> = (1..=7).map(|i| model.variable_id(&format!("right_arm_joint{i}")).unwrap()).collect();
@@ -290,6 +290,8 @@ fn link_poses_near_a_reference_equal_link_poses_bit_for_bit() {
         let full = model.link_poses(&q);
         for (l, (a, b)) in near.iter().zip(&full).enumerate() {
             assert_eq!(a.to_homogeneous(), b.to_homogeneous(), "trial {trial}: link {}", model.links[l].name);
+            // One link alone, composed down its own path, is the same pose too.
+            assert_eq!(model.link_pose(&q, l).to_homogeneous(), b.to_homogeneous(), "trial {trial}: link {} alone", model.links[l].name);
         }
     }
 }

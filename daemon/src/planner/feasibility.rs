@@ -169,7 +169,6 @@ pub struct Evaluator<'a> {
     pub(crate) footprints: Vec<Footprint>,
     pub(crate) frames: Vec<Option<ObjectFrame>>,
     pub(crate) rest: Vec<f64>,
-    pub(crate) perceived_scene: ObstacleScene,
     /// The perceived scene prepared for the robot's collision queries.
     perceived: PreparedScene,
     terms: Vec<Option<Vec<f64>>>,
@@ -178,7 +177,8 @@ pub struct Evaluator<'a> {
     moved_blocks_sector: HashMap<(usize, Arm, usize, usize, Spot), bool>,
     pub(crate) place_checks: HashMap<(usize, Arm, usize, Spot), super::placement::PlaceCheck>,
     pub(crate) moved_blocks_place: HashMap<(usize, Arm, usize, Spot, usize, Spot), bool>,
-    pub(crate) spot_orders: HashMap<(usize, usize), Vec<Spot>>,
+    /// Per (target, object): the table's spots nearest first, each with rule 2 once decided.
+    pub(crate) spot_orders: HashMap<(usize, usize), Vec<(Spot, Option<bool>)>>,
 }
 
 fn arm_slot(arm: Arm) -> usize {
@@ -206,7 +206,6 @@ impl<'a> Evaluator<'a> {
             footprints,
             frames,
             rest,
-            perceived_scene,
             perceived,
             terms: vec![None; n * n * 2],
             placed_terms: HashMap::default(),
@@ -314,8 +313,10 @@ impl<'a> Evaluator<'a> {
     /// whose object list is the world's, in index order, with object `k` possibly moved.
     pub(crate) fn summarise_contacts(&self, checked: &[CheckedConfig], arm: Arm, k: usize, scene: &PreparedScene) -> ContactSummary {
         let mut summary = SummaryBuilder::default();
+        let id_k = self.world.objects()[k].id.as_str();
         for c in checked {
-            let contacts = self.robot.collisions_in(&c.q, scene, self.params.collision_margin);
+            let allow = c.hand_may_touch.then_some((arm, id_k));
+            let contacts = self.robot.collisions_in(&c.q, scene, self.params.collision_margin, allow);
             if !summary.add(self.world, &contacts, c.hand_may_touch, arm, k) {
                 break;
             }

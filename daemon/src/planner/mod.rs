@@ -3,6 +3,7 @@
 //! function here maps its inputs to its outputs and nothing else.
 
 pub mod arm;
+pub mod arm_motion;
 pub mod collision;
 pub mod kinematics;
 pub mod robot_model;

@@ -41,8 +41,10 @@ pub(crate) struct PlaceCheck {
 }
 
 impl Evaluator<'_> {
-    /// Object `k`'s candidate spots for target `target`, nearest first: inside the table and
-    /// sparing the target (rule 2), which depends on neither the state nor the robot.
+    /// Object `k`'s candidate spots for target `target`, nearest first: those inside the
+    /// table, each with rule 2 (sparing the target), which depends on neither the state nor
+    /// the robot and is decided when a scan first reaches the spot (most scans stop near the
+    /// object, and rule 2 costs two histograms).
     fn spot_order(&mut self, target: usize, k: usize) {
         if self.spot_orders.contains_key(&(target, k)) {
             return;
@@ -57,14 +59,14 @@ impl Evaluator<'_> {
         for a in a0..=a1 {
             for b in b0..=b1 {
                 let c = self.spot_centre((a, b));
-                if table.contains_circle(c.x, c.y, r) && self.spot_spares_target(target, k, (a, b)) {
+                if table.contains_circle(c.x, c.y, r) {
                     let d = ((c - origin).norm() * 1e9).round() as i64;
                     spots.push((d, a, b));
                 }
             }
         }
         spots.sort();
-        self.spot_orders.insert((target, k), spots.into_iter().map(|(_, a, b)| (a, b)).collect());
+        self.spot_orders.insert((target, k), spots.into_iter().map(|(_, a, b)| ((a, b), None)).collect());
     }
 
     /// Rule 1: clearance from every other present object in `state`.
@@ -115,9 +117,8 @@ impl Evaluator<'_> {
                         CheckedConfig { q: pc.place.clone(), hand_may_touch: true },
                         CheckedConfig { q: pc.retreat.clone(), hand_may_touch: false },
                     ];
-                    let mut scene = self.perceived_scene.clone();
-                    scene.objects[k] = object.moved_to(c.x, c.y);
-                    let summary = self.summarise_contacts(&checked, arm, k, &self.robot.prepare(&scene));
+                    let scene = self.robot.prepare_replacing(self.perceived(), k, &object.moved_to(c.x, c.y));
+                    let summary = self.summarise_contacts(&checked, arm, k, &scene);
                     (checked, summary)
                 }
             };
@@ -168,10 +169,14 @@ impl Evaluator<'_> {
         };
         self.spot_order(target, k);
         // Borrow the order out of the cache for the scan (no copy), and put it back after.
-        let order = self.spot_orders.remove(&(target, k)).expect("just computed");
+        let mut order = self.spot_orders.remove(&(target, k)).expect("just computed");
         let mut found = None;
-        for &spot in &order {
+        for (spot, spares_target) in &mut order {
+            let spot = *spot;
             if !self.spot_is_clear(state, k, spot) {
+                continue;
+            }
+            if !*spares_target.get_or_insert_with(|| self.spot_spares_target(target, k, spot)) {
                 continue;
             }
             match &lift {

@@ -571,6 +571,19 @@ impl RobotModel {
         poses
     }
 
+    /// The world pose of one link at `q`: [`RobotModel::link_poses`]`(q)[link]`, bit for bit,
+    /// composing only the joints above it.
+    pub fn link_pose(&self, q: &[f64], link: LinkId) -> Isometry3<f64> {
+        assert_eq!(q.len(), self.variables.len(), "configuration has {} values, robot has {} variables", q.len(), self.variables.len());
+        let mut joints = Vec::new();
+        let mut current = link;
+        while let Some(j) = self.links[current].parent_joint {
+            joints.push(j);
+            current = self.joints[j].parent;
+        }
+        joints.iter().rev().fold(Isometry3::identity(), |pose, &j| self.child_pose(j, &pose, q))
+    }
+
     fn child_pose(&self, joint_id: JointId, parent: &Isometry3<f64>, q: &[f64]) -> Isometry3<f64> {
         let joint = &self.joints[joint_id];
         if joint.kind == JointKind::Fixed {

@@ -5,6 +5,7 @@
 use nalgebra::Isometry3;
 
 use super::arm::Arm;
+use super::arm_motion::FixedLinksMemo;
 use super::collision::Environment;
 use super::world::{Object, Table};
 
@@ -22,16 +23,26 @@ pub struct ObstacleScene {
 /// robots with a collision model, its collision bodies, built once instead of per query.
 #[derive(Debug, Clone)]
 pub struct PreparedScene {
-    /// The scene as given.
-    pub scene: ObstacleScene,
+    /// The scene as given, for oracles that query it directly; none when the collision
+    /// bodies stand for it (copying every object's labels per prepared scene cost more than
+    /// moving one body).
+    pub(crate) scene: Option<ObstacleScene>,
     /// Its collision bodies, when the oracle uses them.
     pub(crate) environment: Option<Environment>,
+    /// The contacts of the links an arm's motion leaves at rest, filled on first use.
+    pub(crate) fixed_links: FixedLinksMemo,
 }
 
 impl PreparedScene {
     /// A scene without prepared bodies: queries on it see `scene` itself.
     pub fn plain(scene: ObstacleScene) -> Self {
-        Self { scene, environment: None }
+        Self { scene: Some(scene), environment: None, fixed_links: FixedLinksMemo::default() }
+    }
+
+    /// The scene as given. Panics for scenes prepared by an oracle that keeps only their
+    /// collision bodies: such an oracle answers every query itself.
+    pub fn scene(&self) -> &ObstacleScene {
+        self.scene.as_ref().expect("a scene prepared with collision bodies is queried through its own oracle")
     }
 }
 
@@ -100,7 +111,7 @@ pub trait RobotOracle {
     /// Whether some robot link at `q` comes within `margin` of the table or an object of
     /// `scene`; self-collision is not checked (the caller knows it already).
     fn touches_scene(&self, q: &[f64], scene: &PreparedScene, margin: f64) -> bool {
-        self.collisions_in(q, scene, margin).iter().any(|c| !matches!(c.obstacle, Obstacle::RobotLink(_)))
+        self.collisions_in(q, scene, margin, None).iter().any(|c| !matches!(c.obstacle, Obstacle::RobotLink(_)))
     }
 
     /// `scene` made ready for the `_in` queries below; the planner prepares each scene it
@@ -109,13 +120,24 @@ pub trait RobotOracle {
         PreparedScene::plain(scene.clone())
     }
 
-    /// [`RobotOracle::collisions`] against a prepared scene.
-    fn collisions_in(&self, q: &[f64], scene: &PreparedScene, margin: f64) -> Vec<Contact> {
-        self.collisions(q, &scene.scene, margin)
+    /// `scene` with its object `index` replaced by `object`, prepared. Robots with collision
+    /// bodies rebuild that one body instead of the whole scene.
+    fn prepare_replacing(&self, scene: &PreparedScene, index: usize, object: &Object) -> PreparedScene {
+        let mut replaced = scene.scene().clone();
+        replaced.objects[index] = object.clone();
+        self.prepare(&replaced)
+    }
+
+    /// [`RobotOracle::collisions`] against a prepared scene, without the contacts of the
+    /// hand of `allow`'s arm with its object (which implementations need not compute).
+    fn collisions_in(&self, q: &[f64], scene: &PreparedScene, margin: f64, allow: Option<(Arm, &str)>) -> Vec<Contact> {
+        let mut contacts = self.collisions(q, scene.scene(), margin);
+        contacts.retain(|c| !allow.is_some_and(|(arm, object)| c.is_allowed_hand_touch(arm, object)));
+        contacts
     }
 
     /// [`RobotOracle::is_free`] against a prepared scene.
     fn is_free_in(&self, q: &[f64], scene: &PreparedScene, margin: f64, allow: Option<(Arm, &str)>) -> bool {
-        self.is_free(q, &scene.scene, margin, allow)
+        self.is_free(q, scene.scene(), margin, allow)
     }
 }

@@ -12,6 +12,7 @@ use rand_chacha::ChaCha8Rng;
 use thiserror::Error;
 
 use super::arm::Arm;
+use super::arm_motion::{ArmMotion, FixedLinksMemo};
 use super::collision::{AllowedContacts, BodyRef, CheckScope, CollisionError, CollisionPair, CollisionParams, EnvObject, Environment, ObjectShape, RobotCollisionModel, TableBox};
 use super::kinematics::{Chain, IkOutcome, IkParams, IkSolver, KinematicsError};
 use super::robot_model::{LinkId, RobotModel, RobotModelError};
@@ -56,6 +57,8 @@ pub struct UrdfRobot {
     names: Vec<String>,
     reach: [Option<ReachBound>; 2],
     environment_scope: CheckScope,
+    /// Per arm: the checks of that arm moving alone from rest, split into moving and fixed links.
+    motions: [ArmMotion; 2],
 }
 
 /// A necessary condition for IK, checked before the solver runs: the tip can be no farther
@@ -145,7 +148,8 @@ impl UrdfRobot {
         });
         let rest_poses = model.link_poses(&rest);
         let environment_scope = collision.environment_scope();
-        Ok(Self { model, chains, preferred, hand_links, ik: IkSolver::new(ik), collision, rest, rest_poses, names, reach, environment_scope })
+        let motions = [Arm::Right, Arm::Left].map(|arm| ArmMotion::new(&model, &collision, chains[slot(arm)].variables(), &rest_poses));
+        Ok(Self { model, chains, preferred, hand_links, ik: IkSolver::new(ik), collision, rest, rest_poses, names, reach, environment_scope, motions })
     }
 
     /// The robot model.
@@ -182,7 +186,7 @@ impl UrdfRobot {
     fn environment_of(scene: &PreparedScene) -> std::borrow::Cow<'_, Environment> {
         match &scene.environment {
             Some(env) => std::borrow::Cow::Borrowed(env),
-            None => std::borrow::Cow::Owned(Self::environment(&scene.scene)),
+            None => std::borrow::Cow::Owned(Self::environment(scene.scene())),
         }
     }
 
@@ -207,7 +211,7 @@ impl RobotOracle for UrdfRobot {
             return None;
         }
         if let Some(bound) = &self.reach[slot(arm)] {
-            let pivot = self.link_poses(seed)[bound.pivot_parent] * bound.pivot_origin;
+            let pivot = self.model.link_pose(seed, bound.pivot_parent) * bound.pivot_origin;
             if (tcp.translation.vector - pivot.translation.vector).norm() > bound.length + 1e-9 {
                 return None;
             }
@@ -237,16 +241,44 @@ impl RobotOracle for UrdfRobot {
     }
 
     fn prepare(&self, scene: &ObstacleScene) -> PreparedScene {
-        PreparedScene { scene: scene.clone(), environment: Some(Self::environment(scene)) }
+        PreparedScene { scene: None, environment: Some(Self::environment(scene)), fixed_links: FixedLinksMemo::default() }
     }
 
-    fn collisions_in(&self, q: &[f64], scene: &PreparedScene, margin: f64) -> Vec<Contact> {
-        self.collisions_with(q, &Self::environment_of(scene), margin)
+    fn prepare_replacing(&self, scene: &PreparedScene, index: usize, object: &Object) -> PreparedScene {
+        let mut environment = Self::environment_of(scene).into_owned();
+        // The planner's objects are validated, and the new one keeps its id.
+        environment.replace_object(index, &env_object(object)).expect("validated objects replace validly");
+        PreparedScene { scene: None, environment: Some(environment), fixed_links: FixedLinksMemo::default() }
+    }
+
+    fn collisions_in(&self, q: &[f64], scene: &PreparedScene, margin: f64, allow: Option<(Arm, &str)>) -> Vec<Contact> {
+        let env = &*Self::environment_of(scene);
+        let allowed = self.allowed_hand_touch(env, allow);
+        let Some((a, motion)) = self.moving_arm(q, margin) else {
+            let pairs = self.collision.collisions(&self.link_poses(q), env, margin, &allowed);
+            return self.contacts_of(pairs, env);
+        };
+        let mut pairs = self.collision.collisions_in(&motion.moving, &self.link_poses(q), env, margin, &allowed);
+        // The memo holds every contact of the fixed links; `allow` is applied to it here.
+        let fixed = scene.fixed_links.contacts(a, margin, || {
+            self.collision.collisions_in(&motion.fixed_env, &self.rest_poses, env, margin, &AllowedContacts::none())
+        });
+        pairs.extend(fixed);
+        let mut contacts = self.contacts_of(pairs, env);
+        if let Some((arm, object)) = allow {
+            contacts.retain(|c| !c.is_allowed_hand_touch(arm, object));
+        }
+        contacts
     }
 
     fn touches_scene(&self, q: &[f64], scene: &PreparedScene, margin: f64) -> bool {
         let env = &*Self::environment_of(scene);
-        !self.collision.is_free_in(&self.environment_scope, &self.link_poses(q), env, margin, &AllowedContacts::none())
+        let none = AllowedContacts::none();
+        let Some((a, motion)) = self.moving_arm(q, margin) else {
+            return !self.collision.is_free_in(&self.environment_scope, &self.link_poses(q), env, margin, &none);
+        };
+        scene.fixed_links.touching(a, margin, || !self.collision.is_free_in(&motion.fixed_env, &self.rest_poses, env, margin, &none))
+            || !self.collision.is_free_in(&motion.moving_env, &self.link_poses(q), env, margin, &none)
     }
 
     fn is_free_in(&self, q: &[f64], scene: &PreparedScene, margin: f64, allow: Option<(Arm, &str)>) -> bool {
@@ -255,19 +287,33 @@ impl RobotOracle for UrdfRobot {
 }
 
 impl UrdfRobot {
+    /// The arm (slot and split) that `q` moves alone from rest, when the split's shortcut
+    /// holds at `margin`; none for configurations that move anything else.
+    fn moving_arm(&self, q: &[f64], margin: f64) -> Option<(usize, &ArmMotion)> {
+        if q.len() != self.rest.len() {
+            return None;
+        }
+        self.motions.iter().enumerate().find(|(_, m)| m.covers_margin(margin) && m.moves_alone(q, &self.rest))
+    }
+
     fn collisions_with(&self, q: &[f64], env: &Environment, margin: f64) -> Vec<Contact> {
         let pairs = self.collision.collisions(&self.link_poses(q), env, margin, &AllowedContacts::none());
         self.contacts_of(pairs, env)
     }
 
     fn is_free_with(&self, q: &[f64], env: &Environment, margin: f64, allow: Option<(Arm, &str)>) -> bool {
+        self.collision.is_free(&self.link_poses(q), env, margin, &self.allowed_hand_touch(env, allow))
+    }
+
+    /// The contacts method.md allows: the hand of `allow`'s arm with its object.
+    fn allowed_hand_touch(&self, env: &Environment, allow: Option<(Arm, &str)>) -> AllowedContacts {
         let mut allowed = AllowedContacts::none();
         if let Some((arm, object)) = allow {
             if let Some(body) = env.object(object) {
                 allowed.allow_links_env(&self.hand_links[slot(arm)], body);
             }
         }
-        self.collision.is_free(&self.link_poses(q), env, margin, &allowed)
+        allowed
     }
 }
 

@@ -7,8 +7,9 @@
 //! between two sets is at least the distance between sets that contain them), so the broad
 //! phase never hides a collision.
 
-use nalgebra::Point3;
+use nalgebra::{Isometry3, Point3, Vector3};
 use parry3d_f64::bounding_volume::Aabb;
+use parry3d_f64::shape::SharedShape;
 
 /// A world-frame sphere that contains a body.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -56,5 +57,28 @@ pub fn aabb_aabb_gap(a: &Aabb, b: &Aabb) -> f64 {
         squared.sqrt()
     } else {
         -least_overlap
+    }
+}
+
+/// Slack added to a closed-form box on every side, so that rounding never makes it smaller
+/// than the shape.
+const BOX_SLACK: f64 = 1e-12;
+
+/// The world-frame AABB of `shape` at `pose`. Cylinders get the closed form (parry 0.25
+/// builds theirs from support points, several times the cost, and the broad phase asks for
+/// one per body and query): along world axis i a cylinder of half height h and radius r,
+/// with unit axis a, reaches h |a_i| + r sqrt(1 - a_i^2) from its centre. Other shapes use
+/// parry's.
+pub fn aabb_of(shape: &SharedShape, pose: &Isometry3<f64>) -> Aabb {
+    match shape.as_cylinder() {
+        Some(c) => {
+            // parry's cylinders run along their local y.
+            let a = pose.rotation * Vector3::y();
+            let reach = |ai: f64| c.half_height * ai.abs() + c.radius * (1.0 - ai * ai).max(0.0).sqrt() + BOX_SLACK;
+            let half = Vector3::new(reach(a.x), reach(a.y), reach(a.z));
+            let centre = Point3::from(pose.translation.vector);
+            Aabb::new(centre - half, centre + half)
+        }
+        None => shape.compute_aabb(pose),
     }
 }

@@ -7,6 +7,7 @@ use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 use parry3d_f64::bounding_volume::{Aabb, BoundingVolume};
 use parry3d_f64::shape::SharedShape;
 
+use super::broad_phase::aabb_of;
 use super::error::CollisionError;
 use super::shapes::y_to_z;
 
@@ -94,7 +95,7 @@ fn positive(what: impl FnOnce() -> String, value: f64) -> Result<f64, CollisionE
 }
 
 fn body(name: String, shape: SharedShape, pose: Isometry3<f64>) -> EnvBody {
-    let aabb = shape.compute_aabb(&pose);
+    let aabb = aabb_of(&shape, &pose);
     EnvBody { name, shape, pose, aabb }
 }
 
@@ -202,11 +203,28 @@ impl Environment {
         self.bodies[..objects].iter().position(|b| b.name == id)
     }
 
+    /// Puts `object` in place of object body `id` (objects keep their order): one body is
+    /// rebuilt instead of the whole environment. Fails as [`Environment::new`] would on the
+    /// object, with [`CollisionError::NotAnObject`] when `id` is not an object's body and with
+    /// [`CollisionError::DuplicateObject`] when another object has the new one's id.
+    pub fn replace_object(&mut self, id: EnvBodyId, object: &EnvObject) -> Result<(), CollisionError> {
+        let objects = self.table.unwrap_or(self.bodies.len());
+        if id >= objects {
+            return Err(CollisionError::NotAnObject { index: id, objects });
+        }
+        if (0..objects).any(|i| i != id && self.bodies[i].name == object.id) {
+            return Err(CollisionError::DuplicateObject { id: object.id.clone() });
+        }
+        self.bodies[id] = object_body(object)?;
+        self.bound_objects();
+        Ok(())
+    }
+
     /// Moves body `id` to world pose `pose` (an object carried in the hand follows the hand).
     /// Does nothing for an id that does not exist.
     pub fn set_pose(&mut self, id: EnvBodyId, pose: Isometry3<f64>) {
         if let Some(b) = self.bodies.get_mut(id) {
-            b.aabb = b.shape.compute_aabb(&pose);
+            b.aabb = aabb_of(&b.shape, &pose);
             b.pose = pose;
             self.bound_objects();
         }

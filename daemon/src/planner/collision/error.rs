@@ -59,6 +59,14 @@ pub enum CollisionError {
         /// The repeated id.
         id: String,
     },
+    /// An environment body index that is not one of its objects.
+    #[error("environment body {index} is not an object (the environment has {objects} objects)")]
+    NotAnObject {
+        /// The index given.
+        index: usize,
+        /// How many objects there are.
+        objects: usize,
+    },
     /// A link name that the robot does not have (in the configured allowed pairs).
     #[error("unknown link {name:?}")]
     UnknownLink {

@@ -31,7 +31,7 @@ mod shapes;
 
 pub use allowed_contacts::AllowedContacts;
 pub use allowed_matrix::{random_configuration, AllowReason, AllowedMatrix};
-pub use broad_phase::{aabb_aabb_gap, sphere_aabb_gap, sphere_sphere_gap, BoundingSphere};
+pub use broad_phase::{aabb_aabb_gap, aabb_of, sphere_aabb_gap, sphere_sphere_gap, BoundingSphere};
 pub use check_scope::{links_moved_by, CheckScope};
 pub use environment::{object_body, table_body, EnvBody, EnvBodyId, EnvObject, Environment, ObjectShape, TableBox, TABLE_NAME};
 pub use error::CollisionError;

@@ -9,7 +9,7 @@ use parry3d_f64::shape::SharedShape;
 
 use parry3d_f64::bounding_volume::Aabb;
 
-use super::broad_phase::{aabb_aabb_gap, sphere_aabb_gap, sphere_sphere_gap, BoundingSphere};
+use super::broad_phase::{aabb_aabb_gap, aabb_of, sphere_aabb_gap, sphere_sphere_gap, BoundingSphere};
 use super::environment::EnvBody;
 use super::error::CollisionError;
 use super::shapes::{shape_of_geometry, MeshLoader};
@@ -57,7 +57,7 @@ pub struct PosedBodies {
 
 impl PosedBodies {
     fn aabb(&mut self, bodies: &[RobotBody], i: usize) -> &Aabb {
-        self.aabbs[i].get_or_insert_with(|| bodies[i].shape.compute_aabb(&self.poses[i]))
+        self.aabbs[i].get_or_insert_with(|| aabb_of(&bodies[i].shape, &self.poses[i]))
     }
 }
 
@@ -99,6 +99,8 @@ impl RobotBodies {
         out.poses.clear();
         out.spheres.clear();
         out.aabbs.clear();
+        out.poses.reserve(self.bodies.len());
+        out.spheres.reserve(self.bodies.len());
         out.aabbs.resize(self.bodies.len(), None);
         for b in &self.bodies {
             let pose = link_poses[b.link] * b.local;
@@ -189,6 +191,11 @@ impl RobotBodies {
 /// the length between two points of the shapes, an upper bound; when it lands just above the
 /// margin it is refined (see [`distance`]) before the pair is called free.
 fn within(p1: &Isometry3<f64>, s1: &SharedShape, p2: &Isometry3<f64>, s2: &SharedShape, margin: f64) -> Option<f64> {
+    // Deep overlaps (a hand inside a neighbouring object) are common in clutter and cost GJK
+    // the most; a shape's centre inside the other proves one with a point query.
+    if s2.contains_point(p2, &Point3::from(p1.translation.vector)) || s1.contains_point(p1, &Point3::from(p2.translation.vector)) {
+        return Some(TOUCHING);
+    }
     match query::closest_points(p1, &**s1, p2, &**s2, margin) {
         Ok(ClosestPoints::Intersecting) => Some(TOUCHING),
         Ok(ClosestPoints::WithinMargin(a, b)) => {

@@ -164,6 +164,36 @@ impl RobotCollisionModel {
         }
     }
 
+    /// The environment checks split by whether a link moves with `joints`: (the moving
+    /// links against the environment, the other links against it), no robot pairs. With
+    /// [`Self::scope_moving`]'s robot pairs they cover the full scope but for the pairs of two
+    /// links that do not move.
+    pub fn environment_scopes_split(&self, model: &RobotModel, joints: &[JointId]) -> (CheckScope, CheckScope) {
+        let moved = links_moved_by(model, joints);
+        let (moving, fixed): (Vec<usize>, Vec<usize>) =
+            self.full.env_slots.iter().copied().partition(|&s| moved[self.bodies.slot_links[s]]);
+        (CheckScope { self_pairs: Vec::new(), env_slots: moving }, CheckScope { self_pairs: Vec::new(), env_slots: fixed })
+    }
+
+    /// The smallest distance, at `link_poses`, over the checked robot pairs of two links that
+    /// do not move with `joints` (infinite when there are none, or when every such pair is
+    /// allowed): while those links keep these poses, no margin below it can make such a
+    /// pair collide.
+    pub fn fixed_pair_clearance(&self, model: &RobotModel, joints: &[JointId], link_poses: &[Isometry3<f64>]) -> f64 {
+        let moved = links_moved_by(model, joints);
+        let slot_moved = |s: usize| moved[self.bodies.slot_links[s]];
+        let fixed = CheckScope {
+            self_pairs: self.full.self_pairs.iter().copied().filter(|&(a, b)| !slot_moved(a) && !slot_moved(b)).collect(),
+            env_slots: Vec::new(),
+        };
+        let mut clearance = f64::INFINITY;
+        let env = Environment::empty();
+        self.visit(&fixed, link_poses, &env, f64::INFINITY, &AllowedContacts::none(), Pass::AllDistances, |_, _, d| {
+            clearance = clearance.min(d);
+        });
+        clearance
+    }
+
     /// Every link against the environment, no robot pairs: for checks of configurations
     /// whose self-collision is already known.
     pub fn environment_scope(&self) -> CheckScope {

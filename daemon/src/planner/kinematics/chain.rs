@@ -230,7 +230,7 @@ impl Chain {
             if joint.column.is_some() {
                 break;
             }
-            scratch.prefix *= Self::joint_transform(joint, q_full);
+            scratch.prefix = Self::advance(&scratch.prefix, joint, q_full);
             scratch.start += 1;
         }
         scratch
@@ -240,22 +240,31 @@ impl Chain {
     pub fn tip_pose_in(&self, q_full: &[f64], scratch: &ChainScratch) -> Isometry3<f64> {
         let mut pose = scratch.prefix;
         for joint in &self.joints[scratch.start..] {
-            pose *= Self::joint_transform(joint, q_full);
+            pose = Self::advance(&pose, joint, q_full);
         }
         pose * self.tail
     }
 
+    /// The pose after `joint` from the pose before it. Every pose of the chain is composed
+    /// this one way, so tip poses agree bit for bit whichever function computes them.
     #[inline]
-    fn joint_transform(joint: &ChainJoint, q_full: &[f64]) -> Isometry3<f64> {
+    fn advance(pose: &Isometry3<f64>, joint: &ChainJoint, q_full: &[f64]) -> Isometry3<f64> {
+        Self::move_frame(&(pose * joint.pre), joint, q_full)
+    }
+
+    /// The joint's motion applied to its frame (the pose before it times its fixed `pre`):
+    /// a rotation about, or a translation along, its axis.
+    #[inline]
+    fn move_frame(frame: &Isometry3<f64>, joint: &ChainJoint, q_full: &[f64]) -> Isometry3<f64> {
         let value = joint.multiplier * q_full[joint.variable] + joint.offset;
         match joint.motion {
             Motion::Revolute => {
                 let (s, c) = (0.5 * value).sin_cos();
                 let a = joint.axis * s;
                 let rot = UnitQuaternion::new_unchecked(nalgebra::Quaternion::new(c, a.x, a.y, a.z));
-                Isometry3::from_parts(joint.pre.translation, joint.pre.rotation * rot)
+                Isometry3::from_parts(frame.translation, frame.rotation * rot)
             }
-            Motion::Prismatic => joint.pre * Translation3::from(joint.axis * value),
+            Motion::Prismatic => frame * Translation3::from(joint.axis * value),
         }
     }
 
@@ -266,7 +275,7 @@ impl Chain {
     pub fn tip_pose(&self, q_full: &[f64]) -> Isometry3<f64> {
         let mut pose = Isometry3::identity();
         for joint in &self.joints {
-            pose *= Self::joint_transform(joint, q_full);
+            pose = Self::advance(&pose, joint, q_full);
         }
         pose * self.tail
     }
@@ -286,7 +295,7 @@ impl Chain {
                 multiplier: joint.multiplier,
                 offset: joint.offset,
             });
-            pose *= Self::joint_transform(joint, q_full);
+            pose = Self::move_frame(&frame, joint, q_full);
         }
         axes
     }
@@ -335,7 +344,7 @@ impl Chain {
                     }
                 }
             }
-            pose *= Self::joint_transform(joint, q_full);
+            pose = Self::move_frame(&frame, joint, q_full);
         }
         let tip = pose * self.tail;
         let p = tip.translation.vector;

@@ -1,0 +1,125 @@
+//! The URDF robot's shortcuts for the planner's collision queries give the answers of the
+//! plain full check, contact for contact: the split into moving and fixed links (with the
+//! fixed links' contacts memoised per prepared scene), the hand allowance applied inside the
+//! query, and a prepared scene with one object replaced.
+
+use clearway::convert::world_from_scene;
+use clearway::defaults::JUSTIN_URDF;
+use clearway::planner::arm::Arm;
+use clearway::planner::collision::CollisionParams;
+use clearway::planner::kinematics::IkParams;
+use clearway::planner::robot_oracle::{Contact, Obstacle, ObstacleScene, RobotOracle};
+use clearway::planner::robot_spec::RobotSpec;
+use clearway::planner::urdf_robot::UrdfRobot;
+use clearway::planner::world::{Table, World};
+use clearway_proto::SceneMsg;
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+fn justin() -> UrdfRobot {
+    UrdfRobot::new(JUSTIN_URDF, &RobotSpec::default(), IkParams::default(), &CollisionParams::default()).unwrap()
+}
+
+fn clutter_20() -> World {
+    let path = format!("{}/../tests/fixtures/scenes/clutter-20.json", env!("CARGO_MANIFEST_DIR"));
+    let f: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
+    let scene: SceneMsg = serde_json::from_value(f["scene"].clone()).unwrap();
+    world_from_scene(&scene, &Table::default()).unwrap()
+}
+
+/// Justin, clutter-20 and its scene with the table.
+fn setup() -> (UrdfRobot, World, ObstacleScene) {
+    let world = clutter_20();
+    let scene = ObstacleScene { table: Some(*world.table()), objects: world.objects().to_vec() };
+    (justin(), world, scene)
+}
+
+/// The rest posture with `arm`'s joints drawn within their limits.
+fn arm_moved(robot: &UrdfRobot, arm: Arm, rng: &mut ChaCha8Rng) -> Vec<f64> {
+    let mut q = robot.rest_configuration();
+    let prefix = match arm {
+        Arm::Right => "right_arm_joint",
+        Arm::Left => "left_arm_joint",
+    };
+    for (v, variable) in robot.model().variables.iter().enumerate() {
+        if variable.name.starts_with(prefix) {
+            let [lo, hi] = variable.limits;
+            q[v] = rng.gen_range(lo.max(-3.0)..=hi.min(3.0));
+        }
+    }
+    q
+}
+
+fn without_allowed(mut contacts: Vec<Contact>, allow: Option<(Arm, &str)>) -> Vec<Contact> {
+    contacts.retain(|c| !allow.is_some_and(|(arm, object)| c.is_allowed_hand_touch(arm, object)));
+    contacts
+}
+
+#[test]
+fn split_queries_equal_the_full_check_contact_for_contact() {
+    let (robot, world, scene) = setup();
+    let prepared = robot.prepare(&scene);
+    let mut rng = ChaCha8Rng::seed_from_u64(11);
+    let (mut with_objects, mut with_table, mut allowed_touches) = (0, 0, 0);
+    for trial in 0..600 {
+        let arm = if trial % 2 == 0 { Arm::Right } else { Arm::Left };
+        let q = arm_moved(&robot, arm, &mut rng);
+        // The planner's margin, and one past the clearance of the fixed pairs (the full path).
+        let margin = if trial % 10 == 9 { 0.5 } else { 0.01 };
+        let full = robot.collisions(&q, &scene, margin);
+        let object = &world.objects()[trial % world.objects().len()].id;
+        for allow in [None, Some((arm, object.as_str()))] {
+            assert_eq!(robot.collisions_in(&q, &prepared, margin, allow), without_allowed(full.clone(), allow), "trial {trial}, allow {allow:?}");
+        }
+        let touches = full.iter().any(|c| !matches!(c.obstacle, Obstacle::RobotLink(_)));
+        assert_eq!(robot.touches_scene(&q, &prepared, margin), touches, "trial {trial}");
+        with_objects += usize::from(full.iter().any(|c| matches!(c.obstacle, Obstacle::Object(_))));
+        with_table += usize::from(full.iter().any(|c| c.obstacle == Obstacle::Table));
+        allowed_touches += usize::from(full.iter().any(|c| c.is_allowed_hand_touch(arm, object)));
+    }
+    // The draws reach the clutter and the table, so the comparison covers real contacts.
+    assert!(with_objects >= 20 && with_table >= 50 && allowed_touches >= 1, "objects {with_objects}, table {with_table}, allowed {allowed_touches}");
+}
+
+#[test]
+fn both_arms_moved_take_the_full_check() {
+    let (robot, _, scene) = setup();
+    let prepared = robot.prepare(&scene);
+    let mut rng = ChaCha8Rng::seed_from_u64(12);
+    for trial in 0..100 {
+        let right = arm_moved(&robot, Arm::Right, &mut rng);
+        let left = arm_moved(&robot, Arm::Left, &mut rng);
+        let q: Vec<f64> = robot
+            .model()
+            .variables
+            .iter()
+            .enumerate()
+            .map(|(v, variable)| if variable.name.starts_with("left_arm_joint") { left[v] } else { right[v] })
+            .collect();
+        assert_eq!(robot.collisions_in(&q, &prepared, 0.01, None), robot.collisions(&q, &scene, 0.01), "trial {trial}");
+    }
+}
+
+#[test]
+fn a_prepared_scene_with_one_object_replaced_answers_as_that_scene_prepared_afresh() {
+    let (robot, world, scene) = setup();
+    let prepared = robot.prepare(&scene);
+    let mut rng = ChaCha8Rng::seed_from_u64(13);
+    let mut differing = 0;
+    for trial in 0..200 {
+        let k = trial % world.objects().len();
+        let moved = world.objects()[k].moved_to(rng.gen_range(0.35..0.75), rng.gen_range(-0.45..0.45));
+        let mut replaced = scene.clone();
+        replaced.objects[k] = moved.clone();
+        let fresh = robot.prepare(&replaced);
+        let shortcut = robot.prepare_replacing(&prepared, k, &moved);
+        let arm = if trial % 2 == 0 { Arm::Right } else { Arm::Left };
+        let q = arm_moved(&robot, arm, &mut rng);
+        let expected = robot.collisions_in(&q, &fresh, 0.01, None);
+        assert_eq!(robot.collisions_in(&q, &shortcut, 0.01, None), expected, "trial {trial}");
+        assert_eq!(robot.touches_scene(&q, &shortcut, 0.01), robot.touches_scene(&q, &fresh, 0.01), "trial {trial}");
+        differing += usize::from(expected != robot.collisions_in(&q, &prepared, 0.01, None));
+    }
+    // Some moves change the answer, so the replaced body is really where the object went.
+    assert!(differing >= 1, "no move changed a contact");
+}
