@@ -15,7 +15,7 @@
 
 use std::sync::OnceLock;
 
-use super::collision::{CheckScope, CollisionPair, RobotCollisionModel};
+use super::collision::{links_moved_by, CheckScope, CollisionPair, RobotCollisionModel};
 use super::robot_model::{JointId, JointMotion, RobotModel};
 
 /// How far below the fixed pairs' clearance the margin must stay for them to be skipped:
@@ -25,9 +25,13 @@ const CLEARANCE_GUARD: f64 = 1e-6;
 /// One arm's split of the checked pairs.
 #[derive(Debug, Clone)]
 pub(crate) struct ArmMotion {
-    /// The variables of the arm's chain: a configuration that differs from rest in these
-    /// only moves the arm.
-    variables: Vec<usize>,
+    /// Per variable: whether it is one of the arm chain's. A configuration that differs from
+    /// rest in these only moves the arm.
+    in_arm: Vec<bool>,
+    /// The joints whose child links move with the arm, in id order.
+    pub(crate) joints: Vec<JointId>,
+    /// Per link: whether it moves with the arm.
+    pub(crate) moved_links: Vec<bool>,
     /// The moving links against the scene, and every robot pair with a moving link.
     pub(crate) moving: CheckScope,
     /// The moving links against the scene only.
@@ -53,8 +57,11 @@ impl ArmMotion {
             .map(|(id, _)| id)
             .collect();
         let (moving_env, fixed_env) = collision.environment_scopes_split(model, &joints);
+        let in_arm = (0..model.variables.len()).map(|v| variables.contains(&v)).collect();
         Self {
-            variables: variables.to_vec(),
+            in_arm,
+            joints: model.joints_below(&joints),
+            moved_links: links_moved_by(model, &joints),
             moving: collision.scope_moving(model, &joints),
             moving_env,
             fixed_env,
@@ -64,7 +71,7 @@ impl ArmMotion {
 
     /// Whether `q` differs from `rest` (bit for bit) in this arm's variables only.
     pub(crate) fn moves_alone(&self, q: &[f64], rest: &[f64]) -> bool {
-        q.iter().zip(rest).enumerate().all(|(v, (a, b))| a.to_bits() == b.to_bits() || self.variables.contains(&v))
+        q.len() == self.in_arm.len() && q.iter().zip(rest).zip(&self.in_arm).all(|((a, b), &arm)| arm || a.to_bits() == b.to_bits())
     }
 
     /// Whether the fixed pairs may be skipped at `margin`.

@@ -24,7 +24,7 @@ use super::grasp_frame::ObjectFrame;
 use super::grasp_poses::{grasp_poses, GraspPoses};
 use super::params::PlannerParams;
 use super::plan::Checks;
-use super::robot_oracle::{Obstacle, ObstacleScene, PreparedScene, RobotOracle};
+use super::robot_oracle::{Obstacle, ObstacleScene, PreparedConfig, PreparedScene, RobotOracle};
 use super::world::{Object, World};
 
 /// The caches' map: ahash with fixed keys is several times cheaper than SipHash on these
@@ -96,11 +96,18 @@ pub struct GraspConfigs {
     pub lift: Vec<f64>,
 }
 
-/// A configuration to check and whether the hand may touch the grasped object in it.
+/// A configuration to check (prepared: it is checked against the perceived scene and again
+/// against each object moved near it) and whether the hand may touch the grasped object in it.
 #[derive(Debug, Clone, PartialEq)]
 pub(crate) struct CheckedConfig {
-    pub q: Vec<f64>,
+    pub config: PreparedConfig,
     pub hand_may_touch: bool,
+}
+
+impl CheckedConfig {
+    pub(crate) fn new(q: &[f64], hand_may_touch: bool) -> Self {
+        Self { config: PreparedConfig::plain(q.to_vec()), hand_may_touch }
+    }
 }
 
 /// The scene-independent part of a collision verdict for a set of configurations.
@@ -297,15 +304,15 @@ impl<'a> Evaluator<'a> {
         let Some(pregrasp) = solve(&poses.pregrasp, &self.rest) else { return (None, Vec::new()) };
         let Some(grasp) = solve(&poses.grasp, &pregrasp) else { return (None, Vec::new()) };
         let Some(lift) = solve(&poses.lift, &grasp) else { return (None, Vec::new()) };
-        let mut checked = vec![CheckedConfig { q: pregrasp.clone(), hand_may_touch: false }];
+        let mut checked = vec![CheckedConfig::new(&pregrasp, false)];
         let samples = self.params.approach_samples;
         for s in 1..samples - 1 {
             let t = s as f64 / (samples - 1) as f64;
-            let q = pregrasp.iter().zip(&grasp).map(|(a, b)| a + (b - a) * t).collect();
-            checked.push(CheckedConfig { q, hand_may_touch: true });
+            let q: Vec<f64> = pregrasp.iter().zip(&grasp).map(|(a, b)| a + (b - a) * t).collect();
+            checked.push(CheckedConfig::new(&q, true));
         }
-        checked.push(CheckedConfig { q: grasp.clone(), hand_may_touch: true });
-        checked.push(CheckedConfig { q: lift.clone(), hand_may_touch: true });
+        checked.push(CheckedConfig::new(&grasp, true));
+        checked.push(CheckedConfig::new(&lift, true));
         (Some(GraspConfigs { pregrasp, grasp, lift }), checked)
     }
 
@@ -314,9 +321,14 @@ impl<'a> Evaluator<'a> {
     pub(crate) fn summarise_contacts(&self, checked: &[CheckedConfig], arm: Arm, k: usize, scene: &PreparedScene) -> ContactSummary {
         let mut summary = SummaryBuilder::default();
         let id_k = self.world.objects()[k].id.as_str();
+        let mut known = Vec::new();
         for c in checked {
             let allow = c.hand_may_touch.then_some((arm, id_k));
-            let contacts = self.robot.collisions_in(&c.q, scene, self.params.collision_margin, allow);
+            // Blockers found at an earlier configuration stay in the summary: their pairs
+            // need no second look.
+            known.clear();
+            known.extend(summary.blockers.iter().copied());
+            let contacts = self.robot.collisions_prepared_except(&c.config, scene, self.params.collision_margin, allow, &known);
             if !summary.add(self.world, &contacts, c.hand_may_touch, arm, k) {
                 break;
             }
@@ -352,7 +364,7 @@ impl<'a> Evaluator<'a> {
         let c = self.spot_centre(spot);
         // Self-collision and the table were checked with the perceived scene already.
         let scene = self.robot.prepare(&ObstacleScene { table: None, objects: vec![self.world.objects()[j].moved_to(c.x, c.y)] });
-        checked.iter().any(|cfg| self.robot.touches_scene(&cfg.q, &scene, self.params.collision_margin))
+        checked.iter().any(|c| self.robot.touches_scene_prepared(&c.config, &scene, self.params.collision_margin))
     }
 
     /// IK and collision verdict of a sector of object `k` in `state`: (IK found, collision

@@ -113,9 +113,9 @@ impl Evaluator<'_> {
                 None => (Vec::new(), ContactSummary { always_blocked: true, blockers: Vec::new() }),
                 Some(pc) => {
                     let checked = vec![
-                        CheckedConfig { q: pc.place_above.clone(), hand_may_touch: true },
-                        CheckedConfig { q: pc.place.clone(), hand_may_touch: true },
-                        CheckedConfig { q: pc.retreat.clone(), hand_may_touch: false },
+                        CheckedConfig::new(&pc.place_above, true),
+                        CheckedConfig::new(&pc.place, true),
+                        CheckedConfig::new(&pc.retreat, false),
                     ];
                     let scene = self.robot.prepare_replacing(self.perceived(), k, &object.moved_to(c.x, c.y));
                     let summary = self.summarise_contacts(&checked, arm, k, &scene);

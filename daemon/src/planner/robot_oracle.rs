@@ -2,11 +2,13 @@
 //! collision queries behind one trait, so that the core can be tested with a simple robot and
 //! run with the URDF robot unchanged.
 
+use std::sync::OnceLock;
+
 use nalgebra::Isometry3;
 
 use super::arm::Arm;
 use super::arm_motion::FixedLinksMemo;
-use super::collision::Environment;
+use super::collision::{Environment, PosedBodies};
 use super::world::{Object, Table};
 
 /// What a configuration is checked against: the table (when present) and the objects of one
@@ -43,6 +45,32 @@ impl PreparedScene {
     /// collision bodies: such an oracle answers every query itself.
     pub fn scene(&self) -> &ObstacleScene {
         self.scene.as_ref().expect("a scene prepared with collision bodies is queried through its own oracle")
+    }
+}
+
+/// A configuration made ready by [`RobotOracle::prepare_config`] for many collision queries:
+/// for robots with a collision model, its bodies posed once (the planner checks each of its
+/// configurations against several scenes).
+#[derive(Debug, Clone)]
+pub struct PreparedConfig {
+    /// The configuration.
+    pub q: Vec<f64>,
+    /// The arm it moves alone from rest (by slot, right 0) and the robot's bodies posed at
+    /// it, filled by the first query that needs them (many configurations are never checked:
+    /// a sector's checks stop at its first configuration that is blocked whatever happens).
+    pub(crate) posed: OnceLock<Option<(usize, PosedBodies)>>,
+}
+
+impl PartialEq for PreparedConfig {
+    fn eq(&self, other: &Self) -> bool {
+        self.q == other.q
+    }
+}
+
+impl PreparedConfig {
+    /// A configuration whose bodies are posed on first use.
+    pub fn plain(q: Vec<f64>) -> Self {
+        Self { q, posed: OnceLock::new() }
     }
 }
 
@@ -134,6 +162,24 @@ pub trait RobotOracle {
         let mut contacts = self.collisions(q, scene.scene(), margin);
         contacts.retain(|c| !allow.is_some_and(|(arm, object)| c.is_allowed_hand_touch(arm, object)));
         contacts
+    }
+
+    /// [`RobotOracle::collisions_in`], except that contacts with the scene's objects at the
+    /// indices `known` may be left out: a caller collecting which objects block a set of
+    /// configurations has those already, and robots can skip their pairs.
+    fn collisions_in_except(&self, q: &[f64], scene: &PreparedScene, margin: f64, allow: Option<(Arm, &str)>, known: &[usize]) -> Vec<Contact> {
+        let _ = known;
+        self.collisions_in(q, scene, margin, allow)
+    }
+
+    /// [`RobotOracle::collisions_in_except`] for a prepared configuration.
+    fn collisions_prepared_except(&self, config: &PreparedConfig, scene: &PreparedScene, margin: f64, allow: Option<(Arm, &str)>, known: &[usize]) -> Vec<Contact> {
+        self.collisions_in_except(&config.q, scene, margin, allow, known)
+    }
+
+    /// [`RobotOracle::touches_scene`] for a prepared configuration.
+    fn touches_scene_prepared(&self, config: &PreparedConfig, scene: &PreparedScene, margin: f64) -> bool {
+        self.touches_scene(&config.q, scene, margin)
     }
 
     /// [`RobotOracle::is_free`] against a prepared scene.

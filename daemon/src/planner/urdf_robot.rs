@@ -13,10 +13,10 @@ use thiserror::Error;
 
 use super::arm::Arm;
 use super::arm_motion::{ArmMotion, FixedLinksMemo};
-use super::collision::{AllowedContacts, BodyRef, CheckScope, CollisionError, CollisionPair, CollisionParams, EnvObject, Environment, ObjectShape, RobotCollisionModel, TableBox};
-use super::kinematics::{Chain, IkOutcome, IkParams, IkSolver, KinematicsError};
+use super::collision::{AllowedContacts, BodyRef, CheckScope, PosedBodies, CollisionError, CollisionPair, CollisionParams, EnvObject, Environment, ObjectShape, RobotCollisionModel, TableBox};
+use super::kinematics::{Chain, IkOutcome, IkParams, IkSolver, KinematicsError, SphericalArm};
 use super::robot_model::{LinkId, RobotModel, RobotModelError};
-use super::robot_oracle::{Contact, Obstacle, ObstacleScene, PreparedScene, RobotOracle};
+use super::robot_oracle::{Contact, Obstacle, ObstacleScene, PreparedConfig, PreparedScene, RobotOracle};
 use super::robot_spec::RobotSpec;
 use super::world::{Object, Shape, Table};
 
@@ -59,6 +59,10 @@ pub struct UrdfRobot {
     environment_scope: CheckScope,
     /// Per arm: the checks of that arm moving alone from rest, split into moving and fixed links.
     motions: [ArmMotion; 2],
+    /// Per arm: the S-R-S geometry of its chain with the torso at rest (none for other arms).
+    spherical: [Option<SphericalArm>; 2],
+    /// The collision bodies posed at rest: a query that moves one arm re-poses that arm's.
+    rest_posed: PosedBodies,
 }
 
 /// A necessary condition for IK, checked before the solver runs: the tip can be no farther
@@ -149,7 +153,24 @@ impl UrdfRobot {
         let rest_poses = model.link_poses(&rest);
         let environment_scope = collision.environment_scope();
         let motions = [Arm::Right, Arm::Left].map(|arm| ArmMotion::new(&model, &collision, chains[slot(arm)].variables(), &rest_poses));
-        Ok(Self { model, chains, preferred, hand_links, ik: IkSolver::new(ik), collision, rest, rest_poses, names, reach, environment_scope, motions })
+        let spherical = [Arm::Right, Arm::Left].map(|arm| SphericalArm::of(&chains[slot(arm)], &rest));
+        let rest_posed = collision.posed_bodies(&rest_poses);
+        Ok(Self {
+            model,
+            chains,
+            preferred,
+            hand_links,
+            ik: IkSolver::new(ik),
+            collision,
+            rest,
+            rest_poses,
+            names,
+            reach,
+            environment_scope,
+            motions,
+            spherical,
+            rest_posed,
+        })
     }
 
     /// The robot model.
@@ -210,14 +231,28 @@ impl RobotOracle for UrdfRobot {
         if seed.len() != self.model.variables.len() {
             return None;
         }
+        let chain = &self.chains[slot(arm)];
+        // What is known of the robot at rest holds while every variable outside the chain is
+        // at rest (bit for bit).
+        let at_rest = self.motions[slot(arm)].moves_alone(seed, &self.rest);
         if let Some(bound) = &self.reach[slot(arm)] {
-            let pivot = self.model.link_pose(seed, bound.pivot_parent) * bound.pivot_origin;
+            let pivot = if at_rest { self.rest_poses[bound.pivot_parent] } else { self.model.link_pose(seed, bound.pivot_parent) };
+            let pivot = pivot * bound.pivot_origin;
             if (tcp.translation.vector - pivot.translation.vector).norm() > bound.length + 1e-9 {
                 return None;
             }
         }
+        let geometry = self.spherical[slot(arm)].as_ref().filter(|_| at_rest);
+        if let Some(g) = geometry {
+            // A second necessary condition, as the reach bound: no elbow angle gives the
+            // wrist centre its distance from the shoulder. The solver would try its seed,
+            // then sweep, to find the same.
+            if self.ik.params().free_joint_samples > 0 && !g.reaches_wrist(tcp) {
+                return None;
+            }
+        }
         let mut rng = ChaCha8Rng::seed_from_u64(question_seed(arm, tcp, seed));
-        match self.ik.solve(&self.chains[slot(arm)], tcp, seed, Some(&self.preferred[slot(arm)]), &mut rng) {
+        match self.ik.solve_with(chain, geometry, tcp, seed, Some(&self.preferred[slot(arm)]), &mut rng) {
             Ok(IkOutcome::Solved(s)) => Some(s.q),
             Ok(IkOutcome::NotReachable(_)) | Err(_) => None,
         }
@@ -252,16 +287,29 @@ impl RobotOracle for UrdfRobot {
     }
 
     fn collisions_in(&self, q: &[f64], scene: &PreparedScene, margin: f64, allow: Option<(Arm, &str)>) -> Vec<Contact> {
+        self.collisions_in_except(q, scene, margin, allow, &[])
+    }
+
+    fn collisions_in_except(&self, q: &[f64], scene: &PreparedScene, margin: f64, allow: Option<(Arm, &str)>, known: &[usize]) -> Vec<Contact> {
+        self.collisions_prepared_except(&PreparedConfig::plain(q.to_vec()), scene, margin, allow, known)
+    }
+
+    fn collisions_prepared_except(&self, config: &PreparedConfig, scene: &PreparedScene, margin: f64, allow: Option<(Arm, &str)>, known: &[usize]) -> Vec<Contact> {
+        let q = &config.q;
         let env = &*Self::environment_of(scene);
-        let allowed = self.allowed_hand_touch(env, allow);
+        let mut allowed = self.allowed_hand_touch(env, allow);
+        // Objects are the environment's first bodies, in the scene's order.
+        for &j in known.iter().filter(|&&j| env.is_object(j)) {
+            allowed.allow_body(j);
+        }
         let Some((a, motion)) = self.moving_arm(q, margin) else {
             let pairs = self.collision.collisions(&self.link_poses(q), env, margin, &allowed);
             return self.contacts_of(pairs, env);
         };
-        let mut pairs = self.collision.collisions_in(&motion.moving, &self.link_poses(q), env, margin, &allowed);
+        let mut pairs = self.collision.collisions_posed(&motion.moving, &self.posed_of(config, a, motion), env, margin, &allowed);
         // The memo holds every contact of the fixed links; `allow` is applied to it here.
         let fixed = scene.fixed_links.contacts(a, margin, || {
-            self.collision.collisions_in(&motion.fixed_env, &self.rest_poses, env, margin, &AllowedContacts::none())
+            self.collision.collisions_posed(&motion.fixed_env, &self.rest_posed, env, margin, &AllowedContacts::none())
         });
         pairs.extend(fixed);
         let mut contacts = self.contacts_of(pairs, env);
@@ -272,13 +320,18 @@ impl RobotOracle for UrdfRobot {
     }
 
     fn touches_scene(&self, q: &[f64], scene: &PreparedScene, margin: f64) -> bool {
+        self.touches_scene_prepared(&PreparedConfig::plain(q.to_vec()), scene, margin)
+    }
+
+    fn touches_scene_prepared(&self, config: &PreparedConfig, scene: &PreparedScene, margin: f64) -> bool {
+        let q = &config.q;
         let env = &*Self::environment_of(scene);
         let none = AllowedContacts::none();
         let Some((a, motion)) = self.moving_arm(q, margin) else {
             return !self.collision.is_free_in(&self.environment_scope, &self.link_poses(q), env, margin, &none);
         };
-        scene.fixed_links.touching(a, margin, || !self.collision.is_free_in(&motion.fixed_env, &self.rest_poses, env, margin, &none))
-            || !self.collision.is_free_in(&motion.moving_env, &self.link_poses(q), env, margin, &none)
+        scene.fixed_links.touching(a, margin, || !self.collision.is_free_posed(&motion.fixed_env, &self.rest_posed, env, margin, &none))
+            || !self.collision.is_free_posed(&motion.moving_env, &self.posed_of(config, a, motion), env, margin, &none)
     }
 
     fn is_free_in(&self, q: &[f64], scene: &PreparedScene, margin: f64, allow: Option<(Arm, &str)>) -> bool {
@@ -294,6 +347,22 @@ impl UrdfRobot {
             return None;
         }
         self.motions.iter().enumerate().find(|(_, m)| m.covers_margin(margin) && m.moves_alone(q, &self.rest))
+    }
+
+    /// The bodies posed at `config`, which moves arm `a` (`motion`) alone: posed once per
+    /// prepared configuration.
+    fn posed_of<'c>(&self, config: &'c PreparedConfig, a: usize, motion: &ArmMotion) -> std::borrow::Cow<'c, PosedBodies> {
+        match config.posed.get_or_init(|| Some((a, self.posed_moving(motion, &config.q)))) {
+            Some((arm, posed)) if *arm == a => std::borrow::Cow::Borrowed(posed),
+            _ => std::borrow::Cow::Owned(self.posed_moving(motion, &config.q)),
+        }
+    }
+
+    /// The bodies posed at `q`, which moves `motion`'s arm alone: the rest posture's, with
+    /// the arm's links recomputed (the same poses as from every link, bit for bit).
+    fn posed_moving(&self, motion: &ArmMotion, q: &[f64]) -> PosedBodies {
+        let poses = self.model.link_poses_moving(q, &self.rest_poses, &motion.joints);
+        self.collision.reposed(&self.rest_posed, &poses, &motion.moved_links)
     }
 
     fn collisions_with(&self, q: &[f64], env: &Environment, margin: f64) -> Vec<Contact> {

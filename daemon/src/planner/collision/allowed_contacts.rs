@@ -9,6 +9,8 @@ use crate::planner::robot_model::LinkId;
 pub struct AllowedContacts {
     link_env: Vec<(LinkId, EnvBodyId)>,
     link_link: Vec<(LinkId, LinkId)>,
+    /// Bodies every link may touch.
+    bodies: Vec<EnvBodyId>,
 }
 
 impl AllowedContacts {
@@ -34,6 +36,15 @@ impl AllowedContacts {
         self
     }
 
+    /// Allows every link to touch environment body `body` (a body whose contacts the caller
+    /// already knows).
+    pub fn allow_body(&mut self, body: EnvBodyId) -> &mut Self {
+        if !self.bodies.contains(&body) {
+            self.bodies.push(body);
+        }
+        self
+    }
+
     /// Allows links `a` and `b` to touch each other.
     pub fn allow_links(&mut self, a: LinkId, b: LinkId) -> &mut Self {
         let pair = (a.min(b), a.max(b));
@@ -46,7 +57,7 @@ impl AllowedContacts {
     /// Whether link `link` may touch environment body `body` in this query.
     #[inline]
     pub fn allows_env(&self, link: LinkId, body: EnvBodyId) -> bool {
-        self.link_env.iter().any(|&p| p == (link, body))
+        self.bodies.contains(&body) || self.link_env.iter().any(|&p| p == (link, body))
     }
 
     /// Whether links `a` and `b` may touch in this query.
@@ -58,6 +69,6 @@ impl AllowedContacts {
 
     /// Whether nothing extra is allowed.
     pub fn is_empty(&self) -> bool {
-        self.link_env.is_empty() && self.link_link.is_empty()
+        self.link_env.is_empty() && self.link_link.is_empty() && self.bodies.is_empty()
     }
 }

@@ -45,20 +45,15 @@ pub struct RobotBodies {
 }
 
 /// The robot's bodies posed by one configuration.
-#[derive(Debug, Clone, Default)]
+#[derive(Debug, Clone, Default, PartialEq)]
 pub struct PosedBodies {
     /// World pose of every body's shape.
     pub poses: Vec<Isometry3<f64>>,
     /// World bounding sphere of every body.
     pub spheres: Vec<BoundingSphere>,
-    /// World AABB of every body, computed when a sphere test first fails to separate it.
-    pub aabbs: Vec<Option<Aabb>>,
-}
-
-impl PosedBodies {
-    fn aabb(&mut self, bodies: &[RobotBody], i: usize) -> &Aabb {
-        self.aabbs[i].get_or_insert_with(|| aabb_of(&bodies[i].shape, &self.poses[i]))
-    }
+    /// World AABB of every body. Computed with the poses (a few dozen operations per body), so
+    /// that posed bodies can be shared by many queries without being changed.
+    pub aabbs: Vec<Aabb>,
 }
 
 /// The distance between two shapes that overlap or touch: parry reports 0.
@@ -101,11 +96,25 @@ impl RobotBodies {
         out.aabbs.clear();
         out.poses.reserve(self.bodies.len());
         out.spheres.reserve(self.bodies.len());
-        out.aabbs.resize(self.bodies.len(), None);
+        out.aabbs.reserve(self.bodies.len());
         for b in &self.bodies {
             let pose = link_poses[b.link] * b.local;
             out.spheres.push(BoundingSphere { center: pose * b.sphere_center, radius: b.sphere_radius });
+            out.aabbs.push(aabb_of(&b.shape, &pose));
             out.poses.push(pose);
+        }
+    }
+
+    /// Re-poses, in `out` (the bodies posed at some configuration), the bodies of the links
+    /// marked in `moved` from `link_poses`; the other bodies keep their poses and boxes.
+    pub fn repose(&self, link_poses: &[Isometry3<f64>], moved: &[bool], out: &mut PosedBodies) {
+        for (i, b) in self.bodies.iter().enumerate() {
+            if moved[b.link] {
+                let pose = link_poses[b.link] * b.local;
+                out.spheres[i] = BoundingSphere { center: pose * b.sphere_center, radius: b.sphere_radius };
+                out.poses[i] = pose;
+                out.aabbs[i] = aabb_of(&b.shape, &pose);
+            }
         }
     }
 
@@ -113,15 +122,14 @@ impl RobotBodies {
     /// `None` when the pair keeps the margin. Bounding spheres, then AABBs, prove most pairs
     /// free before the narrow phase. `first_hit` stops at the first body pair found
     /// within the margin instead of looking for the smallest distance.
-    pub fn slot_pair_within(&self, posed: &mut PosedBodies, a: usize, b: usize, margin: f64, first_hit: bool) -> Option<f64> {
+    pub fn slot_pair_within(&self, posed: &PosedBodies, a: usize, b: usize, margin: f64, first_hit: bool) -> Option<f64> {
         let mut best: Option<f64> = None;
         for i in self.slot_bodies[a].clone() {
             for j in self.slot_bodies[b].clone() {
                 if sphere_sphere_gap(&posed.spheres[i], &posed.spheres[j]) >= margin {
                     continue;
                 }
-                let box_i = *posed.aabb(&self.bodies, i);
-                if aabb_aabb_gap(&box_i, posed.aabb(&self.bodies, j)) >= margin {
+                if aabb_aabb_gap(&posed.aabbs[i], &posed.aabbs[j]) >= margin {
                     continue;
                 }
                 let d = within(&posed.poses[i], &self.bodies[i].shape, &posed.poses[j], &self.bodies[j].shape, margin);
@@ -143,13 +151,13 @@ impl RobotBodies {
     }
 
     /// The distance of a slot to an environment body when it is below `margin`.
-    pub fn slot_env_within(&self, posed: &mut PosedBodies, a: usize, env: &EnvBody, margin: f64, first_hit: bool) -> Option<f64> {
+    pub fn slot_env_within(&self, posed: &PosedBodies, a: usize, env: &EnvBody, margin: f64, first_hit: bool) -> Option<f64> {
         let mut best: Option<f64> = None;
         for i in self.slot_bodies[a].clone() {
             if sphere_aabb_gap(&posed.spheres[i], &env.aabb) >= margin {
                 continue;
             }
-            if aabb_aabb_gap(posed.aabb(&self.bodies, i), &env.aabb) >= margin {
+            if aabb_aabb_gap(&posed.aabbs[i], &env.aabb) >= margin {
                 continue;
             }
             if let Some(d) = within(&posed.poses[i], &self.bodies[i].shape, &env.pose, &env.shape, margin) {

@@ -269,6 +269,60 @@ impl RobotCollisionModel {
         CollisionPair { a: BodyRef::Link(a), b, a_name: self.link_names[a].clone(), b_name, distance }
     }
 
+    /// The bodies posed by the link poses of one configuration, for the `_posed` queries.
+    pub fn posed_bodies(&self, link_poses: &[Isometry3<f64>]) -> PosedBodies {
+        self.check_link_poses(link_poses);
+        let mut posed = PosedBodies::default();
+        self.bodies.pose(link_poses, &mut posed);
+        posed
+    }
+
+    /// `base` (bodies posed at some configuration) with the bodies of the links marked in
+    /// `moved` posed by `link_poses`: a query that moves a few links from a known posture
+    /// poses those links' bodies only. Equal to [`Self::posed_bodies`]`(link_poses)` when
+    /// the unmarked links have the same poses in both.
+    pub fn reposed(&self, base: &PosedBodies, link_poses: &[Isometry3<f64>], moved: &[bool]) -> PosedBodies {
+        self.check_link_poses(link_poses);
+        let mut posed = base.clone();
+        self.bodies.repose(link_poses, moved, &mut posed);
+        posed
+    }
+
+    /// [`Self::collisions_in`] with the bodies already posed.
+    pub fn collisions_posed(
+        &self,
+        scope: &CheckScope,
+        posed: &PosedBodies,
+        env: &Environment,
+        margin: f64,
+        allowed: &AllowedContacts,
+    ) -> Vec<CollisionPair> {
+        let mut out = Vec::new();
+        self.visit_posed(scope, posed, env, margin, allowed, Pass::AllHits, |a, b, d| {
+            out.push(self.pair(env, a, b, d));
+        });
+        out
+    }
+
+    /// [`Self::is_free_in`] with the bodies already posed.
+    pub fn is_free_posed(&self, scope: &CheckScope, posed: &PosedBodies, env: &Environment, margin: f64, allowed: &AllowedContacts) -> bool {
+        let mut free = true;
+        self.visit_posed(scope, posed, env, margin, allowed, Pass::FirstHit, |_, _, _| {
+            free = false;
+        });
+        free
+    }
+
+    fn check_link_poses(&self, link_poses: &[Isometry3<f64>]) {
+        assert_eq!(
+            link_poses.len(),
+            self.link_names.len(),
+            "link poses: expected one per link ({}), got {}",
+            self.link_names.len(),
+            link_poses.len()
+        );
+    }
+
     /// Walks the pairs of `scope`, calling `hit(link, other, distance)` for each pair within
     /// `margin` (every pair for `AllDistances`); stops after the first for `FirstHit`.
     #[allow(clippy::too_many_arguments)]
@@ -280,33 +334,40 @@ impl RobotCollisionModel {
         margin: f64,
         allowed: &AllowedContacts,
         pass: Pass,
+        hit: impl FnMut(LinkId, BodyRef, f64),
+    ) {
+        // Three small vectors per query; keeping them outside would make the model `!Sync`.
+        let posed = self.posed_bodies(link_poses);
+        self.visit_posed(scope, &posed, env, margin, allowed, pass, hit);
+    }
+
+    /// [`Self::visit`] with the bodies posed.
+    #[allow(clippy::too_many_arguments)]
+    fn visit_posed(
+        &self,
+        scope: &CheckScope,
+        posed: &PosedBodies,
+        env: &Environment,
+        margin: f64,
+        allowed: &AllowedContacts,
+        pass: Pass,
         mut hit: impl FnMut(LinkId, BodyRef, f64),
     ) {
-        assert_eq!(
-            link_poses.len(),
-            self.link_names.len(),
-            "link poses: expected one per link ({}), got {}",
-            self.link_names.len(),
-            link_poses.len()
-        );
-        // Two small vectors per query; keeping them outside would make the model `!Sync`.
-        let mut posed = PosedBodies::default();
-        self.bodies.pose(link_poses, &mut posed);
         let first = pass == Pass::FirstHit;
         for &slot in &scope.env_slots {
             let link = self.bodies.slot_links[slot];
             // Links clear of the box around all objects (most of the robot, most of the time)
             // skip the objects one by one.
             let near_objects = pass == Pass::AllDistances
-                || env.objects_aabb().is_some_and(|b| self.bodies.slot_near_box(&posed, slot, b, margin));
+                || env.objects_aabb().is_some_and(|b| self.bodies.slot_near_box(posed, slot, b, margin));
             for (e, body) in env.bodies.iter().enumerate() {
                 if allowed.allows_env(link, e) || (!near_objects && env.is_object(e)) {
                     continue;
                 }
                 let d = if pass == Pass::AllDistances {
-                    Some(self.bodies.slot_env_distance(&posed, slot, body))
+                    Some(self.bodies.slot_env_distance(posed, slot, body))
                 } else {
-                    self.bodies.slot_env_within(&mut posed, slot, body, margin, first)
+                    self.bodies.slot_env_within(posed, slot, body, margin, first)
                 };
                 if let Some(d) = d {
                     hit(link, BodyRef::Env(e), d);
@@ -322,9 +383,9 @@ impl RobotCollisionModel {
                 continue;
             }
             let d = if pass == Pass::AllDistances {
-                Some(self.bodies.slot_pair_distance(&posed, sa, sb))
+                Some(self.bodies.slot_pair_distance(posed, sa, sb))
             } else {
-                self.bodies.slot_pair_within(&mut posed, sa, sb, margin, first)
+                self.bodies.slot_pair_within(posed, sa, sb, margin, first)
             };
             if let Some(d) = d {
                 hit(a, BodyRef::Link(b), d);

@@ -11,7 +11,8 @@
 //! to the joint limits and each step is capped at `max_step`. A trial that lowers |e_w| is
 //! kept and lambda shrinks; otherwise lambda grows, and past `max_damping` the attempt stops.
 //! The first attempt starts at the seed. For an S-R-S arm the later ones start at the
-//! closed-form solutions and near misses of [`SphericalArm`], nearest the seed first, and
+//! closed-form solutions and near misses of [`SphericalArm`] (these with a budget of 8 steps),
+//! nearest the seed first, and
 //! when those are spent (or there are none) the pose is reported unreachable. For other
 //! chains later attempts start at configurations drawn uniformly within the limits from the
 //! caller's RNG, up to `max_restarts`. The result is a pure function of (chain, target, seed,
@@ -131,14 +132,30 @@ impl IkSolver {
         preferred: Option<&[f64]>,
         rng: &mut R,
     ) -> Result<IkOutcome, KinematicsError> {
+        self.solve_with(chain, None, target, seed_full, preferred, rng)
+    }
+
+    /// [`IkSolver::solve`] with the chain's S-R-S geometry given: `SphericalArm::of(chain,
+    /// seed_full)`, which a caller asking many questions with the same locked variables
+    /// builds once. `None` builds it when the sweep is first needed.
+    pub fn solve_with<R: Rng + ?Sized>(
+        &self,
+        chain: &Chain,
+        geometry: Option<&SphericalArm>,
+        target: &Isometry3<f64>,
+        seed_full: &[f64],
+        preferred: Option<&[f64]>,
+        rng: &mut R,
+    ) -> Result<IkOutcome, KinematicsError> {
         chain.check_configuration(seed_full)?;
         if let Some(p) = preferred {
             chain.check_configuration(p)?;
         }
         let n = chain.variables().len();
+        let scratch = chain.scratch_at(seed_full);
         let mut work = Work {
-            scratch: chain.scratch_at(seed_full),
-            trial_scratch: chain.scratch_at(seed_full),
+            trial_scratch: scratch.clone(),
+            scratch,
             q: seed_full.to_vec(),
             trial: seed_full.to_vec(),
             dq: vec![0.0; n],
@@ -158,20 +175,23 @@ impl IkSolver {
         // sweep covers the arm's whole self-motion, so random restarts would only search it
         // again; a pose it does not reach at all is unreachable); otherwise from random
         // configurations, up to `max_restarts`.
-        let mut sweep: Option<std::vec::IntoIter<[f64; 7]>> = None;
+        let mut sweep: Option<std::vec::IntoIter<([f64; 7], bool)>> = None;
+        // Steps for the attempt about to run.
+        let mut budget = self.params.max_iterations;
         let mut random_restarts = 0;
         let mut attempt = 0;
         loop {
             if attempt == 1 {
-                sweep = self.sweep_starts(chain, target, &seed);
+                sweep = self.sweep_starts(chain, geometry, target, &seed);
             }
             if attempt > 0 {
                 match &mut sweep {
                     Some(starts) => {
-                        let Some(start) = starts.next() else { break };
+                        let Some((start, near_miss)) = starts.next() else { break };
                         for (c, &v) in chain.variables().iter().enumerate() {
                             work.q[v] = start[c].clamp(lower[c], upper[c]);
                         }
+                        budget = if near_miss { self.params.max_iterations.min(NEAR_MISS_STEPS) } else { self.params.max_iterations };
                     }
                     None => {
                         if random_restarts == self.params.max_restarts {
@@ -185,10 +205,9 @@ impl IkSolver {
                     }
                 }
             }
-            let (cost, converged, used) = self.attempt(chain, target, preferred, &mut work);
+            let (cost, converged, used, (dp, dr)) = self.attempt(chain, target, preferred, budget, &mut work);
             iterations += used;
             if converged {
-                let (dp, dr) = pose_error(&chain.tip_pose(&work.q), target);
                 return Ok(IkOutcome::Solved(IkSolution {
                     q: work.q,
                     position_error: dp.norm(),
@@ -216,18 +235,25 @@ impl IkSolver {
     /// The closed-form starts for `target` when `chain` is an S-R-S arm (solutions nearest
     /// `seed` first, then near misses; empty when the pose is out of reach), none for other
     /// chains or with the sweep turned off.
-    fn sweep_starts(&self, chain: &Chain, target: &Isometry3<f64>, seed: &[f64]) -> Option<std::vec::IntoIter<[f64; 7]>> {
+    fn sweep_starts(&self, chain: &Chain, geometry: Option<&SphericalArm>, target: &Isometry3<f64>, seed: &[f64]) -> Option<std::vec::IntoIter<([f64; 7], bool)>> {
         if self.params.free_joint_samples == 0 {
             return None;
         }
-        let arm = SphericalArm::of(chain, seed)?;
+        let built;
+        let arm = match geometry {
+            Some(g) => g,
+            None => {
+                built = SphericalArm::of(chain, seed)?;
+                &built
+            }
+        };
         let mut near = [0.0; 7];
         for (c, &v) in chain.variables().iter().enumerate() {
             near[c] = seed[v];
         }
         let sweep = arm.solutions(target, &near, self.params.free_joint_samples);
-        let mut starts = sweep.solutions;
-        starts.extend(sweep.near_misses);
+        let mut starts: Vec<([f64; 7], bool)> = sweep.solutions.into_iter().map(|q| (q, false)).collect();
+        starts.extend(sweep.near_misses.into_iter().map(|q| (q, true)));
         Some(starts.into_iter())
     }
 
@@ -240,8 +266,16 @@ impl IkSolver {
         Vector6::new(dp.x, dp.y, dp.z, w * dr.x, w * dr.y, w * dr.z)
     }
 
-    /// One LM descent from `work.q`; returns (final weighted cost, converged, steps used).
-    fn attempt(&self, chain: &Chain, target: &Isometry3<f64>, preferred: Option<&[f64]>, work: &mut Work) -> (f64, bool, usize) {
+    /// One LM descent from `work.q` of at most `steps` steps; returns (final weighted cost,
+    /// converged, steps used, pose error of the final `work.q`).
+    fn attempt(
+        &self,
+        chain: &Chain,
+        target: &Isometry3<f64>,
+        preferred: Option<&[f64]>,
+        steps: usize,
+        work: &mut Work,
+    ) -> (f64, bool, usize, (Vector3<f64>, Vector3<f64>)) {
         let p = &self.params;
         let vars = chain.variables();
         let (lower, upper) = (chain.lower_limits(), chain.upper_limits());
@@ -252,9 +286,9 @@ impl IkSolver {
         let mut e = self.weighted(&dp, &dr);
         let mut cost = e.norm_squared();
         let mut use_null = preferred.is_some() && p.null_space_gain > 0.0;
-        for step in 0..p.max_iterations {
+        for step in 0..steps {
             if self.converged(&dp, &dr) {
-                return (cost, true, step);
+                return (cost, true, step, (dp, dr));
             }
             // A = J_w J_w^T + lambda^2 I, with J_w the Jacobian with its angular rows weighted.
             let cols = &work.scratch.columns;
@@ -264,7 +298,7 @@ impl IkSolver {
                 a.ger(1.0, &cw, &cw, 1.0);
             }
             let Some(chol) = a.cholesky() else {
-                return (cost, false, step);
+                return (cost, false, step, (dp, dr));
             };
             let y = chol.solve(&e);
             for (k, c) in cols.iter().enumerate() {
@@ -304,13 +338,19 @@ impl IkSolver {
                 lambda *= 4.0;
                 use_null = false;
                 if lambda > p.max_damping {
-                    return (cost, false, step + 1);
+                    return (cost, false, step + 1, (dp, dr));
                 }
             }
         }
-        (cost, self.converged(&dp, &dr), p.max_iterations)
+        (cost, self.converged(&dp, &dr), steps, (dp, dr))
     }
 }
+
+/// Steps at most for an attempt from a near miss of the sweep. A near miss reaches the pose
+/// exactly with a joint up to 0.15 rad past a limit; when the pose is reachable between two
+/// samples of joint 3, the clamped start is within a degree of a solution and converges in a
+/// few steps, and when it is not, the full budget is spent for nothing.
+const NEAR_MISS_STEPS: usize = 8;
 
 /// The range random restarts draw a variable from: its limits, or [-pi, pi] where unlimited.
 fn sample_range(lower: f64, upper: f64) -> (f64, f64) {

@@ -243,6 +243,14 @@ impl SphericalArm {
         Some(Self { axes, shoulder, wrist, home: chain.tip_pose(&zero), lower, upper })
     }
 
+    /// Whether some elbow angle (within its limits plus the near-miss slack) puts the wrist
+    /// centre at the distance from the shoulder that `target` needs: a necessary condition
+    /// for any solution, a few dozen operations where a failed solve costs a sweep.
+    pub fn reaches_wrist(&self, target: &Isometry3<f64>) -> bool {
+        let wrist_target = ((target * self.home.inverse()) * Point3::from(self.wrist)).coords;
+        !self.elbows(&wrist_target, 0.0).is_empty()
+    }
+
     /// Solutions for the tip pose `target`, from the samples of q3 nearest `near[2]`
     /// outwards: all branches of the first sample of q3 that has any within limits, nearest
     /// `near` first; or, when no sample has one, the near misses of the whole sweep.
@@ -307,9 +315,11 @@ impl SphericalArm {
         let wrist = r3 * (elbow.wrist - a3.point) + a3.point;
         let (mids, count) = intermediate_points(a1, a2, &self.shoulder, &wrist, wrist_target);
         for mid in &mids[..count] {
-            let q2 = rotation_angle(a2, &wrist, mid).unwrap_or(near[1]);
-            let q1 = rotation_angle(a1, mid, wrist_target).unwrap_or(near[0]);
-            let (Some((q1, e1)), Some((q2, e2))) = (limit(0, q1), limit(1, q2)) else {
+            // q2 first: its range is the narrower, and a branch it rules out needs no q1.
+            let Some((q2, e2)) = limit(1, rotation_angle(a2, &wrist, mid).unwrap_or(near[1])) else {
+                continue;
+            };
+            let Some((q1, e1)) = limit(0, rotation_angle(a1, mid, wrist_target).unwrap_or(near[0])) else {
                 continue;
             };
             // The rotation left for the wrist, about W* = its rotation about W at home.
