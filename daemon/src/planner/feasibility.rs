@@ -34,6 +34,10 @@ pub(crate) type HashMap<K, V> = std::collections::HashMap<K, V, BuildHasherDefau
 /// A point of the placement lattice: footprint centre (grid * a, grid * b).
 pub type Spot = (i64, i64);
 
+/// A spot of an object's placement scan: the spot, its footprint centre, and rule 2
+/// (sparing the target) once decided.
+pub(crate) type SpotCandidate = (Spot, nalgebra::Vector2<f64>, Option<bool>);
+
 /// Where an object is in a state.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum Whereabouts {
@@ -184,8 +188,30 @@ pub struct Evaluator<'a> {
     moved_blocks_sector: HashMap<(usize, Arm, usize, usize, Spot), bool>,
     pub(crate) place_checks: HashMap<(usize, Arm, usize, Spot), super::placement::PlaceCheck>,
     pub(crate) moved_blocks_place: HashMap<(usize, Arm, usize, Spot, usize, Spot), bool>,
-    /// Per (target, object): the table's spots nearest first, each with rule 2 once decided.
-    pub(crate) spot_orders: HashMap<(usize, usize), Vec<(Spot, Option<bool>)>>,
+    /// Per (target, object): the table's spots nearest first.
+    pub(crate) spot_orders: HashMap<(usize, usize), Vec<SpotCandidate>>,
+}
+
+/// `f64::round` (half away from zero), bit for bit, for |x| < 2^62, without its library
+/// call (the lattice asks for it once per spot and object scanned): the truncation by a cast
+/// and the fraction it leaves are exact.
+fn round_half_away(x: f64) -> f64 {
+    // Out of line, or the optimiser makes the library call anyway.
+    #[cold]
+    #[inline(never)]
+    fn library_round(x: f64) -> f64 {
+        x.round()
+    }
+    if x.is_nan() || x.abs() >= 4.6e18 {
+        return library_round(x);
+    }
+    let t = x as i64 as f64;
+    if (x - t).abs() >= 0.5 {
+        t + x.signum()
+    } else {
+        // The cast loses the sign of a zero.
+        t.copysign(x)
+    }
 }
 
 fn arm_slot(arm: Arm) -> usize {
@@ -233,7 +259,7 @@ impl<'a> Evaluator<'a> {
     pub fn spot_centre(&self, spot: Spot) -> nalgebra::Vector2<f64> {
         let g = self.params.placement_grid;
         // Rounded to the nanometre so that 7 * 0.05 reads 0.35.
-        let round = |v: f64| (v * 1e9).round() / 1e9;
+        let round = |v: f64| round_half_away(v * 1e9) / 1e9;
         nalgebra::Vector2::new(round(spot.0 as f64 * g), round(spot.1 as f64 * g))
     }
 
@@ -460,5 +486,22 @@ impl Evaluator<'_> {
     pub fn sector_blocked_by_objects_only(&mut self, k: usize, arm: Arm, sector: usize) -> bool {
         let check = self.sector_check(k, arm, sector);
         check.configs.is_some() && !check.summary.always_blocked && !check.summary.blockers.is_empty()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::round_half_away;
+
+    #[test]
+    fn round_half_away_is_f64_round() {
+        let mut x = -3.0e6;
+        for v in [0.5, -0.5, 1.5, -2.5, 0.49999999999999994, -0.49999999999999994, 4.5e15 + 0.5, 0.0, -0.0, 1e300, f64::NAN] {
+            assert_eq!(round_half_away(v).to_bits(), v.round().to_bits(), "{v}");
+        }
+        while x < 3.0e6 {
+            assert_eq!(round_half_away(x).to_bits(), x.round().to_bits(), "{x}");
+            x += 0.123_456_789;
+        }
     }
 }

@@ -57,7 +57,14 @@ impl ObjectFrame {
 /// Wraps an angle to (-pi, pi].
 pub fn wrap_angle(angle: f64) -> f64 {
     use std::f64::consts::PI;
-    let mut a = angle % (2.0 * PI);
+    // fmod returns its argument unchanged below one turn; skipping the library call there
+    // (the common case) gives the same bits. Out of line, or the optimiser calls it anyway.
+    #[cold]
+    #[inline(never)]
+    fn remainder(angle: f64) -> f64 {
+        angle % (2.0 * PI)
+    }
+    let mut a = if angle.abs() < 2.0 * PI { angle } else { remainder(angle) };
     if a <= -PI {
         a += 2.0 * PI;
     } else if a > PI {

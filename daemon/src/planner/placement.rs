@@ -66,12 +66,13 @@ impl Evaluator<'_> {
             }
         }
         spots.sort();
-        self.spot_orders.insert((target, k), spots.into_iter().map(|(_, a, b)| ((a, b), None)).collect());
+        let order = spots.into_iter().map(|(_, a, b)| ((a, b), self.spot_centre((a, b)), None)).collect();
+        self.spot_orders.insert((target, k), order);
     }
 
-    /// Rule 1: clearance from every other present object in `state`.
-    fn spot_is_clear(&self, state: &State, k: usize, spot: Spot) -> bool {
-        let c = self.spot_centre(spot);
+    /// Rule 1: clearance from every other present object in `state`, for `k` at `spot`
+    /// (whose footprint centre is `c`).
+    fn spot_is_clear(&self, state: &State, k: usize, c: nalgebra::Vector2<f64>) -> bool {
         let r = self.footprints[k].radius;
         (0..state.whereabouts.len()).filter(|&j| j != k).all(|j| match self.footprint_in(state, j) {
             None => true,
@@ -171,9 +172,9 @@ impl Evaluator<'_> {
         // Borrow the order out of the cache for the scan (no copy), and put it back after.
         let mut order = self.spot_orders.remove(&(target, k)).expect("just computed");
         let mut found = None;
-        for (spot, spares_target) in &mut order {
+        for (spot, centre, spares_target) in &mut order {
             let spot = *spot;
-            if !self.spot_is_clear(state, k, spot) {
+            if !self.spot_is_clear(state, k, *centre) {
                 continue;
             }
             if !*spares_target.get_or_insert_with(|| self.spot_spares_target(target, k, spot)) {

@@ -57,14 +57,14 @@ impl AllowedContacts {
     /// Whether link `link` may touch environment body `body` in this query.
     #[inline]
     pub fn allows_env(&self, link: LinkId, body: EnvBodyId) -> bool {
-        self.bodies.contains(&body) || self.link_env.iter().any(|&p| p == (link, body))
+        self.bodies.contains(&body) || self.link_env.contains(&(link, body))
     }
 
     /// Whether links `a` and `b` may touch in this query.
     #[inline]
     pub fn allows_links(&self, a: LinkId, b: LinkId) -> bool {
         let pair = (a.min(b), a.max(b));
-        self.link_link.iter().any(|&p| p == pair)
+        self.link_link.contains(&pair)
     }
 
     /// Whether nothing extra is allowed.

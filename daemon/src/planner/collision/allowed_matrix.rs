@@ -185,7 +185,7 @@ impl AllowedMatrix {
                 let q = random_configuration(model, rng);
                 bodies.pose(&model.link_poses(&q), &mut posed);
                 undecided.retain_mut(|(sa, sb, hit, free)| {
-                    if bodies.slot_pair_within(&mut posed, *sa, *sb, margin, true).is_some() {
+                    if bodies.slot_pair_within(&posed, *sa, *sb, margin, true).is_some() {
                         *hit = true;
                     } else {
                         *free = true;

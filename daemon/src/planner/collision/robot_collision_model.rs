@@ -216,11 +216,7 @@ impl RobotCollisionModel {
         margin: f64,
         allowed: &AllowedContacts,
     ) -> bool {
-        let mut free = true;
-        self.visit(scope, link_poses, env, margin, allowed, Pass::FirstHit, |_, _, _| {
-            free = false;
-        });
-        free
+        self.is_free_posed(scope, &self.posed_bodies(link_poses), env, margin, allowed)
     }
 
     /// Every pair within `margin` and its distance (diagnostics): objects and table first, in
@@ -244,11 +240,7 @@ impl RobotCollisionModel {
         margin: f64,
         allowed: &AllowedContacts,
     ) -> Vec<CollisionPair> {
-        let mut out = Vec::new();
-        self.visit(scope, link_poses, env, margin, allowed, Pass::AllHits, |a, b, d| {
-            out.push(self.pair(env, a, b, d));
-        });
-        out
+        self.collisions_posed(scope, &self.posed_bodies(link_poses), env, margin, allowed)
     }
 
     /// The exact distance of every pair of the full scope not in `allowed` (for cross-checks

@@ -168,6 +168,26 @@ const NEAR_MISSES_KEPT: usize = 4;
 fn fit(angle: f64, lower: f64, upper: f64, near: f64, slack: f64) -> Option<(f64, f64)> {
     use std::f64::consts::TAU;
     let excess = |a: f64| (lower - a).max(a - upper).max(0.0);
+    // Limits narrower than a turn (less the slack on both sides) admit at most one turn of
+    // `angle`: the one nearest their middle. With `near` within them that turn is also
+    // within one turn of `near`, so the search below would find it and no other.
+    if upper - lower + 2.0 * slack < TAU && (lower..=upper).contains(&near) {
+        // Rounded half away from zero by a cast (f64::round is a library call here); at a
+        // tie both turns are half a turn from the middle and neither fits.
+        let x = (0.5 * (lower + upper) - angle) / TAU;
+        let turn = (x + 0.5f64.copysign(x)) as i64 as f64;
+        let a = angle + turn * TAU;
+        let e = excess(a);
+        let e = if e < 1e-12 { 0.0 } else { e };
+        return (e <= slack).then(|| (if e == 0.0 { a.clamp(lower, upper) } else { a }, e));
+    }
+    fit_by_search(angle, lower, upper, near, slack)
+}
+
+/// [`fit`] by looking at the turns of `angle` around `near`.
+fn fit_by_search(angle: f64, lower: f64, upper: f64, near: f64, slack: f64) -> Option<(f64, f64)> {
+    use std::f64::consts::TAU;
+    let excess = |a: f64| (lower - a).max(a - upper).max(0.0);
     let mut best: Option<(f64, f64)> = None;
     // Shift to the representative nearest `near`, then look one turn either side (the
     // angles come from atan2 and acos, within a turn of 0, so only far `near`s shift).
@@ -182,6 +202,30 @@ fn fit(angle: f64, lower: f64, upper: f64, near: f64, slack: f64) -> Option<(f64
         }
     }
     best
+}
+
+/// The `n` ascending values `value(0..n)` ordered by distance from `near`, ties to the
+/// smaller value: a walk outwards from `near` (each side's distances grow monotonically),
+/// which is the order a sort by (distance, value) gives, without the sort.
+fn nearest_first(n: usize, value: impl Fn(usize) -> f64, near: f64) -> Vec<f64> {
+    let mut out = Vec::with_capacity(n);
+    // The first value at or above `near`: the right side starts there, the left below it.
+    let mut right = (0..n).find(|&i| value(i) >= near).unwrap_or(n);
+    let mut left = right;
+    while out.len() < n {
+        let take_left = match (left > 0, right < n) {
+            (true, true) => (near - value(left - 1)).abs() <= (value(right) - near).abs(),
+            (left_open, _) => left_open,
+        };
+        if take_left {
+            left -= 1;
+            out.push(value(left));
+        } else {
+            out.push(value(right));
+            right += 1;
+        }
+    }
+    out
 }
 
 /// What a sweep found for a pose.
@@ -264,12 +308,11 @@ impl SphericalArm {
         }
         // One turn covers every orientation of joint 3, also when it is continuous.
         let (lo, hi) = (self.lower[2].max(-std::f64::consts::PI), self.upper[2].min(std::f64::consts::PI));
-        let mut grid: Vec<f64> = if samples == 1 || hi <= lo {
+        let grid: Vec<f64> = if samples == 1 || hi <= lo {
             vec![near[2].clamp(lo, hi)]
         } else {
-            (0..samples).map(|i| lo + (hi - lo) * i as f64 / (samples - 1) as f64).collect()
+            nearest_first(samples, |i| lo + (hi - lo) * i as f64 / (samples - 1) as f64, near[2])
         };
-        grid.sort_by(|a, b| (a - near[2]).abs().total_cmp(&(b - near[2]).abs()).then(a.total_cmp(b)));
         let mut found: Vec<([f64; 7], f64)> = Vec::new();
         let mut near_misses: Vec<([f64; 7], f64)> = Vec::new();
         // Per elbow: the wrist centre after joint 4, and joint 4's rotation.
@@ -342,6 +385,39 @@ impl SphericalArm {
                 if let Some((q7, e7)) = limit(6, q7) {
                     out.push(([q1, q2, q3, q4, q5, q6, q7], e1 + e2 + e4 + e5 + e6 + e7));
                 }
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::nearest_first;
+
+    #[test]
+    fn fit_shortcut_answers_as_the_search() {
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(9);
+        for _ in 0..20_000 {
+            let lower = rng.gen_range(-3.1..0.5);
+            let upper = rng.gen_range(lower..3.1);
+            let near = rng.gen_range(lower..=upper);
+            let angle = rng.gen_range(-std::f64::consts::PI..std::f64::consts::PI);
+            let got = super::fit(angle, lower, upper, near, super::NEAR_MISS_SLACK);
+            let want = super::fit_by_search(angle, lower, upper, near, super::NEAR_MISS_SLACK);
+            assert_eq!(got.map(|(a, e)| (a.to_bits(), e.to_bits())), want.map(|(a, e)| (a.to_bits(), e.to_bits())), "angle {angle} in [{lower}, {upper}] near {near}");
+        }
+    }
+
+    #[test]
+    fn nearest_first_is_the_sort_by_distance_then_value() {
+        for n in [1usize, 2, 3, 10, 171] {
+            let value = |i: usize| -2.9 + 5.8 * i as f64 / (n.max(2) - 1) as f64;
+            for near in [-4.0, -2.9, -1.234, 0.0, 0.1, 2.9, 3.5, value(n / 2), 0.5 * (value(0) + value(1))] {
+                let mut sorted: Vec<f64> = (0..n).map(value).collect();
+                sorted.sort_by(|a, b| (a - near).abs().total_cmp(&(b - near).abs()).then(a.total_cmp(b)));
+                let walked = nearest_first(n, value, near);
+                assert_eq!(walked.iter().map(|v| v.to_bits()).collect::<Vec<_>>(), sorted.iter().map(|v| v.to_bits()).collect::<Vec<_>>(), "n {n}, near {near}");
             }
         }
     }
