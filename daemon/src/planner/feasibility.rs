@@ -182,6 +182,8 @@ pub struct Evaluator<'a> {
     pub(crate) rest: Vec<f64>,
     /// The perceived scene prepared for the robot's collision queries.
     perceived: PreparedScene,
+    /// The preference term of every sector (equation 3's first part).
+    preference: Vec<f64>,
     terms: Vec<Option<Vec<f64>>>,
     placed_terms: HashMap<(usize, usize, Spot, Arm), Vec<f64>>,
     sectors: HashMap<(usize, Arm, usize), SectorCheck>,
@@ -240,6 +242,7 @@ impl<'a> Evaluator<'a> {
             frames,
             rest,
             perceived,
+            preference: (0..params.sector_count()).map(|i| preference_term(params, params.phi(i))).collect(),
             terms: vec![None; n * n * 2],
             placed_terms: HashMap::default(),
             sectors: HashMap::default(),
@@ -286,7 +289,7 @@ impl<'a> Evaluator<'a> {
     /// preference plus every other present object's term, in index order.
     pub fn histogram(&mut self, state: &State, k: usize, arm: Arm) -> Vec<f64> {
         let params = self.params;
-        let mut p: Vec<f64> = (0..params.sector_count()).map(|i| preference_term(params, params.phi(i))).collect();
+        let mut p = self.preference.clone();
         for j in 0..self.footprints.len() {
             if j == k {
                 continue;

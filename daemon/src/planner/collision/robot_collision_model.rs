@@ -352,8 +352,11 @@ impl RobotCollisionModel {
             // skip the objects one by one.
             let near_objects = pass == Pass::AllDistances
                 || env.objects_aabb().is_some_and(|b| self.bodies.slot_near_box(posed, slot, b, margin));
-            for (e, body) in env.bodies.iter().enumerate() {
-                if allowed.allows_env(link, e) || (!near_objects && env.is_object(e)) {
+            // The objects come first, the table last: a link far from the objects looks at
+            // the table alone.
+            let first_body = if near_objects { 0 } else { env.table().unwrap_or(env.bodies.len()) };
+            for (e, body) in env.bodies.iter().enumerate().skip(first_body) {
+                if allowed.allows_env(link, e) {
                     continue;
                 }
                 let d = if pass == Pass::AllDistances {

@@ -68,6 +68,8 @@ pub struct SphericalArm {
     home: Isometry3<f64>,
     lower: [f64; 7],
     upper: [f64; 7],
+    /// Per joint: the admissible arc, when narrower than a turn.
+    arcs: [Option<Arc>; 7],
 }
 
 /// The point where two lines meet, when they do (within [`MEET_TOLERANCE`]) and are not
@@ -93,8 +95,9 @@ fn passes_through(a: &Axis, p: &Vector3<f64>) -> bool {
 }
 
 /// Subproblem 1: the angle about `axis` that takes `p` to `q` (both at the same height along
-/// the axis and distance from it). `None` when `p` lies on the axis: every angle does.
-fn rotation_angle(axis: &Axis, p: &Vector3<f64>, q: &Vector3<f64>) -> Option<f64> {
+/// the axis and distance from it), as the arguments (y, x) of its atan2. `None` when `p` lies
+/// on the axis: every angle does.
+fn rotation_yx(axis: &Axis, p: &Vector3<f64>, q: &Vector3<f64>) -> Option<(f64, f64)> {
     let w = axis.direction;
     let u = p - axis.point;
     let v = q - axis.point;
@@ -103,7 +106,36 @@ fn rotation_angle(axis: &Axis, p: &Vector3<f64>, q: &Vector3<f64>) -> Option<f64
     if up.norm_squared() < 1e-18 {
         return None;
     }
-    Some(w.dot(&up.cross(&vp)).atan2(up.dot(&vp)))
+    Some((w.dot(&up.cross(&vp)), up.dot(&vp)))
+}
+
+/// A joint's admissible arc (its limits widened by the near-miss slack), for rejecting an
+/// angle from its atan2 arguments without the atan2.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Arc {
+    /// cos and sin of the arc's middle.
+    middle: (f64, f64),
+    /// cos of half its width.
+    cos_half: f64,
+}
+
+impl Arc {
+    /// The arc of limits [lower, upper] widened by `slack`; none when it spans a turn.
+    fn of(lower: f64, upper: f64, slack: f64) -> Option<Self> {
+        let half = 0.5 * (upper - lower) + slack;
+        (half < std::f64::consts::PI).then(|| {
+            let (s, c) = (0.5 * (lower + upper)).sin_cos();
+            Arc { middle: (c, s), cos_half: half.cos() }
+        })
+    }
+
+    /// Whether the angle atan2(y, x) is clearly outside: cos(angle - middle) is below cos of
+    /// half the width by more than rounding could explain (near the edge the exact test
+    /// decides).
+    fn rejects(&self, y: f64, x: f64) -> bool {
+        let h = (x * x + y * y).sqrt();
+        x * self.middle.0 + y * self.middle.1 < (self.cos_half - 1e-9) * h
+    }
 }
 
 /// Subproblem 2 about two axes meeting at `centre`: the points c with
@@ -284,7 +316,8 @@ impl SphericalArm {
         let mut upper = [0.0; 7];
         lower.copy_from_slice(chain.lower_limits());
         upper.copy_from_slice(chain.upper_limits());
-        Some(Self { axes, shoulder, wrist, home: chain.tip_pose(&zero), lower, upper })
+        let arcs = std::array::from_fn(|c| Arc::of(lower[c], upper[c], NEAR_MISS_SLACK));
+        Some(Self { axes, shoulder, wrist, home: chain.tip_pose(&zero), lower, upper, arcs })
     }
 
     /// Whether some elbow angle (within its limits plus the near-miss slack) puts the wrist
@@ -301,6 +334,7 @@ impl SphericalArm {
     /// `samples` values of q3 span its limits (at most one turn) evenly, ends included.
     pub fn solutions(&self, target: &Isometry3<f64>, near: &[f64; 7], samples: usize) -> Sweep {
         let motion = target * self.home.inverse();
+        let motion_rotation = motion.rotation.to_rotation_matrix();
         let wrist_target = (motion * Point3::from(self.wrist)).coords;
         let elbows = self.elbows(&wrist_target, near[3]);
         if elbows.is_empty() || samples == 0 {
@@ -323,7 +357,7 @@ impl SphericalArm {
         for q3 in grid {
             let r3 = self.axes[2].rotation(q3);
             for elbow in &elbows {
-                self.branches(&motion, &wrist_target, (q3, &r3), elbow, near, &mut found);
+                self.branches(&motion_rotation, &wrist_target, (q3, &r3), elbow, near, &mut found);
             }
             if found.iter().any(|(_, e)| *e == 0.0) {
                 break;
@@ -351,38 +385,46 @@ impl SphericalArm {
 
     /// Every shoulder and wrist branch for fixed q3 and q4 that fits within the limits plus
     /// the near-miss slack, with its summed excess, into `out`.
-    fn branches(&self, motion: &Isometry3<f64>, wrist_target: &Vector3<f64>, (q3, r3): (f64, &UnitQuaternion<f64>), elbow: &Elbow, near: &[f64; 7], out: &mut Vec<([f64; 7], f64)>) {
+    fn branches(&self, motion: &Rotation3<f64>, wrist_target: &Vector3<f64>, (q3, r3): (f64, &UnitQuaternion<f64>), elbow: &Elbow, near: &[f64; 7], out: &mut Vec<([f64; 7], f64)>) {
         let [a1, a2, a3, _, a5, a6, a7] = &self.axes;
         let (q4, e4) = (elbow.q4, elbow.excess);
-        let limit = |c: usize, angle: f64| fit(angle, self.lower[c], self.upper[c], near[c], NEAR_MISS_SLACK);
+        // Joint c's angle about `axis` taking p to q, fitted to its limits (none past the slack).
+        let limit = |c: usize, axis: &Axis, p: &Vector3<f64>, q: &Vector3<f64>| {
+            let angle = match rotation_yx(axis, p, q) {
+                Some((y, x)) if self.arcs[c].is_some_and(|arc| arc.rejects(y, x)) => return None,
+                Some((y, x)) => y.atan2(x),
+                None => near[c],
+            };
+            fit(angle, self.lower[c], self.upper[c], near[c], NEAR_MISS_SLACK)
+        };
         let wrist = r3 * (elbow.wrist - a3.point) + a3.point;
         let (mids, count) = intermediate_points(a1, a2, &self.shoulder, &wrist, wrist_target);
         for mid in &mids[..count] {
             // q2 first: its range is the narrower, and a branch it rules out needs no q1.
-            let Some((q2, e2)) = limit(1, rotation_angle(a2, &wrist, mid).unwrap_or(near[1])) else {
+            let Some((q2, e2)) = limit(1, a2, &wrist, mid) else {
                 continue;
             };
-            let Some((q1, e1)) = limit(0, rotation_angle(a1, mid, wrist_target).unwrap_or(near[0])) else {
+            let Some((q1, e1)) = limit(0, a1, mid, wrist_target) else {
                 continue;
             };
             // The rotation left for the wrist, about W* = its rotation about W at home.
             let upper_arm: Rotation3<f64> = (a1.rotation(q1) * a2.rotation(q2) * r3 * elbow.rotation).to_rotation_matrix();
-            let left: Rotation3<f64> = upper_arm.inverse() * motion.rotation.to_rotation_matrix();
+            let left: Rotation3<f64> = upper_arm.inverse() * motion;
             // A point on axis 7 off axis 6, and one off axis 7, both relative to W.
             let on7 = self.wrist + a7.direction;
             let off7 = self.wrist + a7.direction.cross(&a6.direction).normalize();
             let target7 = left * a7.direction + self.wrist;
             let (wrist_mids, wrist_count) = intermediate_points(a5, a6, &self.wrist, &on7, &target7);
             for wm in &wrist_mids[..wrist_count] {
-                let q6 = rotation_angle(a6, &on7, wm).unwrap_or(near[5]);
-                let q5 = rotation_angle(a5, wm, &target7).unwrap_or(near[4]);
-                let (Some((q5, e5)), Some((q6, e6))) = (limit(4, q5), limit(5, q6)) else {
+                let Some((q6, e6)) = limit(5, a6, &on7, wm) else {
+                    continue;
+                };
+                let Some((q5, e5)) = limit(4, a5, wm, &target7) else {
                     continue;
                 };
                 let before7 = (a6.rotation(q6).inverse() * a5.rotation(q5).inverse()).to_rotation_matrix() * left;
                 let moved = before7 * (off7 - self.wrist) + self.wrist;
-                let q7 = rotation_angle(a7, &off7, &moved).unwrap_or(near[6]);
-                if let Some((q7, e7)) = limit(6, q7) {
+                if let Some((q7, e7)) = limit(6, a7, &off7, &moved) {
                     out.push(([q1, q2, q3, q4, q5, q6, q7], e1 + e2 + e4 + e5 + e6 + e7));
                 }
             }
@@ -407,6 +449,27 @@ mod tests {
             let want = super::fit_by_search(angle, lower, upper, near, super::NEAR_MISS_SLACK);
             assert_eq!(got.map(|(a, e)| (a.to_bits(), e.to_bits())), want.map(|(a, e)| (a.to_bits(), e.to_bits())), "angle {angle} in [{lower}, {upper}] near {near}");
         }
+    }
+
+    #[test]
+    fn arcs_reject_only_what_fit_refuses() {
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(10);
+        let mut rejected = 0;
+        for _ in 0..20_000 {
+            let lower = rng.gen_range(-3.1..0.5);
+            let upper = rng.gen_range(lower..3.1);
+            let near = rng.gen_range(lower..=upper);
+            let Some(arc) = super::Arc::of(lower, upper, super::NEAR_MISS_SLACK) else { continue };
+            let angle: f64 = rng.gen_range(-std::f64::consts::PI..std::f64::consts::PI);
+            let h = rng.gen_range(0.01..2.0);
+            let (y, x) = (h * angle.sin(), h * angle.cos());
+            if arc.rejects(y, x) {
+                rejected += 1;
+                assert_eq!(super::fit(y.atan2(x), lower, upper, near, super::NEAR_MISS_SLACK), None, "angle {angle} in [{lower}, {upper}]");
+            }
+        }
+        assert!(rejected > 1000, "{rejected}");
     }
 
     #[test]
