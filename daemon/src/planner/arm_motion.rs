@@ -58,10 +58,11 @@ impl ArmMotion {
             .collect();
         let (moving_env, fixed_env) = collision.environment_scopes_split(model, &joints);
         let in_arm = (0..model.variables.len()).map(|v| variables.contains(&v)).collect();
+        let moved_links = links_moved_by(model, &joints);
         Self {
             in_arm,
-            joints: model.joints_below(&joints),
-            moved_links: links_moved_by(model, &joints),
+            joints: (0..model.joints.len()).filter(|&j| moved_links[model.joints[j].child]).collect(),
+            moved_links,
             moving: collision.scope_moving(model, &joints),
             moving_env,
             fixed_env,

@@ -109,8 +109,8 @@ pub(crate) struct CheckedConfig {
 }
 
 impl CheckedConfig {
-    pub(crate) fn new(q: &[f64], hand_may_touch: bool) -> Self {
-        Self { config: PreparedConfig::plain(q.to_vec()), hand_may_touch }
+    pub(crate) fn new(q: Vec<f64>, hand_may_touch: bool) -> Self {
+        Self { config: PreparedConfig::plain(q), hand_may_touch }
     }
 }
 
@@ -131,18 +131,14 @@ struct SummaryBuilder {
 }
 
 impl SummaryBuilder {
-    /// Adds one configuration's contacts (acting `arm`, grasped object `k`, which the hand may
-    /// touch when `hand_may_touch`). False once the summary is "always blocked": nothing
+    /// Adds one configuration's contacts with grasped object `k`, the allowed hand touch
+    /// already left out by the query. False once the summary is "always blocked": nothing
     /// more can change it.
-    fn add(&mut self, world: &World, contacts: &[super::robot_oracle::Contact], hand_may_touch: bool, arm: Arm, k: usize) -> bool {
-        let id_k = &world.objects()[k].id;
+    fn add(&mut self, world: &World, contacts: &[super::robot_oracle::Contact], k: usize) -> bool {
         for contact in contacts {
             match &contact.obstacle {
                 Obstacle::Table | Obstacle::RobotLink(_) => self.always_blocked = true,
                 Obstacle::Object(id) => {
-                    if hand_may_touch && contact.is_allowed_hand_touch(arm, id_k) {
-                        continue;
-                    }
                     match world.index_of(id) {
                         Some(j) if j != k => {
                             self.blockers.insert(j);
@@ -333,15 +329,15 @@ impl<'a> Evaluator<'a> {
         let Some(pregrasp) = solve(&poses.pregrasp, &self.rest) else { return (None, Vec::new()) };
         let Some(grasp) = solve(&poses.grasp, &pregrasp) else { return (None, Vec::new()) };
         let Some(lift) = solve(&poses.lift, &grasp) else { return (None, Vec::new()) };
-        let mut checked = vec![CheckedConfig::new(&pregrasp, false)];
+        let mut checked = vec![CheckedConfig::new(pregrasp.clone(), false)];
         let samples = self.params.approach_samples;
         for s in 1..samples - 1 {
             let t = s as f64 / (samples - 1) as f64;
             let q: Vec<f64> = pregrasp.iter().zip(&grasp).map(|(a, b)| a + (b - a) * t).collect();
-            checked.push(CheckedConfig::new(&q, true));
+            checked.push(CheckedConfig::new(q, true));
         }
-        checked.push(CheckedConfig::new(&grasp, true));
-        checked.push(CheckedConfig::new(&lift, true));
+        checked.push(CheckedConfig::new(grasp.clone(), true));
+        checked.push(CheckedConfig::new(lift.clone(), true));
         (Some(GraspConfigs { pregrasp, grasp, lift }), checked)
     }
 
@@ -358,7 +354,7 @@ impl<'a> Evaluator<'a> {
             known.clear();
             known.extend(summary.blockers.iter().copied());
             let contacts = self.robot.collisions_prepared_except(&c.config, scene, self.params.collision_margin, allow, &known);
-            if !summary.add(self.world, &contacts, c.hand_may_touch, arm, k) {
+            if !summary.add(self.world, &contacts, k) {
                 break;
             }
         }

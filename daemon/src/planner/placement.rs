@@ -114,9 +114,9 @@ impl Evaluator<'_> {
                 None => (Vec::new(), ContactSummary { always_blocked: true, blockers: Vec::new() }),
                 Some(pc) => {
                     let checked = vec![
-                        CheckedConfig::new(&pc.place_above, true),
-                        CheckedConfig::new(&pc.place, true),
-                        CheckedConfig::new(&pc.retreat, false),
+                        CheckedConfig::new(pc.place_above.clone(), true),
+                        CheckedConfig::new(pc.place.clone(), true),
+                        CheckedConfig::new(pc.retreat.clone(), false),
                     ];
                     let scene = self.robot.prepare_replacing(self.perceived(), k, &object.moved_to(c.x, c.y));
                     let summary = self.summarise_contacts(&checked, arm, k, &scene);

@@ -574,8 +574,8 @@ impl RobotModel {
     /// [`RobotModel::link_poses`] of `q` from `reference_poses` (the link poses of a
     /// configuration that differs from `q` only in variables driving `joints`), recomputing
     /// the children of `joints` alone. `joints` must hold, in id order, every joint below the
-    /// first of them ([`RobotModel::joints_below`]); the poses are then link_poses(q)'s, bit
-    /// for bit.
+    /// first of them (those whose child `collision::links_moved_by` marks); the poses are then
+    /// link_poses(q)'s, bit for bit.
     pub fn link_poses_moving(&self, q: &[f64], reference_poses: &[Isometry3<f64>], joints: &[JointId]) -> Vec<Isometry3<f64>> {
         assert_eq!(q.len(), self.variables.len(), "configuration has {} values, robot has {} variables", q.len(), self.variables.len());
         let mut poses = reference_poses.to_vec();
@@ -584,20 +584,6 @@ impl RobotModel {
             poses[joint.child] = self.child_pose(j, &poses[joint.parent], q);
         }
         poses
-    }
-
-    /// Every joint whose child moves when one of `joints` moves (those joints and every
-    /// joint below them), in id order.
-    pub fn joints_below(&self, joints: &[JointId]) -> Vec<JointId> {
-        let mut moved = vec![false; self.links.len()];
-        let mut below = Vec::new();
-        for (id, joint) in self.joints.iter().enumerate() {
-            if joints.contains(&id) || moved[joint.parent] {
-                moved[joint.child] = true;
-                below.push(id);
-            }
-        }
-        below
     }
 
     /// The world pose of one link at `q`: [`RobotModel::link_poses`]`(q)[link]`, bit for bit,

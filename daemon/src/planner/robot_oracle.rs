@@ -164,17 +164,13 @@ pub trait RobotOracle {
         contacts
     }
 
-    /// [`RobotOracle::collisions_in`], except that contacts with the scene's objects at the
-    /// indices `known` may be left out: a caller collecting which objects block a set of
-    /// configurations has those already, and robots can skip their pairs.
-    fn collisions_in_except(&self, q: &[f64], scene: &PreparedScene, margin: f64, allow: Option<(Arm, &str)>, known: &[usize]) -> Vec<Contact> {
-        let _ = known;
-        self.collisions_in(q, scene, margin, allow)
-    }
-
-    /// [`RobotOracle::collisions_in_except`] for a prepared configuration.
+    /// [`RobotOracle::collisions_in`] for a prepared configuration, except that contacts
+    /// with the scene's objects at the indices `known` may be left out: a caller collecting
+    /// which objects block a set of configurations has those already, and robots can skip
+    /// their pairs.
     fn collisions_prepared_except(&self, config: &PreparedConfig, scene: &PreparedScene, margin: f64, allow: Option<(Arm, &str)>, known: &[usize]) -> Vec<Contact> {
-        self.collisions_in_except(&config.q, scene, margin, allow, known)
+        let _ = known;
+        self.collisions_in(&config.q, scene, margin, allow)
     }
 
     /// [`RobotOracle::touches_scene`] for a prepared configuration.

@@ -287,11 +287,7 @@ impl RobotOracle for UrdfRobot {
     }
 
     fn collisions_in(&self, q: &[f64], scene: &PreparedScene, margin: f64, allow: Option<(Arm, &str)>) -> Vec<Contact> {
-        self.collisions_in_except(q, scene, margin, allow, &[])
-    }
-
-    fn collisions_in_except(&self, q: &[f64], scene: &PreparedScene, margin: f64, allow: Option<(Arm, &str)>, known: &[usize]) -> Vec<Contact> {
-        self.collisions_prepared_except(&PreparedConfig::plain(q.to_vec()), scene, margin, allow, known)
+        self.collisions_prepared_except(&PreparedConfig::plain(q.to_vec()), scene, margin, allow, &[])
     }
 
     fn collisions_prepared_except(&self, config: &PreparedConfig, scene: &PreparedScene, margin: f64, allow: Option<(Arm, &str)>, known: &[usize]) -> Vec<Contact> {

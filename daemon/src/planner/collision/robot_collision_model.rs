@@ -188,7 +188,8 @@ impl RobotCollisionModel {
         };
         let mut clearance = f64::INFINITY;
         let env = Environment::empty();
-        self.visit(&fixed, link_poses, &env, f64::INFINITY, &AllowedContacts::none(), Pass::AllDistances, |_, _, d| {
+        let posed = self.posed_bodies(link_poses);
+        self.visit(&fixed, &posed, &env, f64::INFINITY, &AllowedContacts::none(), Pass::AllDistances, |_, _, d| {
             clearance = clearance.min(d);
         });
         clearance
@@ -247,7 +248,8 @@ impl RobotCollisionModel {
     /// and diagnostics; no broad phase, no early exit).
     pub fn distances(&self, link_poses: &[Isometry3<f64>], env: &Environment, allowed: &AllowedContacts) -> Vec<CollisionPair> {
         let mut out = Vec::new();
-        self.visit(&self.full, link_poses, env, f64::INFINITY, allowed, Pass::AllDistances, |a, b, d| {
+        let posed = self.posed_bodies(link_poses);
+        self.visit(&self.full, &posed, env, f64::INFINITY, allowed, Pass::AllDistances, |a, b, d| {
             out.push(self.pair(env, a, b, d));
         });
         out
@@ -290,7 +292,7 @@ impl RobotCollisionModel {
         allowed: &AllowedContacts,
     ) -> Vec<CollisionPair> {
         let mut out = Vec::new();
-        self.visit_posed(scope, posed, env, margin, allowed, Pass::AllHits, |a, b, d| {
+        self.visit(scope, posed, env, margin, allowed, Pass::AllHits, |a, b, d| {
             out.push(self.pair(env, a, b, d));
         });
         out
@@ -299,7 +301,7 @@ impl RobotCollisionModel {
     /// [`Self::is_free_in`] with the bodies already posed.
     pub fn is_free_posed(&self, scope: &CheckScope, posed: &PosedBodies, env: &Environment, margin: f64, allowed: &AllowedContacts) -> bool {
         let mut free = true;
-        self.visit_posed(scope, posed, env, margin, allowed, Pass::FirstHit, |_, _, _| {
+        self.visit(scope, posed, env, margin, allowed, Pass::FirstHit, |_, _, _| {
             free = false;
         });
         free
@@ -315,27 +317,11 @@ impl RobotCollisionModel {
         );
     }
 
-    /// Walks the pairs of `scope`, calling `hit(link, other, distance)` for each pair within
-    /// `margin` (every pair for `AllDistances`); stops after the first for `FirstHit`.
+    /// Walks the pairs of `scope` with the bodies posed as `posed`, calling
+    /// `hit(link, other, distance)` for each pair within `margin` (every pair for
+    /// `AllDistances`); stops after the first for `FirstHit`.
     #[allow(clippy::too_many_arguments)]
     fn visit(
-        &self,
-        scope: &CheckScope,
-        link_poses: &[Isometry3<f64>],
-        env: &Environment,
-        margin: f64,
-        allowed: &AllowedContacts,
-        pass: Pass,
-        hit: impl FnMut(LinkId, BodyRef, f64),
-    ) {
-        // Three small vectors per query; keeping them outside would make the model `!Sync`.
-        let posed = self.posed_bodies(link_poses);
-        self.visit_posed(scope, &posed, env, margin, allowed, pass, hit);
-    }
-
-    /// [`Self::visit`] with the bodies posed.
-    #[allow(clippy::too_many_arguments)]
-    fn visit_posed(
         &self,
         scope: &CheckScope,
         posed: &PosedBodies,
