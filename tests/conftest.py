@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import json
 import os
+import shutil
 import signal
 import socket
 import subprocess
@@ -31,6 +32,16 @@ SCENES_DIR = REPO / "tests" / "fixtures" / "scenes"
 SCHEMA_DIR = REPO / "proto" / "schema"
 URDF = REPO / "config" / "robots" / "justin.urdf"
 JSON = zenoh.Encoding.APPLICATION_JSON
+#: This run's daemon logs: removed when every test passed, kept (and named) when one failed.
+LOG_DIR = Path(tempfile.mkdtemp(prefix="clearway-test-logs-"))
+
+
+def pytest_sessionfinish(session: pytest.Session, exitstatus: int) -> None:
+    """Removes the run's daemon logs after a clean run; names their folder otherwise."""
+    if exitstatus == 0:
+        shutil.rmtree(LOG_DIR, ignore_errors=True)
+    else:
+        print(f"\nclearwayd logs of this run: {LOG_DIR}")
 
 
 def free_port() -> int:
@@ -97,7 +108,9 @@ class DaemonProcess:
         self.extra_args = list(extra_args)
         self.binary = binary or daemon_binary()
         self.proc: subprocess.Popen[bytes] | None = None
-        self.log_path = Path(tempfile.mkstemp(prefix=f"clearwayd-{robot}-", suffix=".log")[1])
+        fd, log_path = tempfile.mkstemp(prefix=f"clearwayd-{robot}-", suffix=".log", dir=LOG_DIR)
+        os.close(fd)
+        self.log_path = Path(log_path)
 
     def argv(self) -> list[str]:
         """The daemon's command line: robot, Zenoh endpoints and mode. Multicast scouting is off

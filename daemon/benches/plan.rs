@@ -22,6 +22,10 @@ use clearway::planner::world::{Table, World};
 use clearway_proto::SceneMsg;
 use criterion::{criterion_group, criterion_main, Criterion};
 
+/// The daemon's allocator (see `main.rs`), so that these figures are the daemon's.
+#[global_allocator]
+static ALLOCATOR: mimalloc::MiMalloc = mimalloc::MiMalloc;
+
 fn clutter_20() -> World {
     let path = format!("{}/../tests/fixtures/scenes/clutter-20.json", env!("CARGO_MANIFEST_DIR"));
     let f: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();

@@ -27,6 +27,10 @@ use clearway::planner::robot_oracle::RobotOracle;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
+/// The daemon's allocator (see `main.rs`), so that these figures are the daemon's.
+#[global_allocator]
+static ALLOCATOR: mimalloc::MiMalloc = mimalloc::MiMalloc;
+
 const SCENES_PER_SIZE: u64 = 10;
 
 fn median(mut v: Vec<f64>) -> f64 {

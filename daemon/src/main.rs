@@ -8,6 +8,11 @@ use clearway::service::{self, Config, Overrides, ZenohMode};
 use clearway::{defaults, tools};
 use clearway_proto::SceneMsg;
 
+/// mimalloc: the planner's many small, short-lived allocations (configurations, contact
+/// lists, histograms) cost about half as many instructions as with the system allocator.
+#[global_allocator]
+static ALLOCATOR: mimalloc::MiMalloc = mimalloc::MiMalloc;
+
 #[derive(Debug, Parser)]
 #[command(name = "clearwayd", version, about = "Task planner for manipulation in clutter, over Zenoh")]
 struct Cli {

@@ -9,7 +9,10 @@ Starts a release daemon itself (`CLEARWAYD_RELEASE_BIN`, else
 2. 8 clients at once (each its own session), 200 commands each: p50, p99, throughput;
 3. the daemon's RSS (VmRSS from /proc) sampled over 10 000 commands, and whether it stays flat.
 
-Goals: p50 < 20 ms, p99 < 50 ms.
+Each run also prints the CPU time per plan of the daemon and of this client process (both
+share the machine's cores), which is where the time under concurrency goes.
+
+Goals: p50 < 20 ms, p99 < 50 ms; the script tells for each run whether they are met.
 
     python tests/bench/latency.py [--checks full|heuristic] [--rss-commands 10000]
 """
@@ -55,6 +58,12 @@ def rss_kib(pid: int) -> int:
     raise RuntimeError("no VmRSS")
 
 
+def cpu_seconds(pid: int) -> float:
+    """User plus system CPU time of process `pid`, all its threads (from /proc)."""
+    fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
+    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+
+
 def percentile(values: list[float], q: float) -> float:
     ordered = sorted(values)
     k = min(len(ordered) - 1, max(0, round(q * (len(ordered) - 1))))
@@ -72,9 +81,12 @@ def timed_commands(commander: Commander, n: int, checks: str) -> list[float]:
     return out
 
 
-def report(name: str, latencies: list[float], wall: float) -> tuple[float, float]:
+def report(name: str, latencies: list[float], wall: float, cpu: tuple[float, float]) -> tuple[float, float]:
+    """One table row; `cpu` is (daemon, this client process) CPU seconds over the run."""
     p50, p99 = percentile(latencies, 0.50) * 1e3, percentile(latencies, 0.99) * 1e3
-    print(f"| {name:<24} | {len(latencies):>6} | {p50:>8.2f} | {p99:>8.2f} | {len(latencies) / wall:>10.1f} |")
+    n = len(latencies)
+    daemon_ms, client_ms = cpu[0] / n * 1e3, cpu[1] / n * 1e3
+    print(f"| {name:<24} | {n:>6} | {p50:>8.2f} | {p99:>8.2f} | {n / wall:>10.1f} | {daemon_ms:>11.2f} | {client_ms:>11.2f} |")
     return p50, p99
 
 
@@ -110,11 +122,15 @@ def main() -> int:
         timed_commands(commander, 10, args.checks)  # warm-up
 
         print(f"clearwayd {binary}, clutter-20, checks={args.checks}")
-        print("| run                      |      n | p50 (ms) | p99 (ms) | plans / s  |")
-        print("|--------------------------|--------|----------|----------|------------|")
+        print("| run                      |      n | p50 (ms) | p99 (ms) | plans / s  | daemon CPU  | client CPU  |")
+        print("|                          |        |          |          |            | ms / plan   | ms / plan   |")
+        print("|--------------------------|--------|----------|----------|------------|-------------|-------------|")
+        cpu0 = (cpu_seconds(proc.pid), time.process_time())
         t0 = time.perf_counter()
         seq = timed_commands(commander, args.sequential, args.checks)
-        p50, p99 = report("sequential", seq, time.perf_counter() - t0)
+        wall = time.perf_counter() - t0
+        cpu = (cpu_seconds(proc.pid) - cpu0[0], time.process_time() - cpu0[1])
+        p50, p99 = report("sequential", seq, wall, cpu)
         ok &= p50 < 20 and p99 < 50
 
         results: list[list[float]] = [[] for _ in range(args.clients)]
@@ -131,14 +147,16 @@ def main() -> int:
             for t in threads:
                 t.start()
             barrier.wait()
+            cpu0 = (cpu_seconds(proc.pid), time.process_time())
             t0 = time.perf_counter()
             for t in threads:
                 t.join()
             wall = time.perf_counter() - t0
+            cpu = (cpu_seconds(proc.pid) - cpu0[0], time.process_time() - cpu0[1])
         finally:
             for s in sessions:
                 s.close()
-        report(f"{args.clients} clients at once", [x for r in results for x in r], wall)
+        p50_all, p99_all = report(f"{args.clients} clients at once", [x for r in results for x in r], wall, cpu)
 
         samples: list[tuple[int, int]] = [(0, rss_kib(proc.pid))]
         step = max(1, args.rss_commands // 20)
@@ -155,7 +173,9 @@ def main() -> int:
         growth = (second_half_max - first_half_max) / 1024
         flat = growth <= max(2.0, 0.05 * first_half_max / 1024)
         print(f"RSS growth from the first to the second half: {growth:+.1f} MiB -> {'flat' if flat else 'GROWING'}")
-        print(f"goals p50 < 20 ms and p99 < 50 ms (sequential): {'met' if ok else 'NOT met'}")
+        print(f"goals p50 < 20 ms and p99 < 50 ms, sequential: {'met' if ok else 'NOT met'}")
+        concurrent_ok = p50_all < 20 and p99_all < 50
+        print(f"goals p50 < 20 ms and p99 < 50 ms, {args.clients} clients at once: {'met' if concurrent_ok else 'NOT met'}")
         perception.close()
     finally:
         session.close()

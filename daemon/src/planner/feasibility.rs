@@ -426,6 +426,27 @@ impl<'a> Evaluator<'a> {
         (true, Some(true))
     }
 
+    /// The open sectors of histogram `p` in the order they are tried: by p, ties to the
+    /// smaller index.
+    fn trial_order(&self, p: &[f64]) -> Vec<usize> {
+        let params = self.params;
+        let mut open: Vec<usize> = (0..p.len()).filter(|&i| is_open(params, p[i])).collect();
+        open.sort_by(|&a, &b| compare_p(params, p[a], p[b]).then(a.cmp(&b)));
+        open
+    }
+
+    /// Whether sector `i` of object `k` is feasible for `arm` in `state`, with its IK and
+    /// collision verdicts (none in heuristic mode, where open means feasible).
+    fn feasible(&mut self, state: &State, k: usize, arm: Arm, i: usize) -> (bool, Option<bool>, Option<bool>) {
+        match self.checks {
+            Checks::Heuristic => (true, None, None),
+            Checks::Full => {
+                let (found, free) = self.sector_verdict(state, k, arm, i);
+                (found && free == Some(true), Some(found), free)
+            }
+        }
+    }
+
     /// Object `k`'s histogram and chosen sector for `arm` in `state`. Open sectors are tried
     /// in order of p (ties to the smaller index); with `exhaustive` every open sector is
     /// checked (for diagnostics), otherwise the search stops at the first feasible one.
@@ -434,20 +455,11 @@ impl<'a> Evaluator<'a> {
         let n = p.len();
         let mut ik = vec![None; n];
         let mut collision_free = vec![None; n];
-        let params = self.params;
-        let mut open: Vec<usize> = (0..n).filter(|&i| is_open(params, p[i])).collect();
-        open.sort_by(|&a, &b| compare_p(params, p[a], p[b]).then(a.cmp(&b)));
         let mut chosen = None;
-        for &i in &open {
-            let feasible = match self.checks {
-                Checks::Heuristic => true,
-                Checks::Full => {
-                    let (found, free) = self.sector_verdict(state, k, arm, i);
-                    ik[i] = Some(found);
-                    collision_free[i] = free;
-                    found && free == Some(true)
-                }
-            };
+        for i in self.trial_order(&p) {
+            let (feasible, found, free) = self.feasible(state, k, arm, i);
+            ik[i] = found;
+            collision_free[i] = free;
             if feasible && chosen.is_none() {
                 chosen = Some(i);
                 if !exhaustive {
@@ -460,22 +472,54 @@ impl<'a> Evaluator<'a> {
 
     /// Whether object `k` is accessible in `state` by one of `arms`, and how: the arm with
     /// the smaller chosen p, the right arm on a tie.
+    ///
+    /// The answer is that of [`Evaluator::arm_access`] run for each arm, but sectors that
+    /// cannot change it are not checked: the arm whose best open p is smaller goes first,
+    /// and once one arm has a chosen sector, another arm's trial stops where no sector left
+    /// in its order (by the smallest p remaining) could beat it. Checks are pure, so
+    /// skipping some never changes another's verdict.
     pub fn object_choice(&mut self, state: &State, k: usize, arms: &[Arm]) -> Option<Choice> {
-        let mut best: Option<Choice> = None;
-        for arm in Arm::BOTH.into_iter().filter(|a| arms.contains(a)) {
-            let access = self.arm_access(state, k, arm, false);
-            if let Some(sector) = access.chosen {
-                let candidate = Choice { arm, sector, p: access.p[sector] };
-                let better = match &best {
-                    None => true,
-                    Some(b) => compare_p(self.params, candidate.p, b.p) == std::cmp::Ordering::Less,
-                };
-                if better {
-                    best = Some(candidate);
+        let params = self.params;
+        // Per allowed arm, in `Arm::BOTH` order: its histogram and open sectors in trial order.
+        let mut trials: Vec<(usize, Arm, Vec<f64>, Vec<usize>)> = Vec::with_capacity(2);
+        for (rank, arm) in Arm::BOTH.into_iter().enumerate().filter(|(_, a)| arms.contains(a)) {
+            let p = self.histogram(state, k, arm);
+            let order = self.trial_order(&p);
+            if !order.is_empty() {
+                trials.push((rank, arm, p, order));
+            }
+        }
+        trials.sort_by(|a, b| compare_p(params, a.2[a.3[0]], b.2[b.3[0]]).then(a.0.cmp(&b.0)));
+        // A chosen sector of p `pc` on the arm of rank `rc` beats `best` (the choice so far,
+        // with its arm's rank) by a smaller p, or by an equal p on the arm first in
+        // `Arm::BOTH` (the right arm on a tie). A smaller p beats whatever a larger one beats,
+        // so the smallest p left in an order decides whether any sector after it could win.
+        let beats = |pc: f64, rc: usize, best: &(usize, Choice)| match compare_p(params, pc, best.1.p) {
+            std::cmp::Ordering::Less => true,
+            std::cmp::Ordering::Equal => rc < best.0,
+            std::cmp::Ordering::Greater => false,
+        };
+        let mut best: Option<(usize, Choice)> = None;
+        for (rank, arm, p, order) in trials {
+            // The smallest p from each position of the order to its end.
+            let mut rest_min = vec![f64::INFINITY; order.len() + 1];
+            for (at, &i) in order.iter().enumerate().rev() {
+                rest_min[at] = rest_min[at + 1].min(p[i]);
+            }
+            for (at, &i) in order.iter().enumerate() {
+                if best.as_ref().is_some_and(|b| !beats(rest_min[at], rank, b)) {
+                    break;
+                }
+                if self.feasible(state, k, arm, i).0 {
+                    let candidate = Choice { arm, sector: i, p: p[i] };
+                    if best.as_ref().is_none_or(|b| beats(p[i], rank, b)) {
+                        best = Some((rank, candidate));
+                    }
+                    break;
                 }
             }
         }
-        best
+        best.map(|(_, choice)| choice)
     }
 }
 
