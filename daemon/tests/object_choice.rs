@@ -93,6 +93,6 @@ fn object_choice_equals_the_per_arm_rule_with_the_reach_sphere_robot() {
 #[test]
 fn object_choice_equals_the_per_arm_rule_with_justin() {
     let robot = UrdfRobot::new(JUSTIN_URDF, &RobotSpec::default(), IkParams::default(), &CollisionParams::default()).expect("justin loads");
-    let accessible = compare(&robot, 12, 4, 4);
+    let accessible = compare(&robot, 12, 10, 5);
     assert!(accessible > 50, "only {accessible} accessible answers");
 }

@@ -9,7 +9,10 @@
 //! - the contacts of those configurations with the *perceived* scene, summarised as "blocked
 //!   whatever happens" (table, self-collision, the grasped object itself where not allowed) and
 //!   the set of objects that block while they stand where they were perceived;
-//! - whether an object put down at a lattice spot blocks those configurations.
+//! - whether an object put down at a lattice spot blocks those configurations;
+//! - what the hand alone proves at a sector's pre-grasp, grasp and lift poses before any IK
+//!   (its pose follows from the TCP pose): a sector whose hand stands in a neighbour is
+//!   blocked while that neighbour stays, and is then not solved at all.
 //!
 //! A state then only decides which blockers are still in place and which moved objects block
 //! at their new spots, which is exactly what a fresh collision check of the state's scene
@@ -183,6 +186,8 @@ pub struct Evaluator<'a> {
     terms: Vec<Option<Vec<f64>>>,
     placed_terms: HashMap<(usize, usize, Spot, Arm), Vec<f64>>,
     sectors: HashMap<(usize, Arm, usize), SectorCheck>,
+    /// Per (object, arm, sector): what the hand alone proves before IK (none: nothing).
+    hand_checks: HashMap<(usize, Arm, usize), Option<ContactSummary>>,
     moved_blocks_sector: HashMap<(usize, Arm, usize, usize, Spot), bool>,
     pub(crate) place_checks: HashMap<(usize, Arm, usize, Spot), super::placement::PlaceCheck>,
     pub(crate) moved_blocks_place: HashMap<(usize, Arm, usize, Spot, usize, Spot), bool>,
@@ -242,6 +247,7 @@ impl<'a> Evaluator<'a> {
             terms: vec![None; n * n * 2],
             placed_terms: HashMap::default(),
             sectors: HashMap::default(),
+            hand_checks: HashMap::default(),
             moved_blocks_sector: HashMap::default(),
             place_checks: HashMap::default(),
             moved_blocks_place: HashMap::default(),
@@ -376,6 +382,40 @@ impl<'a> Evaluator<'a> {
         &self.sectors[&(k, arm, sector)]
     }
 
+    /// What the hand alone proves of sector `sector` of object `k` for `arm`, before any IK:
+    /// its contacts at the sector's pre-grasp, grasp and lift poses
+    /// ([`RobotOracle::hand_contacts_at`], the perceived scene), under the rules the
+    /// configurations are checked by (the hand may touch object `k` at grasp and lift only).
+    /// Every configuration IK could return for those poses has these contacts, so a sector
+    /// blocked here is blocked in every state that keeps the blockers where they were
+    /// perceived. None when the robot cannot tell.
+    fn hand_check(&mut self, k: usize, arm: Arm, sector: usize) -> Option<&ContactSummary> {
+        if !self.hand_checks.contains_key(&(k, arm, sector)) {
+            let u = self.approach(k, arm, sector);
+            let poses = grasp_poses(self.params, &self.world.objects()[k], &u);
+            let poses = [(&poses.pregrasp, false), (&poses.grasp, true), (&poses.lift, true)];
+            let summary = self.summarise_hand(&poses, arm, k, self.perceived());
+            self.hand_checks.insert((k, arm, sector), summary);
+        }
+        self.hand_checks[&(k, arm, sector)].as_ref()
+    }
+
+    /// Summarises the contacts that `arm`'s hand alone proves at TCP `poses` (each with
+    /// whether the hand may touch grasped object `k` there) in `scene`, as
+    /// [`Evaluator::summarise_contacts`] does for configurations; none when the robot cannot
+    /// tell.
+    fn summarise_hand(&self, poses: &[(&nalgebra::Isometry3<f64>, bool)], arm: Arm, k: usize, scene: &PreparedScene) -> Option<ContactSummary> {
+        let id_k = self.world.objects()[k].id.as_str();
+        let mut summary = SummaryBuilder::default();
+        for &(pose, hand_may_touch) in poses {
+            let contacts = self.robot.hand_contacts_at(arm, pose, scene, self.params.collision_margin, hand_may_touch.then_some(id_k))?;
+            if !summary.add(self.world, &contacts, k) {
+                break;
+            }
+        }
+        Some(summary.finish())
+    }
+
     /// The grasp configurations of a sector, when its IK succeeded (full checks only).
     pub fn grasp_configs(&mut self, k: usize, arm: Arm, sector: usize) -> Option<GraspConfigs> {
         if self.checks == Checks::Heuristic {
@@ -447,6 +487,19 @@ impl<'a> Evaluator<'a> {
         }
     }
 
+    /// [`Evaluator::feasible`]'s answer, without IK for a sector not checked yet whose hand
+    /// alone proves it blocked in `state` (see [`Evaluator::hand_check`]).
+    fn feasible_in(&mut self, state: &State, k: usize, arm: Arm, i: usize) -> bool {
+        if self.checks == Checks::Full && !self.sectors.contains_key(&(k, arm, i)) {
+            if let Some(hand) = self.hand_check(k, arm, i) {
+                if hand.always_blocked || hand.blockers.iter().any(|&j| state.whereabouts[j] == Whereabouts::Perceived) {
+                    return false;
+                }
+            }
+        }
+        self.feasible(state, k, arm, i).0
+    }
+
     /// Object `k`'s histogram and chosen sector for `arm` in `state`. Open sectors are tried
     /// in order of p (ties to the smaller index); with `exhaustive` every open sector is
     /// checked (for diagnostics), otherwise the search stops at the first feasible one.
@@ -510,7 +563,7 @@ impl<'a> Evaluator<'a> {
                 if best.as_ref().is_some_and(|b| !beats(rest_min[at], rank, b)) {
                     break;
                 }
-                if self.feasible(state, k, arm, i).0 {
+                if self.feasible_in(state, k, arm, i) {
                     let candidate = Choice { arm, sector: i, p: p[i] };
                     if best.as_ref().is_none_or(|b| beats(p[i], rank, b)) {
                         best = Some((rank, candidate));

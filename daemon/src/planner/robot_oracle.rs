@@ -178,6 +178,20 @@ pub trait RobotOracle {
         self.touches_scene(&config.q, scene, margin)
     }
 
+    /// Contacts that every IK solution for `arm`'s TCP at `tcp` has, whatever its joint
+    /// angles: those of the arm's hand, which hangs rigidly from the TCP, with the table and
+    /// the objects of `scene`, found with `margin` narrowed by how far the IK's tolerance lets
+    /// the hand stray from `tcp`. Contacts with the object `allow` names (the one the hand
+    /// may touch there) are left out. None when the robot cannot tell, which is the default:
+    /// the planner then learns the contacts from the configurations alone.
+    ///
+    /// Why: in clutter the hand at a pre-grasp pose often stands in a neighbour, and this
+    /// proves the approach blocked without solving IK for it.
+    fn hand_contacts_at(&self, arm: Arm, tcp: &Isometry3<f64>, scene: &PreparedScene, margin: f64, allow: Option<&str>) -> Option<Vec<Contact>> {
+        let _ = (arm, tcp, scene, margin, allow);
+        None
+    }
+
     /// [`RobotOracle::is_free`] against a prepared scene.
     fn is_free_in(&self, q: &[f64], scene: &PreparedScene, margin: f64, allow: Option<(Arm, &str)>) -> bool {
         self.is_free(q, scene.scene(), margin, allow)

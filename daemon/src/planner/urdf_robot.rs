@@ -63,6 +63,47 @@ pub struct UrdfRobot {
     spherical: [Option<SphericalArm>; 2],
     /// The collision bodies posed at rest: a query that moves one arm re-poses that arm's.
     rest_posed: PosedBodies,
+    /// Per arm: its hand, when it hangs rigidly from the TCP.
+    rigid_hands: [Option<RigidHand>; 2],
+}
+
+/// An arm's hand links fixed to its TCP frame: their poses follow from a TCP pose alone.
+#[derive(Debug, Clone, PartialEq)]
+struct RigidHand {
+    /// Each hand link and its pose in the TCP frame.
+    links: Vec<(LinkId, Isometry3<f64>)>,
+    /// How far a point of the hand can be from where a TCP pose puts it when IK reaches
+    /// that pose within its tolerances: position tolerance + orientation tolerance times
+    /// the hand's reach from the TCP, and a micrometre for the distance computations.
+    slack: f64,
+}
+
+/// The hand of an arm as a [`RigidHand`]: none when a hand link and the TCP are not joined
+/// by fixed joints only, or the chain's base is not the world frame (the TCP poses the
+/// planner asks for are world poses).
+fn rigid_hand(model: &RobotModel, collision: &RobotCollisionModel, rest_poses: &[Isometry3<f64>], base: &str, tip: &str, hand: &[LinkId], ik: &IkParams) -> Option<RigidHand> {
+    use super::robot_model::JointMotion;
+    let base = model.link_id(base)?;
+    let tcp = model.link_id(tip)?;
+    if rest_poses[base] != Isometry3::identity() || hand.is_empty() {
+        return None;
+    }
+    let fixed_path = |from: LinkId, to: LinkId| {
+        model.path_down(from, to).is_some_and(|path| {
+            path[1..].iter().all(|&l| model.links[l].parent_joint.is_some_and(|j| matches!(model.joints[j].motion, JointMotion::Fixed)))
+        })
+    };
+    let mut links = Vec::with_capacity(hand.len());
+    let mut reach: f64 = 0.0;
+    for &link in hand {
+        if !fixed_path(link, tcp) && !fixed_path(tcp, link) {
+            return None;
+        }
+        let offset = rest_poses[tcp].inverse() * rest_poses[link];
+        reach = reach.max(offset.translation.vector.norm() + collision.link_extent(link));
+        links.push((link, offset));
+    }
+    Some(RigidHand { links, slack: ik.position_tolerance + ik.orientation_tolerance * reach + 1e-6 })
 }
 
 /// A necessary condition for IK, checked before the solver runs: the tip can be no farther
@@ -155,6 +196,10 @@ impl UrdfRobot {
         let motions = [Arm::Right, Arm::Left].map(|arm| ArmMotion::new(&model, &collision, chains[slot(arm)].variables(), &rest_poses));
         let spherical = [Arm::Right, Arm::Left].map(|arm| SphericalArm::of(&chains[slot(arm)], &rest));
         let rest_posed = collision.posed_bodies(&rest_poses);
+        let rigid_hands = [Arm::Right, Arm::Left].map(|arm| {
+            let a = spec.arm(arm);
+            rigid_hand(&model, &collision, &rest_poses, &a.base_link, &a.tip_link, &hand_links[slot(arm)], &ik)
+        });
         Ok(Self {
             model,
             chains,
@@ -170,12 +215,19 @@ impl UrdfRobot {
             motions,
             spherical,
             rest_posed,
+            rigid_hands,
         })
     }
 
     /// The robot model.
     pub fn model(&self) -> &RobotModel {
         &self.model
+    }
+
+    /// How far [`RobotOracle::hand_contacts_at`] narrows the margin for `arm`: none when the
+    /// arm's hand does not hang rigidly from its TCP.
+    pub fn hand_slack(&self, arm: Arm) -> Option<f64> {
+        self.rigid_hands[slot(arm)].as_ref().map(|h| h.slack)
     }
 
     fn link_poses(&self, q: &[f64]) -> Vec<Isometry3<f64>> {
@@ -332,6 +384,30 @@ impl RobotOracle for UrdfRobot {
 
     fn is_free_in(&self, q: &[f64], scene: &PreparedScene, margin: f64, allow: Option<(Arm, &str)>) -> bool {
         self.is_free_with(q, &Self::environment_of(scene), margin, allow)
+    }
+
+    /// The hand's bodies posed from `tcp` and checked with `margin` less the hand's slack: a
+    /// contact found there is within `margin` at every configuration IK returns for `tcp`
+    /// (each point of the hand moves by less than the slack, and distances change by no
+    /// more than the points move).
+    fn hand_contacts_at(&self, arm: Arm, tcp: &Isometry3<f64>, scene: &PreparedScene, margin: f64, allow: Option<&str>) -> Option<Vec<Contact>> {
+        let hand = self.rigid_hands[slot(arm)].as_ref()?;
+        let narrowed = margin - hand.slack;
+        if narrowed.is_nan() || narrowed <= 0.0 {
+            return Some(Vec::new());
+        }
+        let env = &*Self::environment_of(scene);
+        let skip = allow.and_then(|id| env.object(id));
+        let mut contacts = Vec::new();
+        for (link, offset) in &hand.links {
+            for e in self.collision.link_env_contacts_at(*link, &(tcp * offset), env, narrowed, skip) {
+                let obstacle = if Some(e) == env.table() { Obstacle::Table } else { Obstacle::Object(env.bodies[e].name.clone()) };
+                let hand_of = matches!(obstacle, Obstacle::Object(_)).then_some(arm);
+                contacts.push(Contact { link: self.model.links[*link].name.clone(), hand_of, obstacle });
+            }
+        }
+        contacts.sort();
+        Some(contacts)
     }
 }
 

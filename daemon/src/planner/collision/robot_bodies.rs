@@ -150,6 +150,39 @@ impl RobotBodies {
         self.slot_bodies[a].clone().any(|i| sphere_aabb_gap(&posed.spheres[i], aabb) < margin)
     }
 
+    /// The bodies of slot `a` posed with its link at `link_pose`, for
+    /// [`RobotBodies::posed_slot_env_within`]: a link placed without a configuration (a
+    /// hand posed from a TCP pose).
+    pub fn slot_posed_at(&self, a: usize, link_pose: &Isometry3<f64>) -> PosedBodies {
+        let mut posed = PosedBodies::default();
+        for b in &self.bodies[self.slot_bodies[a].clone()] {
+            let pose = link_pose * b.local;
+            posed.spheres.push(BoundingSphere { center: pose * b.sphere_center, radius: b.sphere_radius });
+            posed.aabbs.push(aabb_of(&b.shape, &pose));
+            posed.poses.push(pose);
+        }
+        posed
+    }
+
+    /// Whether some body of slot `a`, posed by [`RobotBodies::slot_posed_at`] as `posed`,
+    /// comes within `margin` of an environment body.
+    pub fn posed_slot_env_within(&self, a: usize, posed: &PosedBodies, env: &EnvBody, margin: f64) -> bool {
+        self.slot_bodies[a].clone().enumerate().any(|(n, i)| {
+            sphere_aabb_gap(&posed.spheres[n], &env.aabb) < margin
+                && aabb_aabb_gap(&posed.aabbs[n], &env.aabb) < margin
+                && within(&posed.poses[n], &self.bodies[i].shape, &env.pose, &env.shape, margin).is_some()
+        })
+    }
+
+    /// How far from its link frame's origin the bodies of slot `a` reach: a point of them
+    /// moves by at most the link's displacement plus its rotation angle times this.
+    pub fn slot_extent(&self, a: usize) -> f64 {
+        self.slot_bodies[a]
+            .clone()
+            .map(|i| (self.bodies[i].local * self.bodies[i].sphere_center).coords.norm() + self.bodies[i].sphere_radius)
+            .fold(0.0, f64::max)
+    }
+
     /// The distance of a slot to an environment body when it is below `margin`.
     pub fn slot_env_within(&self, posed: &PosedBodies, a: usize, env: &EnvBody, margin: f64, first_hit: bool) -> Option<f64> {
         let mut best: Option<f64> = None;

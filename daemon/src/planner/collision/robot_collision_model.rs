@@ -8,6 +8,7 @@ use rand_chacha::ChaCha8Rng;
 
 use super::allowed_contacts::AllowedContacts;
 use super::allowed_matrix::AllowedMatrix;
+use super::broad_phase::sphere_aabb_gap;
 use super::check_scope::{links_moved_by, CheckScope};
 use super::environment::{EnvBodyId, Environment};
 use super::error::CollisionError;
@@ -280,6 +281,25 @@ impl RobotCollisionModel {
         let mut posed = base.clone();
         self.bodies.repose(link_poses, moved, &mut posed);
         posed
+    }
+
+    /// The environment bodies (objects and table) that `link`, placed at `link_pose` whatever
+    /// the configuration, comes within `margin` of, `skip` left out; empty for a link
+    /// without geometry.
+    pub fn link_env_contacts_at(&self, link: LinkId, link_pose: &Isometry3<f64>, env: &Environment, margin: f64, skip: Option<EnvBodyId>) -> Vec<EnvBodyId> {
+        let Some(slot) = self.bodies.link_slots.get(link).copied().flatten() else { return Vec::new() };
+        let posed = self.bodies.slot_posed_at(slot, link_pose);
+        // A link clear of the box around all objects looks at the table alone.
+        let near_objects = env.objects_aabb().is_some_and(|b| posed.spheres.iter().any(|s| sphere_aabb_gap(s, b) < margin));
+        let first = if near_objects { 0 } else { env.table().unwrap_or(env.bodies.len()) };
+        (first..env.bodies.len())
+            .filter(|&e| Some(e) != skip && self.bodies.posed_slot_env_within(slot, &posed, &env.bodies[e], margin))
+            .collect()
+    }
+
+    /// How far the collision bodies of `link` reach from its frame's origin (0 without geometry).
+    pub fn link_extent(&self, link: LinkId) -> f64 {
+        self.bodies.link_slots.get(link).copied().flatten().map_or(0.0, |slot| self.bodies.slot_extent(slot))
     }
 
     /// [`Self::collisions_in`] with the bodies already posed.
