@@ -333,6 +333,12 @@ impl SphericalArm {
     /// `near` first; or, when no sample has one, the near misses of the whole sweep.
     /// `samples` values of q3 span its limits (at most one turn) evenly, ends included.
     pub fn solutions(&self, target: &Isometry3<f64>, near: &[f64; 7], samples: usize) -> Sweep {
+        self.sweep(target, near, samples, true)
+    }
+
+    /// [`SphericalArm::solutions`], with `prune` false finishing every branch (the reference
+    /// the pruning is tested against).
+    fn sweep(&self, target: &Isometry3<f64>, near: &[f64; 7], samples: usize, prune: bool) -> Sweep {
         let motion = target * self.home.inverse();
         let motion_rotation = motion.rotation.to_rotation_matrix();
         let wrist_target = (motion * Point3::from(self.wrist)).coords;
@@ -355,9 +361,12 @@ impl SphericalArm {
             .map(|(q4, excess)| Elbow { q4, excess, wrist: self.axes[3].rotate(q4, &self.wrist), rotation: self.axes[3].rotation(q4) })
             .collect();
         for q3 in grid {
+            // Once the kept near misses are full, a branch whose excess reaches the worst of
+            // them would be dropped again: it need not be finished (see `branches`).
+            let bound = if prune && near_misses.len() == NEAR_MISSES_KEPT { near_misses[NEAR_MISSES_KEPT - 1].1 } else { f64::INFINITY };
             let r3 = self.axes[2].rotation(q3);
             for elbow in &elbows {
-                self.branches(&motion_rotation, &wrist_target, (q3, &r3), elbow, near, &mut found);
+                self.branches(&motion_rotation, &wrist_target, (q3, &r3), elbow, near, bound, &mut found);
             }
             if found.iter().any(|(_, e)| *e == 0.0) {
                 break;
@@ -384,10 +393,20 @@ impl SphericalArm {
     }
 
     /// Every shoulder and wrist branch for fixed q3 and q4 that fits within the limits plus
-    /// the near-miss slack, with its summed excess, into `out`.
-    fn branches(&self, motion: &Rotation3<f64>, wrist_target: &Vector3<f64>, (q3, r3): (f64, &UnitQuaternion<f64>), elbow: &Elbow, near: &[f64; 7], out: &mut Vec<([f64; 7], f64)>) {
+    /// the near-miss slack, with its summed excess, into `out`; branches whose excess reaches
+    /// `bound` are left out as soon as a partial sum shows it.
+    ///
+    /// Leaving them out changes no sweep: `bound` is the excess of the worst near miss kept
+    /// (infinite until the list is full), and a new entry with as much excess is sorted after
+    /// the kept ones (the sort is stable) and cut. Excesses are non-negative and rounding is
+    /// monotone, so every partial sum is at most the total summed as below.
+    #[allow(clippy::too_many_arguments)]
+    fn branches(&self, motion: &Rotation3<f64>, wrist_target: &Vector3<f64>, (q3, r3): (f64, &UnitQuaternion<f64>), elbow: &Elbow, near: &[f64; 7], bound: f64, out: &mut Vec<([f64; 7], f64)>) {
         let [a1, a2, a3, _, a5, a6, a7] = &self.axes;
         let (q4, e4) = (elbow.q4, elbow.excess);
+        if e4 >= bound {
+            return;
+        }
         // Joint c's angle about `axis` taking p to q, fitted to its limits (none past the slack).
         let limit = |c: usize, axis: &Axis, p: &Vector3<f64>, q: &Vector3<f64>| {
             let angle = match rotation_yx(axis, p, q) {
@@ -404,9 +423,16 @@ impl SphericalArm {
             let Some((q2, e2)) = limit(1, a2, &wrist, mid) else {
                 continue;
             };
+            if e2 + e4 >= bound {
+                continue;
+            }
             let Some((q1, e1)) = limit(0, a1, mid, wrist_target) else {
                 continue;
             };
+            let shoulder = e1 + e2 + e4;
+            if shoulder >= bound {
+                continue;
+            }
             // The rotation left for the wrist, about W* = its rotation about W at home.
             let upper_arm: Rotation3<f64> = (a1.rotation(q1) * a2.rotation(q2) * r3 * elbow.rotation).to_rotation_matrix();
             let left: Rotation3<f64> = upper_arm.inverse() * motion;
@@ -419,13 +445,19 @@ impl SphericalArm {
                 let Some((q6, e6)) = limit(5, a6, &on7, wm) else {
                     continue;
                 };
+                if shoulder + e6 >= bound {
+                    continue;
+                }
                 let Some((q5, e5)) = limit(4, a5, wm, &target7) else {
                     continue;
                 };
+                if shoulder + e5 + e6 >= bound {
+                    continue;
+                }
                 let before7 = (a6.rotation(q6).inverse() * a5.rotation(q5).inverse()).to_rotation_matrix() * left;
                 let moved = before7 * (off7 - self.wrist) + self.wrist;
                 if let Some((q7, e7)) = limit(6, a7, &off7, &moved) {
-                    out.push(([q1, q2, q3, q4, q5, q6, q7], e1 + e2 + e4 + e5 + e6 + e7));
+                    out.push(([q1, q2, q3, q4, q5, q6, q7], shoulder + e5 + e6 + e7));
                 }
             }
         }
@@ -435,6 +467,43 @@ impl SphericalArm {
 #[cfg(test)]
 mod tests {
     use super::nearest_first;
+
+    #[test]
+    fn pruned_sweeps_equal_full_sweeps_on_justin() {
+        use crate::defaults::JUSTIN_URDF;
+        use crate::planner::kinematics::Chain;
+        use crate::planner::robot_model::RobotModel;
+        use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
+        use rand::{Rng, SeedableRng};
+        let model = RobotModel::from_urdf_str(JUSTIN_URDF).unwrap();
+        let q = model.mid_configuration();
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(21);
+        let (mut with_near_misses, mut with_solutions) = (0, 0);
+        for tip in ["right_tcp", "left_tcp"] {
+            let chain = Chain::new(&model, "world", tip, &["torso_joint1", "torso_joint2", "torso_joint3"]).unwrap();
+            let arm = super::SphericalArm::of(&chain, &q).unwrap();
+            let mut near = [0.0; 7];
+            for (c, &v) in chain.variables().iter().enumerate() {
+                near[c] = q[v];
+            }
+            // Targets around and beyond the arm's reach: many have near misses only.
+            for _ in 0..400 {
+                let position = Vector3::new(rng.gen_range(-0.2..1.2), rng.gen_range(-1.0..1.0), rng.gen_range(-0.3..1.3));
+                let rotation = UnitQuaternion::from_euler_angles(rng.gen_range(-3.1..3.1), rng.gen_range(-1.5..1.5), rng.gen_range(-3.1..3.1));
+                let target = Isometry3::from_parts(Translation3::from(position), rotation);
+                let bits = |sweep: &super::Sweep| -> (Vec<Vec<u64>>, Vec<Vec<u64>>) {
+                    let b = |qs: &Vec<[f64; 7]>| qs.iter().map(|q| q.iter().map(|v| v.to_bits()).collect()).collect();
+                    (b(&sweep.solutions), b(&sweep.near_misses))
+                };
+                let pruned = arm.sweep(&target, &near, 171, true);
+                let full = arm.sweep(&target, &near, 171, false);
+                assert_eq!(bits(&pruned), bits(&full), "{tip} at {target:?}");
+                with_near_misses += usize::from(!full.near_misses.is_empty());
+                with_solutions += usize::from(!full.solutions.is_empty());
+            }
+        }
+        assert!(with_near_misses > 40 && with_solutions > 40, "{with_near_misses} with near misses, {with_solutions} with solutions");
+    }
 
     #[test]
     fn fit_shortcut_answers_as_the_search() {
