@@ -30,6 +30,9 @@ use super::plan::Checks;
 use super::robot_oracle::{Obstacle, ObstacleScene, PreparedConfig, PreparedScene, RobotOracle};
 use super::world::{Object, World};
 
+/// The poses a sector's hand is checked at before IK: pre-grasp, grasp, lift.
+const HAND_POSES: usize = 3;
+
 /// The caches' map: ahash with fixed keys is several times cheaper than SipHash on these
 /// small integer keys, and seeds nothing from the process, so runs are identical.
 pub(crate) type HashMap<K, V> = std::collections::HashMap<K, V, BuildHasherDefault<ahash::AHasher>>;
@@ -186,8 +189,9 @@ pub struct Evaluator<'a> {
     terms: Vec<Option<Vec<f64>>>,
     placed_terms: HashMap<(usize, usize, Spot, Arm), Vec<f64>>,
     sectors: HashMap<(usize, Arm, usize), SectorCheck>,
-    /// Per (object, arm, sector): what the hand alone proves before IK (none: nothing).
-    hand_checks: HashMap<(usize, Arm, usize), Option<ContactSummary>>,
+    /// Per (object, arm, sector): what the hand alone proves before IK, pose by pose, as far
+    /// as it was asked (none when the robot cannot tell).
+    hand_checks: HashMap<(usize, Arm, usize), Option<Vec<ContactSummary>>>,
     moved_blocks_sector: HashMap<(usize, Arm, usize, usize, Spot), bool>,
     pub(crate) place_checks: HashMap<(usize, Arm, usize, Spot), super::placement::PlaceCheck>,
     pub(crate) moved_blocks_place: HashMap<(usize, Arm, usize, Spot, usize, Spot), bool>,
@@ -382,37 +386,54 @@ impl<'a> Evaluator<'a> {
         &self.sectors[&(k, arm, sector)]
     }
 
-    /// What the hand alone proves of sector `sector` of object `k` for `arm`, before any IK:
-    /// its contacts at the sector's pre-grasp, grasp and lift poses
+    /// Whether the hand alone proves sector `sector` of object `k` blocked for `arm` in
+    /// `state`, before any IK: its contacts at the sector's pre-grasp, grasp and lift poses
     /// ([`RobotOracle::hand_contacts_at`], the perceived scene), under the rules the
     /// configurations are checked by (the hand may touch object `k` at grasp and lift only).
     /// Every configuration IK could return for those poses has these contacts, so a sector
     /// blocked here is blocked in every state that keeps the blockers where they were
-    /// perceived. None when the robot cannot tell.
-    fn hand_check(&mut self, k: usize, arm: Arm, sector: usize) -> Option<&ContactSummary> {
-        if !self.hand_checks.contains_key(&(k, arm, sector)) {
-            let u = self.approach(k, arm, sector);
-            let poses = grasp_poses(self.params, &self.world.objects()[k], &u);
-            let poses = [(&poses.pregrasp, false), (&poses.grasp, true), (&poses.lift, true)];
-            let summary = self.summarise_hand(&poses, arm, k, self.perceived());
-            self.hand_checks.insert((k, arm, sector), summary);
-        }
-        self.hand_checks[&(k, arm, sector)].as_ref()
-    }
-
-    /// Summarises the contacts that `arm`'s hand alone proves at TCP `poses` (each with
-    /// whether the hand may touch grasped object `k` there) in `scene`, as
-    /// [`Evaluator::summarise_contacts`] does for configurations; none when the robot cannot
-    /// tell.
-    fn summarise_hand(&self, poses: &[(&nalgebra::Isometry3<f64>, bool)], arm: Arm, k: usize, scene: &PreparedScene) -> Option<ContactSummary> {
-        let id_k = self.world.objects()[k].id.as_str();
-        let mut summary = SummaryBuilder::default();
-        for &(pose, hand_may_touch) in poses {
-            let contacts = self.robot.hand_contacts_at(arm, pose, scene, self.params.collision_margin, hand_may_touch.then_some(id_k))?;
-            if !summary.add(self.world, &contacts, k) {
-                break;
+    /// perceived. The poses are checked in that order, each once per plan and only when
+    /// the ones before it left the question open. False when the robot cannot tell.
+    fn hand_blocks(&mut self, state: &State, k: usize, arm: Arm, sector: usize) -> bool {
+        let key = (k, arm, sector);
+        for stage in 0..HAND_POSES {
+            // Each walk goes through the poses in order, so the next one to check is `stage`.
+            let checked = match self.hand_checks.get(&key) {
+                Some(None) => return false,
+                Some(Some(stages)) => stages.len(),
+                None => 0,
+            };
+            if checked == stage {
+                let summary = self.hand_stage(k, arm, sector, stage);
+                let entry = self.hand_checks.entry(key).or_insert_with(|| Some(Vec::new()));
+                match (summary, entry) {
+                    (Some(summary), Some(stages)) => stages.push(summary),
+                    // The robot cannot tell: nothing is proven, and the full check decides.
+                    (_, entry) => {
+                        *entry = None;
+                        return false;
+                    }
+                }
+            }
+            let Some(Some(stages)) = self.hand_checks.get(&key) else { return false };
+            let summary = &stages[stage];
+            if summary.always_blocked || summary.blockers.iter().any(|&j| state.whereabouts[j] == Whereabouts::Perceived) {
+                return true;
             }
         }
+        false
+    }
+
+    /// The hand's contacts at pose `stage` (pre-grasp, grasp, lift) of a sector, summarised
+    /// as [`Evaluator::summarise_contacts`] does for configurations; none when the robot
+    /// cannot tell.
+    fn hand_stage(&self, k: usize, arm: Arm, sector: usize, stage: usize) -> Option<ContactSummary> {
+        let object = &self.world.objects()[k];
+        let poses = grasp_poses(self.params, object, &self.approach(k, arm, sector));
+        let (pose, hand_may_touch) = [(&poses.pregrasp, false), (&poses.grasp, true), (&poses.lift, true)][stage];
+        let contacts = self.robot.hand_contacts_at(arm, pose, self.perceived(), self.params.collision_margin, hand_may_touch.then_some(object.id.as_str()))?;
+        let mut summary = SummaryBuilder::default();
+        summary.add(self.world, &contacts, k);
         Some(summary.finish())
     }
 
@@ -488,14 +509,10 @@ impl<'a> Evaluator<'a> {
     }
 
     /// [`Evaluator::feasible`]'s answer, without IK for a sector not checked yet whose hand
-    /// alone proves it blocked in `state` (see [`Evaluator::hand_check`]).
+    /// alone proves it blocked in `state` (see [`Evaluator::hand_blocks`]).
     fn feasible_in(&mut self, state: &State, k: usize, arm: Arm, i: usize) -> bool {
-        if self.checks == Checks::Full && !self.sectors.contains_key(&(k, arm, i)) {
-            if let Some(hand) = self.hand_check(k, arm, i) {
-                if hand.always_blocked || hand.blockers.iter().any(|&j| state.whereabouts[j] == Whereabouts::Perceived) {
-                    return false;
-                }
-            }
+        if self.checks == Checks::Full && !self.sectors.contains_key(&(k, arm, i)) && self.hand_blocks(state, k, arm, i) {
+            return false;
         }
         self.feasible(state, k, arm, i).0
     }
