@@ -546,8 +546,9 @@ impl<'a> Evaluator<'a> {
     /// The answer is that of [`Evaluator::arm_access`] run for each arm, but sectors that
     /// cannot change it are not checked: the arm whose best open p is smaller goes first,
     /// and once one arm has a chosen sector, another arm's trial stops where no sector left
-    /// in its order (by the smallest p remaining) could beat it. Checks are pure, so
-    /// skipping some never changes another's verdict.
+    /// in its order (by the smallest p remaining) could beat it; and a sector the hand alone
+    /// proves blocked in `state` is not solved. Checks are pure, so skipping some never
+    /// changes another's verdict.
     pub fn object_choice(&mut self, state: &State, k: usize, arms: &[Arm]) -> Option<Choice> {
         let params = self.params;
         // Per allowed arm, in `Arm::BOTH` order: its histogram and open sectors in trial order.
