@@ -8,8 +8,9 @@ use clearway::service::{self, Config, Overrides, ZenohMode};
 use clearway::{defaults, tools};
 use clearway_proto::SceneMsg;
 
-/// mimalloc: the planner's many small, short-lived allocations (configurations, contact
-/// lists, histograms) cost about half as many instructions as with the system allocator.
+/// mimalloc: the planner makes tens of thousands of small, short-lived allocations per plan
+/// (configurations, contact lists, histograms); against the system allocator it saves 4% of a
+/// plan's instructions and about a tenth of the daemon's CPU per command under load.
 #[global_allocator]
 static ALLOCATOR: mimalloc::MiMalloc = mimalloc::MiMalloc;
 
