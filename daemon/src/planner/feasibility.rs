@@ -190,8 +190,8 @@ pub struct Evaluator<'a> {
     placed_terms: HashMap<(usize, usize, Spot, Arm), Vec<f64>>,
     sectors: HashMap<(usize, Arm, usize), SectorCheck>,
     /// Per (object, arm, sector): what the hand alone proves before IK, pose by pose, as far
-    /// as it was asked (none when the robot cannot tell).
-    hand_checks: HashMap<(usize, Arm, usize), Option<Vec<ContactSummary>>>,
+    /// as it was asked.
+    hand_checks: HashMap<(usize, Arm, usize), Vec<ContactSummary>>,
     moved_blocks_sector: HashMap<(usize, Arm, usize, usize, Spot), bool>,
     pub(crate) place_checks: HashMap<(usize, Arm, usize, Spot), super::placement::PlaceCheck>,
     pub(crate) moved_blocks_place: HashMap<(usize, Arm, usize, Spot, usize, Spot), bool>,
@@ -398,25 +398,11 @@ impl<'a> Evaluator<'a> {
         let key = (k, arm, sector);
         for stage in 0..HAND_POSES {
             // Each walk goes through the poses in order, so the next one to check is `stage`.
-            let checked = match self.hand_checks.get(&key) {
-                Some(None) => return false,
-                Some(Some(stages)) => stages.len(),
-                None => 0,
-            };
-            if checked == stage {
+            if self.hand_checks.get(&key).map_or(0, Vec::len) == stage {
                 let summary = self.hand_stage(k, arm, sector, stage);
-                let entry = self.hand_checks.entry(key).or_insert_with(|| Some(Vec::new()));
-                match (summary, entry) {
-                    (Some(summary), Some(stages)) => stages.push(summary),
-                    // The robot cannot tell: nothing is proven, and the full check decides.
-                    (_, entry) => {
-                        *entry = None;
-                        return false;
-                    }
-                }
+                self.hand_checks.entry(key).or_default().push(summary);
             }
-            let Some(Some(stages)) = self.hand_checks.get(&key) else { return false };
-            let summary = &stages[stage];
+            let summary = &self.hand_checks[&key][stage];
             if summary.always_blocked || summary.blockers.iter().any(|&j| state.whereabouts[j] == Whereabouts::Perceived) {
                 return true;
             }
@@ -425,16 +411,16 @@ impl<'a> Evaluator<'a> {
     }
 
     /// The hand's contacts at pose `stage` (pre-grasp, grasp, lift) of a sector, summarised
-    /// as [`Evaluator::summarise_contacts`] does for configurations; none when the robot
-    /// cannot tell.
-    fn hand_stage(&self, k: usize, arm: Arm, sector: usize, stage: usize) -> Option<ContactSummary> {
+    /// as [`Evaluator::summarise_contacts`] does for configurations; when the robot cannot
+    /// tell, the summary of no contacts, which proves nothing.
+    fn hand_stage(&self, k: usize, arm: Arm, sector: usize, stage: usize) -> ContactSummary {
         let object = &self.world.objects()[k];
         let poses = grasp_poses(self.params, object, &self.approach(k, arm, sector));
         let (pose, hand_may_touch) = [(&poses.pregrasp, false), (&poses.grasp, true), (&poses.lift, true)][stage];
-        let contacts = self.robot.hand_contacts_at(arm, pose, self.perceived(), self.params.collision_margin, hand_may_touch.then_some(object.id.as_str()))?;
+        let contacts = self.robot.hand_contacts_at(arm, pose, self.perceived(), self.params.collision_margin, hand_may_touch.then_some(object.id.as_str()));
         let mut summary = SummaryBuilder::default();
-        summary.add(self.world, &contacts, k);
-        Some(summary.finish())
+        summary.add(self.world, contacts.as_deref().unwrap_or_default(), k);
+        summary.finish()
     }
 
     /// The grasp configurations of a sector, when its IK succeeded (full checks only).

@@ -398,16 +398,8 @@ impl RobotOracle for UrdfRobot {
         }
         let env = &*Self::environment_of(scene);
         let skip = allow.and_then(|id| env.object(id));
-        let mut contacts = Vec::new();
-        for (link, offset) in &hand.links {
-            for e in self.collision.link_env_contacts_at(*link, &(tcp * offset), env, narrowed, skip) {
-                let obstacle = if Some(e) == env.table() { Obstacle::Table } else { Obstacle::Object(env.bodies[e].name.clone()) };
-                let hand_of = matches!(obstacle, Obstacle::Object(_)).then_some(arm);
-                contacts.push(Contact { link: self.model.links[*link].name.clone(), hand_of, obstacle });
-            }
-        }
-        contacts.sort();
-        Some(contacts)
+        let pairs = hand.links.iter().flat_map(|(link, offset)| self.collision.link_env_contacts_at(*link, &(tcp * offset), env, narrowed, skip)).collect();
+        Some(self.contacts_of(pairs, env))
     }
 }
 

@@ -182,6 +182,13 @@ impl Environment {
         self.objects_aabb.as_ref()
     }
 
+    /// The bodies a robot link is checked against: all of them, or the table alone for a
+    /// link clear of the box around the objects (the objects come first, the table last).
+    pub fn bodies_to_check(&self, near_objects: bool) -> std::ops::Range<EnvBodyId> {
+        let first = if near_objects { 0 } else { self.table.unwrap_or(self.bodies.len()) };
+        first..self.bodies.len()
+    }
+
     /// Whether body `id` is an object (not the table).
     pub fn is_object(&self, id: EnvBodyId) -> bool {
         id < self.table.unwrap_or(self.bodies.len())

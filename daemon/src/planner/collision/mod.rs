@@ -36,6 +36,6 @@ pub use check_scope::{links_moved_by, CheckScope};
 pub use environment::{object_body, table_body, EnvBody, EnvBodyId, EnvObject, Environment, ObjectShape, TableBox, TABLE_NAME};
 pub use error::CollisionError;
 pub use params::{check_margin, CollisionParams, DEFAULT_MARGIN, DEFAULT_MATRIX_SAMPLES, DEFAULT_SEED};
-pub use robot_bodies::{PosedBodies, RobotBodies, RobotBody};
+pub use robot_bodies::{PosedBodies, PosedSlot, RobotBodies, RobotBody};
 pub use robot_collision_model::{check_configuration, BodyRef, CollisionPair, RobotCollisionModel};
 pub use shapes::{shape_of_geometry, y_to_z, MeshLoader, PlacedShape};

@@ -56,6 +56,13 @@ pub struct PosedBodies {
     pub aabbs: Vec<Aabb>,
 }
 
+/// One slot's bodies posed by a link pose alone ([`RobotBodies::slot_posed_at`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct PosedSlot {
+    slot: usize,
+    bodies: PosedBodies,
+}
+
 /// The distance between two shapes that overlap or touch: parry reports 0.
 const TOUCHING: f64 = 0.0;
 
@@ -147,31 +154,33 @@ impl RobotBodies {
     /// Whether some body of slot `a` may come within `margin` of the box `aabb` (false proves
     /// every body inside the box farther than the margin).
     pub fn slot_near_box(&self, posed: &PosedBodies, a: usize, aabb: &Aabb, margin: f64) -> bool {
-        self.slot_bodies[a].clone().any(|i| sphere_aabb_gap(&posed.spheres[i], aabb) < margin)
+        self.near_box_with(posed, |i| i, a, aabb, margin)
     }
 
-    /// The bodies of slot `a` posed with its link at `link_pose`, for
-    /// [`RobotBodies::posed_slot_env_within`]: a link placed without a configuration (a
-    /// hand posed from a TCP pose).
-    pub fn slot_posed_at(&self, a: usize, link_pose: &Isometry3<f64>) -> PosedBodies {
-        let mut posed = PosedBodies::default();
+    /// The bodies of slot `a` posed with its link at `link_pose`: a link placed without a
+    /// configuration (a hand posed from a TCP pose).
+    pub fn slot_posed_at(&self, a: usize, link_pose: &Isometry3<f64>) -> PosedSlot {
+        let mut bodies = PosedBodies::default();
         for b in &self.bodies[self.slot_bodies[a].clone()] {
             let pose = link_pose * b.local;
-            posed.spheres.push(BoundingSphere { center: pose * b.sphere_center, radius: b.sphere_radius });
-            posed.aabbs.push(aabb_of(&b.shape, &pose));
-            posed.poses.push(pose);
+            bodies.spheres.push(BoundingSphere { center: pose * b.sphere_center, radius: b.sphere_radius });
+            bodies.aabbs.push(aabb_of(&b.shape, &pose));
+            bodies.poses.push(pose);
         }
-        posed
+        PosedSlot { slot: a, bodies }
     }
 
-    /// Whether some body of slot `a`, posed by [`RobotBodies::slot_posed_at`] as `posed`,
-    /// comes within `margin` of an environment body.
-    pub fn posed_slot_env_within(&self, a: usize, posed: &PosedBodies, env: &EnvBody, margin: f64) -> bool {
-        self.slot_bodies[a].clone().enumerate().any(|(n, i)| {
-            sphere_aabb_gap(&posed.spheres[n], &env.aabb) < margin
-                && aabb_aabb_gap(&posed.aabbs[n], &env.aabb) < margin
-                && within(&posed.poses[n], &self.bodies[i].shape, &env.pose, &env.shape, margin).is_some()
-        })
+    /// [`RobotBodies::slot_near_box`] for one slot posed alone.
+    pub fn posed_slot_near_box(&self, posed: &PosedSlot, aabb: &Aabb, margin: f64) -> bool {
+        let first = self.slot_bodies[posed.slot].start;
+        self.near_box_with(&posed.bodies, |i| i - first, posed.slot, aabb, margin)
+    }
+
+    /// [`RobotBodies::slot_env_within`] (the first body found within the margin) for one
+    /// slot posed alone.
+    pub fn posed_slot_env_within(&self, posed: &PosedSlot, env: &EnvBody, margin: f64) -> Option<f64> {
+        let first = self.slot_bodies[posed.slot].start;
+        self.env_within_with(&posed.bodies, |i| i - first, posed.slot, env, margin, true)
     }
 
     /// How far from its link frame's origin the bodies of slot `a` reach: a point of them
@@ -185,15 +194,29 @@ impl RobotBodies {
 
     /// The distance of a slot to an environment body when it is below `margin`.
     pub fn slot_env_within(&self, posed: &PosedBodies, a: usize, env: &EnvBody, margin: f64, first_hit: bool) -> Option<f64> {
+        self.env_within_with(posed, |i| i, a, env, margin, first_hit)
+    }
+
+    /// [`RobotBodies::slot_near_box`] with body `i` of slot `a` at `posed[at(i)]`.
+    #[inline(always)]
+    fn near_box_with(&self, posed: &PosedBodies, at: impl Fn(usize) -> usize, a: usize, aabb: &Aabb, margin: f64) -> bool {
+        self.slot_bodies[a].clone().any(|i| sphere_aabb_gap(&posed.spheres[at(i)], aabb) < margin)
+    }
+
+    /// [`RobotBodies::slot_env_within`] with body `i` of slot `a` at `posed[at(i)]`: one
+    /// body of code for bodies posed by a configuration and for a slot posed alone.
+    #[inline(always)]
+    fn env_within_with(&self, posed: &PosedBodies, at: impl Fn(usize) -> usize, a: usize, env: &EnvBody, margin: f64, first_hit: bool) -> Option<f64> {
         let mut best: Option<f64> = None;
         for i in self.slot_bodies[a].clone() {
-            if sphere_aabb_gap(&posed.spheres[i], &env.aabb) >= margin {
+            let n = at(i);
+            if sphere_aabb_gap(&posed.spheres[n], &env.aabb) >= margin {
                 continue;
             }
-            if aabb_aabb_gap(&posed.aabbs[i], &env.aabb) >= margin {
+            if aabb_aabb_gap(&posed.aabbs[n], &env.aabb) >= margin {
                 continue;
             }
-            if let Some(d) = within(&posed.poses[i], &self.bodies[i].shape, &env.pose, &env.shape, margin) {
+            if let Some(d) = within(&posed.poses[n], &self.bodies[i].shape, &env.pose, &env.shape, margin) {
                 if first_hit {
                     return Some(d);
                 }

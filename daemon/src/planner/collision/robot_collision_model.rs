@@ -8,7 +8,6 @@ use rand_chacha::ChaCha8Rng;
 
 use super::allowed_contacts::AllowedContacts;
 use super::allowed_matrix::AllowedMatrix;
-use super::broad_phase::sphere_aabb_gap;
 use super::check_scope::{links_moved_by, CheckScope};
 use super::environment::{EnvBodyId, Environment};
 use super::error::CollisionError;
@@ -283,17 +282,16 @@ impl RobotCollisionModel {
         posed
     }
 
-    /// The environment bodies (objects and table) that `link`, placed at `link_pose` whatever
-    /// the configuration, comes within `margin` of, `skip` left out; empty for a link
-    /// without geometry.
-    pub fn link_env_contacts_at(&self, link: LinkId, link_pose: &Isometry3<f64>, env: &Environment, margin: f64, skip: Option<EnvBodyId>) -> Vec<EnvBodyId> {
+    /// The pairs of `link`, placed at `link_pose` whatever the configuration, with the
+    /// environment bodies (objects and table) it comes within `margin` of, `skip` left out;
+    /// none for a link without geometry.
+    pub fn link_env_contacts_at(&self, link: LinkId, link_pose: &Isometry3<f64>, env: &Environment, margin: f64, skip: Option<EnvBodyId>) -> Vec<CollisionPair> {
         let Some(slot) = self.bodies.link_slots.get(link).copied().flatten() else { return Vec::new() };
         let posed = self.bodies.slot_posed_at(slot, link_pose);
-        // A link clear of the box around all objects looks at the table alone.
-        let near_objects = env.objects_aabb().is_some_and(|b| posed.spheres.iter().any(|s| sphere_aabb_gap(s, b) < margin));
-        let first = if near_objects { 0 } else { env.table().unwrap_or(env.bodies.len()) };
-        (first..env.bodies.len())
-            .filter(|&e| Some(e) != skip && self.bodies.posed_slot_env_within(slot, &posed, &env.bodies[e], margin))
+        let near_objects = env.objects_aabb().is_some_and(|b| self.bodies.posed_slot_near_box(&posed, b, margin));
+        env.bodies_to_check(near_objects)
+            .filter(|&e| Some(e) != skip)
+            .filter_map(|e| self.bodies.posed_slot_env_within(&posed, &env.bodies[e], margin).map(|d| self.pair(env, link, BodyRef::Env(e), d)))
             .collect()
     }
 
@@ -358,10 +356,8 @@ impl RobotCollisionModel {
             // skip the objects one by one.
             let near_objects = pass == Pass::AllDistances
                 || env.objects_aabb().is_some_and(|b| self.bodies.slot_near_box(posed, slot, b, margin));
-            // The objects come first, the table last: a link far from the objects looks at
-            // the table alone.
-            let first_body = if near_objects { 0 } else { env.table().unwrap_or(env.bodies.len()) };
-            for (e, body) in env.bodies.iter().enumerate().skip(first_body) {
+            for e in env.bodies_to_check(near_objects) {
+                let body = &env.bodies[e];
                 if allowed.allows_env(link, e) {
                     continue;
                 }
