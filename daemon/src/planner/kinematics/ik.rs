@@ -175,6 +175,13 @@ impl IkSolver {
         // sweep covers the arm's whole self-motion, so random restarts would only search it
         // again; a pose it does not reach at all is unreachable); otherwise from random
         // configurations, up to `max_restarts`.
+        //
+        // The descent from the seed comes first, before any closed-form answer, on purpose:
+        // its null-space pull lands on postures that clear the clutter. Answering with the
+        // closed-form solution at the seed's q3 instead (13% less work per plan) left fewer
+        // objects removable in clutter-20: its removal tree made 24 nodes instead of 52 and
+        // no leaf, and the plan came out infeasible. The solution nearest the preferred
+        // posture over 19 samples of q3 also gave an infeasible plan, at 25% more work.
         let mut sweep: Option<std::vec::IntoIter<([f64; 7], bool)>> = None;
         // Steps for the attempt about to run.
         let mut budget = self.params.max_iterations;
