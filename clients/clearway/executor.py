@@ -11,6 +11,7 @@ from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
+import orjson
 import zenoh
 
 from clearway.keys import Keys
@@ -125,8 +126,8 @@ class ExecutorSim:
 
     def _on_plan(self, sample: zenoh.Sample) -> None:
         try:
-            plan = json.loads(sample.payload.to_bytes())
-        except ValueError:
+            plan = orjson.loads(sample.payload.to_bytes())
+        except orjson.JSONDecodeError:
             return
         if not isinstance(plan, dict):
             return
@@ -136,8 +137,8 @@ class ExecutorSim:
 
     def _on_status(self, sample: zenoh.Sample) -> None:
         try:
-            status = json.loads(sample.payload.to_bytes())
-        except ValueError:
+            status = orjson.loads(sample.payload.to_bytes())
+        except orjson.JSONDecodeError:
             return
         if isinstance(status, dict) and status.get("state") == "superseded":
             with self._lock:
@@ -178,7 +179,7 @@ class ExecutorSim:
     def _fetch_world(self) -> SimWorld | None:
         for reply in self.session.get(self.keys.world, timeout=10.0):
             if reply.ok is not None:
-                world = json.loads(reply.ok.payload.to_bytes())
+                world = orjson.loads(reply.ok.payload.to_bytes())
                 sim = SimWorld.from_scene({"objects": world["objects"]})
                 for held in world.get("held", []):
                     sim.held[held["arm"]] = held["object"]
