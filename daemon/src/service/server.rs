@@ -19,7 +19,7 @@ use serde::Serialize;
 use tokio::sync::Semaphore;
 use tokio::task::JoinSet;
 use tracing::{debug, error, info, warn};
-use zenoh::bytes::Encoding;
+use zenoh::bytes::{Encoding, ZBytes};
 use zenoh::qos::CongestionControl;
 use zenoh::query::Query;
 use zenoh::sample::{Sample, SampleKind};
@@ -105,9 +105,15 @@ impl Shared {
     }
 
     async fn publish<T: Serialize>(&self, key: &str, message: &T) {
+        self.publish_payload(key, ZBytes::from(encode_json(message))).await;
+    }
+
+    /// Publishes a message already encoded: a plan is encoded once (some 50 kB of JSON) for
+    /// both its publication and the reply to the command.
+    async fn publish_payload(&self, key: &str, payload: ZBytes) {
         let put = self
             .session
-            .put(key, encode_json(message))
+            .put(key, payload)
             .encoding(Encoding::APPLICATION_JSON)
             .congestion_control(CongestionControl::Block);
         if let Err(e) = put.await {
@@ -147,17 +153,19 @@ impl Shared {
     }
 
     /// Plans `request` on `snapshot` under a new id, publishes the plan and its status, and
-    /// schedules a replan when the world changed meanwhile in a way that invalidates it.
-    async fn make_plan(self: &Arc<Self>, request: PlanRequest, snapshot: WorldMsg) -> Result<PlanMsg, ErrorMsg> {
+    /// schedules a replan when the world changed meanwhile in a way that invalidates it; the
+    /// plan comes back as the payload it was published with.
+    async fn make_plan(self: &Arc<Self>, request: PlanRequest, snapshot: WorldMsg) -> Result<ZBytes, ErrorMsg> {
         let made = self.make_plan_replacing(request, snapshot, None).await?;
-        Ok(made.expect("a plan that replaces nothing is always published"))
+        Ok(made.expect("a plan that replaces nothing is always published").1)
     }
 
     /// [`Self::make_plan`] for a replacement of the waiting plan `replacing`: when that plan
     /// has started executing by the time the new one is ready, the new one is withdrawn
     /// (never published; its status says superseded by the old plan) and this returns none.
-    /// Otherwise an executor would run both plans for one command.
-    async fn make_plan_replacing(self: &Arc<Self>, request: PlanRequest, snapshot: WorldMsg, replacing: Option<&str>) -> Result<Option<PlanMsg>, ErrorMsg> {
+    /// Otherwise an executor would run both plans for one command. A published plan comes
+    /// back with the payload it was published with.
+    async fn make_plan_replacing(self: &Arc<Self>, request: PlanRequest, snapshot: WorldMsg, replacing: Option<&str>) -> Result<Option<(PlanMsg, ZBytes)>, ErrorMsg> {
         let plan_id = self.lock().plans.next_id();
         self.publish_status(&status(&plan_id, PlanState::Planning, snapshot.revision)).await;
         let world = Arc::new(snapshot);
@@ -205,15 +213,16 @@ impl Shared {
             ready.message = plan.reason.as_ref().map(|r| r.message.clone());
         }
         self.publish_status(&ready).await;
+        let payload = ZBytes::from(encode_json(&plan));
         match self.keys.plan(&plan_id) {
-            Ok(key) => self.publish(&key, &plan).await,
+            Ok(key) => self.publish_payload(&key, payload.clone()).await,
             Err(e) => error!("{e}"),
         }
         info!(plan = %plan_id, target = %plan.target, steps = plan.steps.len(), state = ?state, revision = world.revision, "plan published");
         if stale {
             self.spawn_replace(plan_id, "the world changed while it was planned".into(), true);
         }
-        Ok(Some(plan))
+        Ok(Some((plan, payload)))
     }
 
     fn spawn_replace(self: &Arc<Self>, old_id: String, reason: String, invalidated: bool) {
@@ -239,7 +248,7 @@ impl Shared {
         let outcome = if on_table(&request.target) {
             info!(plan = %old_id, "replanning: {reason}");
             match self.make_plan_replacing(request.clone(), snapshot.clone(), invalidated.then_some(old_id.as_str())).await {
-                Ok(Some(plan)) => Ok(plan.plan_id),
+                Ok(Some((plan, _))) => Ok(plan.plan_id),
                 // Withdrawn: the old plan is being executed and stays.
                 Ok(None) => return,
                 Err(e) => Err(e),
@@ -274,7 +283,7 @@ impl Shared {
     }
 
     /// A command, from a get or a put, to a published plan.
-    async fn handle_command(self: &Arc<Self>, bytes: Vec<u8>) -> Result<PlanMsg, ErrorMsg> {
+    async fn handle_command(self: &Arc<Self>, bytes: Vec<u8>) -> Result<ZBytes, ErrorMsg> {
         let input = decode_command(&bytes, self.config.limits.max_payload_bytes)?;
         let snapshot = self.lock().world.snapshot();
         let request = {
@@ -387,8 +396,13 @@ impl Shared {
     }
 
     async fn answer<T: Serialize>(&self, query: &Query, key: &str, result: Result<T, ErrorMsg>) {
+        self.answer_payload(query, key, result.map(|message| ZBytes::from(encode_json(&message)))).await;
+    }
+
+    /// [`Self::answer`] with the message already encoded.
+    async fn answer_payload(&self, query: &Query, key: &str, result: Result<ZBytes, ErrorMsg>) {
         let sent = match result {
-            Ok(message) => query.reply(key, encode_json(&message)).encoding(Encoding::APPLICATION_JSON).await,
+            Ok(payload) => query.reply(key, payload).encoding(Encoding::APPLICATION_JSON).await,
             Err(e) => {
                 warn!(key, code = ?e.code, "query refused: {}", e.message);
                 query.reply_err(encode_json(&e)).encoding(Encoding::APPLICATION_JSON).await
@@ -514,7 +528,7 @@ pub async fn run(
                 let me = Arc::clone(&shared);
                 shared.spawn(Box::pin(async move {
                     let result = me.handle_command(payload_of(&query)).await;
-                    me.answer(&query, &me.keys.command(), result).await;
+                    me.answer_payload(&query, &me.keys.command(), result).await;
                 }));
             }
             query = explain_q.recv_async() => {
