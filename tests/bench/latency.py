@@ -12,7 +12,10 @@ Starts a release daemon itself (`CLEARWAYD_RELEASE_BIN`, else
 Each run also prints the CPU time per plan of the daemon and of this client process (both
 share the machine's cores), which is where the time under concurrency goes.
 
-Goals: p50 < 20 ms, p99 < 50 ms; the script tells for each run whether they are met.
+Goals: p50 < 20 ms, p99 < 50 ms; the script tells for each run whether they are met. After
+the concurrent run it also prints the bound the CPU sets: cores / CPU time per command (the
+daemon's and the clients' together) is the most commands per second the machine can serve,
+and the clients divided by that is the least mean latency with all of them waiting.
 
     python tests/bench/latency.py [--checks full|heuristic] [--rss-commands 10000]
 """
@@ -156,7 +159,17 @@ def main() -> int:
         finally:
             for s in sessions:
                 s.close()
-        p50_all, p99_all = report(f"{args.clients} clients at once", [x for r in results for x in r], wall, cpu)
+        concurrent = [x for r in results for x in r]
+        p50_all, p99_all = report(f"{args.clients} clients at once", concurrent, wall, cpu)
+        # The daemon and the clients share the machine's cores: with every client's command
+        # in flight, throughput cannot pass cores / CPU per command, and (Little's law) the
+        # mean latency cannot fall below clients / throughput.
+        cores = len(os.sched_getaffinity(0))
+        cpu_ms = (cpu[0] + cpu[1]) / len(concurrent) * 1e3
+        ceiling = cores / cpu_ms * 1e3
+        print(f"\nCPU bound with {args.clients} clients: {cores} cores / {cpu_ms:.2f} ms of CPU per command "
+              f"(daemon + clients) = {ceiling:.0f} commands/s at most, so a mean latency of at least "
+              f"{args.clients / ceiling * 1e3:.1f} ms")
 
         samples: list[tuple[int, int]] = [(0, rss_kib(proc.pid))]
         step = max(1, args.rss_commands // 20)
