@@ -27,6 +27,9 @@ struct ChainJoint {
     pre: Isometry3<f64>,
     /// Unit axis in the joint frame.
     axis: Vector3<f64>,
+    /// Whether `axis` is exactly +z, as URDF joints usually are: [`ChainJoint::rotate_axis`]
+    /// and [`Chain::move_frame`] then skip the products with its zero components.
+    about_z: bool,
     motion: Motion,
     /// Robot variable the value comes from.
     variable: usize,
@@ -35,6 +38,34 @@ struct ChainJoint {
     offset: f64,
     /// The chain column this joint contributes to, when its variable is free in the chain.
     column: Option<usize>,
+}
+
+impl ChainJoint {
+    /// `rotation * axis`, as nalgebra computes it (v + w t + u x t with t = 2 u x v), bit for
+    /// bit: for the +z axis the terms with a zero factor are left out, and adding a product
+    /// that is exactly zero changes no sum but the sign of a zero.
+    #[inline(always)]
+    fn rotate_axis(&self, rotation: &UnitQuaternion<f64>) -> Vector3<f64> {
+        if !self.about_z {
+            return rotation * self.axis;
+        }
+        let (ux, uy, uz, w) = (rotation.i, rotation.j, rotation.k, rotation.w);
+        let (tx, ty) = (uy * 2.0, -ux * 2.0);
+        Vector3::new(tx * w - uz * ty, ty * w + uz * tx, (ux * ty - uy * tx) + 1.0)
+    }
+
+    /// `rotation * q` for q the rotation by `angle` about the axis, as nalgebra's quaternion
+    /// product computes it, bit for bit (see [`ChainJoint::rotate_axis`]).
+    #[inline(always)]
+    fn rotate_by(&self, rotation: &UnitQuaternion<f64>, angle: f64) -> UnitQuaternion<f64> {
+        let (s, c) = (0.5 * angle).sin_cos();
+        if !self.about_z {
+            let a = self.axis * s;
+            return rotation * UnitQuaternion::new_unchecked(nalgebra::Quaternion::new(c, a.x, a.y, a.z));
+        }
+        let (x, y, z, w) = (rotation.i, rotation.j, rotation.k, rotation.w);
+        UnitQuaternion::new_unchecked(nalgebra::Quaternion::new(w * c - z * s, x * c + y * s, y * c - x * s, w * s + z * c))
+    }
 }
 
 /// One movable joint's axis line in the base frame, at some configuration.
@@ -138,6 +169,7 @@ impl Chain {
             joints.push(ChainJoint {
                 pre: pending * joint.origin,
                 axis: joint.axis.into_inner(),
+                about_z: joint.axis.into_inner() == Vector3::z(),
                 motion,
                 variable,
                 multiplier,
@@ -247,23 +279,18 @@ impl Chain {
 
     /// The pose after `joint` from the pose before it. Every pose of the chain is composed
     /// this one way, so tip poses agree bit for bit whichever function computes them.
-    #[inline]
+    #[inline(always)]
     fn advance(pose: &Isometry3<f64>, joint: &ChainJoint, q_full: &[f64]) -> Isometry3<f64> {
         Self::move_frame(&(pose * joint.pre), joint, q_full)
     }
 
     /// The joint's motion applied to its frame (the pose before it times its fixed `pre`):
     /// a rotation about, or a translation along, its axis.
-    #[inline]
+    #[inline(always)]
     fn move_frame(frame: &Isometry3<f64>, joint: &ChainJoint, q_full: &[f64]) -> Isometry3<f64> {
         let value = joint.multiplier * q_full[joint.variable] + joint.offset;
         match joint.motion {
-            Motion::Revolute => {
-                let (s, c) = (0.5 * value).sin_cos();
-                let a = joint.axis * s;
-                let rot = UnitQuaternion::new_unchecked(nalgebra::Quaternion::new(c, a.x, a.y, a.z));
-                Isometry3::from_parts(frame.translation, frame.rotation * rot)
-            }
+            Motion::Revolute => Isometry3::from_parts(frame.translation, joint.rotate_by(&frame.rotation, value)),
             Motion::Prismatic => frame * Translation3::from(joint.axis * value),
         }
     }
@@ -289,7 +316,7 @@ impl Chain {
             let frame = pose * joint.pre;
             axes.push(JointAxis {
                 point: frame.translation.vector,
-                direction: frame.rotation * joint.axis,
+                direction: joint.rotate_axis(&frame.rotation),
                 revolute: joint.motion == Motion::Revolute,
                 column: joint.column,
                 multiplier: joint.multiplier,
@@ -324,7 +351,7 @@ impl Chain {
             // The joint frame before its motion: the axis and origin do not depend on the value.
             let frame = pose * joint.pre;
             if let Some(col) = joint.column {
-                let axis = frame.rotation * joint.axis * joint.multiplier;
+                let axis = joint.rotate_axis(&frame.rotation) * joint.multiplier;
                 let column = &mut columns[col];
                 match joint.motion {
                     Motion::Revolute => {
@@ -356,5 +383,49 @@ impl Chain {
             column[2] += add.z;
         }
         tip
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{ChainJoint, Motion};
+    use nalgebra::{Isometry3, Quaternion, UnitQuaternion, Vector3};
+    use rand::{Rng, SeedableRng};
+
+    fn joint(axis: Vector3<f64>) -> ChainJoint {
+        ChainJoint {
+            pre: Isometry3::identity(),
+            axis,
+            about_z: axis == Vector3::z(),
+            motion: Motion::Revolute,
+            variable: 0,
+            multiplier: 1.0,
+            offset: 0.0,
+            column: Some(0),
+        }
+    }
+
+    #[test]
+    fn the_z_axis_shortcuts_are_nalgebras_products_bit_for_bit() {
+        let z = joint(Vector3::z());
+        assert!(z.about_z && !joint(Vector3::new(0.0, 1.0, 0.0)).about_z);
+        let bits = |q: &UnitQuaternion<f64>| q.coords.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
+        for _ in 0..20_000 {
+            let rotation = UnitQuaternion::from_quaternion(Quaternion::new(
+                rng.gen_range(-1.0..1.0),
+                rng.gen_range(-1.0..1.0),
+                rng.gen_range(-1.0..1.0),
+                rng.gen_range(-1.0..1.0),
+            ));
+            let angle: f64 = rng.gen_range(-7.0..7.0);
+            let general = rotation * z.axis;
+            let short = z.rotate_axis(&rotation);
+            assert_eq!(general.map(f64::to_bits), short.map(f64::to_bits), "{rotation:?}");
+            let (s, c) = (0.5 * angle).sin_cos();
+            let a = z.axis * s;
+            let general = rotation * UnitQuaternion::new_unchecked(Quaternion::new(c, a.x, a.y, a.z));
+            assert_eq!(bits(&general), bits(&z.rotate_by(&rotation, angle)), "{rotation:?} by {angle}");
+        }
     }
 }
