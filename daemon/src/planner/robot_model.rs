@@ -145,6 +145,25 @@ pub enum JointMotion {
     },
 }
 
+/// `rotation * z`, as nalgebra computes it (v + w t + u x t with t = 2 u x v), bit for bit,
+/// with the terms that have a zero factor left out: adding a product that is exactly zero
+/// changes no sum but the sign of a zero. URDF joints usually turn about +z.
+#[inline(always)]
+pub(crate) fn z_axis_of(rotation: &UnitQuaternion<f64>) -> Vector3<f64> {
+    let (ux, uy, uz, w) = (rotation.i, rotation.j, rotation.k, rotation.w);
+    let (tx, ty) = (uy * 2.0, -ux * 2.0);
+    Vector3::new(tx * w - uz * ty, ty * w + uz * tx, (ux * ty - uy * tx) + 1.0)
+}
+
+/// `rotation * UnitQuaternion::from_axis_angle(z, angle)`, as nalgebra computes it, bit for
+/// bit (see [`z_axis_of`]).
+#[inline(always)]
+pub(crate) fn then_about_z(rotation: &UnitQuaternion<f64>, angle: f64) -> UnitQuaternion<f64> {
+    let (s, c) = (0.5 * angle).sin_cos();
+    let (x, y, z, w) = (rotation.i, rotation.j, rotation.k, rotation.w);
+    UnitQuaternion::new_unchecked(nalgebra::Quaternion::new(w * c - z * s, x * c + y * s, y * c - x * s, w * s + z * c))
+}
+
 /// One joint of the tree.
 #[derive(Debug, Clone, PartialEq)]
 pub struct JointModel {
@@ -601,10 +620,16 @@ impl RobotModel {
 
     fn child_pose(&self, joint_id: JointId, parent: &Isometry3<f64>, q: &[f64]) -> Isometry3<f64> {
         let joint = &self.joints[joint_id];
-        if joint.kind == JointKind::Fixed {
-            parent * joint.origin
-        } else {
-            parent * joint.origin * joint.motion_transform(self.joint_value(joint_id, q))
+        let frame = parent * joint.origin;
+        match joint.kind {
+            JointKind::Fixed => frame,
+            // `frame * motion_transform(value)` bit for bit: the motion's translation is zero,
+            // so the product keeps the frame's translation, and its rotation skips the zero
+            // products of the +z axis.
+            JointKind::Revolute | JointKind::Continuous if joint.axis.into_inner() == Vector3::z() => {
+                Isometry3::from_parts(frame.translation, then_about_z(&frame.rotation, self.joint_value(joint_id, q)))
+            }
+            _ => frame * joint.motion_transform(self.joint_value(joint_id, q)),
         }
     }
 

@@ -10,7 +10,7 @@
 use nalgebra::{Isometry3, Matrix6xX, Translation3, UnitQuaternion, Vector3, Vector6};
 
 use super::KinematicsError;
-use crate::planner::robot_model::{JointKind, JointMotion, RobotModel};
+use crate::planner::robot_model::{then_about_z, z_axis_of, JointKind, JointMotion, RobotModel};
 
 /// How a movable joint on the chain moves.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -41,30 +41,26 @@ struct ChainJoint {
 }
 
 impl ChainJoint {
-    /// `rotation * axis`, as nalgebra computes it (v + w t + u x t with t = 2 u x v), bit for
-    /// bit: for the +z axis the terms with a zero factor are left out, and adding a product
-    /// that is exactly zero changes no sum but the sign of a zero.
+    /// `rotation * axis`, bit for bit as nalgebra computes it.
     #[inline(always)]
     fn rotate_axis(&self, rotation: &UnitQuaternion<f64>) -> Vector3<f64> {
-        if !self.about_z {
-            return rotation * self.axis;
+        if self.about_z {
+            z_axis_of(rotation)
+        } else {
+            rotation * self.axis
         }
-        let (ux, uy, uz, w) = (rotation.i, rotation.j, rotation.k, rotation.w);
-        let (tx, ty) = (uy * 2.0, -ux * 2.0);
-        Vector3::new(tx * w - uz * ty, ty * w + uz * tx, (ux * ty - uy * tx) + 1.0)
     }
 
-    /// `rotation * q` for q the rotation by `angle` about the axis, as nalgebra's quaternion
-    /// product computes it, bit for bit (see [`ChainJoint::rotate_axis`]).
+    /// `rotation` followed by the rotation by `angle` about the axis, bit for bit as
+    /// nalgebra computes it.
     #[inline(always)]
     fn rotate_by(&self, rotation: &UnitQuaternion<f64>, angle: f64) -> UnitQuaternion<f64> {
-        let (s, c) = (0.5 * angle).sin_cos();
-        if !self.about_z {
-            let a = self.axis * s;
-            return rotation * UnitQuaternion::new_unchecked(nalgebra::Quaternion::new(c, a.x, a.y, a.z));
+        if self.about_z {
+            return then_about_z(rotation, angle);
         }
-        let (x, y, z, w) = (rotation.i, rotation.j, rotation.k, rotation.w);
-        UnitQuaternion::new_unchecked(nalgebra::Quaternion::new(w * c - z * s, x * c + y * s, y * c - x * s, w * s + z * c))
+        let (s, c) = (0.5 * angle).sin_cos();
+        let a = self.axis * s;
+        rotation * UnitQuaternion::new_unchecked(nalgebra::Quaternion::new(c, a.x, a.y, a.z))
     }
 }
 
@@ -388,7 +384,7 @@ impl Chain {
 
 #[cfg(test)]
 mod tests {
-    use super::{ChainJoint, Motion};
+    use super::{then_about_z, ChainJoint, Motion};
     use nalgebra::{Isometry3, Quaternion, UnitQuaternion, Vector3};
     use rand::{Rng, SeedableRng};
 
@@ -426,6 +422,8 @@ mod tests {
             let a = z.axis * s;
             let general = rotation * UnitQuaternion::new_unchecked(Quaternion::new(c, a.x, a.y, a.z));
             assert_eq!(bits(&general), bits(&z.rotate_by(&rotation, angle)), "{rotation:?} by {angle}");
+            let from_axis_angle = rotation * UnitQuaternion::from_axis_angle(&Vector3::z_axis(), angle);
+            assert_eq!(bits(&from_axis_angle), bits(&then_about_z(&rotation, angle)), "{rotation:?} by {angle}");
         }
     }
 }
