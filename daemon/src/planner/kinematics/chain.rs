@@ -28,7 +28,7 @@ struct ChainJoint {
     /// Unit axis in the joint frame.
     axis: Vector3<f64>,
     /// Whether `axis` is exactly +z, as URDF joints usually are: [`ChainJoint::rotate_axis`]
-    /// and [`Chain::move_frame`] then skip the products with its zero components.
+    /// and [`ChainJoint::rotate_by`] then skip the products with its zero components.
     about_z: bool,
     motion: Motion,
     /// Robot variable the value comes from.
