@@ -145,21 +145,29 @@ pub enum JointMotion {
     },
 }
 
-/// `rotation * z`, as nalgebra computes it (v + w t + u x t with t = 2 u x v), bit for bit,
-/// with the terms that have a zero factor left out: adding a product that is exactly zero
-/// changes no sum but the sign of a zero. URDF joints usually turn about +z.
+/// `rotation * axis`, bit for bit as nalgebra computes it (v + w t + u x t with t = 2 u x v).
+/// For the +z axis, about which URDF joints usually turn, the products with its zero
+/// components are left out: adding a product that is exactly zero changes no sum but the
+/// sign of a zero.
 #[inline(always)]
-pub(crate) fn z_axis_of(rotation: &UnitQuaternion<f64>) -> Vector3<f64> {
+pub(crate) fn rotated_axis(rotation: &UnitQuaternion<f64>, axis: &Vector3<f64>) -> Vector3<f64> {
+    if *axis != Vector3::z() {
+        return rotation * axis;
+    }
     let (ux, uy, uz, w) = (rotation.i, rotation.j, rotation.k, rotation.w);
     let (tx, ty) = (uy * 2.0, -ux * 2.0);
     Vector3::new(tx * w - uz * ty, ty * w + uz * tx, (ux * ty - uy * tx) + 1.0)
 }
 
-/// `rotation * UnitQuaternion::from_axis_angle(z, angle)`, as nalgebra computes it, bit for
-/// bit (see [`z_axis_of`]).
+/// `rotation * UnitQuaternion::from_axis_angle(axis, angle)` for a unit `axis`, bit for bit
+/// as nalgebra computes it; for the +z axis without the zero products (see [`rotated_axis`]).
 #[inline(always)]
-pub(crate) fn then_about_z(rotation: &UnitQuaternion<f64>, angle: f64) -> UnitQuaternion<f64> {
+pub(crate) fn then_about(rotation: &UnitQuaternion<f64>, axis: &Vector3<f64>, angle: f64) -> UnitQuaternion<f64> {
     let (s, c) = (0.5 * angle).sin_cos();
+    if *axis != Vector3::z() {
+        let a = axis * s;
+        return rotation * UnitQuaternion::new_unchecked(nalgebra::Quaternion::new(c, a.x, a.y, a.z));
+    }
     let (x, y, z, w) = (rotation.i, rotation.j, rotation.k, rotation.w);
     UnitQuaternion::new_unchecked(nalgebra::Quaternion::new(w * c - z * s, x * c + y * s, y * c - x * s, w * s + z * c))
 }
@@ -197,6 +205,17 @@ impl JointModel {
             JointKind::Prismatic => {
                 Isometry3::from_parts(Translation3::from(self.axis.into_inner() * value), UnitQuaternion::identity())
             }
+        }
+    }
+
+    /// `frame * motion_transform(value)`, bit for bit: a rotation keeps the frame's
+    /// translation (its own is zero) and is composed by [`then_about`].
+    #[inline(always)]
+    pub fn moved(&self, frame: &Isometry3<f64>, value: f64) -> Isometry3<f64> {
+        match self.kind {
+            JointKind::Fixed => *frame,
+            JointKind::Revolute | JointKind::Continuous => Isometry3::from_parts(frame.translation, then_about(&frame.rotation, &self.axis, value)),
+            JointKind::Prismatic => frame * self.motion_transform(value),
         }
     }
 }
@@ -621,15 +640,10 @@ impl RobotModel {
     fn child_pose(&self, joint_id: JointId, parent: &Isometry3<f64>, q: &[f64]) -> Isometry3<f64> {
         let joint = &self.joints[joint_id];
         let frame = parent * joint.origin;
-        match joint.kind {
-            JointKind::Fixed => frame,
-            // `frame * motion_transform(value)` bit for bit: the motion's translation is zero,
-            // so the product keeps the frame's translation, and its rotation skips the zero
-            // products of the +z axis.
-            JointKind::Revolute | JointKind::Continuous if joint.axis.into_inner() == Vector3::z() => {
-                Isometry3::from_parts(frame.translation, then_about_z(&frame.rotation, self.joint_value(joint_id, q)))
-            }
-            _ => frame * joint.motion_transform(self.joint_value(joint_id, q)),
+        if joint.kind == JointKind::Fixed {
+            frame
+        } else {
+            joint.moved(&frame, self.joint_value(joint_id, q))
         }
     }
 
@@ -670,6 +684,33 @@ impl RobotModel {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_z_axis_shortcuts_are_nalgebras_products_bit_for_bit() {
+        use nalgebra::Quaternion;
+        use rand::{Rng, SeedableRng};
+        let z = Vector3::z();
+        let bits = |q: &UnitQuaternion<f64>| q.coords.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
+        for _ in 0..20_000 {
+            let rotation = UnitQuaternion::from_quaternion(Quaternion::new(
+                rng.gen_range(-1.0..1.0),
+                rng.gen_range(-1.0..1.0),
+                rng.gen_range(-1.0..1.0),
+                rng.gen_range(-1.0..1.0),
+            ));
+            let angle: f64 = rng.gen_range(-7.0..7.0);
+            let general = rotation * z;
+            let short = rotated_axis(&rotation, &z);
+            assert_eq!(general.map(f64::to_bits), short.map(f64::to_bits), "{rotation:?}");
+            let (s, c) = (0.5 * angle).sin_cos();
+            let a = z * s;
+            let general = rotation * UnitQuaternion::new_unchecked(Quaternion::new(c, a.x, a.y, a.z));
+            assert_eq!(bits(&general), bits(&then_about(&rotation, &z, angle)), "{rotation:?} by {angle}");
+            let from_axis_angle = rotation * UnitQuaternion::from_axis_angle(&Vector3::z_axis(), angle);
+            assert_eq!(bits(&from_axis_angle), bits(&then_about(&rotation, &z, angle)), "{rotation:?} by {angle}");
+        }
+    }
 
     const TWO_LINK: &str = r#"<robot name="r">
       <link name="base"/><link name="a"/><link name="b"/><link name="tip"/>

@@ -7,10 +7,10 @@
 //! and the fixed tail after the last movable joint becomes one transform. Evaluating the chain
 //! is then one pass over the movable joints with no allocation.
 
-use nalgebra::{Isometry3, Matrix6xX, Translation3, UnitQuaternion, Vector3, Vector6};
+use nalgebra::{Isometry3, Matrix6xX, Translation3, Vector3, Vector6};
 
 use super::KinematicsError;
-use crate::planner::robot_model::{then_about_z, z_axis_of, JointKind, JointMotion, RobotModel};
+use crate::planner::robot_model::{rotated_axis, then_about, JointKind, JointMotion, RobotModel};
 
 /// How a movable joint on the chain moves.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -27,9 +27,6 @@ struct ChainJoint {
     pre: Isometry3<f64>,
     /// Unit axis in the joint frame.
     axis: Vector3<f64>,
-    /// Whether `axis` is exactly +z, as URDF joints usually are: [`ChainJoint::rotate_axis`]
-    /// and [`ChainJoint::rotate_by`] then skip the products with its zero components.
-    about_z: bool,
     motion: Motion,
     /// Robot variable the value comes from.
     variable: usize,
@@ -38,30 +35,6 @@ struct ChainJoint {
     offset: f64,
     /// The chain column this joint contributes to, when its variable is free in the chain.
     column: Option<usize>,
-}
-
-impl ChainJoint {
-    /// `rotation * axis`, bit for bit as nalgebra computes it.
-    #[inline(always)]
-    fn rotate_axis(&self, rotation: &UnitQuaternion<f64>) -> Vector3<f64> {
-        if self.about_z {
-            z_axis_of(rotation)
-        } else {
-            rotation * self.axis
-        }
-    }
-
-    /// `rotation` followed by the rotation by `angle` about the axis, bit for bit as
-    /// nalgebra computes it.
-    #[inline(always)]
-    fn rotate_by(&self, rotation: &UnitQuaternion<f64>, angle: f64) -> UnitQuaternion<f64> {
-        if self.about_z {
-            return then_about_z(rotation, angle);
-        }
-        let (s, c) = (0.5 * angle).sin_cos();
-        let a = self.axis * s;
-        rotation * UnitQuaternion::new_unchecked(nalgebra::Quaternion::new(c, a.x, a.y, a.z))
-    }
 }
 
 /// One movable joint's axis line in the base frame, at some configuration.
@@ -165,7 +138,6 @@ impl Chain {
             joints.push(ChainJoint {
                 pre: pending * joint.origin,
                 axis: joint.axis.into_inner(),
-                about_z: joint.axis.into_inner() == Vector3::z(),
                 motion,
                 variable,
                 multiplier,
@@ -286,7 +258,7 @@ impl Chain {
     fn move_frame(frame: &Isometry3<f64>, joint: &ChainJoint, q_full: &[f64]) -> Isometry3<f64> {
         let value = joint.multiplier * q_full[joint.variable] + joint.offset;
         match joint.motion {
-            Motion::Revolute => Isometry3::from_parts(frame.translation, joint.rotate_by(&frame.rotation, value)),
+            Motion::Revolute => Isometry3::from_parts(frame.translation, then_about(&frame.rotation, &joint.axis, value)),
             Motion::Prismatic => frame * Translation3::from(joint.axis * value),
         }
     }
@@ -312,7 +284,7 @@ impl Chain {
             let frame = pose * joint.pre;
             axes.push(JointAxis {
                 point: frame.translation.vector,
-                direction: joint.rotate_axis(&frame.rotation),
+                direction: rotated_axis(&frame.rotation, &joint.axis),
                 revolute: joint.motion == Motion::Revolute,
                 column: joint.column,
                 multiplier: joint.multiplier,
@@ -347,7 +319,7 @@ impl Chain {
             // The joint frame before its motion: the axis and origin do not depend on the value.
             let frame = pose * joint.pre;
             if let Some(col) = joint.column {
-                let axis = joint.rotate_axis(&frame.rotation) * joint.multiplier;
+                let axis = rotated_axis(&frame.rotation, &joint.axis) * joint.multiplier;
                 let column = &mut columns[col];
                 match joint.motion {
                     Motion::Revolute => {
@@ -382,48 +354,3 @@ impl Chain {
     }
 }
 
-#[cfg(test)]
-mod tests {
-    use super::{then_about_z, ChainJoint, Motion};
-    use nalgebra::{Isometry3, Quaternion, UnitQuaternion, Vector3};
-    use rand::{Rng, SeedableRng};
-
-    fn joint(axis: Vector3<f64>) -> ChainJoint {
-        ChainJoint {
-            pre: Isometry3::identity(),
-            axis,
-            about_z: axis == Vector3::z(),
-            motion: Motion::Revolute,
-            variable: 0,
-            multiplier: 1.0,
-            offset: 0.0,
-            column: Some(0),
-        }
-    }
-
-    #[test]
-    fn the_z_axis_shortcuts_are_nalgebras_products_bit_for_bit() {
-        let z = joint(Vector3::z());
-        assert!(z.about_z && !joint(Vector3::new(0.0, 1.0, 0.0)).about_z);
-        let bits = |q: &UnitQuaternion<f64>| q.coords.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
-        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
-        for _ in 0..20_000 {
-            let rotation = UnitQuaternion::from_quaternion(Quaternion::new(
-                rng.gen_range(-1.0..1.0),
-                rng.gen_range(-1.0..1.0),
-                rng.gen_range(-1.0..1.0),
-                rng.gen_range(-1.0..1.0),
-            ));
-            let angle: f64 = rng.gen_range(-7.0..7.0);
-            let general = rotation * z.axis;
-            let short = z.rotate_axis(&rotation);
-            assert_eq!(general.map(f64::to_bits), short.map(f64::to_bits), "{rotation:?}");
-            let (s, c) = (0.5 * angle).sin_cos();
-            let a = z.axis * s;
-            let general = rotation * UnitQuaternion::new_unchecked(Quaternion::new(c, a.x, a.y, a.z));
-            assert_eq!(bits(&general), bits(&z.rotate_by(&rotation, angle)), "{rotation:?} by {angle}");
-            let from_axis_angle = rotation * UnitQuaternion::from_axis_angle(&Vector3::z_axis(), angle);
-            assert_eq!(bits(&from_axis_angle), bits(&then_about_z(&rotation, angle)), "{rotation:?} by {angle}");
-        }
-    }
-}
