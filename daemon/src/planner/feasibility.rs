@@ -129,6 +129,14 @@ pub(crate) struct ContactSummary {
     pub blockers: Vec<usize>,
 }
 
+impl ContactSummary {
+    /// Whether the summarised configurations are blocked in `state`: always, or by a blocker
+    /// still where it was perceived. (Objects moved to a new spot are checked apart.)
+    pub(crate) fn blocks_in(&self, state: &State) -> bool {
+        self.always_blocked || self.blockers.iter().any(|&j| state.whereabouts[j] == Whereabouts::Perceived)
+    }
+}
+
 /// Folds contacts into a [`ContactSummary`] under method.md's rules.
 #[derive(Default)]
 struct SummaryBuilder {
@@ -194,6 +202,9 @@ pub struct Evaluator<'a> {
     hand_checks: HashMap<(usize, Arm, usize), Vec<ContactSummary>>,
     moved_blocks_sector: HashMap<(usize, Arm, usize, usize, Spot), bool>,
     pub(crate) place_checks: HashMap<(usize, Arm, usize, Spot), super::placement::PlaceCheck>,
+    /// Per (object, arm, sector, spot): what the hand alone proves at the place-above, place
+    /// and retreat poses before any IK, pose by pose, as far as it was asked.
+    pub(crate) place_hand_checks: HashMap<(usize, Arm, usize, Spot), Vec<ContactSummary>>,
     pub(crate) moved_blocks_place: HashMap<(usize, Arm, usize, Spot, usize, Spot), bool>,
     /// Per (target, object): the table's spots nearest first.
     pub(crate) spot_orders: HashMap<(usize, usize), Vec<SpotCandidate>>,
@@ -254,6 +265,7 @@ impl<'a> Evaluator<'a> {
             hand_checks: HashMap::default(),
             moved_blocks_sector: HashMap::default(),
             place_checks: HashMap::default(),
+            place_hand_checks: HashMap::default(),
             moved_blocks_place: HashMap::default(),
             spot_orders: HashMap::default(),
         }
@@ -402,8 +414,7 @@ impl<'a> Evaluator<'a> {
                 let summary = self.hand_stage(k, arm, sector, stage);
                 self.hand_checks.entry(key).or_default().push(summary);
             }
-            let summary = &self.hand_checks[&key][stage];
-            if summary.always_blocked || summary.blockers.iter().any(|&j| state.whereabouts[j] == Whereabouts::Perceived) {
+            if self.hand_checks[&key][stage].blocks_in(state) {
                 return true;
             }
         }
@@ -417,7 +428,17 @@ impl<'a> Evaluator<'a> {
         let object = &self.world.objects()[k];
         let poses = grasp_poses(self.params, object, &self.approach(k, arm, sector));
         let (pose, hand_may_touch) = [(&poses.pregrasp, false), (&poses.grasp, true), (&poses.lift, true)][stage];
-        let contacts = self.robot.hand_contacts_at(arm, pose, self.perceived(), self.params.collision_margin, hand_may_touch.then_some(object.id.as_str()));
+        self.hand_summary(arm, pose, k, hand_may_touch)
+    }
+
+    /// The hand's contacts with the perceived scene when `arm`'s TCP is at `tcp`
+    /// ([`RobotOracle::hand_contacts_at`]), summarised for grasped object `k` as
+    /// [`Evaluator::summarise_contacts`] does for configurations; `skip_object` leaves out
+    /// the contacts with object `k` at its perceived position. When the robot cannot tell,
+    /// the summary of no contacts, which proves nothing.
+    pub(crate) fn hand_summary(&self, arm: Arm, tcp: &nalgebra::Isometry3<f64>, k: usize, skip_object: bool) -> ContactSummary {
+        let id_k = self.world.objects()[k].id.as_str();
+        let contacts = self.robot.hand_contacts_at(arm, tcp, self.perceived(), self.params.collision_margin, skip_object.then_some(id_k));
         let mut summary = SummaryBuilder::default();
         summary.add(self.world, contacts.as_deref().unwrap_or_default(), k);
         summary.finish()
@@ -446,11 +467,7 @@ impl<'a> Evaluator<'a> {
         if check.configs.is_none() {
             return (false, None);
         }
-        if check.summary.always_blocked {
-            return (true, Some(false));
-        }
-        let still_there = check.summary.blockers.iter().any(|&j| state.whereabouts[j] == Whereabouts::Perceived);
-        if still_there {
+        if check.summary.blocks_in(state) {
             return (true, Some(false));
         }
         for j in 0..state.whereabouts.len() {

@@ -13,6 +13,10 @@
 //!    these checks is the state's, with the carried object standing at the spot: at
 //!    place-above and place the hand may touch it (it holds it), at retreat nothing may touch
 //!    it. The transfer from lift to place-above is not checked: it is path planning's part.
+//!
+//! Rule 3 is checked last, and a spot whose hand alone (it hangs rigidly from the TCP)
+//! already stands in the table or in an object still where it was perceived is refused
+//! without solving IK for it.
 
 use std::collections::BTreeSet;
 
@@ -21,6 +25,9 @@ use super::arm::Arm;
 use super::feasibility::{CheckedConfig, ContactSummary, Evaluator, Spot, State, Whereabouts};
 use super::grasp_poses::place_poses;
 use super::plan::Checks;
+
+/// The poses a spot's hand is checked at before IK: place-above, place, retreat.
+const PLACE_HAND_POSES: usize = 3;
 
 /// The configurations of putting an object down.
 #[derive(Debug, Clone, PartialEq)]
@@ -128,14 +135,46 @@ impl Evaluator<'_> {
         &self.place_checks[&key]
     }
 
+    /// Whether the hand alone proves putting `k` (held by `arm` from `sector`) down at `spot`
+    /// blocked in `state`, before any IK: its contacts at the place-above, place and retreat
+    /// poses with the perceived scene ([`Evaluator::hand_summary`]). Object `k` is left out:
+    /// the scene of rule 3 has it at the spot instead of where it was perceived. Every
+    /// configuration IK could return for those poses has these contacts, so a spot blocked
+    /// here fails rule 3 in every state that keeps the blockers where they were perceived,
+    /// whatever IK would find. The poses are checked in that order, each once per plan and
+    /// only when the ones before it left the question open.
+    fn place_hand_blocks(&mut self, state: &State, k: usize, arm: Arm, sector: usize, spot: Spot) -> bool {
+        let key = (k, arm, sector, spot);
+        for stage in 0..PLACE_HAND_POSES {
+            // Each walk goes through the poses in order, so the next one to check is `stage`.
+            if self.place_hand_checks.get(&key).map_or(0, Vec::len) == stage {
+                let c = self.spot_centre(spot);
+                let poses = place_poses(self.params, &self.world.objects()[k], &self.approach(k, arm, sector), &c);
+                let pose = [&poses.place_above, &poses.place, &poses.retreat][stage];
+                let summary = self.hand_summary(arm, pose, k, true);
+                self.place_hand_checks.entry(key).or_default().push(summary);
+            }
+            if self.place_hand_checks[&key][stage].blocks_in(state) {
+                return true;
+            }
+        }
+        false
+    }
+
     /// Rule 3 in `state`: whether putting `k` (held by `arm` from `sector`) down at `spot` is
-    /// reachable and collision-free.
+    /// reachable and collision-free. A spot not solved yet whose hand alone proves it
+    /// blocked in `state` ([`Evaluator::place_hand_blocks`]) is not solved.
     fn spot_is_reachable(&mut self, state: &State, k: usize, arm: Arm, sector: usize, spot: Spot, lift: &[f64]) -> bool {
-        let check = self.place_check(k, arm, sector, spot, lift);
-        if check.configs.is_none() || check.summary.always_blocked {
+        if !self.place_checks.contains_key(&(k, arm, sector, spot)) && self.place_hand_blocks(state, k, arm, sector, spot) {
             return false;
         }
-        if check.summary.blockers.iter().any(|&j| state.whereabouts[j] == Whereabouts::Perceived) {
+        self.spot_passes_place_check(state, k, arm, sector, spot, lift)
+    }
+
+    /// Rule 3 in `state` from the place check itself (IK and the configurations' contacts).
+    fn spot_passes_place_check(&mut self, state: &State, k: usize, arm: Arm, sector: usize, spot: Spot, lift: &[f64]) -> bool {
+        let check = self.place_check(k, arm, sector, spot, lift);
+        if check.configs.is_none() || check.summary.blocks_in(state) {
             return false;
         }
         for j in 0..state.whereabouts.len() {
@@ -221,5 +260,94 @@ impl Evaluator<'_> {
             }
         }
         out.into_iter().collect()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::convert::world_from_scene;
+    use crate::defaults::JUSTIN_URDF;
+    use crate::planner::collision::CollisionParams;
+    use crate::planner::kinematics::IkParams;
+    use crate::planner::params::PlannerParams;
+    use crate::planner::robot_spec::RobotSpec;
+    use crate::planner::urdf_robot::UrdfRobot;
+    use crate::planner::world::{Table, World};
+
+    fn clutter_20() -> World {
+        let fixture: serde_json::Value = serde_json::from_str(include_str!("../../../tests/fixtures/scenes/clutter-20.json")).unwrap();
+        let scene: clearway_proto::SceneMsg = serde_json::from_value(fixture["scene"].clone()).unwrap();
+        world_from_scene(&scene, &Table::default()).unwrap()
+    }
+
+    /// The hand's refusals before IK never change rule 3. On clutter-20, in the perceived
+    /// state and in states with objects gone or moved, every spot the hand refuses fails the
+    /// place check too, and `find_spot` finds the spot that a scan by the place check alone
+    /// finds.
+    #[test]
+    fn refusals_by_the_hand_agree_with_the_place_check() {
+        let robot = UrdfRobot::new(JUSTIN_URDF, &RobotSpec::default(), IkParams::default(), &CollisionParams::default()).unwrap();
+        let world = clutter_20();
+        let params = PlannerParams::default();
+        let n = world.objects().len();
+        let target = world.index_of("bottle_1").unwrap();
+        let movable: Vec<usize> = (0..n).filter(|&j| j != target && world.objects()[j].movable).collect();
+        let mut states = vec![State::perceived(n)];
+        let mut gone = State::perceived(n);
+        let mut moved = State::perceived(n);
+        let g = params.placement_grid;
+        for (rank, &j) in movable.iter().enumerate() {
+            if rank % 3 == 0 {
+                gone.whereabouts[j] = Whereabouts::Absent;
+            }
+            if rank % 4 == 1 {
+                let c = world.objects()[j].centre();
+                moved.whereabouts[j] = Whereabouts::Placed(((c.x / g).round() as i64 + 2, (c.y / g).round() as i64 - 1));
+            }
+        }
+        states.extend([gone, moved]);
+
+        let mut fast = Evaluator::new(&world, &params, &robot, Checks::Full);
+        let mut reference = Evaluator::new(&world, &params, &robot, Checks::Full);
+        let (mut scans, mut found, mut refused) = (0, 0, 0);
+        for state in &states {
+            for &k in &movable {
+                if state.whereabouts[k] != Whereabouts::Perceived {
+                    continue;
+                }
+                for arm in Arm::BOTH {
+                    // The first two sectors with grasp IK, by index.
+                    let sectors: Vec<usize> =
+                        (0..params.sector_count()).filter(|&s| reference.grasp_configs(k, arm, s).is_some()).take(2).collect();
+                    for sector in sectors {
+                        let lift = reference.grasp_configs(k, arm, sector).unwrap().lift;
+                        reference.spot_order(target, k);
+                        let order = reference.spot_orders[&(target, k)].clone();
+                        let mut expected = None;
+                        for (spot, centre, _) in order {
+                            if !reference.spot_is_clear(state, k, centre) || !reference.spot_spares_target(target, k, spot) {
+                                continue;
+                            }
+                            let passes = reference.spot_passes_place_check(state, k, arm, sector, spot, &lift);
+                            if reference.place_hand_blocks(state, k, arm, sector, spot) {
+                                assert!(!passes, "the hand refused {spot:?} for {k} ({arm:?}, sector {sector}), which passes the place check");
+                                refused += 1;
+                            }
+                            if passes {
+                                expected = Some(spot);
+                                break;
+                            }
+                        }
+                        assert_eq!(fast.find_spot(state, target, k, arm, sector), expected, "object {k}, {arm:?}, sector {sector}");
+                        scans += 1;
+                        found += usize::from(expected.is_some());
+                    }
+                }
+            }
+        }
+        // 170 scans, 162 spots found and 1714 refusals by the hand when this was written.
+        assert!(scans >= 150 && found >= 120, "{scans} scans, {found} spots found");
+        assert!(refused >= 1000, "only {refused} refusals by the hand");
     }
 }
