@@ -30,7 +30,8 @@ use super::plan::Checks;
 use super::robot_oracle::{Obstacle, ObstacleScene, PreparedConfig, PreparedScene, RobotOracle};
 use super::world::{Object, World};
 
-/// The poses a sector's hand is checked at before IK: pre-grasp, grasp, lift.
+/// The poses a hand is checked at before IK, in order: pre-grasp, grasp and lift for a
+/// sector; place-above, place and retreat for a placement spot.
 const HAND_POSES: usize = 3;
 
 /// The caches' map: ahash with fixed keys is several times cheaper than SipHash on these
@@ -407,16 +408,39 @@ impl<'a> Evaluator<'a> {
     /// perceived. The poses are checked in that order, each once per plan and only when
     /// the ones before it left the question open. False when the robot cannot tell.
     fn hand_blocks(&mut self, state: &State, k: usize, arm: Arm, sector: usize) -> bool {
-        let key = (k, arm, sector);
-        for stage in 0..HAND_POSES {
-            // Each walk goes through the poses in order, so the next one to check is `stage`.
-            if self.hand_checks.get(&key).map_or(0, Vec::len) == stage {
-                let summary = self.hand_stage(k, arm, sector, stage);
-                self.hand_checks.entry(key).or_default().push(summary);
-            }
-            if self.hand_checks[&key][stage].blocks_in(state) {
+        self.staged_hand_blocks(|ev| &mut ev.hand_checks, (k, arm, sector), state, |ev, stage| ev.hand_stage(k, arm, sector, stage))
+    }
+
+    /// The walk of a hand check through its [`HAND_POSES`] poses: whether the summary of some
+    /// pose blocks in `state`. `cache` holds each key's summaries computed so far, pose by
+    /// pose; `summary_at` computes the summary of a pose the first time a walk needs it, so
+    /// each pose is checked once per plan and only when the ones before it left the question
+    /// open.
+    #[inline]
+    pub(crate) fn staged_hand_blocks<K: std::hash::Hash + Eq + Copy>(
+        &mut self,
+        cache: impl Fn(&mut Self) -> &mut HashMap<K, Vec<ContactSummary>>,
+        key: K,
+        state: &State,
+        summary_at: impl Fn(&Self, usize) -> ContactSummary,
+    ) -> bool {
+        // Each walk goes through the poses in order: the ones summarised already, then the
+        // next ones, until one blocks.
+        let mut stage = 0;
+        if let Some(done) = cache(self).get(&key) {
+            if done.iter().any(|summary| summary.blocks_in(state)) {
                 return true;
             }
+            stage = done.len();
+        }
+        while stage < HAND_POSES {
+            let summary = summary_at(self, stage);
+            let blocks = summary.blocks_in(state);
+            cache(self).entry(key).or_default().push(summary);
+            if blocks {
+                return true;
+            }
+            stage += 1;
         }
         false
     }

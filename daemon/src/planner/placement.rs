@@ -26,9 +26,6 @@ use super::feasibility::{CheckedConfig, ContactSummary, Evaluator, Spot, State, 
 use super::grasp_poses::place_poses;
 use super::plan::Checks;
 
-/// The poses a spot's hand is checked at before IK: place-above, place, retreat.
-const PLACE_HAND_POSES: usize = 3;
-
 /// The configurations of putting an object down.
 #[derive(Debug, Clone, PartialEq)]
 pub struct PlaceConfigs {
@@ -144,21 +141,10 @@ impl Evaluator<'_> {
     /// whatever IK would find. The poses are checked in that order, each once per plan and
     /// only when the ones before it left the question open.
     fn place_hand_blocks(&mut self, state: &State, k: usize, arm: Arm, sector: usize, spot: Spot) -> bool {
-        let key = (k, arm, sector, spot);
-        for stage in 0..PLACE_HAND_POSES {
-            // Each walk goes through the poses in order, so the next one to check is `stage`.
-            if self.place_hand_checks.get(&key).map_or(0, Vec::len) == stage {
-                let c = self.spot_centre(spot);
-                let poses = place_poses(self.params, &self.world.objects()[k], &self.approach(k, arm, sector), &c);
-                let pose = [&poses.place_above, &poses.place, &poses.retreat][stage];
-                let summary = self.hand_summary(arm, pose, k, true);
-                self.place_hand_checks.entry(key).or_default().push(summary);
-            }
-            if self.place_hand_checks[&key][stage].blocks_in(state) {
-                return true;
-            }
-        }
-        false
+        self.staged_hand_blocks(|ev| &mut ev.place_hand_checks, (k, arm, sector, spot), state, |ev, stage| {
+            let poses = place_poses(ev.params, &ev.world.objects()[k], &ev.approach(k, arm, sector), &ev.spot_centre(spot));
+            ev.hand_summary(arm, [&poses.place_above, &poses.place, &poses.retreat][stage], k, true)
+        })
     }
 
     /// Rule 3 in `state`: whether putting `k` (held by `arm` from `sector`) down at `spot` is
