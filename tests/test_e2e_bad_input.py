@@ -53,6 +53,22 @@ BAD_SCENES: dict[str, tuple[str | bytes, set[str]]] = {
                           {"invalid_value"}),
     "duplicate ids": (_scene_text([_cup("a", 0.5, 0.0), _cup("a", 0.6, 0.1)]), {"invalid_value"}),
     "10 000 objects": (_many_objects(10_000), {"payload_too_large"}),
+    "table 20 km long": (json.dumps({"objects": [], "table": {"x": [-10000, 10000], "y": [-0.8, 0.8], "thickness": 0.05}}),
+                         {"invalid_value"}),
+    "table to 1e300": (json.dumps({"objects": [], "table": {"x": [0.3, 1e300], "y": [-0.8, 0.8], "thickness": 0.05}}),
+                       {"invalid_value"}),
+    "table 1e-300 wide": (json.dumps({"objects": [], "table": {"x": [1e-300, 2e-300], "y": [-0.8, 0.8], "thickness": 0.05}}),
+                          {"invalid_value"}),
+    "object on the base axis": (json.dumps({"objects": [_cup("a", 0.0, 0.0)],
+                                            "table": {"x": [-0.2, 1.1], "y": [-0.8, 0.8], "thickness": 0.05}}),
+                                {"invalid_value"}),
+    "floating object": (_scene_text([_cup("a", 0.5, 0.0, position=[0.5, 0.0, 0.4])]), {"invalid_value"}),
+    "object below the table top": (_scene_text([_cup("a", 0.5, 0.0, position=[0.5, 0.0, -1.5])]), {"invalid_value"}),
+    "radius 1e-300": (_scene_text([_cup("a", 0.5, 0.0, shape={"type": "cylinder", "radius": 1e-300, "height": 0.1})]),
+                      {"invalid_value"}),
+    "10 000-character id": (_scene_text([_cup("a" * 10_000, 0.5, 0.0)]), {"invalid_value"}),
+    "id with a zero-width space": (_scene_text([_cup("cup\u200b", 0.5, 0.0)]), {"invalid_value"}),
+    "id with a newline": (_scene_text([_cup("cup\n1", 0.5, 0.0)]), {"invalid_value"}),
     "over the payload limit": (_scene_text([_cup("a", 0.5, 0.0, label="x" * (2 << 20))]), {"payload_too_large"}),
 }
 
@@ -149,6 +165,18 @@ def test_raw_text_and_raw_bad_payloads_on_command(session: zenoh.Session, known_
         with pytest.raises(DaemonError) as info:
             commander.query(KEYS.command, payload)
         assert info.value.code == code
+    # A payload that starts like a JSON object is JSON: broken JSON is not read as a sentence.
+    for payload in ('{"text": "grasp the green bottle",}', "{'text': 'grasp T'}", "{grasp T}", '{"task": "grasp", '):
+        with pytest.raises(DaemonError) as info:
+            commander.query(KEYS.command, payload)
+        assert info.value.code == "malformed_payload" and "column" in info.value.message, (payload, info.value)
+    # Errors of a command object name what is wrong in it.
+    for payload, words in (('{"text": "grasp T", "arms": ["Left"]}', "unknown variant `Left`"),
+                           ('{"task": "grasp"}', "missing field `target`"),
+                           ('{"target": {"id": "T"}}', '"text" or a "task" field')):
+        with pytest.raises(DaemonError) as info:
+            commander.query(KEYS.command, payload)
+        assert info.value.code == "malformed_payload" and words in info.value.message, (payload, info.value)
     with pytest.raises(DaemonError) as info:
         commander.query(KEYS.explain, "{")
     assert info.value.code == "malformed_payload"

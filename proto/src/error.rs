@@ -31,6 +31,8 @@ pub enum ErrorCode {
     EmptyCommand,
     /// The named object id does not exist (explain, deletes).
     UnknownObject,
+    /// Every arm the command allows already holds an object.
+    HandOccupied,
     /// The planner could not be run (busy, shutting down, internal fault).
     Unavailable,
     /// An unexpected internal error; the message says what.

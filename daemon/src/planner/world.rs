@@ -13,6 +13,17 @@ use thiserror::Error;
 pub const MAX_COORDINATE: f64 = 5.0;
 /// Largest size of an object (radius, height, edge), metres.
 pub const MAX_SIZE: f64 = 2.0;
+/// Smallest size of an object (radius, height, edge), metres: anything thinner is a unit or
+/// perception error (a coin is thicker than this).
+pub const MIN_SIZE: f64 = 1e-3;
+/// Largest distance of an object's base from the table top, metres. Objects stand on the
+/// table (method.md's 2-D analysis); this much allows for perception noise and a coaster.
+pub const MAX_BASE_OFFSET: f64 = 0.05;
+/// Smallest distance of an object's footprint centre from the robot's base axis, metres:
+/// closer, the object frame (the direction from the base) is undefined.
+pub const MIN_BASE_DISTANCE: f64 = 0.01;
+/// Smallest extent of the table along x and along y, metres.
+pub const MIN_TABLE_EXTENT: f64 = 0.05;
 
 /// Why a world (or one object of it) was refused. Every variant names the object and field.
 #[derive(Debug, Clone, PartialEq, Error)]
@@ -58,6 +69,40 @@ pub enum WorldError {
         /// The bound on its magnitude.
         limit: f64,
     },
+    /// A size below [`MIN_SIZE`].
+    #[error("object {object:?}: {field} = {value} m is below the smallest size, {limit} m")]
+    TooSmall {
+        /// The object's id.
+        object: String,
+        /// The field.
+        field: &'static str,
+        /// The value given.
+        value: f64,
+        /// The smallest size accepted.
+        limit: f64,
+    },
+    /// The base is not on the table top.
+    #[error("object {object:?}: base z = {z} m is more than {limit} m from the table top (z = 0); objects stand on the table")]
+    NotOnTableTop {
+        /// The object's id.
+        object: String,
+        /// The base height given.
+        z: f64,
+        /// The largest offset accepted.
+        limit: f64,
+    },
+    /// The footprint centre is on the robot's base axis, where the object frame is undefined.
+    #[error("object {object:?}: footprint centre ({x}, {y}) is on the robot's base axis (closer than {limit} m to x = y = 0)")]
+    OnBaseAxis {
+        /// The object's id.
+        object: String,
+        /// x of the centre.
+        x: f64,
+        /// y of the centre.
+        y: f64,
+        /// The smallest distance accepted.
+        limit: f64,
+    },
     /// The footprint centre is not over the table.
     #[error("object {object:?}: footprint centre ({x}, {y}) is not on the table")]
     OffTable {
@@ -97,15 +142,23 @@ impl Default for Table {
 }
 
 impl Table {
-    /// Checks the extent and thickness.
+    /// Checks the extent and thickness: finite, within [`MAX_COORDINATE`] of the robot (the
+    /// placement lattice covers the whole table, so its size bounds the planner's memory), at
+    /// least [`MIN_TABLE_EXTENT`] wide each way, and a thickness in (0, [`MAX_SIZE`]].
     pub fn validate(&self) -> Result<(), WorldError> {
         for (field, range) in [("x", self.x), ("y", self.y)] {
             if !range.iter().all(|v| v.is_finite()) || range[0] >= range[1] {
-                return Err(WorldError::BadTable { field, detail: format!("range {range:?}") });
+                return Err(WorldError::BadTable { field, detail: format!("range {range:?} must be [min, max] with min < max") });
+            }
+            if range.iter().any(|v| v.abs() > MAX_COORDINATE) {
+                return Err(WorldError::BadTable { field, detail: format!("range {range:?} reaches beyond {MAX_COORDINATE} m from the robot") });
+            }
+            if range[1] - range[0] < MIN_TABLE_EXTENT {
+                return Err(WorldError::BadTable { field, detail: format!("range {range:?} is narrower than {MIN_TABLE_EXTENT} m") });
             }
         }
-        if !self.thickness.is_finite() || self.thickness <= 0.0 {
-            return Err(WorldError::BadTable { field: "thickness", detail: format!("{}", self.thickness) });
+        if !self.thickness.is_finite() || self.thickness <= 0.0 || self.thickness > MAX_SIZE {
+            return Err(WorldError::BadTable { field: "thickness", detail: format!("{} must be in (0, {MAX_SIZE}] m", self.thickness) });
         }
         Ok(())
     }
@@ -218,15 +271,20 @@ impl Object {
         };
         let size = |field: &'static str, value: f64| {
             bounded(field, value, MAX_SIZE)?;
-            if value > 0.0 {
-                Ok(())
-            } else {
+            if value <= 0.0 {
                 Err(WorldError::NotPositive { object: object(), field, value })
+            } else if value < MIN_SIZE {
+                Err(WorldError::TooSmall { object: object(), field, value, limit: MIN_SIZE })
+            } else {
+                Ok(())
             }
         };
         bounded("position.x", self.position[0], MAX_COORDINATE)?;
         bounded("position.y", self.position[1], MAX_COORDINATE)?;
         bounded("position.z", self.position[2], MAX_SIZE)?;
+        if self.position[2].abs() > MAX_BASE_OFFSET {
+            return Err(WorldError::NotOnTableTop { object: object(), z: self.position[2], limit: MAX_BASE_OFFSET });
+        }
         match self.shape {
             Shape::Cylinder { radius, height } => {
                 size("shape.radius", radius)?;
@@ -242,6 +300,9 @@ impl Object {
         if !table.contains_point(self.position[0], self.position[1]) {
             return Err(WorldError::OffTable { object: object(), x: self.position[0], y: self.position[1] });
         }
+        if self.position[0].hypot(self.position[1]) < MIN_BASE_DISTANCE {
+            return Err(WorldError::OnBaseAxis { object: object(), x: self.position[0], y: self.position[1], limit: MIN_BASE_DISTANCE });
+        }
         Ok(())
     }
 }
@@ -255,7 +316,12 @@ pub struct World {
 
 impl World {
     /// Validates the table and every object (unique ids, finite numbers, positive and sane
-    /// sizes, footprint centres on the table) and sorts the objects by id.
+    /// sizes, bases on the table top, footprint centres on the table and off the robot's base
+    /// axis) and sorts the objects by id.
+    ///
+    /// Overlapping footprints are accepted: perception noise and the circumscribed circles of
+    /// boxes make neighbouring objects' circles overlap often, and the planner handles them
+    /// (each is an obstacle of the other).
     pub fn new(table: Table, mut objects: Vec<Object>) -> Result<Self, WorldError> {
         table.validate()?;
         let mut seen = BTreeSet::new();
@@ -329,6 +395,37 @@ mod tests {
         assert!(matches!(big.validate(&t), Err(WorldError::OutOfBounds { field: "shape.size.y", .. })));
         assert!(matches!(cylinder("f", 7.0, 0.0).validate(&t), Err(WorldError::OutOfBounds { field: "position.x", .. })));
         assert!(matches!(cylinder("o", 0.1, 0.0).validate(&t), Err(WorldError::OffTable { .. })));
+        let mut tiny = cylinder("t", 0.5, 0.0);
+        tiny.shape = Shape::Cylinder { radius: 1e-300, height: 0.1 };
+        assert!(matches!(tiny.validate(&t), Err(WorldError::TooSmall { field: "shape.radius", .. })));
+        let mut floating = cylinder("z", 0.5, 0.0);
+        floating.position[2] = 0.4;
+        assert!(matches!(floating.validate(&t), Err(WorldError::NotOnTableTop { .. })));
+        floating.position[2] = -0.06;
+        assert!(matches!(floating.validate(&t), Err(WorldError::NotOnTableTop { .. })));
+        floating.position[2] = 0.01;
+        assert!(floating.validate(&t).is_ok(), "perception noise on the base height is accepted");
+        // A table reaching the robot's base: an object on the base axis has no object frame.
+        let around_base = Table { x: [-0.2, 1.1], y: [-0.8, 0.8], thickness: 0.05 };
+        assert!(matches!(cylinder("b", 0.0, 0.0).validate(&around_base), Err(WorldError::OnBaseAxis { .. })));
+        assert!(cylinder("b", 0.05, 0.0).validate(&around_base).is_ok());
+    }
+
+    #[test]
+    fn tables_are_bounded_and_not_degenerate() {
+        let table = |x: [f64; 2], y: [f64; 2], thickness: f64| Table { x, y, thickness }.validate();
+        assert!(table([0.3, 1.1], [-0.8, 0.8], 0.05).is_ok());
+        for (bad, field) in [
+            (table([-1e4, 1e4], [-0.8, 0.8], 0.05), "x"),
+            (table([0.3, 1e300], [-0.8, 0.8], 0.05), "x"),
+            (table([0.3, 1.1], [-6.0, 0.8], 0.05), "y"),
+            (table([1e-300, 2e-300], [-0.8, 0.8], 0.05), "x"),
+            (table([0.3, 1.1], [0.8, -0.8], 0.05), "y"),
+            (table([0.3, 1.1], [-0.8, 0.8], 1e300), "thickness"),
+            (table([0.3, 1.1], [-0.8, 0.8], 0.0), "thickness"),
+        ] {
+            assert!(matches!(bad, Err(WorldError::BadTable { field: f, .. }) if f == field), "{bad:?}");
+        }
     }
 
     #[test]

@@ -1,7 +1,7 @@
 //! The boundary between the service and the planning core: a trait on wire types, called
 //! from blocking threads (never on the async runtime).
 
-use clearway_proto::{ArmName, ChecksMode, ErrorMsg, ExplainReply, ExplainRequest, ObjectMsg, PlanMsg, SceneMsg, WorldMsg};
+use clearway_proto::{ArmName, ChecksMode, ErrorMsg, ExplainReply, ExplainRequest, ObjectMsg, PlanMsg, SceneMsg, TableMsg, WorldMsg};
 
 /// What the service asks the planner for, once the command is parsed and the target resolved.
 #[derive(Debug, Clone, PartialEq)]
@@ -20,8 +20,8 @@ pub struct PlanRequest {
 pub trait PlanningBackend: Send + Sync + 'static {
     /// Planner-specific checks of a full scene (beyond the service's: finite, positive, unique).
     fn validate_scene(&self, scene: &SceneMsg) -> Result<(), ErrorMsg>;
-    /// Planner-specific checks of one object.
-    fn validate_object(&self, object: &ObjectMsg) -> Result<(), ErrorMsg>;
+    /// Planner-specific checks of one object standing on `table` (the world's).
+    fn validate_object(&self, object: &ObjectMsg, table: &TableMsg) -> Result<(), ErrorMsg>;
     /// A plan for `request` in `world`; an infeasible plan is `Ok` with status `infeasible`,
     /// `Err` means the planner could not answer. The service sets `plan_id`.
     fn plan(&self, world: &WorldMsg, request: &PlanRequest) -> Result<PlanMsg, ErrorMsg>;

@@ -1,7 +1,7 @@
 //! From a `command` payload to a `PlanRequest`: natural-style text or JSON, parsed, the
 //! arms and checks settled, the target resolved against a world snapshot.
 
-use clearway_proto::{ArmName, ChecksMode, CommandMsg, ErrorCode, ErrorMsg, WorldMsg};
+use clearway_proto::{ArmName, ChecksMode, ErrorCode, ErrorMsg, StructuredCommand, TextCommand, WorldMsg};
 
 use super::backend::PlanningBackend;
 use super::parser::{parse_command, ParseError};
@@ -21,11 +21,7 @@ pub struct CommandInput {
 }
 
 fn parse_error(e: ParseError) -> ErrorMsg {
-    let code = match e {
-        ParseError::Empty | ParseError::NoTarget { .. } => ErrorCode::EmptyCommand,
-        ParseError::UnknownVerb { .. } => ErrorCode::UnknownVerb,
-    };
-    ErrorMsg { code, message: e.to_string() }
+    ErrorMsg { code: e.code(), message: e.to_string() }
 }
 
 fn settle_arms(requested: Option<Vec<ArmName>>) -> Result<Vec<ArmName>, ErrorMsg> {
@@ -49,31 +45,37 @@ fn from_text(text: &str, arms: Option<Vec<ArmName>>, checks: Option<ChecksMode>)
 
 /// Decodes a command payload: a JSON object is a `CommandMsg`; anything else (plain text, or
 /// a JSON string) is a natural-style sentence.
+///
+/// A payload whose first non-blank character is `{` is meant as JSON, so it must be a valid
+/// JSON object: broken JSON is refused with serde's line and column instead of being read as
+/// a sentence. The form is chosen by its key (`task` for a structured command, else `text`),
+/// so that an error names the field of that form that is wrong.
 pub fn decode_command(bytes: &[u8], max_bytes: usize) -> Result<CommandInput, ErrorMsg> {
     check_size(bytes, max_bytes)?;
     let malformed = |message: String| ErrorMsg { code: ErrorCode::MalformedPayload, message };
+    const FORMS: &str = "send {\"text\": \"grasp the cup\"} or {\"task\": \"grasp\", \"target\": {\"label\": \"cup\"}}, \
+                         optionally with \"arms\" ([\"right\", \"left\"]) and \"checks\" (\"full\" or \"heuristic\")";
+    let meant_as_object = bytes.iter().find(|b| !b.is_ascii_whitespace()) == Some(&b'{');
     match serde_json::from_slice::<serde_json::Value>(bytes) {
-        Ok(serde_json::Value::Object(_)) => {
-            let command: CommandMsg = serde_json::from_slice(bytes).map_err(|e| {
-                malformed(format!(
-                    "the command object is not valid ({e}); send {{\"text\": \"grasp the cup\"}} or \
-                     {{\"task\": \"grasp\", \"target\": {{\"label\": \"cup\"}}}}, optionally with \"arms\" and \"checks\""
-                ))
-            })?;
-            match command {
-                CommandMsg::Text(c) => from_text(&c.text, c.arms, c.checks),
-                CommandMsg::Structured(c) => {
-                    let target = TargetQuery::from_spec(&c.target);
-                    if target.is_empty() {
-                        return Err(ErrorMsg {
-                            code: ErrorCode::EmptyCommand,
-                            message: "the target names no id, label or attribute".into(),
-                        });
-                    }
-                    Ok(CommandInput { target, arms: settle_arms(c.arms)?, checks: c.checks.unwrap_or_default() })
+        Ok(serde_json::Value::Object(fields)) => {
+            if fields.contains_key("task") {
+                let c: StructuredCommand = serde_json::from_slice(bytes)
+                    .map_err(|e| malformed(format!("the structured command is not valid: {e}; {FORMS}")))?;
+                let target = TargetQuery::from_spec(&c.target);
+                if target.is_empty() {
+                    return Err(ErrorMsg { code: ErrorCode::EmptyCommand, message: "the target names no id, label or attribute".into() });
                 }
+                Ok(CommandInput { target, arms: settle_arms(c.arms)?, checks: c.checks.unwrap_or_default() })
+            } else if fields.contains_key("text") {
+                let c: TextCommand =
+                    serde_json::from_slice(bytes).map_err(|e| malformed(format!("the text command is not valid: {e}; {FORMS}")))?;
+                from_text(&c.text, c.arms, c.checks)
+            } else {
+                let keys: Vec<&str> = fields.keys().map(String::as_str).collect();
+                Err(malformed(format!("a command object needs a \"text\" or a \"task\" field (it has {keys:?}); {FORMS}")))
             }
         }
+        Err(e) if meant_as_object => Err(malformed(format!("the command starts like a JSON object but is not valid JSON: {e}; {FORMS}"))),
         Ok(serde_json::Value::String(text)) => from_text(&text, None, None),
         _ => {
             let text = std::str::from_utf8(bytes).map_err(|e| malformed(format!("the command is not UTF-8 text: {e}")))?;
@@ -82,15 +84,40 @@ pub fn decode_command(bytes: &[u8], max_bytes: usize) -> Result<CommandInput, Er
     }
 }
 
-/// Resolves the command's target in `world` (ranking ambiguous matches with the backend).
+fn arm_word(arm: ArmName) -> &'static str {
+    match arm {
+        ArmName::Right => "right",
+        ArmName::Left => "left",
+    }
+}
+
+/// The allowed arms whose hand is empty in `world`: a hand that holds an object cannot
+/// grasp another, nor move obstacles, until perception sees its object back on the table.
+pub fn free_arms(arms: &[ArmName], world: &WorldMsg) -> Result<Vec<ArmName>, ErrorMsg> {
+    let holding = |arm: ArmName| world.held.iter().find(|h| h.arm == arm).map(|h| h.object.id.as_str());
+    let free: Vec<ArmName> = arms.iter().copied().filter(|&a| holding(a).is_none()).collect();
+    if free.is_empty() {
+        let held: Vec<String> = arms
+            .iter()
+            .filter_map(|&a| holding(a).map(|id| format!("the {} hand holds {id:?}", arm_word(a))))
+            .collect();
+        return Err(ErrorMsg {
+            code: ErrorCode::HandOccupied,
+            message: format!(
+                "no free hand for this command: {}; the world puts an object back on the table when perception reports it there",
+                held.join(" and ")
+            ),
+        });
+    }
+    Ok(free)
+}
+
+/// Resolves the command's target in `world` (ranking ambiguous matches with the backend),
+/// with the arms narrowed to those whose hand is empty.
 pub fn plan_request(input: &CommandInput, world: &WorldMsg, backend: &dyn PlanningBackend) -> Result<PlanRequest, ErrorMsg> {
-    let resolution = resolve_target(world, &input.target, |candidates| backend.rank_candidates(world, candidates, &input.arms))?;
-    Ok(PlanRequest {
-        target: resolution.target,
-        alternatives: resolution.alternatives,
-        arms: input.arms.clone(),
-        checks: input.checks,
-    })
+    let arms = free_arms(&input.arms, world)?;
+    let resolution = resolve_target(world, &input.target, |candidates| backend.rank_candidates(world, candidates, &arms))?;
+    Ok(PlanRequest { target: resolution.target, alternatives: resolution.alternatives, arms, checks: input.checks })
 }
 
 #[cfg(test)]
@@ -126,5 +153,53 @@ mod tests {
         assert_eq!(code(&[0xff, 0xfe]), ErrorCode::MalformedPayload);
         assert_eq!(code(&[b'a'; 101]), ErrorCode::PayloadTooLarge);
         assert_eq!(code(b"42"), ErrorCode::UnknownVerb);
+    }
+
+    #[test]
+    fn broken_json_is_refused_and_errors_name_the_field() {
+        let err = |b: &[u8]| decode_command(b, 1000).unwrap_err();
+        for broken in [&br#"{"text": "grasp the green bottle",}"#[..], br#"{"text": "grasp T" "arms": ["left"]}"#, b"{'text': 'grasp T'}", b"{grasp T}", br#"  {"task": "grasp", "#] {
+            let e = err(broken);
+            assert_eq!(e.code, ErrorCode::MalformedPayload, "{}", String::from_utf8_lossy(broken));
+            assert!(e.message.contains("not valid JSON") && e.message.contains("column"), "{}", e.message);
+        }
+        let e = err(br#"{"text": "grasp T", "arms": ["Left"]}"#);
+        assert_eq!(e.code, ErrorCode::MalformedPayload);
+        assert!(e.message.contains("text command") && e.message.contains("unknown variant `Left`"), "{}", e.message);
+        let e = err(br#"{"text": "grasp T", "checks": 1}"#);
+        assert!(e.message.contains("text command") && e.message.contains("line 1 column 31"), "{}", e.message);
+        let e = err(br#"{"task": "Grasp", "target": {"id": "T"}}"#);
+        assert!(e.message.contains("structured command") && e.message.contains("unknown variant `Grasp`"), "{}", e.message);
+        let e = err(br#"{"task": "grasp"}"#);
+        assert!(e.message.contains("missing field `target`"), "{}", e.message);
+        let e = err(br#"{"target": "T"}"#);
+        assert!(e.message.contains(r#"needs a "text" or a "task" field (it has ["target"])"#), "{}", e.message);
+    }
+
+    #[test]
+    fn a_hand_that_holds_an_object_takes_no_part_in_the_plan() {
+        use clearway_proto::{HeldMsg, ObjectMsg};
+        let object = |id: &str| -> ObjectMsg {
+            let wire = serde_json::json!({"id": id, "label": "cup", "position": [0.6, 0.0, 0.0],
+                                          "shape": {"type": "cylinder", "radius": 0.03, "height": 0.1}});
+            serde_json::from_value(wire).unwrap()
+        };
+        let mut world = WorldMsg {
+            robot: "justin".into(),
+            revision: 3,
+            table: crate::service::world_model::default_table(),
+            objects: vec![object("a")],
+            held: vec![HeldMsg { arm: ArmName::Right, object: object("T") }],
+        };
+        let both = [ArmName::Right, ArmName::Left];
+        assert_eq!(free_arms(&both, &world).unwrap(), vec![ArmName::Left]);
+        let e = free_arms(&[ArmName::Right], &world).unwrap_err();
+        assert_eq!(e.code, ErrorCode::HandOccupied);
+        assert!(e.message.contains("the right hand holds \"T\""), "{}", e.message);
+        world.held.push(HeldMsg { arm: ArmName::Left, object: object("U") });
+        let e = free_arms(&both, &world).unwrap_err();
+        assert!(e.message.contains("the right hand holds \"T\" and the left hand holds \"U\""), "{}", e.message);
+        world.held.clear();
+        assert_eq!(free_arms(&both, &world).unwrap(), both.to_vec());
     }
 }

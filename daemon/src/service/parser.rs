@@ -4,7 +4,7 @@
 //! the words before it are colours and other attributes). No grammar library covers this
 //! closed, tiny command language better than a few lines of token matching.
 
-use clearway_proto::{ArmName, Task};
+use clearway_proto::{ArmName, ErrorCode, Task};
 use thiserror::Error;
 
 /// The verbs (and verb phrases) the parser knows; all mean "grasp".
@@ -21,6 +21,18 @@ const ARTICLES: &[&str] = &["the", "a", "an", "this", "that", "my", "your", "som
 const POLITE: &[&str] = &["please", "kindly", "pls", "now"];
 const MODALS: &[&str] = &["could", "can", "would", "will"];
 const PREPOSITIONS: &[&str] = &["with", "using", "by", "in"];
+/// Words that may stand before a hand besides the articles: "with its left arm".
+const POSSESSIVES: &[&str] = &["its", "his", "her", "their", "our"];
+/// Words that name both arms as allowed when a limb follows: "with both hands", "with one arm".
+const ANY_ARM: &[&str] = &["both", "either", "any", "one", "two"];
+/// Words that name a limb the robot has.
+const LIMBS: &[&str] = &["hand", "hands", "arm", "arms", "gripper", "grippers"];
+/// Words that name a limb the robot lacks: a hand phrase with one is refused, not guessed.
+const UNKNOWN_LIMBS: &[&str] = &["foot", "feet", "leg", "legs", "toe", "toes", "paw", "paws"];
+/// Words that join two hands of one hand phrase: "with the left and the right hand".
+const HAND_CONJUNCTIONS: &[&str] = &["and", "or"];
+/// What a hand phrase may say, for error messages.
+const HAND_EXAMPLES: &str = "\"with the right hand\", \"with the left arm\" or \"with both hands\"";
 
 /// Why a sentence could not be parsed.
 #[derive(Debug, Clone, PartialEq, Eq, Error)]
@@ -40,6 +52,44 @@ pub enum ParseError {
         /// The verb given.
         verb: String,
     },
+    /// A hand phrase that names no arm the robot has ("with the middle hand", "with the left
+    /// foot"): refused rather than read as part of the target or guessed.
+    #[error("the hand phrase {phrase:?} names no hand the robot has; it has a right and a left arm, so say {HAND_EXAMPLES}")]
+    UnknownHand {
+        /// The hand phrase as written.
+        phrase: String,
+    },
+    /// "grasp the red can and the green bottle": one command plans one grasp.
+    #[error(
+        "a command grasps one object, but this one names {} objects: {}; send one command for each: {}",
+        .phrases.len(), quoted_list(.phrases.iter().cloned()), quoted_list(.phrases.iter().map(|p| format!("{verb} {p}")))
+    )]
+    SeveralTargets {
+        /// The verb given, for the suggested commands.
+        verb: String,
+        /// The object phrases as written, in order.
+        phrases: Vec<String>,
+    },
+}
+
+impl ParseError {
+    /// The wire error code this error is answered with.
+    pub fn code(&self) -> ErrorCode {
+        match self {
+            ParseError::Empty | ParseError::NoTarget { .. } => ErrorCode::EmptyCommand,
+            ParseError::UnknownVerb { .. } => ErrorCode::UnknownVerb,
+            ParseError::UnknownHand { .. } | ParseError::SeveralTargets { .. } => ErrorCode::InvalidValue,
+        }
+    }
+}
+
+/// `"a", "b" and "c"`, for error messages.
+fn quoted_list(items: impl Iterator<Item = String>) -> String {
+    let quoted: Vec<String> = items.map(|item| format!("{item:?}")).collect();
+    match quoted.split_last() {
+        Some((last, rest)) if !rest.is_empty() => format!("{} and {last}", rest.join(", ")),
+        _ => quoted.concat(),
+    }
 }
 
 /// The words that name the target.
@@ -64,8 +114,28 @@ pub struct ParsedCommand {
     pub arms: Option<Vec<ArmName>>,
 }
 
+/// Invisible format characters that copied text carries between words: zero-width space,
+/// non-joiner and joiner, the bidi marks, embeddings and isolates, word joiner and invisible
+/// operators, the byte-order mark. They separate words like a space.
+fn is_invisible_separator(c: char) -> bool {
+    matches!(
+        c,
+        '\u{200B}'..='\u{200F}'
+            | '\u{202A}'..='\u{202E}'
+            | '\u{2060}'..='\u{2064}'
+            | '\u{2066}'..='\u{2069}'
+            | '\u{FEFF}'
+            | '\u{061C}'
+            | '\u{180E}'
+    )
+}
+
+/// The soft hyphen only marks where a word may break, so it is dropped: "bot\u{ad}tle" is "bottle".
+const SOFT_HYPHEN: char = '\u{AD}';
+
 fn tokenize(text: &str) -> Vec<String> {
-    text.split(|c: char| c.is_whitespace() || c == ',' || c == ';')
+    let text: String = text.chars().filter(|&c| c != SOFT_HYPHEN).collect();
+    text.split(|c: char| c.is_whitespace() || is_invisible_separator(c) || c == ',' || c == ';')
         .map(|t| t.trim_matches(|c: char| !(c.is_alphanumeric() || c == '_' || c == '-')))
         .filter(|t| !t.is_empty())
         .map(str::to_owned)
@@ -80,41 +150,125 @@ fn arm_of(word: &str) -> Option<ArmName> {
     }
 }
 
-fn is_limb(word: &str) -> bool {
-    matches!(word, "hand" | "arm" | "hands" | "arms")
+/// The arms a side or quantifier word names ("left", "both"), if it is one.
+fn arms_of(word: &str) -> Option<Vec<ArmName>> {
+    arm_of(word).map(|arm| vec![arm]).or_else(|| ANY_ARM.contains(&word).then(|| vec![ArmName::Right, ArmName::Left]))
 }
 
-/// Removes the hand phrase ("with the left hand", "using your right arm", "with both hands")
-/// from `tokens` and returns the arms it names.
-fn take_hand_phrase(tokens: &mut Vec<String>) -> Option<Vec<ArmName>> {
-    let lower: Vec<String> = tokens.iter().map(|t| t.to_lowercase()).collect();
-    for i in 0..lower.len() {
-        let limb_follows = lower.get(i + 1).is_some_and(|w| is_limb(w));
-        let arms = match lower[i].as_str() {
-            w if arm_of(w).is_some() => {
-                let after_preposition = i > 0
-                    && (PREPOSITIONS.contains(&lower[i - 1].as_str())
-                        || (i > 1 && ARTICLES.contains(&lower[i - 1].as_str()) && PREPOSITIONS.contains(&lower[i - 2].as_str())));
-                if !(limb_follows || after_preposition) {
-                    continue;
-                }
-                vec![arm_of(w)?]
+fn is_limb(word: &str) -> bool {
+    LIMBS.contains(&word)
+}
+
+fn is_any_limb(word: &str) -> bool {
+    is_limb(word) || UNKNOWN_LIMBS.contains(&word)
+}
+
+fn starts_a_verb(word: &str) -> bool {
+    KNOWN_VERBS.iter().any(|verb| verb.split(' ').next() == Some(word))
+}
+
+/// One hand of a hand phrase ("the left hand", "both arms", "right", "your third arm").
+struct HandGroup {
+    /// The arms it names; `None` when it names none the robot has.
+    arms: Option<Vec<ArmName>>,
+    /// The index after its last word.
+    end: usize,
+}
+
+/// Reads one hand at `start` of the lower-case `words`, after a preposition or a conjunction.
+/// A bare side without a limb ("with right") ends a hand only where `bare_side_ends` says so.
+fn read_hand_group(words: &[String], start: usize, bare_side_ends: impl Fn(usize) -> bool) -> Option<HandGroup> {
+    let word = |i: usize| words.get(i).map(String::as_str).unwrap_or("");
+    let mut k = start;
+    while ARTICLES.contains(&word(k)) || POSSESSIVES.contains(&word(k)) {
+        k += 1;
+    }
+    let group = |arms, end| Some(HandGroup { arms, end });
+    match arms_of(word(k)) {
+        Some(_) if UNKNOWN_LIMBS.contains(&word(k + 1)) => group(None, k + 2),
+        Some(arms) if is_limb(word(k + 1)) => group(Some(arms), k + 2),
+        Some(arms) if arm_of(word(k)).is_some() && bare_side_ends(k + 1) => group(Some(arms), k + 1),
+        Some(_) => None,
+        None if is_limb(word(k)) => group(Some(vec![ArmName::Right, ArmName::Left]), k + 1),
+        None if UNKNOWN_LIMBS.contains(&word(k)) => group(None, k + 1),
+        // "with the middle hand", "with your third arm": a word that is no side, then a limb.
+        None if !word(k).is_empty() && is_any_limb(word(k + 1)) => group(None, k + 2),
+        None => None,
+    }
+}
+
+/// A hand phrase found in a sentence: where it stands and the arms it names (`None`: it names
+/// one the robot lacks).
+struct HandPhrase {
+    start: usize,
+    end: usize,
+    arms: Option<Vec<ArmName>>,
+}
+
+/// Finds the first hand phrase in the lower-case `words`: a preposition and a hand ("with the
+/// left hand", "using your right arm", "with right", "with the middle hand"), or a side or
+/// quantifier and a limb ("left hand", "both hands"); then more hands joined by "and", "or"
+/// or another preposition ("with the left hand and the right hand").
+fn find_hand_phrase(words: &[String]) -> Option<HandPhrase> {
+    let word = |i: usize| words.get(i).map(String::as_str).unwrap_or("");
+    // A bare side in a later hand must end the phrase: "and the left cup" is a second object.
+    let ends_a_phrase =
+        |i: usize| i >= words.len() || HAND_CONJUNCTIONS.contains(&word(i)) || PREPOSITIONS.contains(&word(i)) || starts_a_verb(word(i));
+    for i in 0..words.len() {
+        let (start, first) = if PREPOSITIONS.contains(&word(i)) {
+            match read_hand_group(words, i + 1, |_| true) {
+                Some(group) => (i, group),
+                None => continue,
             }
-            "both" | "either" | "any" if limb_follows => vec![ArmName::Right, ArmName::Left],
-            _ => continue,
+        } else if is_limb(word(i + 1)) {
+            let Some(arms) = arms_of(word(i)) else { continue };
+            // "the bottle the left hand": the article and a preposition before belong to it.
+            let mut start = i;
+            if start > 0 && (ARTICLES.contains(&word(start - 1)) || POSSESSIVES.contains(&word(start - 1))) {
+                start -= 1;
+            }
+            if start > 0 && PREPOSITIONS.contains(&word(start - 1)) {
+                start -= 1;
+            }
+            (start, HandGroup { arms: Some(arms), end: i + 2 })
+        } else {
+            continue;
         };
-        let end = if limb_follows { i + 2 } else { i + 1 };
-        let mut start = i;
-        if start > 0 && ARTICLES.contains(&lower[start - 1].as_str()) {
-            start -= 1;
+        let (mut end, mut arms) = (first.end, first.arms);
+        while HAND_CONJUNCTIONS.contains(&word(end)) || PREPOSITIONS.contains(&word(end)) {
+            let Some(next) = read_hand_group(words, end + 1, ends_a_phrase) else { break };
+            end = next.end;
+            arms = arms.zip(next.arms).map(|(mut a, b)| {
+                a.extend(b);
+                a
+            });
         }
-        if start > 0 && PREPOSITIONS.contains(&lower[start - 1].as_str()) {
-            start -= 1;
-        }
-        tokens.drain(start..end);
-        return Some(arms);
+        return Some(HandPhrase { start, end, arms });
     }
     None
+}
+
+/// Removes every hand phrase from `tokens` and returns the arms they name together; an error
+/// (after all are removed) when one names a hand the robot lacks.
+fn take_hand_phrases(tokens: &mut Vec<String>) -> Result<Option<Vec<ArmName>>, ParseError> {
+    let mut named: Option<Vec<ArmName>> = None;
+    let mut unknown: Option<ParseError> = None;
+    loop {
+        let lower: Vec<String> = tokens.iter().map(|t| t.to_lowercase()).collect();
+        let Some(phrase) = find_hand_phrase(&lower) else { break };
+        let written = tokens.drain(phrase.start..phrase.end).collect::<Vec<_>>().join(" ");
+        match phrase.arms {
+            Some(arms) => named.get_or_insert_with(Vec::new).extend(arms),
+            None => {
+                unknown.get_or_insert(ParseError::UnknownHand { phrase: written });
+            }
+        }
+    }
+    if let Some(error) = unknown {
+        return Err(error);
+    }
+    // Canonical order, no duplicates: "the left hand and the right hand" is "both hands".
+    Ok(named.map(|named| [ArmName::Right, ArmName::Left].into_iter().filter(|a| named.contains(a)).collect()))
 }
 
 /// Parses one sentence; case-insensitive, punctuation and politeness ignored.
@@ -135,7 +289,8 @@ pub fn parse_command(text: &str) -> Result<ParsedCommand, ParseError> {
     if tokens.is_empty() {
         return Err(ParseError::Empty);
     }
-    let arms = take_hand_phrase(&mut tokens);
+    // An unknown verb is the first thing to report, so a bad hand waits for the verb.
+    let arms = take_hand_phrases(&mut tokens);
     let first = tokens.first().map(|t| t.to_lowercase()).unwrap_or_default();
     let second = tokens.get(1).map(|t| t.to_lowercase()).unwrap_or_default();
     let two = format!("{first} {second}");
@@ -148,14 +303,25 @@ pub fn parse_command(text: &str) -> Result<ParsedCommand, ParseError> {
     } else {
         return Err(ParseError::UnknownVerb { verb: first });
     };
+    let arms = arms?;
     tokens.drain(0..used);
-    // "get me the cup", "pick the cup up".
+    // "get me the cup".
     if tokens.first().is_some_and(|t| t.eq_ignore_ascii_case("me") || t.eq_ignore_ascii_case("us")) {
         tokens.remove(0);
     }
-    if verb == "pick" && tokens.last().is_some_and(|t| t.eq_ignore_ascii_case("up")) {
-        tokens.pop();
+    // One object per command: "the red can and the green bottle" is refused, a stray "and" dropped.
+    let mut phrases: Vec<Vec<String>> = tokens.split(|t| t.eq_ignore_ascii_case("and")).map(<[String]>::to_vec).collect();
+    for phrase in &mut phrases {
+        // "pick the cup up", "pick up the cup up".
+        if (verb == "pick" || verb == "pick up") && phrase.last().is_some_and(|t| t.eq_ignore_ascii_case("up")) {
+            phrase.pop();
+        }
     }
+    phrases.retain(|phrase| phrase.iter().any(|t| !is(t, ARTICLES)));
+    if phrases.len() > 1 {
+        return Err(ParseError::SeveralTargets { verb, phrases: phrases.iter().map(|p| p.join(" ")).collect() });
+    }
+    let mut tokens = phrases.pop().unwrap_or_default();
     tokens.retain(|t| !is(t, ARTICLES));
     let Some(noun) = tokens.pop() else {
         return Err(ParseError::NoTarget { verb });
@@ -275,5 +441,120 @@ mod tests {
         assert_eq!(parse_command("grasp").unwrap_err(), ParseError::NoTarget { verb: "grasp".into() });
         assert_eq!(parse_command("pick up the").unwrap_err(), ParseError::NoTarget { verb: "pick up".into() });
         assert_eq!(parse_command("with the left hand").unwrap_err(), ParseError::Empty);
+    }
+
+    fn unknown_hand(text: &str) -> String {
+        match parse_command(text) {
+            Err(err @ ParseError::UnknownHand { .. }) => {
+                assert_eq!(err.code(), ErrorCode::InvalidValue, "{text}");
+                err.to_string()
+            }
+            other => panic!("{text}: expected an unknown hand, got {other:?}"),
+        }
+    }
+
+    #[test]
+    fn hands_the_robot_lacks_are_refused() {
+        for (text, phrase) in [
+            ("grasp the green bottle with the middle hand", "with the middle hand"),
+            ("grasp the green bottle with the left foot", "with the left foot"),
+            ("grasp the bottle with your third arm", "with your third arm"),
+            ("grasp the bottle using both feet", "using both feet"),
+            ("grasp the bottle with a leg", "with a leg"),
+            ("with the Middle hand, grasp the bottle", "with the Middle hand"),
+            ("grasp the bottle with the left hand and the middle hand", "with the left hand and the middle hand"),
+        ] {
+            let message = unknown_hand(text);
+            assert!(message.contains(&format!("{phrase:?}")), "{message}");
+            for accepted in ["\"with the right hand\"", "\"with the left arm\"", "\"with both hands\""] {
+                assert!(message.contains(accepted), "{message}");
+            }
+        }
+        assert_eq!(
+            parse_command("grasp the bottle with the middle hand with the right hand").unwrap_err(),
+            ParseError::UnknownHand { phrase: "with the middle hand with the right hand".into() }
+        );
+        // The verb is judged first.
+        assert_eq!(parse_command("throw the cup with the middle hand").unwrap_err(), ParseError::UnknownVerb { verb: "throw".into() });
+    }
+
+    #[test]
+    fn hand_words_without_a_preposition_stay_in_the_target() {
+        assert_eq!(target("grasp the hand cream"), phrase("cream", &[], &["hand"]));
+        let parsed = parse_command("grasp the hand cream with the left hand").unwrap();
+        assert_eq!((parsed.target, parsed.arms), (phrase("cream", &[], &["hand"]), Some(vec![ArmName::Left])));
+        assert_eq!(target("grasp the left cup"), phrase("cup", &[], &["left"]));
+        assert_eq!(parse_command("grasp the mug by the handle").unwrap().arms, None);
+    }
+
+    #[test]
+    fn two_hands_in_one_phrase_name_both_arms() {
+        let both = Some(vec![ArmName::Right, ArmName::Left]);
+        for (text, arms) in [
+            ("grasp the green bottle with the left hand and the right hand", both.clone()),
+            ("grasp the green bottle with the left hand with the right hand", both.clone()),
+            ("grasp the green bottle with the left and the right hand", both.clone()),
+            ("grasp the green bottle using the right arm or the left arm", both.clone()),
+            ("grasp the green bottle with the left hand and right", both.clone()),
+            ("with the left hand, grasp the green bottle with the right hand", both.clone()),
+            ("grasp the green bottle with the left hand and the left arm", Some(vec![ArmName::Left])),
+            ("grasp the green bottle with its right gripper", Some(vec![ArmName::Right])),
+            ("grasp the green bottle with one hand", both.clone()),
+        ] {
+            let parsed = parse_command(text).unwrap_or_else(|e| panic!("{text}: {e}"));
+            assert_eq!(parsed.arms, arms, "{text}");
+            assert_eq!(parsed.target, phrase("bottle", &["green"], &[]), "{text}");
+        }
+    }
+
+    #[test]
+    fn two_objects_are_refused() {
+        let err = parse_command("grasp the red can and the green bottle").unwrap_err();
+        let phrases = vec!["the red can".to_owned(), "the green bottle".to_owned()];
+        assert_eq!(err, ParseError::SeveralTargets { verb: "grasp".into(), phrases });
+        assert_eq!(err.code(), ErrorCode::InvalidValue);
+        let message = err.to_string();
+        for part in
+            ["one object", "2 objects", "\"the red can\" and \"the green bottle\"", "\"grasp the red can\" and \"grasp the green bottle\""]
+        {
+            assert!(message.contains(part), "{message}");
+        }
+        assert_eq!(
+            parse_command("pick up cup_3 and cup_4").unwrap_err(),
+            ParseError::SeveralTargets { verb: "pick up".into(), phrases: vec!["cup_3".into(), "cup_4".into()] }
+        );
+        // "and" after a hand that is not a hand: a second object.
+        for text in ["grasp the red can with the right hand and the green bottle", "grasp the cup with the right hand and the left cup"] {
+            assert!(matches!(parse_command(text), Err(ParseError::SeveralTargets { .. })), "{text}");
+        }
+        let err = parse_command("grab the cup and the can and T").unwrap_err();
+        assert!(err.to_string().contains("\"the cup\", \"the can\" and \"T\""), "{err}");
+        // A stray "and" names no second object.
+        assert_eq!(target("grasp the cup and"), phrase("cup", &[], &[]));
+    }
+
+    #[test]
+    fn invisible_format_characters_separate_words() {
+        let separators = [
+            '\u{200B}', '\u{200C}', '\u{200D}', '\u{2060}', '\u{FEFF}', '\u{200E}', '\u{200F}', '\u{202A}', '\u{202B}',
+            '\u{202C}', '\u{202D}', '\u{202E}', '\u{2066}', '\u{2067}', '\u{2068}', '\u{2069}',
+        ];
+        for c in separators {
+            let text = format!("{c}grasp{c}the green{c}bottle with the right{c}hand{c}");
+            let parsed = parse_command(&text).unwrap_or_else(|e| panic!("{text:?}: {e}"));
+            assert_eq!(parsed.target, phrase("bottle", &["green"], &[]), "{text:?}");
+            assert_eq!(parsed.arms, Some(vec![ArmName::Right]), "{text:?}");
+        }
+        // The soft hyphen marks a break inside a word.
+        assert_eq!(target("grasp the gr\u{AD}een bot\u{AD}tle"), phrase("bottle", &["green"], &[]));
+        assert_eq!(parse_command("\u{200B}\u{AD}\u{FEFF}").unwrap_err(), ParseError::Empty);
+    }
+
+    #[test]
+    fn pick_up_drops_a_trailing_up() {
+        assert_eq!(target("pick up the green bottle up"), phrase("bottle", &["green"], &[]));
+        let parsed = parse_command("pick up the bottle up with the left hand").unwrap();
+        assert_eq!((parsed.target, parsed.arms), (phrase("bottle", &[], &[]), Some(vec![ArmName::Left])));
+        assert_eq!(parse_command("pick up up").unwrap_err(), ParseError::NoTarget { verb: "pick up".into() });
     }
 }

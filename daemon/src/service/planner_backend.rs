@@ -5,7 +5,7 @@
 
 use std::sync::Arc;
 
-use clearway_proto::{ArmName, ErrorCode, ErrorMsg, ExplainReply, ExplainRequest, ObjectMsg, PlanMsg, SceneMsg, WorldMsg};
+use clearway_proto::{ArmName, ErrorCode, ErrorMsg, ExplainReply, ExplainRequest, ObjectMsg, PlanMsg, SceneMsg, TableMsg, WorldMsg};
 use thiserror::Error;
 
 use super::backend::{PlanRequest, PlanningBackend};
@@ -92,8 +92,8 @@ impl PlanningBackend for PlannerBackend {
         convert::world_from_scene(scene, &self.default_table).map(|_| ()).map_err(invalid)
     }
 
-    fn validate_object(&self, object: &ObjectMsg) -> Result<(), ErrorMsg> {
-        convert::object_from_msg(object).validate(&self.default_table).map_err(invalid)
+    fn validate_object(&self, object: &ObjectMsg, table: &TableMsg) -> Result<(), ErrorMsg> {
+        convert::object_from_msg(object).validate(&convert::table_from_msg(table)).map_err(invalid)
     }
 
     fn plan(&self, world: &WorldMsg, request: &PlanRequest) -> Result<PlanMsg, ErrorMsg> {

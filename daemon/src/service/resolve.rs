@@ -54,8 +54,8 @@ impl TargetQuery {
         get(key) || (key == "color" && get("colour")) || (key == "colour" && get("color"))
     }
 
-    /// Whether `object` fits the description. `exact_id` restricts the noun to exact ids.
-    fn matches(&self, object: &ObjectMsg, exact_id: bool) -> bool {
+    /// Whether `object` fits the description, the noun read as `reading` says.
+    fn matches(&self, object: &ObjectMsg, reading: NounReading) -> bool {
         if self.id.as_ref().is_some_and(|id| *id != object.id) {
             return false;
         }
@@ -68,14 +68,17 @@ impl TargetQuery {
         let label_words: Vec<String> = object.label.to_lowercase().split_whitespace().map(str::to_owned).collect();
         if let Some(noun) = &self.noun {
             let lower = noun.to_lowercase();
-            let singular = lower.strip_suffix('s').unwrap_or(&lower);
-            let fits = if exact_id {
-                *noun == object.id
-            } else {
+            let last_label_word_is = |word: &str| label_words.last().is_some_and(|w| w == word);
+            let as_written = || {
                 GENERIC_NOUNS.contains(&lower.as_str())
                     || object.id.eq_ignore_ascii_case(noun)
-                    || label_words.last().is_some_and(|w| *w == lower || *w == singular)
+                    || last_label_word_is(&lower)
                     || object.label.eq_ignore_ascii_case(noun)
+            };
+            let fits = match reading {
+                NounReading::ExactId => *noun == object.id,
+                NounReading::AsWritten => as_written(),
+                NounReading::Singular => as_written() || singular_forms(&lower).iter().any(|s| last_label_word_is(s)),
             };
             if !fits {
                 return false;
@@ -85,6 +88,29 @@ impl TargetQuery {
             object.attributes.values().any(|v| v.eq_ignore_ascii_case(m)) || label_words.iter().any(|w| w == m)
         })
     }
+}
+
+/// How a sentence's noun may name an object, loosest last: the readings are tried in order
+/// and the first that matches anything wins.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum NounReading {
+    /// The noun is an object's id, case and all ("grasp T").
+    ExactId,
+    /// The noun is an id or a label as written, any case ("grasp the glasses" and a label "glasses").
+    AsWritten,
+    /// The noun may also be a plural of the label's last word ("grasp the glasses" and a label "glass").
+    Singular,
+}
+
+/// The singulars an English plural may stand for, loosely: "berries" -> "berry", "boxes" ->
+/// "box", "cups" -> "cup" ("bottles" also gives "bottl", which matches no label).
+fn singular_forms(plural: &str) -> Vec<String> {
+    let stem = |suffix: &str| plural.strip_suffix(suffix).filter(|stem| !stem.is_empty());
+    let mut forms = Vec::new();
+    forms.extend(stem("ies").map(|stem| format!("{stem}y")));
+    forms.extend(stem("es").map(str::to_owned));
+    forms.extend(stem("s").map(str::to_owned));
+    forms
 }
 
 impl fmt::Display for TargetQuery {
@@ -110,13 +136,22 @@ pub struct Resolution {
 }
 
 /// Ids of the table objects that fit `query`, sorted. An exact id match wins over label
-/// matches ("grasp T" means object T even if another object is labelled "t").
+/// matches ("grasp T" means object T even if another object is labelled "t"), and a label as
+/// written over a plural reading ("grasp the glasses" means the glasses, not a glass, if the
+/// table has both).
 pub fn matching_objects(world: &WorldMsg, query: &TargetQuery) -> Vec<String> {
-    let exact: Vec<String> = world.objects.iter().filter(|o| query.matches(o, true)).map(|o| o.id.clone()).collect();
-    if query.noun.is_some() && !exact.is_empty() {
-        return exact;
+    let readings: &[NounReading] = if query.noun.is_some() {
+        &[NounReading::ExactId, NounReading::AsWritten, NounReading::Singular]
+    } else {
+        &[NounReading::AsWritten]
+    };
+    for &reading in readings {
+        let found: Vec<String> = world.objects.iter().filter(|o| query.matches(o, reading)).map(|o| o.id.clone()).collect();
+        if !found.is_empty() {
+            return found;
+        }
     }
-    world.objects.iter().filter(|o| query.matches(o, false)).map(|o| o.id.clone()).collect()
+    Vec::new()
 }
 
 /// "T (green bottle), 0 (red can)": what is on the table, for error messages.
@@ -254,5 +289,27 @@ mod tests {
         let r = resolve_target(&w, &query("grasp the cups"), |_| vec![f64::NAN, 0.9, 0.8]).unwrap();
         assert_eq!(r.target, "cup_3");
         assert_eq!(r.alternatives, vec!["cup_2", "cup_1"]);
+    }
+
+    #[test]
+    fn plurals_match_their_singular_labels_after_the_exact_label() {
+        let mut w = world();
+        w.objects = vec![obj("g", "glass", "clear"), obj("b", "box", "brown"), obj("u", "bus", "yellow"), obj("y", "berry", "red")];
+        for (text, id) in [
+            ("grasp the glasses", "g"),
+            ("grasp the glass", "g"),
+            ("grasp the boxes", "b"),
+            ("grasp the bus", "u"),
+            ("grasp the buses", "u"),
+            ("grasp the red berries", "y"),
+        ] {
+            assert_eq!(resolve_target(&w, &query(text), no_rank).map(|r| r.target), Ok(id.to_owned()), "{text}");
+        }
+        // A label as written wins over a plural reading of the noun.
+        w.objects.push(obj("s", "glasses", "black"));
+        assert_eq!(matching_objects(&w, &query("grasp the glasses")), vec!["s"]);
+        assert_eq!(matching_objects(&w, &query("grasp the glass")), vec!["g"]);
+        // A plural reading still has to fit the attributes.
+        assert_eq!(matching_objects(&w, &query("grasp the clear glasses")), vec!["g"]);
     }
 }

@@ -26,7 +26,7 @@ use zenoh::sample::{Sample, SampleKind};
 use zenoh::Session;
 
 use super::backend::{PlanRequest, PlanningBackend};
-use super::command::{decode_command, plan_request};
+use super::command::{decode_command, free_arms, plan_request};
 use super::config::Config;
 use super::demo::plan_table;
 use super::error::ServiceError;
@@ -245,16 +245,23 @@ impl Shared {
         let mut request = request;
         let on_table = |id: &str| snapshot.objects.iter().any(|o| o.id == id);
         request.alternatives.retain(|id| on_table(id));
-        let outcome = if on_table(&request.target) {
-            info!(plan = %old_id, "replanning: {reason}");
-            match self.make_plan_replacing(request.clone(), snapshot.clone(), invalidated.then_some(old_id.as_str())).await {
-                Ok(Some((plan, _))) => Ok(plan.plan_id),
-                // Withdrawn: the old plan is being executed and stays.
-                Ok(None) => return,
-                Err(e) => Err(e),
+        // A hand that took an object since the plan was made no longer takes part.
+        let free = free_arms(&request.arms, &snapshot);
+        let outcome = match free {
+            _ if !on_table(&request.target) => {
+                Err(ErrorMsg { code: ErrorCode::UnknownTarget, message: format!("target {:?} is no longer on the table", request.target) })
             }
-        } else {
-            Err(ErrorMsg { code: ErrorCode::UnknownTarget, message: format!("target {:?} is no longer on the table", request.target) })
+            Err(e) => Err(e),
+            Ok(arms) => {
+                request.arms = arms;
+                info!(plan = %old_id, "replanning: {reason}");
+                match self.make_plan_replacing(request.clone(), snapshot.clone(), invalidated.then_some(old_id.as_str())).await {
+                    Ok(Some((plan, _))) => Ok(plan.plan_id),
+                    // Withdrawn: the old plan is being executed and stays.
+                    Ok(None) => return,
+                    Err(e) => Err(e),
+                }
+            }
         };
         let superseded = {
             let mut st = self.lock();
@@ -310,19 +317,20 @@ impl Shared {
         let max = self.config.limits.max_payload_bytes;
         let bytes = sample.payload().to_bytes();
         let radius = self.config.replan.invalidation_radius;
-        let apply = |change: &dyn Fn(&mut WorldModel) -> Result<u64, ErrorMsg>| -> Result<Vec<String>, ErrorMsg> {
+        // `seq` and `stamp` are a scene's own, echoed in the log line.
+        let apply = |change: &dyn Fn(&mut WorldModel) -> Result<u64, ErrorMsg>, seq: Option<u64>, stamp: Option<f64>| -> Result<Vec<String>, ErrorMsg> {
             let mut st = self.lock();
             let before = st.world.snapshot();
             let revision = change(&mut st.world)?;
             let after = st.world.snapshot();
-            info!(key = %sample.key_expr(), revision, objects = after.objects.len(), "world updated");
+            info!(key = %sample.key_expr(), revision, objects = after.objects.len(), seq, stamp, "world updated");
             Ok(st.plans.invalidated(&before, &after, radius))
         };
         match (parsed, sample.kind()) {
             (ParsedKey::Scene, SampleKind::Put) => {
                 let scene: SceneMsg = decode_json(&bytes, max, "scene")?;
                 self.backend.validate_scene(&scene)?;
-                apply(&|w| w.replace(scene.clone()))
+                apply(&|w| w.replace(scene.clone()), scene.seq, scene.stamp)
             }
             (ParsedKey::Scene, SampleKind::Delete) => Err(ErrorMsg {
                 code: ErrorCode::InvalidValue,
@@ -336,10 +344,14 @@ impl Shared {
                         message: format!("the object's id {:?} differs from the key's {id:?}", object.id),
                     });
                 }
-                self.backend.validate_object(&object)?;
-                apply(&|w| w.upsert(object.clone()))
+                // Checked against the world's table, under the lock that the upsert takes.
+                let upsert = |w: &mut WorldModel| {
+                    self.backend.validate_object(&object, w.table())?;
+                    w.upsert(object.clone())
+                };
+                apply(&upsert, None, None)
             }
-            (ParsedKey::Object(id), SampleKind::Delete) => apply(&|w| w.delete(id)),
+            (ParsedKey::Object(id), SampleKind::Delete) => apply(&|w| w.delete(id), None, None),
             _ => Err(ErrorMsg { code: ErrorCode::InvalidValue, message: "not a perception key".into() }),
         }
     }
@@ -551,6 +563,13 @@ pub async fn run(
                     let key = sample.key_expr().as_str().to_owned();
                     let result = if sample.kind() == SampleKind::Delete {
                         Err(ErrorMsg { code: ErrorCode::MalformedPayload, message: "a delete on command means nothing".into() })
+                    } else if key != me.keys.command() {
+                        // A put on a wildcard ("clearway/*/command") would reach every robot's
+                        // daemon at once: a command names its robot, as perception keys do.
+                        Err(ErrorMsg {
+                            code: ErrorCode::InvalidValue,
+                            message: format!("a command put names one robot: put it on {:?}, not on {key:?}", me.keys.command()),
+                        })
                     } else {
                         me.handle_command(sample.payload().to_bytes().into_owned()).await.map(|_| ())
                     };

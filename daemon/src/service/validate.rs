@@ -1,5 +1,5 @@
 //! Checks on perception messages that serde cannot make: finite numbers, positive sizes,
-//! unique and key-safe ids, the object-count limit.
+//! unique and key-safe ids, bounded and printable names, the object-count limit.
 
 use std::collections::BTreeSet;
 
@@ -16,16 +16,47 @@ fn finite(what: &str, values: &[f64]) -> Result<(), ErrorMsg> {
     }
 }
 
+/// Longest id, label, attribute name or attribute value, in characters: names are words
+/// a person says in a command, and ids are key-expression chunks.
+pub const MAX_NAME_CHARS: usize = 128;
+
+/// Whether `c` is invisible or moves text around: control characters, zero-width
+/// characters, soft hyphens and bidirectional controls. Names with them look like other
+/// names in logs and commands, so they are refused.
+fn is_invisible(c: char) -> bool {
+    c.is_control()
+        || matches!(c, '\u{00AD}' | '\u{200B}'..='\u{200F}' | '\u{202A}'..='\u{202E}' | '\u{2060}'..='\u{2069}' | '\u{FEFF}')
+}
+
+/// Checks a name (`what` says which) for length and invisible characters.
+fn printable_name(what: &str, name: &str) -> Result<(), ErrorMsg> {
+    let chars = name.chars().count();
+    if chars > MAX_NAME_CHARS {
+        let head: String = name.chars().take(24).collect();
+        return Err(invalid(format!("{what} {head:?}... has {chars} characters; the limit is {MAX_NAME_CHARS}")));
+    }
+    if let Some(c) = name.chars().find(|&c| is_invisible(c)) {
+        return Err(invalid(format!("{what} {name:?} contains the invisible character U+{:04X}", c as u32)));
+    }
+    Ok(())
+}
+
 /// Checks one object on its own.
 pub fn validate_object(object: &ObjectMsg) -> Result<(), ErrorMsg> {
+    printable_name("object id", &object.id)?;
     if object.id.is_empty() || object.id.contains(['/', '*', '$', '?', '#']) || object.id.trim() != object.id {
         return Err(invalid(format!(
             "object id {:?} must be non-empty, without surrounding spaces and free of '/', '*', '$', '?', '#'",
             object.id
         )));
     }
+    printable_name(&format!("object {:?}: label", object.id), &object.label)?;
     if object.label.trim().is_empty() {
         return Err(invalid(format!("object {:?} has an empty label", object.id)));
+    }
+    for (key, value) in &object.attributes {
+        printable_name(&format!("object {:?}: attribute name", object.id), key)?;
+        printable_name(&format!("object {:?}: attribute {key:?}", object.id), value)?;
     }
     let what = format!("object {:?}", object.id);
     finite(&format!("{what} position"), &object.position)?;
@@ -114,6 +145,23 @@ mod tests {
         let mut o = cyl("a");
         o.label = " ".into();
         assert!(validate_object(&o).is_err());
+    }
+
+    #[test]
+    fn long_names_and_invisible_characters_are_refused() {
+        let long = validate_object(&cyl(&"x".repeat(10_000))).unwrap_err();
+        assert!(long.message.contains("10000 characters; the limit is 128"), "{}", long.message);
+        for id in ["a\nb", "a\u{0}b", "a\tb", "cup\u{200B}", "\u{202E}puc"] {
+            let e = validate_object(&cyl(id)).unwrap_err();
+            assert!(e.message.contains("invisible character U+"), "{id:?}: {}", e.message);
+        }
+        let mut o = cyl("a");
+        o.label = "cup".repeat(100);
+        assert!(validate_object(&o).unwrap_err().message.contains("label"));
+        let mut o = cyl("a");
+        o.attributes.insert("color".into(), "gre\u{200D}en".into());
+        assert!(validate_object(&o).unwrap_err().message.contains("attribute \"color\""));
+        assert!(validate_object(&cyl("tasse_à_thé")).is_ok(), "non-ASCII letters are fine");
     }
 
     #[test]

@@ -43,6 +43,11 @@ impl WorldModel {
         self.revision
     }
 
+    /// The table objects stand on.
+    pub fn table(&self) -> &TableMsg {
+        &self.table
+    }
+
     /// One object on the table.
     pub fn object(&self, id: &str) -> Option<&ObjectMsg> {
         self.objects.get(id)
@@ -98,9 +103,24 @@ impl WorldModel {
     }
 
     /// The effect of a succeeded `remove`: the object now stands at `place` ([x, y]).
+    ///
+    /// A placement off the table as it is now (perception may have measured the table again
+    /// since the plan was made) is refused and the object stays where perception last saw it:
+    /// a world with an object off its table could not be planned on, and perception's next
+    /// scene tells where the object really is.
     pub fn move_object(&mut self, id: &str, place: [f64; 2]) -> Result<u64, ErrorMsg> {
         if !place.iter().all(|v| v.is_finite()) {
             return Err(ErrorMsg { code: ErrorCode::InvalidValue, message: format!("placement {place:?} is not finite") });
+        }
+        let t = &self.table;
+        if !(t.x[0] <= place[0] && place[0] <= t.x[1] && t.y[0] <= place[1] && place[1] <= t.y[1]) {
+            return Err(ErrorMsg {
+                code: ErrorCode::InvalidValue,
+                message: format!(
+                    "placement {place:?} of {id:?} is off the table (x {:?}, y {:?}); the object stays where perception last saw it",
+                    t.x, t.y
+                ),
+            });
         }
         let object = self.objects.get_mut(id).ok_or_else(|| Self::unknown_in(&self.robot, id))?;
         object.position[0] = place[0];
@@ -204,6 +224,10 @@ mod tests {
         assert_eq!(snap.held[0].arm, ArmName::Right);
         assert_eq!(snap.held[0].object.id, "T");
         assert!(w.attach("T", ArmName::Left).is_err(), "a held object is not on the table");
+        let before = w.snapshot();
+        let off = w.move_object("a", [0.2, 0.0]).unwrap_err();
+        assert!(off.message.contains("off the table"), "{}", off.message);
+        assert_eq!(w.snapshot(), before, "a refused move changes nothing");
         // Perception seeing it on the table again puts it back.
         w.upsert(cyl("T", 0.6)).unwrap();
         assert!(w.snapshot().held.is_empty());

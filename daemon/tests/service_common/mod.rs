@@ -51,10 +51,11 @@ fn waypoint(name: WaypointName, x: f64, y: f64) -> WaypointMsg {
 
 impl PlanningBackend for ScriptedBackend {
     fn validate_scene(&self, scene: &SceneMsg) -> Result<(), ErrorMsg> {
-        scene.objects.iter().try_for_each(|o| self.validate_object(o))
+        let table = scene.table.clone().unwrap_or_else(service::world_model::default_table);
+        scene.objects.iter().try_for_each(|o| self.validate_object(o, &table))
     }
 
-    fn validate_object(&self, object: &ObjectMsg) -> Result<(), ErrorMsg> {
+    fn validate_object(&self, object: &ObjectMsg, _table: &TableMsg) -> Result<(), ErrorMsg> {
         let height = match object.shape {
             ShapeMsg::Cylinder { height, .. } => height,
             ShapeMsg::Box { size, .. } => size[2],

@@ -1,0 +1,118 @@
+"""The world model stays one the planner can use: object updates are checked against the
+world's own table, an executed step that would put an object off the table is not applied, a
+hand that holds an object takes no part in later plans, and a command put names one robot.
+
+Each test has a daemon of its own, since each changes the world in its own way."""
+
+from __future__ import annotations
+
+import copy
+import json
+from typing import Any
+
+from conftest import DaemonClients, Rejections, load_fixture, publish_and_wait, wait_until
+
+from clearway import DaemonError, ExecutorSim
+from clearway.keys import Keys
+
+KEYS = Keys("justin")
+
+
+def _cup(object_id: str, x: float, y: float) -> dict[str, Any]:
+    return {"id": object_id, "label": "cup", "attributes": {"color": "blue"}, "movable": True,
+            "position": [x, y, 0.0], "shape": {"type": "cylinder", "radius": 0.03, "height": 0.1}}
+
+
+def _scene(table_x: list[float], table_y: list[float], extra: list[dict[str, Any]]) -> dict[str, Any]:
+    scene = copy.deepcopy(load_fixture("paper-exp1")["scene"])
+    scene["table"] = {"x": table_x, "y": table_y, "thickness": 0.05}
+    scene["objects"] += extra
+    return scene
+
+
+def test_object_updates_are_checked_against_the_worlds_table(fresh_daemon: DaemonClients) -> None:
+    session, perception, commander = fresh_daemon.session, fresh_daemon.perception, fresh_daemon.commander
+    rejections = Rejections(session, "justin")
+    try:
+        # A table larger than the default one: an update beyond the default table is accepted.
+        publish_and_wait(perception, commander, _scene([0.3, 1.5], [-0.8, 0.8], [_cup("a", 1.3, 0.0)]))
+        before = commander.world()["revision"]
+        session.put(KEYS.object("c"), json.dumps(_cup("c", 1.3, 0.3)))
+        wait_until(lambda: any(o["id"] == "c" for o in commander.world()["objects"]), 10, "the update of c applied")
+        assert commander.world()["revision"] == before + 1
+        # A smaller table: an update beyond it is refused, and the world stays plannable.
+        world = publish_and_wait(perception, commander, _scene([0.3, 0.7], [-0.8, 0.8], []))
+        seen = rejections.count()
+        session.put(KEYS.object("b"), json.dumps(_cup("b", 1.0, 0.0)))
+        rejection = rejections.wait_new(seen)
+        assert rejection["key"] == KEYS.object("b") and rejection["error"]["code"] == "invalid_value", rejection
+        assert "not on the table" in rejection["error"]["message"], rejection
+        assert commander.world()["revision"] == world["revision"]
+        plan = commander.command("grasp the green bottle with the right hand", checks="heuristic")
+        assert plan["status"] == "ok" and plan["target"] == "T"
+    finally:
+        rejections.close()
+
+
+def test_a_placement_off_a_remeasured_table_leaves_the_object_where_perception_saw_it(fresh_daemon: DaemonClients) -> None:
+    session, perception, commander = fresh_daemon.session, fresh_daemon.perception, fresh_daemon.commander
+    fixture = load_fixture("paper-exp1")
+    publish_and_wait(perception, commander, fixture)
+    plan = commander.command(fixture["request"]["command"], checks="heuristic")
+    first = plan["steps"][0]
+    assert plan["status"] == "ok" and first["action"] == "remove", plan["steps"]
+    moved, place = first["object"], first["place"]
+    ys = [o["position"][1] for o in fixture["scene"]["objects"]]
+    assert place[1] < min(ys) - 0.05, "the test needs a placement in front of every object"
+    session.put(KEYS.feedback, json.dumps({"plan_id": plan["plan_id"], "step": 0, "event": "started"}))
+    # Perception measures the table again while the step runs: the placement is now off it.
+    narrower = _scene([0.3, 1.1], [(place[1] + min(ys)) / 2, 0.8], [])
+    world = publish_and_wait(perception, commander, narrower)
+    session.put(KEYS.feedback, json.dumps({"plan_id": plan["plan_id"], "step": 0, "event": "succeeded"}))
+    perceived = next(o["position"] for o in narrower["objects"] if o["id"] == moved)
+    # The feedback is taken (the plan goes on) but the move is not applied.
+    wait_until(lambda: commander.world()["revision"] == world["revision"], 5, "the world unchanged")
+    after = commander.world()
+    assert next(o["position"] for o in after["objects"] if o["id"] == moved) == perceived
+    replan = commander.command(f"grasp {moved}", checks="heuristic")
+    assert replan["status"] in ("ok", "infeasible") and replan["target"] == moved
+
+
+def test_a_hand_that_holds_an_object_takes_no_part_in_later_plans(fresh_daemon: DaemonClients) -> None:
+    session, perception, commander = fresh_daemon.session, fresh_daemon.perception, fresh_daemon.commander
+    fixture = load_fixture("paper-exp1")
+    publish_and_wait(perception, commander, fixture)
+    with ExecutorSim(session, scene=fixture, republish_scene=False) as executor:
+        plan = commander.command(fixture["request"]["command"], checks="heuristic")
+        assert plan["status"] == "ok" and plan["arms"] == ["right"]
+        executor.wait_for(1, timeout=60)
+    wait_until(lambda: bool(commander.world().get("held")), 20, "the target in the right hand")
+    world = commander.world()
+    assert [(h["arm"], h["object"]["id"]) for h in world["held"]] == [("right", "T")]
+    try:
+        commander.command("grasp the red can with the right hand", checks="heuristic")
+        raise AssertionError("a grasp with the occupied hand was planned")
+    except DaemonError as error:
+        assert error.code == "hand_occupied", error
+        assert 'the right hand holds "T"' in error.message, error.message
+    other = commander.command("grasp the red can", checks="heuristic")
+    assert other["arms"] == ["left"], other["arms"]
+    assert all(step["arm"] == "left" for step in other["steps"]), other["steps"]
+    # Nothing was lost: T is still in the hand.
+    assert [(h["arm"], h["object"]["id"]) for h in commander.world()["held"]] == [("right", "T")]
+
+
+def test_a_command_put_on_a_wildcard_is_refused(fresh_daemon: DaemonClients) -> None:
+    session, perception, commander = fresh_daemon.session, fresh_daemon.perception, fresh_daemon.commander
+    rejections = Rejections(session, "justin")
+    try:
+        world = publish_and_wait(perception, commander, load_fixture("paper-exp1"))
+        for key in ("clearway/*/command", "*/justin/command"):
+            seen = rejections.count()
+            session.put(key, "grasp the green bottle")
+            rejection = rejections.wait_new(seen)
+            assert rejection["key"] == key and rejection["error"]["code"] == "invalid_value", rejection
+            assert KEYS.command in rejection["error"]["message"], rejection
+        assert commander.world()["revision"] == world["revision"]
+    finally:
+        rejections.close()
