@@ -137,6 +137,8 @@ BAD_COMMANDS: dict[str, tuple[Any, str]] = {
     "unknown field": ({"text": "grasp the green bottle", "speed": 3}, "malformed_payload"),
     "bad arm": ({"text": "grasp the green bottle", "arms": ["middle"]}, "malformed_payload"),
     "no arms": ({"text": "grasp the green bottle", "arms": []}, "invalid_value"),
+    "two objects": ("grasp the red can and the green bottle", "invalid_value"),
+    "a hand the robot lacks": ("grasp the green bottle with the middle hand", "invalid_value"),
 }
 
 

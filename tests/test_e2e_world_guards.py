@@ -116,3 +116,62 @@ def test_a_command_put_on_a_wildcard_is_refused(fresh_daemon: DaemonClients) -> 
         assert commander.world()["revision"] == world["revision"]
     finally:
         rejections.close()
+
+
+NEAR_THE_BASE = {
+    "objects": [
+        {"id": "T", "label": "bottle", "attributes": {"color": "green"}, "position": [0.4732, 0.0414, 0.0],
+         "shape": {"type": "cylinder", "radius": 0.035, "height": 0.25}},
+        {"id": "0", "label": "can", "attributes": {"color": "red"}, "position": [0.3833, -0.193, 0.0],
+         "shape": {"type": "cylinder", "radius": 0.03, "height": 0.12}},
+        {"id": "1", "label": "jar", "attributes": {"color": "red"}, "position": [0.3063, -0.1289, 0.0],
+         "shape": {"type": "cylinder", "radius": 0.05, "height": 0.16}},
+        {"id": "2", "label": "mug", "attributes": {"color": "red"}, "position": [0.4042, -0.0626, 0.0],
+         "shape": {"type": "cylinder", "radius": 0.045, "height": 0.11}},
+    ],
+    # A table that reaches under the robot, so that the placement lattice covers its base axis.
+    "table": {"x": [-0.1, 0.6], "y": [-0.2, 0.2], "thickness": 0.05},
+}
+
+
+def test_no_placement_on_the_base_axis_and_the_executed_plan_leaves_a_plannable_world(fresh_daemon: DaemonClients) -> None:
+    session, perception, commander = fresh_daemon.session, fresh_daemon.perception, fresh_daemon.commander
+    publish_and_wait(perception, commander, NEAR_THE_BASE)
+    plan = commander.command("grasp the green bottle with the right hand", checks="heuristic")
+    assert plan["status"] == "ok", plan.get("reason")
+    removals = [s for s in plan["steps"] if s["action"] == "remove"]
+    assert removals, "the test needs a plan with removals"
+    assert all(abs(complex(*s["place"])) >= 0.01 for s in removals), [s["place"] for s in removals]
+    for index in range(len(plan["steps"])):
+        for event in ("started", "succeeded"):
+            session.put(KEYS.feedback, json.dumps({"plan_id": plan["plan_id"], "step": index, "event": event}))
+    wait_until(lambda: bool(commander.world().get("held")), 20, "the target in the hand")
+    world = commander.world()
+    for step in removals:
+        assert next(o["position"][:2] for o in world["objects"] if o["id"] == step["object"]) == step["place"]
+    after = commander.command("grasp the red can with the left hand", checks="heuristic")
+    assert after["target"] == "0" and after["arms"] == ["left"]
+
+
+def test_a_waiting_plan_whose_hand_fills_up_is_replanned(fresh_daemon: DaemonClients) -> None:
+    session, perception, commander = fresh_daemon.session, fresh_daemon.perception, fresh_daemon.commander
+    scene = _scene([0.3, 1.1], [-0.8, 0.8], [])
+    scene["objects"] = [_cup("y", 0.6, 0.3) | {"attributes": {"color": "yellow"}}, _cup("b", 0.6, -0.3)]
+    publish_and_wait(perception, commander, scene)
+    first = commander.command("grasp the yellow cup with the left hand", checks="heuristic")
+    waiting = commander.command("grasp the blue cup with the left hand", checks="heuristic")
+    assert first["status"] == waiting["status"] == "ok"
+    statuses: list[dict[str, Any]] = []
+    sub = session.declare_subscriber(KEYS.plan_status(waiting["plan_id"]), lambda s: statuses.append(json.loads(s.payload.to_bytes())))
+    try:
+        for event in ("started", "succeeded"):
+            session.put(KEYS.feedback, json.dumps({"plan_id": first["plan_id"], "step": 0, "event": event}))
+        wait_until(lambda: any(s["state"] == "superseded" for s in statuses), 20, "the waiting plan superseded")
+    finally:
+        sub.undeclare()
+    superseded = next(s for s in statuses if s["state"] == "superseded")
+    assert "hand" in superseded.get("message", ""), superseded
+    # Its feedback is refused now, and the yellow cup stays in the hand.
+    session.put(KEYS.feedback, json.dumps({"plan_id": waiting["plan_id"], "step": 0, "event": "started"}))
+    world = commander.world()
+    assert [(h["arm"], h["object"]["id"]) for h in world["held"]] == [("left", "y")]

@@ -1,7 +1,8 @@
 //! Where a removed object is put down (method.md, "Placement of a removed object").
 //!
 //! Candidate spots are the points of the world lattice (grid a, grid b) whose footprint lies
-//! inside the table; the whole table is searched, nearest spot first (distance to the
+//! inside the table, except the one on the robot's base axis (no object may stand there, see
+//! `World`); the whole table is searched, nearest spot first (distance to the
 //! object's perceived position rounded to 1e-9 m, ties to the smaller x, then the smaller y).
 //! A spot is admissible when
 //! 1. the footprint keeps `placement_clearance` from every other object's footprint in the
@@ -25,6 +26,7 @@ use super::arm::Arm;
 use super::feasibility::{CheckedConfig, ContactSummary, Evaluator, Spot, State, Whereabouts};
 use super::grasp_poses::place_poses;
 use super::plan::Checks;
+use super::world::MIN_BASE_DISTANCE;
 
 /// The configurations of putting an object down.
 #[derive(Debug, Clone, PartialEq)]
@@ -63,7 +65,9 @@ impl Evaluator<'_> {
         for a in a0..=a1 {
             for b in b0..=b1 {
                 let c = self.spot_centre((a, b));
-                if table.contains_circle(c.x, c.y, r) {
+                // A spot must be a place the world accepts an object at: on the table, off
+                // the robot's base axis.
+                if table.contains_circle(c.x, c.y, r) && c.norm() >= MIN_BASE_DISTANCE {
                     let d = ((c - origin).norm() * 1e9).round() as i64;
                     spots.push((d, a, b));
                 }

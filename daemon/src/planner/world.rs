@@ -153,7 +153,8 @@ impl Table {
             if range.iter().any(|v| v.abs() > MAX_COORDINATE) {
                 return Err(WorldError::BadTable { field, detail: format!("range {range:?} reaches beyond {MAX_COORDINATE} m from the robot") });
             }
-            if range[1] - range[0] < MIN_TABLE_EXTENT {
+            // With a nanometre's slack, so that a table typed as 0.05 m wide is.
+            if range[1] - range[0] < MIN_TABLE_EXTENT - 1e-9 {
                 return Err(WorldError::BadTable { field, detail: format!("range {range:?} is narrower than {MIN_TABLE_EXTENT} m") });
             }
         }
@@ -415,11 +416,14 @@ mod tests {
     fn tables_are_bounded_and_not_degenerate() {
         let table = |x: [f64; 2], y: [f64; 2], thickness: f64| Table { x, y, thickness }.validate();
         assert!(table([0.3, 1.1], [-0.8, 0.8], 0.05).is_ok());
+        assert!(table([0.3, 0.35], [0.1, 0.15], 0.05).is_ok(), "0.35 - 0.3 < 0.05 in floating point");
+        assert!(table([-5.0, 5.0], [-5.0, 5.0], 2.0).is_ok());
         for (bad, field) in [
             (table([-1e4, 1e4], [-0.8, 0.8], 0.05), "x"),
             (table([0.3, 1e300], [-0.8, 0.8], 0.05), "x"),
             (table([0.3, 1.1], [-6.0, 0.8], 0.05), "y"),
             (table([1e-300, 2e-300], [-0.8, 0.8], 0.05), "x"),
+            (table([0.3, 0.349], [-0.8, 0.8], 0.05), "x"),
             (table([0.3, 1.1], [0.8, -0.8], 0.05), "y"),
             (table([0.3, 1.1], [-0.8, 0.8], 1e300), "thickness"),
             (table([0.3, 1.1], [-0.8, 0.8], 0.0), "thickness"),

@@ -20,6 +20,9 @@ pub struct PlanRequest {
 pub trait PlanningBackend: Send + Sync + 'static {
     /// Planner-specific checks of a full scene (beyond the service's: finite, positive, unique).
     fn validate_scene(&self, scene: &SceneMsg) -> Result<(), ErrorMsg>;
+    /// Planner-specific checks of a whole world: the world model keeps only worlds that pass,
+    /// so that every command can be planned on it.
+    fn validate_world(&self, world: &WorldMsg) -> Result<(), ErrorMsg>;
     /// Planner-specific checks of one object standing on `table` (the world's).
     fn validate_object(&self, object: &ObjectMsg, table: &TableMsg) -> Result<(), ErrorMsg>;
     /// A plan for `request` in `world`; an infeasible plan is `Ok` with status `infeasible`,

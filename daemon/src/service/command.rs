@@ -18,6 +18,9 @@ pub struct CommandInput {
     pub arms: Vec<ArmName>,
     /// Checks to run.
     pub checks: ChecksMode,
+    /// The answer when the target names no object, because the sentence joined several
+    /// objects with "and" ([`ParsedCommand::several`](super::parser::ParsedCommand::several)).
+    pub several: Option<ErrorMsg>,
 }
 
 fn parse_error(e: ParseError) -> ErrorMsg {
@@ -40,6 +43,7 @@ fn from_text(text: &str, arms: Option<Vec<ArmName>>, checks: Option<ChecksMode>)
         target: TargetQuery::from_phrase(&parsed.target),
         arms: settle_arms(arms.or(parsed.arms))?,
         checks: checks.unwrap_or_default(),
+        several: parsed.several.map(parse_error),
     })
 }
 
@@ -55,9 +59,13 @@ pub fn decode_command(bytes: &[u8], max_bytes: usize) -> Result<CommandInput, Er
     let malformed = |message: String| ErrorMsg { code: ErrorCode::MalformedPayload, message };
     const FORMS: &str = "send {\"text\": \"grasp the cup\"} or {\"task\": \"grasp\", \"target\": {\"label\": \"cup\"}}, \
                          optionally with \"arms\" ([\"right\", \"left\"]) and \"checks\" (\"full\" or \"heuristic\")";
-    let meant_as_object = bytes.iter().find(|b| !b.is_ascii_whitespace()) == Some(&b'{');
+    // A byte-order mark some editors put first is no part of the command.
+    let bytes = bytes.strip_prefix("\u{FEFF}".as_bytes()).unwrap_or(bytes);
+    let first = bytes.iter().find(|b| !b.is_ascii_whitespace());
+    let meant_as_object = first == Some(&b'{');
     match serde_json::from_slice::<serde_json::Value>(bytes) {
         Ok(serde_json::Value::Object(fields)) => {
+            check_field_types(&fields).map_err(|e| malformed(format!("{e}; {FORMS}")))?;
             if fields.contains_key("task") {
                 let c: StructuredCommand = serde_json::from_slice(bytes)
                     .map_err(|e| malformed(format!("the structured command is not valid: {e}; {FORMS}")))?;
@@ -65,7 +73,7 @@ pub fn decode_command(bytes: &[u8], max_bytes: usize) -> Result<CommandInput, Er
                 if target.is_empty() {
                     return Err(ErrorMsg { code: ErrorCode::EmptyCommand, message: "the target names no id, label or attribute".into() });
                 }
-                Ok(CommandInput { target, arms: settle_arms(c.arms)?, checks: c.checks.unwrap_or_default() })
+                Ok(CommandInput { target, arms: settle_arms(c.arms)?, checks: c.checks.unwrap_or_default(), several: None })
             } else if fields.contains_key("text") {
                 let c: TextCommand =
                     serde_json::from_slice(bytes).map_err(|e| malformed(format!("the text command is not valid: {e}; {FORMS}")))?;
@@ -76,12 +84,37 @@ pub fn decode_command(bytes: &[u8], max_bytes: usize) -> Result<CommandInput, Er
             }
         }
         Err(e) if meant_as_object => Err(malformed(format!("the command starts like a JSON object but is not valid JSON: {e}; {FORMS}"))),
+        Ok(serde_json::Value::Array(_)) => Err(malformed(format!("a command is text or a JSON object, not a JSON array; {FORMS}"))),
         Ok(serde_json::Value::String(text)) => from_text(&text, None, None),
         _ => {
             let text = std::str::from_utf8(bytes).map_err(|e| malformed(format!("the command is not UTF-8 text: {e}")))?;
             from_text(text, None, None)
         }
     }
+}
+
+/// The JSON type each command field must have, checked before serde so that the error
+/// names the field (serde names the type it expected, at a column).
+fn check_field_types(fields: &serde_json::Map<String, serde_json::Value>) -> Result<(), String> {
+    use serde_json::Value;
+    let strings = |v: &Value| v.as_array().is_some_and(|a| a.iter().all(Value::is_string));
+    let rules: [(&str, &str, &dyn Fn(&Value) -> bool); 5] = [
+        ("text", "a string", &Value::is_string),
+        ("task", "a string (\"grasp\")", &Value::is_string),
+        ("target", "an object ({\"id\": ...} or {\"label\": ..., \"attributes\": {...}})", &Value::is_object),
+        ("arms", "a list of \"right\" and \"left\"", &strings),
+        ("checks", "\"full\" or \"heuristic\"", &Value::is_string),
+    ];
+    for (name, expected, fits) in rules {
+        if let Some(value) = fields.get(name).filter(|v| !fits(v)) {
+            let mut shown = value.to_string();
+            if shown.chars().count() > 40 {
+                shown = shown.chars().take(40).collect::<String>() + "...";
+            }
+            return Err(format!("the command's \"{name}\" must be {expected}, not {shown}"));
+        }
+    }
+    Ok(())
 }
 
 fn arm_word(arm: ArmName) -> &'static str {
@@ -116,7 +149,11 @@ pub fn free_arms(arms: &[ArmName], world: &WorldMsg) -> Result<Vec<ArmName>, Err
 /// with the arms narrowed to those whose hand is empty.
 pub fn plan_request(input: &CommandInput, world: &WorldMsg, backend: &dyn PlanningBackend) -> Result<PlanRequest, ErrorMsg> {
     let arms = free_arms(&input.arms, world)?;
-    let resolution = resolve_target(world, &input.target, |candidates| backend.rank_candidates(world, candidates, &arms))?;
+    let resolution = resolve_target(world, &input.target, |candidates| backend.rank_candidates(world, candidates, &arms))
+        .map_err(|e| match &input.several {
+            Some(several) if e.code == ErrorCode::UnknownTarget => several.clone(),
+            _ => e,
+        })?;
     Ok(PlanRequest { target: resolution.target, alternatives: resolution.alternatives, arms, checks: input.checks })
 }
 
@@ -153,6 +190,9 @@ mod tests {
         assert_eq!(code(&[0xff, 0xfe]), ErrorCode::MalformedPayload);
         assert_eq!(code(&[b'a'; 101]), ErrorCode::PayloadTooLarge);
         assert_eq!(code(b"42"), ErrorCode::UnknownVerb);
+        assert_eq!(code(br#"["grasp", "T"]"#), ErrorCode::MalformedPayload);
+        let bom = decode_command("\u{FEFF}{\"text\": \"grasp the green bottle\", \"arms\": [\"left\"]}".as_bytes(), 1000).unwrap();
+        assert_eq!(bom.arms, vec![ArmName::Left]);
     }
 
     #[test]
@@ -167,12 +207,16 @@ mod tests {
         assert_eq!(e.code, ErrorCode::MalformedPayload);
         assert!(e.message.contains("text command") && e.message.contains("unknown variant `Left`"), "{}", e.message);
         let e = err(br#"{"text": "grasp T", "checks": 1}"#);
-        assert!(e.message.contains("text command") && e.message.contains("line 1 column 31"), "{}", e.message);
+        assert!(e.message.contains(r#"the command's "checks" must be "full" or "heuristic", not 1"#), "{}", e.message);
+        let e = err(br#"{"text": "grasp T", "arms": "left"}"#);
+        assert!(e.message.contains(r#""arms" must be a list of "right" and "left", not "left""#), "{}", e.message);
+        let e = err(br#"{"task": "grasp", "target": "T"}"#);
+        assert!(e.message.contains(r#""target" must be an object"#), "{}", e.message);
         let e = err(br#"{"task": "Grasp", "target": {"id": "T"}}"#);
         assert!(e.message.contains("structured command") && e.message.contains("unknown variant `Grasp`"), "{}", e.message);
         let e = err(br#"{"task": "grasp"}"#);
         assert!(e.message.contains("missing field `target`"), "{}", e.message);
-        let e = err(br#"{"target": "T"}"#);
+        let e = err(br#"{"target": {"id": "T"}}"#);
         assert!(e.message.contains(r#"needs a "text" or a "task" field (it has ["target"])"#), "{}", e.message);
     }
 

@@ -4,6 +4,7 @@
 //! plan's steps or make them unsafe:
 //! - an object the plan touches (its target, an object it removes) disappears or changes, or
 //! - the table changes (placements may leave it), or
+//! - a hand the plan uses takes an object (it can grasp nothing else until it is free), or
 //! - any other object appears, disappears or changes (in either version) with its footprint
 //!   centre within `radius` of the target, of an object the plan removes, or of a placement
 //!   spot: it may block an approach sector, a placement, or free a better one.
@@ -40,6 +41,10 @@ fn by_id(world: &WorldMsg) -> BTreeMap<&str, &ObjectMsg> {
 /// Whether the change from `before` to `after` invalidates `plan` (see the module doc).
 pub fn is_invalidated(plan: &PlanMsg, before: &WorldMsg, after: &WorldMsg, radius: f64) -> bool {
     if before.table != after.table {
+        return true;
+    }
+    let newly_full = |arm| after.held.iter().any(|h| h.arm == arm) && !before.held.iter().any(|h| h.arm == arm);
+    if plan.steps.iter().any(|s| newly_full(s.arm)) {
         return true;
     }
     let (old, new) = (by_id(before), by_id(after));
@@ -133,5 +138,21 @@ mod tests {
         let mut table = world(base());
         table.table.x = [0.3, 0.9];
         assert!(is_invalidated(&plan(), &before, &table, 0.25));
+    }
+
+    #[test]
+    fn a_hand_the_plan_uses_taking_an_object_invalidates() {
+        use clearway_proto::HeldMsg;
+        let before = world(base());
+        // The far object goes into the left hand: the right-arm plan stays.
+        let mut left_full = world(base().into_iter().filter(|o| o.id != "far").collect());
+        left_full.held.push(HeldMsg { arm: ArmName::Left, object: obj("far", 1.0, 0.7) });
+        assert!(!is_invalidated(&plan(), &before, &left_full, 0.25));
+        // Into the right hand: the plan's hand is full.
+        let mut right_full = left_full.clone();
+        right_full.held[0].arm = ArmName::Right;
+        assert!(is_invalidated(&plan(), &before, &right_full, 0.25));
+        // A hand that was full already changes nothing.
+        assert!(!is_invalidated(&plan(), &right_full, &right_full.clone(), 0.25));
     }
 }

@@ -5,6 +5,8 @@
 //! closed, tiny command language better than a few lines of token matching.
 
 use clearway_proto::{ArmName, ErrorCode, Task};
+
+use super::validate::is_invisible;
 use thiserror::Error;
 
 /// The verbs (and verb phrases) the parser knows; all mean "grasp".
@@ -29,6 +31,8 @@ const ANY_ARM: &[&str] = &["both", "either", "any", "one", "two"];
 const LIMBS: &[&str] = &["hand", "hands", "arm", "arms", "gripper", "grippers"];
 /// Words that name a limb the robot lacks: a hand phrase with one is refused, not guessed.
 const UNKNOWN_LIMBS: &[&str] = &["foot", "feet", "leg", "legs", "toe", "toes", "paw", "paws"];
+/// Words before a limb that mean "whichever hand is free": "with a free hand".
+const FREE_WORDS: &[&str] = &["free", "spare", "empty", "available"];
 /// Words that join two hands of one hand phrase: "with the left and the right hand".
 const HAND_CONJUNCTIONS: &[&str] = &["and", "or"];
 /// What a hand phrase may say, for error messages.
@@ -112,22 +116,10 @@ pub struct ParsedCommand {
     pub target: TargetPhrase,
     /// The hand the sentence asks for, if it names one ("both hands" names both).
     pub arms: Option<Vec<ArmName>>,
-}
-
-/// Invisible format characters that copied text carries between words: zero-width space,
-/// non-joiner and joiner, the bidi marks, embeddings and isolates, word joiner and invisible
-/// operators, the byte-order mark. They separate words like a space.
-fn is_invisible_separator(c: char) -> bool {
-    matches!(
-        c,
-        '\u{200B}'..='\u{200F}'
-            | '\u{202A}'..='\u{202E}'
-            | '\u{2060}'..='\u{2064}'
-            | '\u{2066}'..='\u{2069}'
-            | '\u{FEFF}'
-            | '\u{061C}'
-            | '\u{180E}'
-    )
+    /// When the target words join phrases with "and" ("the red can and the green bottle"):
+    /// the error to answer with unless the whole phrase, "and" included, names one object
+    /// ("the salt and pepper shaker"), which only the world can tell.
+    pub several: Option<ParseError>,
 }
 
 /// The soft hyphen only marks where a word may break, so it is dropped: "bot\u{ad}tle" is "bottle".
@@ -135,7 +127,7 @@ const SOFT_HYPHEN: char = '\u{AD}';
 
 fn tokenize(text: &str) -> Vec<String> {
     let text: String = text.chars().filter(|&c| c != SOFT_HYPHEN).collect();
-    text.split(|c: char| c.is_whitespace() || is_invisible_separator(c) || c == ',' || c == ';')
+    text.split(|c: char| c.is_whitespace() || is_invisible(c) || c == ',' || c == ';')
         .map(|t| t.trim_matches(|c: char| !(c.is_alphanumeric() || c == '_' || c == '-')))
         .filter(|t| !t.is_empty())
         .map(str::to_owned)
@@ -251,6 +243,16 @@ fn find_hand_phrase(words: &[String]) -> Option<HandPhrase> {
 /// Removes every hand phrase from `tokens` and returns the arms they name together; an error
 /// (after all are removed) when one names a hand the robot lacks.
 fn take_hand_phrases(tokens: &mut Vec<String>) -> Result<Option<Vec<ArmName>>, ParseError> {
+    // "with a free hand", "with any spare arm": whichever hand is free, which the daemon
+    // knows; the word says nothing more than the limb.
+    let mut i = 0;
+    while i + 1 < tokens.len() {
+        if FREE_WORDS.contains(&tokens[i].to_lowercase().as_str()) && is_limb(&tokens[i + 1].to_lowercase()) {
+            tokens.remove(i);
+        } else {
+            i += 1;
+        }
+    }
     let mut named: Option<Vec<ArmName>> = None;
     let mut unknown: Option<ParseError> = None;
     loop {
@@ -309,26 +311,27 @@ pub fn parse_command(text: &str) -> Result<ParsedCommand, ParseError> {
     if tokens.first().is_some_and(|t| t.eq_ignore_ascii_case("me") || t.eq_ignore_ascii_case("us")) {
         tokens.remove(0);
     }
-    // One object per command: "the red can and the green bottle" is refused, a stray "and" dropped.
+    // One object per command: "the red can and the green bottle" names two (unless the world
+    // has a "red can and green bottle"); a stray "and" is dropped.
     let mut phrases: Vec<Vec<String>> = tokens.split(|t| t.eq_ignore_ascii_case("and")).map(<[String]>::to_vec).collect();
     for phrase in &mut phrases {
-        // "pick the cup up", "pick up the cup up".
-        if (verb == "pick" || verb == "pick up") && phrase.last().is_some_and(|t| t.eq_ignore_ascii_case("up")) {
+        // "pick the cup up", "pick up the cup up"; but "pick up up" names an object "up".
+        let words = phrase.iter().filter(|t| !is(t, ARTICLES)).count();
+        if (verb == "pick" || verb == "pick up") && words > 1 && phrase.last().is_some_and(|t| t.eq_ignore_ascii_case("up")) {
             phrase.pop();
         }
     }
     phrases.retain(|phrase| phrase.iter().any(|t| !is(t, ARTICLES)));
-    if phrases.len() > 1 {
-        return Err(ParseError::SeveralTargets { verb, phrases: phrases.iter().map(|p| p.join(" ")).collect() });
-    }
-    let mut tokens = phrases.pop().unwrap_or_default();
+    let several =
+        (phrases.len() > 1).then(|| ParseError::SeveralTargets { verb: verb.clone(), phrases: phrases.iter().map(|p| p.join(" ")).collect() });
+    let mut tokens = phrases.join(&"and".to_owned());
     tokens.retain(|t| !is(t, ARTICLES));
     let Some(noun) = tokens.pop() else {
         return Err(ParseError::NoTarget { verb });
     };
     let (colours, modifiers): (Vec<String>, Vec<String>) =
         tokens.into_iter().map(|t| t.to_lowercase()).partition(|t| COLOURS.contains(&t.as_str()));
-    Ok(ParsedCommand { task: Task::Grasp, target: TargetPhrase { noun, colours, modifiers }, arms })
+    Ok(ParsedCommand { task: Task::Grasp, target: TargetPhrase { noun, colours, modifiers }, arms, several })
 }
 
 #[cfg(test)]
@@ -508,8 +511,12 @@ mod tests {
     }
 
     #[test]
-    fn two_objects_are_refused() {
-        let err = parse_command("grasp the red can and the green bottle").unwrap_err();
+    fn two_objects_are_told_for_the_world_to_decide() {
+        let several = |text: &str| parse_command(text).unwrap_or_else(|e| panic!("{text}: {e}")).several;
+        let parsed = parse_command("grasp the red can and the green bottle").unwrap();
+        // The whole phrase is the target, in case one object is called that.
+        assert_eq!(parsed.target, phrase("bottle", &["red", "green"], &["can", "and"]));
+        let err = parsed.several.unwrap();
         let phrases = vec!["the red can".to_owned(), "the green bottle".to_owned()];
         assert_eq!(err, ParseError::SeveralTargets { verb: "grasp".into(), phrases });
         assert_eq!(err.code(), ErrorCode::InvalidValue);
@@ -520,17 +527,38 @@ mod tests {
             assert!(message.contains(part), "{message}");
         }
         assert_eq!(
-            parse_command("pick up cup_3 and cup_4").unwrap_err(),
-            ParseError::SeveralTargets { verb: "pick up".into(), phrases: vec!["cup_3".into(), "cup_4".into()] }
+            several("pick up cup_3 and cup_4"),
+            Some(ParseError::SeveralTargets { verb: "pick up".into(), phrases: vec!["cup_3".into(), "cup_4".into()] })
         );
         // "and" after a hand that is not a hand: a second object.
         for text in ["grasp the red can with the right hand and the green bottle", "grasp the cup with the right hand and the left cup"] {
-            assert!(matches!(parse_command(text), Err(ParseError::SeveralTargets { .. })), "{text}");
+            assert!(matches!(several(text), Some(ParseError::SeveralTargets { .. })), "{text}");
         }
-        let err = parse_command("grab the cup and the can and T").unwrap_err();
+        let err = several("grab the cup and the can and T").unwrap();
         assert!(err.to_string().contains("\"the cup\", \"the can\" and \"T\""), "{err}");
         // A stray "and" names no second object.
         assert_eq!(target("grasp the cup and"), phrase("cup", &[], &[]));
+        assert_eq!(several("grasp the cup and"), None);
+        assert_eq!(several("grasp the green bottle"), None);
+        // A label with "and" in it keeps its words.
+        assert_eq!(target("grasp the salt and pepper shaker"), phrase("shaker", &[], &["salt", "and", "pepper"]));
+    }
+
+    #[test]
+    fn a_free_hand_is_either_hand() {
+        let both = Some(vec![ArmName::Right, ArmName::Left]);
+        for text in ["grasp the green bottle with a free hand", "grasp the green bottle with any free hand", "grasp the green bottle using the spare arm"] {
+            let parsed = parse_command(text).unwrap_or_else(|e| panic!("{text}: {e}"));
+            assert_eq!((parsed.target, parsed.arms), (phrase("bottle", &["green"], &[]), both.clone()), "{text}");
+        }
+        assert_eq!(target("grasp the free sample"), phrase("sample", &[], &["free"]));
+    }
+
+    #[test]
+    fn pick_up_keeps_an_object_called_up() {
+        assert_eq!(target("pick up up"), phrase("up", &[], &[]));
+        assert_eq!(target("pick up the up"), phrase("up", &[], &[]));
+        assert_eq!(target("pick up the up up"), phrase("up", &[], &[]));
     }
 
     #[test]
@@ -555,6 +583,6 @@ mod tests {
         assert_eq!(target("pick up the green bottle up"), phrase("bottle", &["green"], &[]));
         let parsed = parse_command("pick up the bottle up with the left hand").unwrap();
         assert_eq!((parsed.target, parsed.arms), (phrase("bottle", &[], &[]), Some(vec![ArmName::Left])));
-        assert_eq!(parse_command("pick up up").unwrap_err(), ParseError::NoTarget { verb: "pick up".into() });
+        assert_eq!(parse_command("pick up the").unwrap_err(), ParseError::NoTarget { verb: "pick up".into() });
     }
 }

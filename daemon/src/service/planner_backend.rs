@@ -92,6 +92,10 @@ impl PlanningBackend for PlannerBackend {
         convert::world_from_scene(scene, &self.default_table).map(|_| ()).map_err(invalid)
     }
 
+    fn validate_world(&self, world: &WorldMsg) -> Result<(), ErrorMsg> {
+        self.world(world).map(|_| ())
+    }
+
     fn validate_object(&self, object: &ObjectMsg, table: &TableMsg) -> Result<(), ErrorMsg> {
         convert::object_from_msg(object).validate(&convert::table_from_msg(table)).map_err(invalid)
     }

@@ -84,8 +84,11 @@ impl TargetQuery {
                 return false;
             }
         }
+        // A modifier is an attribute value, a word of one ("black" of "black and white"), or
+        // a word of the label.
         self.modifiers.iter().all(|m| {
-            object.attributes.values().any(|v| v.eq_ignore_ascii_case(m)) || label_words.iter().any(|w| w == m)
+            object.attributes.values().any(|v| v.eq_ignore_ascii_case(m) || v.to_lowercase().split_whitespace().any(|w| w == m))
+                || label_words.iter().any(|w| w == m)
         })
     }
 }
@@ -311,5 +314,16 @@ mod tests {
         assert_eq!(matching_objects(&w, &query("grasp the glass")), vec!["g"]);
         // A plural reading still has to fit the attributes.
         assert_eq!(matching_objects(&w, &query("grasp the clear glasses")), vec!["g"]);
+    }
+
+    #[test]
+    fn labels_and_attribute_values_of_several_words_match_word_by_word() {
+        let mut w = world();
+        let mut shaker = obj("s", "salt and pepper shaker", "silver");
+        shaker.attributes.insert("pattern".into(), "black and white".into());
+        w.objects.push(shaker);
+        for text in ["grasp the salt and pepper shaker", "grasp the shaker", "grasp the black and white shaker"] {
+            assert_eq!(resolve_target(&w, &query(text), no_rank).map(|r| r.target), Ok("s".to_owned()), "{text}");
+        }
     }
 }

@@ -365,9 +365,19 @@ impl Shared {
         let radius = self.config.replan.invalidation_radius;
         let result = {
             let mut st = self.lock();
-            let before = st.world.snapshot();
+            let kept = st.world.clone();
+            let before = kept.snapshot();
             let State { world, plans } = &mut *st;
-            plans.apply_feedback(world, &feedback).map(|outcome| {
+            plans.apply_feedback(world, &feedback).map(|mut outcome| {
+                // A step's effect that leaves a world the planner refuses (a placement the
+                // world model cannot tell is wrong) is not applied; the step still counts.
+                if outcome.world_changed {
+                    if let Err(e) = self.backend.validate_world(&world.snapshot()) {
+                        world.roll_back_to(kept);
+                        outcome.world_changed = false;
+                        outcome.warning = Some(format!("step {} of plan {:?} is not applied to the world: {}", feedback.step, feedback.plan_id, e.message));
+                    }
+                }
                 let invalidated = if outcome.world_changed { plans.invalidated(&before, &world.snapshot(), radius) } else { vec![] };
                 (outcome, invalidated)
             })

@@ -20,12 +20,32 @@ fn finite(what: &str, values: &[f64]) -> Result<(), ErrorMsg> {
 /// a person says in a command, and ids are key-expression chunks.
 pub const MAX_NAME_CHARS: usize = 128;
 
-/// Whether `c` is invisible or moves text around: control characters, zero-width
-/// characters, soft hyphens and bidirectional controls. Names with them look like other
-/// names in logs and commands, so they are refused.
-fn is_invisible(c: char) -> bool {
+/// Whether `c` is invisible or moves text around: control characters, line and paragraph
+/// separators, zero-width characters and joiners, soft hyphens, fillers, the object
+/// replacement character and the bidirectional controls. Names with them look like other
+/// names in logs and commands, so they are refused, and the command parser splits words at
+/// them (copied text carries them between words). This refuses the joiners that Persian
+/// words and emoji sequences use too: an id or label is a word said in a command.
+pub(crate) fn is_invisible(c: char) -> bool {
     c.is_control()
-        || matches!(c, '\u{00AD}' | '\u{200B}'..='\u{200F}' | '\u{202A}'..='\u{202E}' | '\u{2060}'..='\u{2069}' | '\u{FEFF}')
+        || matches!(
+            c,
+            '\u{00AD}'
+                | '\u{034F}'
+                | '\u{061C}'
+                | '\u{115F}'
+                | '\u{1160}'
+                | '\u{17B4}'
+                | '\u{17B5}'
+                | '\u{180E}'
+                | '\u{200B}'..='\u{200F}'
+                | '\u{2028}'..='\u{202E}'
+                | '\u{2060}'..='\u{2069}'
+                | '\u{3164}'
+                | '\u{FEFF}'
+                | '\u{FFA0}'
+                | '\u{FFFC}'
+        )
 }
 
 /// Checks a name (`what` says which) for length and invisible characters.
@@ -57,6 +77,9 @@ pub fn validate_object(object: &ObjectMsg) -> Result<(), ErrorMsg> {
     for (key, value) in &object.attributes {
         printable_name(&format!("object {:?}: attribute name", object.id), key)?;
         printable_name(&format!("object {:?}: attribute {key:?}", object.id), value)?;
+        if key.trim().is_empty() || value.trim().is_empty() {
+            return Err(invalid(format!("object {:?}: attribute {key:?} = {value:?} needs a name and a value", object.id)));
+        }
     }
     let what = format!("object {:?}", object.id);
     finite(&format!("{what} position"), &object.position)?;
@@ -151,7 +174,7 @@ mod tests {
     fn long_names_and_invisible_characters_are_refused() {
         let long = validate_object(&cyl(&"x".repeat(10_000))).unwrap_err();
         assert!(long.message.contains("10000 characters; the limit is 128"), "{}", long.message);
-        for id in ["a\nb", "a\u{0}b", "a\tb", "cup\u{200B}", "\u{202E}puc"] {
+        for id in ["a\nb", "a\u{0}b", "a\tb", "cup\u{200B}", "\u{202E}puc", "c\u{061C}d", "\u{3164}", "a\u{2028}b", "a\u{FFFC}"] {
             let e = validate_object(&cyl(id)).unwrap_err();
             assert!(e.message.contains("invisible character U+"), "{id:?}: {}", e.message);
         }
@@ -162,6 +185,9 @@ mod tests {
         o.attributes.insert("color".into(), "gre\u{200D}en".into());
         assert!(validate_object(&o).unwrap_err().message.contains("attribute \"color\""));
         assert!(validate_object(&cyl("tasse_à_thé")).is_ok(), "non-ASCII letters are fine");
+        let mut o = cyl("a");
+        o.attributes.insert("color".into(), " ".into());
+        assert!(validate_object(&o).unwrap_err().message.contains("needs a name and a value"));
     }
 
     #[test]

@@ -128,6 +128,14 @@ impl WorldModel {
         Ok(self.bump())
     }
 
+    /// Takes back the changes made since `earlier` (a clone of this model) while keeping the
+    /// revision: it never goes back, since plan statuses may already name the later one.
+    pub fn roll_back_to(&mut self, earlier: WorldModel) {
+        let revision = self.revision.max(earlier.revision);
+        *self = earlier;
+        self.revision = revision;
+    }
+
     /// The effect of a succeeded `grasp`: the object leaves the table for the hand `arm`.
     pub fn attach(&mut self, id: &str, arm: ArmName) -> Result<u64, ErrorMsg> {
         let object = self.objects.remove(id).ok_or_else(|| Self::unknown_in(&self.robot, id))?;
@@ -224,6 +232,11 @@ mod tests {
         assert_eq!(snap.held[0].arm, ArmName::Right);
         assert_eq!(snap.held[0].object.id, "T");
         assert!(w.attach("T", ArmName::Left).is_err(), "a held object is not on the table");
+        let earlier = w.clone();
+        w.move_object("a", [0.5, 0.1]).unwrap();
+        w.roll_back_to(earlier.clone());
+        assert_eq!(w.object("a"), earlier.object("a"));
+        assert_eq!(w.revision(), earlier.revision() + 1, "the revision never goes back");
         let before = w.snapshot();
         let off = w.move_object("a", [0.2, 0.0]).unwrap_err();
         assert!(off.message.contains("off the table"), "{}", off.message);

@@ -55,6 +55,10 @@ impl PlanningBackend for ScriptedBackend {
         scene.objects.iter().try_for_each(|o| self.validate_object(o, &table))
     }
 
+    fn validate_world(&self, _world: &WorldMsg) -> Result<(), ErrorMsg> {
+        Ok(())
+    }
+
     fn validate_object(&self, object: &ObjectMsg, _table: &TableMsg) -> Result<(), ErrorMsg> {
         let height = match object.shape {
             ShapeMsg::Cylinder { height, .. } => height,
