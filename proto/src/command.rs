@@ -79,6 +79,16 @@ pub enum ArmName {
     Left,
 }
 
+impl ArmName {
+    /// The wire name ("right", "left"), for messages and tables.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            ArmName::Right => "right",
+            ArmName::Left => "left",
+        }
+    }
+}
+
 /// How thoroughly sectors are checked.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, JsonSchema)]
 #[serde(rename_all = "snake_case")]

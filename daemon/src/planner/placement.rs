@@ -26,7 +26,7 @@ use super::arm::Arm;
 use super::feasibility::{CheckedConfig, ContactSummary, Evaluator, Spot, State, Whereabouts};
 use super::grasp_poses::place_poses;
 use super::plan::Checks;
-use super::world::MIN_BASE_DISTANCE;
+use super::world::off_base_axis;
 
 /// The configurations of putting an object down.
 #[derive(Debug, Clone, PartialEq)]
@@ -67,7 +67,7 @@ impl Evaluator<'_> {
                 let c = self.spot_centre((a, b));
                 // A spot must be a place the world accepts an object at: on the table, off
                 // the robot's base axis.
-                if table.contains_circle(c.x, c.y, r) && c.norm() >= MIN_BASE_DISTANCE {
+                if table.contains_circle(c.x, c.y, r) && off_base_axis(c) {
                     let d = ((c - origin).norm() * 1e9).round() as i64;
                     spots.push((d, a, b));
                 }

@@ -22,6 +22,11 @@ pub const MAX_BASE_OFFSET: f64 = 0.05;
 /// Smallest distance of an object's footprint centre from the robot's base axis, metres:
 /// closer, the object frame (the direction from the base) is undefined.
 pub const MIN_BASE_DISTANCE: f64 = 0.01;
+/// Whether a footprint centre stands off the robot's base axis (at least
+/// [`MIN_BASE_DISTANCE`] from x = y = 0), as every object must.
+pub fn off_base_axis(centre: Vector2<f64>) -> bool {
+    centre.norm() >= MIN_BASE_DISTANCE
+}
 /// Smallest extent of the table along x and along y, metres.
 pub const MIN_TABLE_EXTENT: f64 = 0.05;
 
@@ -301,7 +306,7 @@ impl Object {
         if !table.contains_point(self.position[0], self.position[1]) {
             return Err(WorldError::OffTable { object: object(), x: self.position[0], y: self.position[1] });
         }
-        if self.position[0].hypot(self.position[1]) < MIN_BASE_DISTANCE {
+        if !off_base_axis(self.centre()) {
             return Err(WorldError::OnBaseAxis { object: object(), x: self.position[0], y: self.position[1], limit: MIN_BASE_DISTANCE });
         }
         Ok(())

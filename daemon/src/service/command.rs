@@ -117,13 +117,6 @@ fn check_field_types(fields: &serde_json::Map<String, serde_json::Value>) -> Res
     Ok(())
 }
 
-fn arm_word(arm: ArmName) -> &'static str {
-    match arm {
-        ArmName::Right => "right",
-        ArmName::Left => "left",
-    }
-}
-
 /// The allowed arms whose hand is empty in `world`: a hand that holds an object cannot
 /// grasp another, nor move obstacles, until perception sees its object back on the table.
 pub fn free_arms(arms: &[ArmName], world: &WorldMsg) -> Result<Vec<ArmName>, ErrorMsg> {
@@ -132,7 +125,7 @@ pub fn free_arms(arms: &[ArmName], world: &WorldMsg) -> Result<Vec<ArmName>, Err
     if free.is_empty() {
         let held: Vec<String> = arms
             .iter()
-            .filter_map(|&a| holding(a).map(|id| format!("the {} hand holds {id:?}", arm_word(a))))
+            .filter_map(|&a| holding(a).map(|id| format!("the {} hand holds {id:?}", a.as_str())))
             .collect();
         return Err(ErrorMsg {
             code: ErrorCode::HandOccupied,

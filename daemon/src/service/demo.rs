@@ -1,13 +1,6 @@
 //! `--demo`: the plan as a table a person can read.
 
-use clearway_proto::{ArmName, PlanMsg, PlanOutcome, StepAction};
-
-fn arm(a: ArmName) -> &'static str {
-    match a {
-        ArmName::Right => "right",
-        ArmName::Left => "left",
-    }
-}
+use clearway_proto::{PlanMsg, PlanOutcome, StepAction};
 
 /// The plan as text: a header line and one row per step (arm, approach angle in degrees, p,
 /// placement).
@@ -18,7 +11,7 @@ pub fn plan_table(plan: &PlanMsg) -> String {
         plan.target,
         plan.world_revision,
         plan.checks,
-        plan.arms.iter().map(|a| arm(*a)).collect::<Vec<_>>().join("+"),
+        plan.arms.iter().map(|a| a.as_str()).collect::<Vec<_>>().join("+"),
     );
     if !plan.alternatives.is_empty() {
         out.push_str(&format!("other matches: {}\n", plan.alternatives.join(", ")));
@@ -43,7 +36,7 @@ pub fn plan_table(plan: &PlanMsg) -> String {
             i,
             action,
             s.object,
-            arm(s.arm),
+            s.arm.as_str(),
             s.sector,
             s.phi.to_degrees(),
             s.p,
@@ -56,7 +49,7 @@ pub fn plan_table(plan: &PlanMsg) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use clearway_proto::{ChecksMode, DiagnosticsMsg, StepMsg};
+    use clearway_proto::{ArmName, ChecksMode, DiagnosticsMsg, StepMsg};
 
     #[test]
     fn rows_show_degrees_p_and_placement() {

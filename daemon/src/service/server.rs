@@ -245,21 +245,21 @@ impl Shared {
         let mut request = request;
         let on_table = |id: &str| snapshot.objects.iter().any(|o| o.id == id);
         request.alternatives.retain(|id| on_table(id));
-        // A hand that took an object since the plan was made no longer takes part.
-        let free = free_arms(&request.arms, &snapshot);
-        let outcome = match free {
-            _ if !on_table(&request.target) => {
-                Err(ErrorMsg { code: ErrorCode::UnknownTarget, message: format!("target {:?} is no longer on the table", request.target) })
-            }
-            Err(e) => Err(e),
-            Ok(arms) => {
-                request.arms = arms;
-                info!(plan = %old_id, "replanning: {reason}");
-                match self.make_plan_replacing(request.clone(), snapshot.clone(), invalidated.then_some(old_id.as_str())).await {
-                    Ok(Some((plan, _))) => Ok(plan.plan_id),
-                    // Withdrawn: the old plan is being executed and stays.
-                    Ok(None) => return,
-                    Err(e) => Err(e),
+        let outcome = if !on_table(&request.target) {
+            Err(ErrorMsg { code: ErrorCode::UnknownTarget, message: format!("target {:?} is no longer on the table", request.target) })
+        } else {
+            // A hand that took an object since the plan was made no longer takes part.
+            match free_arms(&request.arms, &snapshot) {
+                Err(e) => Err(e),
+                Ok(arms) => {
+                    request.arms = arms;
+                    info!(plan = %old_id, "replanning: {reason}");
+                    match self.make_plan_replacing(request.clone(), snapshot.clone(), invalidated.then_some(old_id.as_str())).await {
+                        Ok(Some((plan, _))) => Ok(plan.plan_id),
+                        // Withdrawn: the old plan is being executed and stays.
+                        Ok(None) => return,
+                        Err(e) => Err(e),
+                    }
                 }
             }
         };
