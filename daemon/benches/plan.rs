@@ -1,6 +1,6 @@
 //! The whole plan of `clutter-20` (three removals in heuristic mode, five with Justin in full
-//! mode), full and heuristic checks, single thread; and Justin without the IK's closed-form
-//! sweep, for comparison.
+//! mode), full and heuristic checks, single thread; Justin with the search on two threads;
+//! and Justin without the IK's closed-form sweep, for comparison.
 //! Goal: median at most 10 ms in full mode. Run with `cargo bench --bench plan`.
 
 // criterion's macros generate undocumented items.
@@ -15,7 +15,7 @@ use clearway::planner::robot_spec::RobotSpec;
 use clearway::planner::urdf_robot::UrdfRobot;
 use clearway::planner::params::PlannerParams;
 use clearway::planner::plan::{Checks, PlanRequest};
-use clearway::planner::planning::plan;
+use clearway::planner::planning::{plan, plan_with_threads};
 use clearway::planner::reach_sphere_robot::ReachSphereRobot;
 use clearway::planner::robot_oracle::RobotOracle;
 use clearway::planner::world::{Table, World};
@@ -46,6 +46,15 @@ fn bench_robot(c: &mut Criterion, name: &str, robot: &dyn RobotOracle) {
 fn benches(c: &mut Criterion) {
     let justin = UrdfRobot::new(JUSTIN_URDF, &RobotSpec::default(), IkParams::default(), &CollisionParams::default()).unwrap();
     bench_robot(c, "justin", &justin);
+    {
+        let world = clutter_20();
+        let params = PlannerParams::default();
+        for checks in [Checks::Full, Checks::Heuristic] {
+            let request = PlanRequest { target: "bottle_1".into(), arms: vec![Arm::Right, Arm::Left], checks };
+            let label = format!("clutter-20/justin-2-threads/{}", if checks == Checks::Full { "full" } else { "heuristic" });
+            c.bench_function(&label, |b| b.iter(|| plan_with_threads(&world, &justin, &params, &request, 2).unwrap()));
+        }
+    }
     bench_robot(c, "reach-sphere", &ReachSphereRobot::default());
     // The same robot without the closed-form sweep: an unreachable pose then costs the whole
     // random-restart budget, which is what the sweep saves. Few samples: it is slow.

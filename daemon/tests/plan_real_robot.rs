@@ -14,7 +14,7 @@ use clearway::planner::feasibility::{Evaluator, State, Whereabouts};
 use clearway::planner::kinematics::IkParams;
 use clearway::planner::params::PlannerParams;
 use clearway::planner::plan::{Checks, InfeasibleCode, PlanRequest};
-use clearway::planner::planning::plan;
+use clearway::planner::planning::{plan, plan_with_threads};
 use clearway::planner::robot_oracle::{Obstacle, ObstacleScene, RobotOracle};
 use clearway::planner::robot_spec::RobotSpec;
 use clearway::planner::urdf_robot::UrdfRobot;
@@ -195,4 +195,47 @@ fn walled_with_justin_is_blocked_by_the_posts() {
     assert_eq!(reason.code, InfeasibleCode::UnmovableBlocker);
     assert_eq!(reason.blockers.len(), 10, "{:?}", reason.blockers);
     assert!(reason.blockers.iter().all(|b| b.starts_with("post_")));
+}
+
+/// The search spreads a layer's candidates over threads; the plan must not depend on how
+/// many: every fixture in both modes, and clutter-20 with a third of its objects as the
+/// target (deep trees, several removals), on 1, 2 and 3 threads.
+#[test]
+fn plans_do_not_depend_on_the_thread_count() {
+    let robot = justin();
+    let params = PlannerParams::default();
+    let mut cases = Vec::new();
+    for name in ["free", "paper-exp1", "walled", "clutter-20"] {
+        let (world, f) = fixture(name);
+        for checks in [Checks::Full, Checks::Heuristic] {
+            cases.push((world.clone(), PlanRequest { checks, ..request(&f) }));
+        }
+    }
+    let (clutter, f) = fixture("clutter-20");
+    for o in clutter.objects().iter().step_by(3) {
+        cases.push((clutter.clone(), PlanRequest { target: o.id.clone(), ..request(&f) }));
+    }
+    let mut removals = 0;
+    for (world, req) in &cases {
+        let one = plan(world, &robot, &params, req).unwrap();
+        removals += one.steps.len().saturating_sub(1);
+        for threads in [2, 3] {
+            let many = plan_with_threads(world, &robot, &params, req, threads).unwrap();
+            assert_eq!(plan_to_msg(&many, "", 0), plan_to_msg(&one, "", 0), "{} ({:?}) on {threads} threads", req.target, req.checks);
+            assert_eq!(many.tree, one.tree);
+        }
+    }
+    // The cases do exercise the threads: many of them need removals.
+    assert!(removals >= 20, "only {removals} removals in {} plans", cases.len());
+    // A search stopped by max_nodes in the middle of a layer stops at the same node.
+    for max_nodes in [4, 12, 30] {
+        let small = PlannerParams { max_nodes, ..PlannerParams::default() };
+        for checks in [Checks::Full, Checks::Heuristic] {
+            let req = PlanRequest { checks, ..request(&f) };
+            let one = plan(&clutter, &robot, &small, &req).unwrap();
+            assert!(one.tree.budget_spent, "max_nodes {max_nodes} ({checks:?}) did not stop the search");
+            assert_eq!(one.tree.nodes.len(), max_nodes);
+            assert_eq!(plan_with_threads(&clutter, &robot, &small, &req, 2).unwrap(), one, "max_nodes {max_nodes} ({checks:?})");
+        }
+    }
 }

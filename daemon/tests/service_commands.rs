@@ -110,3 +110,16 @@ async fn an_infeasible_plan_is_replied_and_its_status_is_failed() {
     assert!(failed.message.unwrap().contains("wall"));
     daemon.stop().await.unwrap();
 }
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_lone_command_plans_on_every_planning_permit() {
+    for concurrency in [2, 1] {
+        let backend = ScriptedBackend::new(Duration::ZERO);
+        let (daemon, session) = started(backend.clone(), |c| c.limits.planning_concurrency = concurrency).await;
+        let k = keys();
+        let _: PlanMsg = get(&session, &k.command(), "grasp the green bottle").await.unwrap();
+        let _: PlanMsg = get(&session, &k.command(), "grasp the red mug").await.unwrap();
+        assert_eq!(*backend.threads.lock().unwrap(), vec![concurrency; 2]);
+        daemon.stop().await.unwrap();
+    }
+}

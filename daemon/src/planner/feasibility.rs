@@ -20,6 +20,7 @@
 
 use std::collections::BTreeSet;
 use std::hash::BuildHasherDefault;
+use std::sync::{Arc, Mutex, OnceLock, PoisonError};
 
 use super::accessibility::{compare_p, is_open, obstacle_terms, preference_term, Footprint};
 use super::arm::Arm;
@@ -181,8 +182,24 @@ pub(crate) struct SectorCheck {
     pub summary: ContactSummary,
 }
 
+/// A sector check that has been made, from the shared cache.
+struct SolvedSector(Arc<OnceLock<SectorCheck>>);
+
+impl std::ops::Deref for SolvedSector {
+    type Target = SectorCheck;
+
+    fn deref(&self) -> &SectorCheck {
+        self.0.get().expect("solved before it is handed out")
+    }
+}
+
 /// The evaluator of one planning problem: the world as perceived, the robot, the parameters,
-/// and every cache. A pure value: its answers depend on its inputs only.
+/// and every cache. A pure value: its answers depend on its inputs only, never on what its
+/// caches hold. So a clone can answer questions on another thread, and [`Evaluator::absorb`]
+/// takes its caches back (the search of a layer runs on several threads that way). The
+/// sector checks are one cache for an evaluator and its clones, and the other large cached
+/// values are shared, so a clone costs the maps, not the IK and collision results in them.
+#[derive(Clone)]
 pub struct Evaluator<'a> {
     pub(crate) world: &'a World,
     pub(crate) params: &'a PlannerParams,
@@ -192,23 +209,26 @@ pub struct Evaluator<'a> {
     pub(crate) frames: Vec<Option<ObjectFrame>>,
     pub(crate) rest: Vec<f64>,
     /// The perceived scene prepared for the robot's collision queries.
-    perceived: PreparedScene,
+    perceived: Arc<PreparedScene>,
     /// The preference term of every sector (equation 3's first part).
     preference: Vec<f64>,
     terms: Vec<Option<Vec<f64>>>,
     placed_terms: HashMap<(usize, usize, Spot, Arm), Vec<f64>>,
-    sectors: HashMap<(usize, Arm, usize), SectorCheck>,
+    /// Per (object, arm, sector): its IK and contact summary, shared with the evaluator's
+    /// clones, so that threads of one search never solve a sector twice: the first to ask
+    /// solves it, and one that asks meanwhile waits for that answer.
+    sectors: Arc<Mutex<HashMap<(usize, Arm, usize), Arc<OnceLock<SectorCheck>>>>>,
     /// Per (object, arm, sector): what the hand alone proves before IK, pose by pose, as far
     /// as it was asked.
-    hand_checks: HashMap<(usize, Arm, usize), Vec<ContactSummary>>,
+    hand_checks: HashMap<(usize, Arm, usize), Arc<Vec<ContactSummary>>>,
     moved_blocks_sector: HashMap<(usize, Arm, usize, usize, Spot), bool>,
-    pub(crate) place_checks: HashMap<(usize, Arm, usize, Spot), super::placement::PlaceCheck>,
+    pub(crate) place_checks: HashMap<(usize, Arm, usize, Spot), Arc<super::placement::PlaceCheck>>,
     /// Per (object, arm, sector, spot): what the hand alone proves at the place-above, place
     /// and retreat poses before any IK, pose by pose, as far as it was asked.
-    pub(crate) place_hand_checks: HashMap<(usize, Arm, usize, Spot), Vec<ContactSummary>>,
+    pub(crate) place_hand_checks: HashMap<(usize, Arm, usize, Spot), Arc<Vec<ContactSummary>>>,
     pub(crate) moved_blocks_place: HashMap<(usize, Arm, usize, Spot, usize, Spot), bool>,
     /// Per (target, object): the table's spots nearest first.
-    pub(crate) spot_orders: HashMap<(usize, usize), Vec<SpotCandidate>>,
+    pub(crate) spot_orders: HashMap<(usize, usize), Arc<Vec<SpotCandidate>>>,
 }
 
 /// `f64::round` (half away from zero), bit for bit, for |x| < 2^62, without its library
@@ -249,7 +269,7 @@ impl<'a> Evaluator<'a> {
         let n = world.objects().len();
         let rest = if checks == Checks::Full { robot.rest_configuration() } else { Vec::new() };
         let perceived_scene = ObstacleScene { table: Some(*world.table()), objects: world.objects().to_vec() };
-        let perceived = robot.prepare(&perceived_scene);
+        let perceived = Arc::new(robot.prepare(&perceived_scene));
         Self {
             world,
             params,
@@ -262,7 +282,7 @@ impl<'a> Evaluator<'a> {
             preference: (0..params.sector_count()).map(|i| preference_term(params, params.phi(i))).collect(),
             terms: vec![None; n * n * 2],
             placed_terms: HashMap::default(),
-            sectors: HashMap::default(),
+            sectors: Arc::default(),
             hand_checks: HashMap::default(),
             moved_blocks_sector: HashMap::default(),
             place_checks: HashMap::default(),
@@ -275,6 +295,60 @@ impl<'a> Evaluator<'a> {
     /// The perceived scene, prepared.
     pub(crate) fn perceived(&self) -> &PreparedScene {
         &self.perceived
+    }
+
+    /// Takes over what `fork` (a clone of this evaluator) has cached and this one has not
+    /// (the sector checks they share already). Both computed every entry from the same
+    /// inputs, so where both hold one they agree; of the staged hand checks, the longer walk
+    /// is kept.
+    pub(crate) fn absorb(&mut self, fork: Evaluator<'a>) {
+        fn missing<K: std::hash::Hash + Eq, V>(into: &mut HashMap<K, V>, from: HashMap<K, V>) {
+            for (key, value) in from {
+                into.entry(key).or_insert(value);
+            }
+        }
+        fn longer<K: std::hash::Hash + Eq>(into: &mut HashMap<K, Arc<Vec<ContactSummary>>>, from: HashMap<K, Arc<Vec<ContactSummary>>>) {
+            for (key, value) in from {
+                match into.entry(key) {
+                    std::collections::hash_map::Entry::Occupied(mut held) => {
+                        if held.get().len() < value.len() {
+                            held.insert(value);
+                        }
+                    }
+                    std::collections::hash_map::Entry::Vacant(free) => {
+                        free.insert(value);
+                    }
+                }
+            }
+        }
+        for (held, found) in self.terms.iter_mut().zip(fork.terms) {
+            if held.is_none() {
+                *held = found;
+            }
+        }
+        missing(&mut self.placed_terms, fork.placed_terms);
+        missing(&mut self.moved_blocks_sector, fork.moved_blocks_sector);
+        missing(&mut self.place_checks, fork.place_checks);
+        missing(&mut self.moved_blocks_place, fork.moved_blocks_place);
+        longer(&mut self.hand_checks, fork.hand_checks);
+        longer(&mut self.place_hand_checks, fork.place_hand_checks);
+        for (key, order) in fork.spot_orders {
+            match self.spot_orders.get_mut(&key) {
+                None => {
+                    self.spot_orders.insert(key, order);
+                }
+                // Unchanged in the fork.
+                Some(held) if Arc::ptr_eq(held, &order) => {}
+                // The same spots in the same order; rule 2 decided by either side is kept.
+                Some(held) => {
+                    for (mine, theirs) in Arc::make_mut(held).iter_mut().zip(order.iter()) {
+                        if mine.2.is_none() {
+                            mine.2 = theirs.2;
+                        }
+                    }
+                }
+            }
+        }
     }
 
     /// The lattice spot's footprint centre.
@@ -327,7 +401,7 @@ impl<'a> Evaluator<'a> {
                         let terms = obstacle_terms(params, &frame, arm, self.footprints[k].radius, &f);
                         self.placed_terms.insert((k, j, spot, arm), terms);
                     }
-                    for (pi, t) in p.iter_mut().zip(&self.placed_terms[&(k, j, spot, arm)]) {
+                    for (pi, t) in p.iter_mut().zip(self.placed_terms[&(k, j, spot, arm)].iter()) {
                         *pi += t;
                     }
                 }
@@ -384,8 +458,14 @@ impl<'a> Evaluator<'a> {
         summary.finish()
     }
 
-    fn sector_check(&mut self, k: usize, arm: Arm, sector: usize) -> &SectorCheck {
-        if !self.sectors.contains_key(&(k, arm, sector)) {
+    /// Whether sector `sector` of object `k` has been solved (or is being solved) for `arm`.
+    fn sector_known(&self, k: usize, arm: Arm, sector: usize) -> bool {
+        self.sectors.lock().unwrap_or_else(PoisonError::into_inner).contains_key(&(k, arm, sector))
+    }
+
+    fn sector_check(&self, k: usize, arm: Arm, sector: usize) -> SolvedSector {
+        let cell = Arc::clone(self.sectors.lock().unwrap_or_else(PoisonError::into_inner).entry((k, arm, sector)).or_default());
+        cell.get_or_init(|| {
             let u = self.approach(k, arm, sector);
             let object = &self.world.objects()[k];
             let (configs, checked) = self.grasp_ik(object, arm, &u);
@@ -394,9 +474,9 @@ impl<'a> Evaluator<'a> {
             } else {
                 ContactSummary { always_blocked: true, blockers: Vec::new() }
             };
-            self.sectors.insert((k, arm, sector), SectorCheck { configs, checked, summary });
-        }
-        &self.sectors[&(k, arm, sector)]
+            SectorCheck { configs, checked, summary }
+        });
+        SolvedSector(cell)
     }
 
     /// Whether the hand alone proves sector `sector` of object `k` blocked for `arm` in
@@ -419,7 +499,7 @@ impl<'a> Evaluator<'a> {
     #[inline]
     pub(crate) fn staged_hand_blocks<K: std::hash::Hash + Eq + Copy>(
         &mut self,
-        cache: impl Fn(&mut Self) -> &mut HashMap<K, Vec<ContactSummary>>,
+        cache: impl Fn(&mut Self) -> &mut HashMap<K, Arc<Vec<ContactSummary>>>,
         key: K,
         state: &State,
         summary_at: impl Fn(&Self, usize) -> ContactSummary,
@@ -436,7 +516,8 @@ impl<'a> Evaluator<'a> {
         while stage < HAND_POSES {
             let summary = summary_at(self, stage);
             let blocks = summary.blocks_in(state);
-            cache(self).entry(key).or_default().push(summary);
+            // A copy only when a fork of the layer search shares the entry.
+            Arc::make_mut(cache(self).entry(key).or_default()).push(summary);
             if blocks {
                 return true;
             }
@@ -500,8 +581,7 @@ impl<'a> Evaluator<'a> {
                 let blocked = match self.moved_blocks_sector.get(&key) {
                     Some(&b) => b,
                     None => {
-                        let checked = &self.sectors[&(k, arm, sector)].checked;
-                        let b = self.blocked_by_object_at(checked, j, spot);
+                        let b = self.blocked_by_object_at(&check.checked, j, spot);
                         self.moved_blocks_sector.insert(key, b);
                         b
                     }
@@ -538,7 +618,7 @@ impl<'a> Evaluator<'a> {
     /// [`Evaluator::feasible`]'s answer, without IK for a sector not checked yet whose hand
     /// alone proves it blocked in `state` (see [`Evaluator::hand_blocks`]).
     fn feasible_in(&mut self, state: &State, k: usize, arm: Arm, i: usize) -> bool {
-        if self.checks == Checks::Full && !self.sectors.contains_key(&(k, arm, i)) && self.hand_blocks(state, k, arm, i) {
+        if self.checks == Checks::Full && !self.sector_known(k, arm, i) && self.hand_blocks(state, k, arm, i) {
             return false;
         }
         self.feasible(state, k, arm, i).0

@@ -75,7 +75,7 @@ impl Evaluator<'_> {
         }
         spots.sort();
         let order = spots.into_iter().map(|(_, a, b)| ((a, b), self.spot_centre((a, b)), None)).collect();
-        self.spot_orders.insert((target, k), order);
+        self.spot_orders.insert((target, k), std::sync::Arc::new(order));
     }
 
     /// Rule 1: clearance from every other present object in `state`, for `k` at `spot`
@@ -131,7 +131,7 @@ impl Evaluator<'_> {
                     (checked, summary)
                 }
             };
-            self.place_checks.insert(key, PlaceCheck { configs, checked, summary });
+            self.place_checks.insert(key, std::sync::Arc::new(PlaceCheck { configs, checked, summary }));
         }
         &self.place_checks[&key]
     }
@@ -201,7 +201,8 @@ impl Evaluator<'_> {
         // Borrow the order out of the cache for the scan (no copy), and put it back after.
         let mut order = self.spot_orders.remove(&(target, k)).expect("just computed");
         let mut found = None;
-        for (spot, centre, spares_target) in &mut order {
+        // A clone only when another evaluator shares this one (a fork of the layer search).
+        for (spot, centre, spares_target) in std::sync::Arc::make_mut(&mut order).iter_mut() {
             let spot = *spot;
             if !self.spot_is_clear(state, k, *centre) {
                 continue;
@@ -313,7 +314,7 @@ mod tests {
                     for sector in sectors {
                         let lift = reference.grasp_configs(k, arm, sector).unwrap().lift;
                         reference.spot_order(target, k);
-                        let order = reference.spot_orders[&(target, k)].clone();
+                        let order = reference.spot_orders[&(target, k)].to_vec();
                         let mut expected = None;
                         for (spot, centre, _) in order {
                             if !reference.spot_is_clear(state, k, centre) || !reference.spot_spares_target(target, k, spot) {

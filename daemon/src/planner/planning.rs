@@ -10,7 +10,7 @@ use super::plan::{
     Checks, Explanation, HistogramReport, Infeasibility, InfeasibleCode, Plan, PlanError, PlanRequest, Removal, RemovalTree,
     Step, StepAction, TreeNode, Waypoint, WaypointKind,
 };
-use super::removal_tree::{search, SearchResult};
+use super::removal_tree::{search, search_with_threads, SearchResult};
 use super::robot_oracle::RobotOracle;
 use super::world::World;
 
@@ -34,12 +34,19 @@ fn normalised_arms(arms: &[Arm]) -> Vec<Arm> {
     Arm::BOTH.into_iter().filter(|a| arms.contains(a)).collect()
 }
 
-/// Plans the removals and the grasp of `request.target` (method.md, all of it).
+/// Plans the removals and the grasp of `request.target` (method.md, all of it), on one
+/// thread.
 pub fn plan(world: &World, robot: &dyn RobotOracle, params: &PlannerParams, request: &PlanRequest) -> Result<Plan, PlanError> {
+    plan_with_threads(world, robot, params, request, 1)
+}
+
+/// [`plan`] with the removal tree's layers searched on up to `threads` threads: the plan is
+/// the same for every thread count, only its latency changes.
+pub fn plan_with_threads(world: &World, robot: &dyn RobotOracle, params: &PlannerParams, request: &PlanRequest, threads: usize) -> Result<Plan, PlanError> {
     let target = check_inputs(world, robot, params, &request.target, &request.arms, request.checks)?;
     let arms = normalised_arms(&request.arms);
     let mut ev = Evaluator::new(world, params, robot, request.checks);
-    let result = search(&mut ev, target, &arms);
+    let result = search_with_threads(&mut ev, target, &arms, threads);
     let tree = tree_report(&ev, &result);
     let variable_names = if request.checks == Checks::Full { robot.variable_names().to_vec() } else { Vec::new() };
     let mut plan = Plan {

@@ -12,13 +12,22 @@
 //!   searched for that arm and sector (an object with no admissible spot is not a child);
 //! - the search is not started when the target is inaccessible with every movable object
 //!   gone: no removal can help then, and the answer names the true reason at once.
+//!
+//! The candidates of a layer (a parent and an object it has not removed) are evaluated
+//! before the layer is walked, on up to `threads` threads: helper threads that live for the
+//! whole search, each given a clone of the evaluator per round, whose caches the search
+//! takes back after (the sector IK they share as it is made). The walk then makes the nodes
+//! in the order a one-thread search would, from the same answers: every answer is a pure
+//! function of its inputs, so the tree does not depend on the thread count. Only the
+//! candidates a one-thread search evaluates are evaluated: those of a removed-set no earlier
+//! candidate has claimed. (Past a `max_nodes` stop some more are, and their answers unused.)
 
 use std::cmp::Ordering;
-use std::collections::HashSet;
+use std::sync::{mpsc, Arc, Mutex, PoisonError};
 
 use super::accessibility::compare_p;
 use super::arm::Arm;
-use super::feasibility::{Choice, Evaluator, Spot, State, Whereabouts};
+use super::feasibility::{Choice, Evaluator, HashMap, Spot, State, Whereabouts};
 
 /// One node of the search, with its state.
 #[derive(Debug, Clone, PartialEq)]
@@ -62,8 +71,164 @@ impl SearchResult {
     }
 }
 
-/// Builds the removal tree for `target` with the allowed `arms`.
+/// Builds the removal tree for `target` with the allowed `arms`, on one thread.
 pub fn search(ev: &mut Evaluator<'_>, target: usize, arms: &[Arm]) -> SearchResult {
+    search_with_threads(ev, target, arms, 1)
+}
+
+/// A layer's candidate: the parent node, the object it would remove, and the removed-set the
+/// child would have (by its index among the layer's sets).
+struct Candidate {
+    parent: usize,
+    object: usize,
+    set: usize,
+}
+
+/// What evaluating a candidate found, when the object can be taken and put down: how it is
+/// taken, where it goes, and how the target is taken afterwards (the child is a leaf then).
+#[derive(Debug, Clone, Copy)]
+struct Expansion {
+    choice: Choice,
+    spot: Spot,
+    target: Option<Choice>,
+}
+
+/// Evaluates removing object `k` in `state`.
+fn expand(ev: &mut Evaluator<'_>, state: &State, target: usize, k: usize, arms: &[Arm]) -> Option<Expansion> {
+    let choice = ev.object_choice(state, k, arms)?;
+    let spot = ev.find_spot(state, target, k, choice.arm, choice.sector)?;
+    let mut child = state.clone();
+    child.whereabouts[k] = Whereabouts::Placed(spot);
+    let target_choice = ev.object_choice(&child, target, arms);
+    Some(Expansion { choice, spot, target: target_choice })
+}
+
+/// One round of candidate evaluations shared by the threads of a search: the jobs (a
+/// parent's state and the object to remove) lined up by object, and the part of the line not
+/// taken yet, `[front, back)`. The threads take jobs one at a time, half of them from the
+/// front and half from the back: the IK and collision checks of an object are then mostly
+/// made on one thread, and the load evens out however unequal the jobs are.
+struct Round {
+    line: Vec<(State, usize)>,
+    untaken: Mutex<(usize, usize)>,
+}
+
+impl Round {
+    fn take(&self, from_back: bool) -> Option<usize> {
+        let mut range = self.untaken.lock().unwrap_or_else(PoisonError::into_inner);
+        if range.0 == range.1 {
+            None
+        } else if from_back {
+            range.1 -= 1;
+            Some(range.1)
+        } else {
+            range.0 += 1;
+            Some(range.0 - 1)
+        }
+    }
+
+    /// Evaluates jobs until none is left: (position in the line, what it found).
+    fn work(&self, ev: &mut Evaluator<'_>, target: usize, arms: &[Arm], from_back: bool) -> Vec<(usize, Option<Expansion>)> {
+        let mut out = Vec::new();
+        while let Some(at) = self.take(from_back) {
+            let (state, object) = &self.line[at];
+            out.push((at, expand(ev, state, target, *object, arms)));
+        }
+        out
+    }
+}
+
+/// The jobs of a round per thread that works on it, at least (see [`Helpers::expand_all`]).
+const JOBS_PER_THREAD: usize = 4;
+
+/// A fork of the evaluator and the round it is to work on, from the front or from the back.
+type Assignment<'a> = (Evaluator<'a>, Arc<Round>, bool);
+
+/// The threads that help one search, alive for the whole of it (starting a thread per round
+/// cost more than some rounds). Each gets a fork of the evaluator per round and sends it back
+/// with its answers.
+struct Helpers<'a> {
+    assign: Vec<mpsc::Sender<Assignment<'a>>>,
+    done: mpsc::Receiver<(Evaluator<'a>, Vec<(usize, Option<Expansion>)>)>,
+}
+
+impl<'a> Helpers<'a> {
+    /// Starts `count` helpers in `scope`; they stop when the value is dropped.
+    fn start<'scope>(scope: &'scope std::thread::Scope<'scope, '_>, count: usize, target: usize, arms: &'scope [Arm]) -> Self
+    where
+        'a: 'scope,
+    {
+        let (done_tx, done) = mpsc::channel();
+        let assign = (0..count)
+            .map(|_| {
+                let (tx, rx) = mpsc::channel::<Assignment<'a>>();
+                let done_tx = done_tx.clone();
+                scope.spawn(move || {
+                    for (mut fork, round, from_back) in rx {
+                        let out = round.work(&mut fork, target, arms, from_back);
+                        if done_tx.send((fork, out)).is_err() {
+                            break;
+                        }
+                    }
+                });
+                tx
+            })
+            .collect();
+        Self { assign, done }
+    }
+
+    /// Evaluates `line` on this thread and the helpers; the forks' caches go back into `ev`.
+    /// A helper joins only for every [`JOBS_PER_THREAD`] jobs: forking and taking a fork's
+    /// caches back cost about as much as a few jobs, so small rounds stay on this thread.
+    fn expand_all(&self, ev: &mut Evaluator<'a>, line: Vec<(State, usize)>, target: usize, arms: &[Arm]) -> Vec<Option<Expansion>> {
+        let helpers = self.assign.len().min(line.len() / JOBS_PER_THREAD);
+        let len = line.len();
+        let round = Arc::new(Round { line, untaken: Mutex::new((0, len)) });
+        let mut sent = 0;
+        for (i, tx) in self.assign.iter().take(helpers).enumerate() {
+            if tx.send((ev.clone(), Arc::clone(&round), i % 2 == 0)).is_ok() {
+                sent += 1;
+            }
+        }
+        let mut found = vec![None; len];
+        let mut record = |out: Vec<(usize, Option<Expansion>)>| {
+            for (at, expansion) in out {
+                found[at] = Some(expansion);
+            }
+        };
+        record(round.work(ev, target, arms, false));
+        for _ in 0..sent {
+            // A helper that panicked sends nothing; the scope passes its panic on.
+            let Ok((fork, out)) = self.done.recv() else { break };
+            ev.absorb(fork);
+            record(out);
+        }
+        // Whatever a lost helper had taken is evaluated here.
+        found
+            .into_iter()
+            .enumerate()
+            .map(|(at, expansion)| expansion.unwrap_or_else(|| {
+                let (state, object) = &round.line[at];
+                expand(ev, state, target, *object, arms)
+            }))
+            .collect()
+    }
+}
+
+/// [`search`] with the candidates of each layer evaluated on up to `threads` threads. The
+/// result is the same for every thread count.
+pub fn search_with_threads(ev: &mut Evaluator<'_>, target: usize, arms: &[Arm], threads: usize) -> SearchResult {
+    if threads <= 1 {
+        return search_layers(ev, target, arms, None);
+    }
+    std::thread::scope(|scope| {
+        let helpers = Helpers::start(scope, threads - 1, target, arms);
+        search_layers(ev, target, arms, Some(&helpers))
+    })
+}
+
+/// The search, its candidates evaluated with `helpers` when there are some.
+fn search_layers<'a>(ev: &mut Evaluator<'a>, target: usize, arms: &[Arm], helpers: Option<&Helpers<'a>>) -> SearchResult {
     let n = ev.world.objects().len();
     let root_state = State::perceived(n);
     let root_target = ev.object_choice(&root_state, target, arms);
@@ -85,10 +250,12 @@ pub fn search(ev: &mut Evaluator<'_>, target: usize, arms: &[Arm]) -> SearchResu
     let mut layer = vec![0usize];
     let mut budget_spent = false;
     for _depth in 1..=ev.params.max_depth {
-        let mut made: HashSet<Vec<usize>> = HashSet::new();
-        let mut next = Vec::new();
-        'layer: for &parent in &layer {
-            let parent_state = nodes[parent].state.clone();
+        // The layer's candidates in the order the walk meets them, and per removed-set its
+        // candidates in that order.
+        let mut candidates = Vec::new();
+        let mut by_set: Vec<Vec<usize>> = Vec::new();
+        let mut group_of: HashMap<Vec<usize>, usize> = HashMap::default();
+        for &parent in &layer {
             for &k in &movable {
                 if nodes[parent].removed.contains(&k) {
                     continue;
@@ -96,30 +263,71 @@ pub fn search(ev: &mut Evaluator<'_>, target: usize, arms: &[Arm]) -> SearchResu
                 let mut set = nodes[parent].removed.clone();
                 set.push(k);
                 set.sort_unstable();
-                if made.contains(&set) {
-                    continue;
-                }
-                let Some(choice) = ev.object_choice(&parent_state, k, arms) else { continue };
-                let Some(spot) = ev.find_spot(&parent_state, target, k, choice.arm, choice.sector) else { continue };
-                if nodes.len() >= ev.params.max_nodes {
-                    budget_spent = true;
-                    break 'layer;
-                }
-                made.insert(set);
-                let mut child_state = parent_state.clone();
-                child_state.whereabouts[k] = Whereabouts::Placed(spot);
-                let target_choice = ev.object_choice(&child_state, target, arms);
-                let mut removed = nodes[parent].removed.clone();
-                removed.push(k);
-                nodes.push(SearchNode {
-                    parent: Some(parent),
-                    removed,
-                    removal: Some((k, choice, spot)),
-                    state: child_state,
-                    target: target_choice,
+                let group = *group_of.entry(set).or_insert_with(|| {
+                    by_set.push(Vec::new());
+                    by_set.len() - 1
                 });
-                next.push(nodes.len() - 1);
+                by_set[group].push(candidates.len());
+                candidates.push(Candidate { parent, object: k, set: group });
             }
+        }
+        // The walk evaluates a candidate when no earlier one of its set was made into a node:
+        // round after round, each set's first candidate not known to fail.
+        let mut found: Vec<Option<Option<Expansion>>> = vec![None; candidates.len()];
+        loop {
+            let mut jobs: Vec<usize> = by_set
+                .iter()
+                .filter_map(|group| {
+                    for &c in group {
+                        match found[c] {
+                            None => return Some(c),
+                            Some(Some(_)) => return None,
+                            Some(None) => {}
+                        }
+                    }
+                    None
+                })
+                .collect();
+            if jobs.is_empty() {
+                break;
+            }
+            let expansions: Vec<Option<Expansion>> = match helpers {
+                None => jobs.iter().map(|&c| expand(ev, &nodes[candidates[c].parent].state, target, candidates[c].object, arms)).collect(),
+                Some(helpers) => {
+                    jobs.sort_by_key(|&c| candidates[c].object);
+                    let line = jobs.iter().map(|&c| (nodes[candidates[c].parent].state.clone(), candidates[c].object)).collect();
+                    helpers.expand_all(ev, line, target, arms)
+                }
+            };
+            for (&job, expansion) in jobs.iter().zip(expansions) {
+                found[job] = Some(expansion);
+            }
+        }
+        let mut made = vec![false; by_set.len()];
+        let mut next = Vec::new();
+        for (c, candidate) in candidates.iter().enumerate() {
+            if made[candidate.set] {
+                continue;
+            }
+            let Some(expansion) = found[c].expect("the rounds evaluate every candidate the walk reaches") else { continue };
+            if nodes.len() >= ev.params.max_nodes {
+                budget_spent = true;
+                break;
+            }
+            made[candidate.set] = true;
+            let parent = candidate.parent;
+            let mut state = nodes[parent].state.clone();
+            state.whereabouts[candidate.object] = Whereabouts::Placed(expansion.spot);
+            let mut removed = nodes[parent].removed.clone();
+            removed.push(candidate.object);
+            nodes.push(SearchNode {
+                parent: Some(parent),
+                removed,
+                removal: Some((candidate.object, expansion.choice, expansion.spot)),
+                state,
+                target: expansion.target,
+            });
+            next.push(nodes.len() - 1);
         }
         let leaves: Vec<usize> = next.iter().copied().filter(|&i| nodes[i].target.is_some()).collect();
         if !leaves.is_empty() {

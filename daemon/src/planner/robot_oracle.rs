@@ -105,8 +105,8 @@ impl Contact {
 
 /// A robot's kinematics and collision model. Every method is a pure function of its inputs
 /// (an IK solver that samples must seed its generator from its inputs), so plans are
-/// reproducible bit for bit.
-pub trait RobotOracle {
+/// reproducible bit for bit. Shared by the threads of one search, hence `Sync`.
+pub trait RobotOracle: Sync {
     /// Names of the configuration variables, in the order of `q` (`RobotModel::variables`).
     fn variable_names(&self) -> &[String];
 

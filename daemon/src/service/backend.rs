@@ -25,9 +25,10 @@ pub trait PlanningBackend: Send + Sync + 'static {
     fn validate_world(&self, world: &WorldMsg) -> Result<(), ErrorMsg>;
     /// Planner-specific checks of one object standing on `table` (the world's).
     fn validate_object(&self, object: &ObjectMsg, table: &TableMsg) -> Result<(), ErrorMsg>;
-    /// A plan for `request` in `world`; an infeasible plan is `Ok` with status `infeasible`,
-    /// `Err` means the planner could not answer. The service sets `plan_id`.
-    fn plan(&self, world: &WorldMsg, request: &PlanRequest) -> Result<PlanMsg, ErrorMsg>;
+    /// A plan for `request` in `world`, computed on up to `threads` threads (the plan is the
+    /// same for any count); an infeasible plan is `Ok` with status `infeasible`, `Err` means
+    /// the planner could not answer. The service sets `plan_id`.
+    fn plan(&self, world: &WorldMsg, request: &PlanRequest, threads: usize) -> Result<PlanMsg, ErrorMsg>;
     /// One score per candidate id, lower = more accessible; picks among ambiguous targets.
     fn rank_candidates(&self, world: &WorldMsg, candidates: &[String], arms: &[ArmName]) -> Vec<f64>;
     /// Histograms, reachability and the removal tree of one object, without planning.

@@ -150,7 +150,8 @@ pub struct LimitsSection {
     pub max_payload_bytes: usize,
     /// Most objects a world may hold (default 1000).
     pub max_objects: usize,
-    /// Plans computed at the same time (default 2).
+    /// Planning threads at the same time (default 2): up to this many plans at once, and a
+    /// plan that starts while some are free searches on those too.
     pub planning_concurrency: usize,
     /// How long the start-up scene query waits for perception, milliseconds (default 1000).
     pub scene_query_timeout_ms: u64,

@@ -100,14 +100,14 @@ impl PlanningBackend for PlannerBackend {
         convert::object_from_msg(object).validate(&convert::table_from_msg(table)).map_err(invalid)
     }
 
-    fn plan(&self, world: &WorldMsg, request: &PlanRequest) -> Result<PlanMsg, ErrorMsg> {
+    fn plan(&self, world: &WorldMsg, request: &PlanRequest, threads: usize) -> Result<PlanMsg, ErrorMsg> {
         let core_world = self.world(world)?;
         let core_request = CorePlanRequest {
             target: request.target.clone(),
             arms: arms(&request.arms),
             checks: convert::checks_from_msg(request.checks),
         };
-        let plan = planning::plan(&core_world, &self.robot, &self.params, &core_request).map_err(plan_error)?;
+        let plan = planning::plan_with_threads(&core_world, &self.robot, &self.params, &core_request, threads).map_err(plan_error)?;
         let mut msg = convert::plan_to_msg(&plan, "", world.revision);
         msg.alternatives = request.alternatives.clone();
         Ok(msg)

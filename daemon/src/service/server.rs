@@ -3,7 +3,10 @@
 //!
 //! Concurrency: the world and the plan book sit behind one `std::sync::Mutex` held only for
 //! short, non-blocking sections (never across an `.await`, never while planning). Planning and
-//! ranking run in `spawn_blocking` under a semaphore of `limits.planning_concurrency` permits.
+//! ranking run in `spawn_blocking` under a semaphore of `limits.planning_concurrency` permits,
+//! a permit per thread: a plan waits for one, and takes the others that are free as threads
+//! for its search, so that a lone command uses every permitted core and a busy daemon plans
+//! one command per core.
 //! Every spawned piece of work is tracked so that shutdown can wait for it.
 
 use std::future::Future;
@@ -141,15 +144,31 @@ impl Shared {
         &self,
         work: impl FnOnce(&dyn PlanningBackend) -> Result<R, ErrorMsg> + Send + 'static,
     ) -> Result<R, ErrorMsg> {
-        let _permit = self
-            .planning
-            .acquire()
-            .await
-            .map_err(|_| ErrorMsg { code: ErrorCode::Unavailable, message: "the daemon is shutting down".into() })?;
+        self.blocking_threaded(false, move |backend, _| work(backend)).await
+    }
+
+    /// [`Self::blocking`] for work that can use several threads: after its permit it takes
+    /// every other one that is free without waiting (when `more_threads`), and `work` gets
+    /// the number of permits held.
+    async fn blocking_threaded<R: Send + 'static>(
+        &self,
+        more_threads: bool,
+        work: impl FnOnce(&dyn PlanningBackend, usize) -> Result<R, ErrorMsg> + Send + 'static,
+    ) -> Result<R, ErrorMsg> {
+        let unavailable = || ErrorMsg { code: ErrorCode::Unavailable, message: "the daemon is shutting down".into() };
+        let mut permit = self.planning.acquire().await.map_err(|_| unavailable())?;
+        if more_threads {
+            while let Ok(more) = self.planning.try_acquire() {
+                permit.merge(more);
+            }
+        }
+        let threads = permit.num_permits();
         let backend = Arc::clone(&self.backend);
-        tokio::task::spawn_blocking(move || work(backend.as_ref()))
+        let result = tokio::task::spawn_blocking(move || work(backend.as_ref(), threads))
             .await
-            .map_err(|e| internal(format!("the planner stopped unexpectedly: {e}")))?
+            .map_err(|e| internal(format!("the planner stopped unexpectedly: {e}")))?;
+        drop(permit);
+        result
     }
 
     /// Plans `request` on `snapshot` under a new id, publishes the plan and its status, and
@@ -171,7 +190,7 @@ impl Shared {
         let world = Arc::new(snapshot);
         let result = {
             let (world, request) = (Arc::clone(&world), request.clone());
-            self.blocking(move |backend| backend.plan(&world, &request)).await
+            self.blocking_threaded(true, move |backend, threads| backend.plan(&world, &request, threads)).await
         };
         let mut plan = match result {
             Ok(plan) => plan,

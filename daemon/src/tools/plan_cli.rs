@@ -2,9 +2,9 @@
 //! the daemon publishes (`clearway_proto::PlanMsg`, plan_id "" and world_revision 0).
 //!
 //! `clearwayd plan --scene FILE --target ID [--arms right,left] [--checks heuristic|full]
-//! [--explain] [--params FILE] [--robot justin|reach-sphere]`. The scene file is a bare scene
-//! or a fixture (whose `scene` key holds it; its `request.target` is then the default target).
-//! `--explain` prints the explanation (histograms, brute-force reachability, removal tree)
+//! [--explain] [--params FILE] [--robot justin|reach-sphere] [--threads N]`. The scene file is a
+//! bare scene or a fixture (whose `scene` key holds it; its `request.target` is then the
+//! default target). `--explain` prints the explanation (histograms, brute-force reachability, removal tree)
 //! instead of the plan. `--params` reads the planner parameters (JSON5, the config's
 //! `planner` section).
 
@@ -21,7 +21,7 @@ use crate::planner::collision::CollisionParams;
 use crate::planner::kinematics::IkParams;
 use crate::planner::params::PlannerParams;
 use crate::planner::plan::{Checks, PlanError, PlanRequest};
-use crate::planner::planning::{explain, plan};
+use crate::planner::planning::{explain, plan_with_threads};
 use crate::planner::reach_sphere_robot::ReachSphereRobot;
 use crate::planner::robot_oracle::RobotOracle;
 use crate::planner::robot_spec::RobotSpec;
@@ -79,6 +79,9 @@ pub struct PlanArgs {
     /// The robot.
     #[arg(long, value_enum, default_value_t = RobotArg::Justin)]
     pub robot: RobotArg,
+    /// Threads that search the removal tree's layers (the plan is the same for any count).
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u64).range(1..=64))]
+    pub threads: u64,
 }
 
 /// Why `clearwayd plan` failed.
@@ -164,7 +167,7 @@ pub fn run(args: &PlanArgs) -> Result<(), PlanCliError> {
         let explanation = explain(&world, robot.as_ref(), &params, &target, &arms, checks)?;
         serde_json::to_string_pretty(&explanation_to_msg(&explanation, 0))
     } else {
-        let plan = plan(&world, robot.as_ref(), &params, &PlanRequest { target, arms, checks })?;
+        let plan = plan_with_threads(&world, robot.as_ref(), &params, &PlanRequest { target, arms, checks }, args.threads as usize)?;
         serde_json::to_string_pretty(&plan_to_msg(&plan, "", 0))
     }
     .map_err(std::io::Error::other)?;

@@ -29,11 +29,13 @@ pub struct ScriptedBackend {
     pub delay: Duration,
     /// How many plans were computed.
     pub plans: AtomicUsize,
+    /// The thread count each plan was given, in the order they started.
+    pub threads: std::sync::Mutex<Vec<usize>>,
 }
 
 impl ScriptedBackend {
     pub fn new(delay: Duration) -> Arc<Self> {
-        Arc::new(Self { delay, plans: AtomicUsize::new(0) })
+        Arc::new(Self { delay, plans: AtomicUsize::new(0), threads: std::sync::Mutex::new(Vec::new()) })
     }
 }
 
@@ -70,7 +72,8 @@ impl PlanningBackend for ScriptedBackend {
         Ok(())
     }
 
-    fn plan(&self, world: &WorldMsg, request: &PlanRequest) -> Result<PlanMsg, ErrorMsg> {
+    fn plan(&self, world: &WorldMsg, request: &PlanRequest, threads: usize) -> Result<PlanMsg, ErrorMsg> {
+        self.threads.lock().unwrap().push(threads);
         std::thread::sleep(self.delay);
         self.plans.fetch_add(1, Ordering::SeqCst);
         let target = world.objects.iter().find(|o| o.id == request.target).ok_or_else(|| ErrorMsg {
