@@ -85,11 +85,13 @@ struct Candidate {
 }
 
 /// What evaluating a candidate found, when the object can be taken and put down: how it is
-/// taken, where it goes, and how the target is taken afterwards (the child is a leaf then).
-#[derive(Debug, Clone, Copy)]
+/// taken, where it goes, the child's state, and how the target is taken there (the child is
+/// a leaf then).
+#[derive(Debug, Clone)]
 struct Expansion {
     choice: Choice,
     spot: Spot,
+    state: State,
     target: Option<Choice>,
 }
 
@@ -100,7 +102,7 @@ fn expand(ev: &mut Evaluator<'_>, state: &State, target: usize, k: usize, arms: 
     let mut child = state.clone();
     child.whereabouts[k] = Whereabouts::Placed(spot);
     let target_choice = ev.object_choice(&child, target, arms);
-    Some(Expansion { choice, spot, target: target_choice })
+    Some(Expansion { choice, spot, state: child, target: target_choice })
 }
 
 /// One round of candidate evaluations shared by the threads of a search: the jobs (a
@@ -191,27 +193,17 @@ impl<'a> Helpers<'a> {
             }
         }
         let mut found = vec![None; len];
-        let mut record = |out: Vec<(usize, Option<Expansion>)>| {
-            for (at, expansion) in out {
-                found[at] = Some(expansion);
-            }
-        };
-        record(round.work(ev, target, arms, false));
+        let mut answers = round.work(ev, target, arms, false);
         for _ in 0..sent {
-            // A helper that panicked sends nothing; the scope passes its panic on.
-            let Ok((fork, out)) = self.done.recv() else { break };
+            // A helper that panicked sends nothing, and the scope passes its panic on.
+            let (fork, out) = self.done.recv().expect("a search helper stopped");
             ev.absorb(fork);
-            record(out);
+            answers.extend(out);
         }
-        // Whatever a lost helper had taken is evaluated here.
-        found
-            .into_iter()
-            .enumerate()
-            .map(|(at, expansion)| expansion.unwrap_or_else(|| {
-                let (state, object) = &round.line[at];
-                expand(ev, state, target, *object, arms)
-            }))
-            .collect()
+        for (at, expansion) in answers {
+            found[at] = Some(expansion);
+        }
+        found.into_iter().map(|expansion| expansion.expect("every job of a round is taken")).collect()
     }
 }
 
@@ -309,22 +301,20 @@ fn search_layers<'a>(ev: &mut Evaluator<'a>, target: usize, arms: &[Arm], helper
             if made[candidate.set] {
                 continue;
             }
-            let Some(expansion) = found[c].expect("the rounds evaluate every candidate the walk reaches") else { continue };
+            let Some(expansion) = found[c].take().expect("the rounds evaluate every candidate the walk reaches") else { continue };
             if nodes.len() >= ev.params.max_nodes {
                 budget_spent = true;
                 break;
             }
             made[candidate.set] = true;
             let parent = candidate.parent;
-            let mut state = nodes[parent].state.clone();
-            state.whereabouts[candidate.object] = Whereabouts::Placed(expansion.spot);
             let mut removed = nodes[parent].removed.clone();
             removed.push(candidate.object);
             nodes.push(SearchNode {
                 parent: Some(parent),
                 removed,
                 removal: Some((candidate.object, expansion.choice, expansion.spot)),
-                state,
+                state: expansion.state,
                 target: expansion.target,
             });
             next.push(nodes.len() - 1);
