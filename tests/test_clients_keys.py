@@ -35,3 +35,13 @@ def test_reserved_characters_are_refused(bad: str) -> None:
         Keys(bad)
     with pytest.raises(ValueError):
         Keys("justin").object(bad)
+
+
+def test_verbatim_chunks_and_white_space_in_robot_names_are_refused() -> None:
+    """`@x` is a Zenoh verbatim chunk (wildcards do not match it), as in `proto/src/keys.rs`."""
+    for bad in ["@x", " ", "a b", "tab\there"]:
+        with pytest.raises(ValueError):
+            Keys(bad)
+    with pytest.raises(ValueError):
+        Keys("justin").object("@cup")
+    assert Keys("justin").object("cup@2") == "clearway/justin/perception/objects/cup@2"

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import time
 from collections.abc import Mapping, Sequence
 from typing import Any
 
@@ -13,6 +14,26 @@ from clearway.errors import DaemonError, NoReplyError
 from clearway.keys import Keys
 
 JSON = zenoh.Encoding.APPLICATION_JSON
+
+# A get that ends without a reply sooner than this fraction of its timeout found nothing to ask.
+_NO_QUERYABLE_FRACTION = 0.5
+# The entity id of a Zenoh node's routing core, never given to a queryable.
+_ROUTING_CORE_ENTITY = 0
+
+
+def _is_zenoh_timeout(reply: zenoh.Reply) -> bool:
+    """Whether `reply` is the error Zenoh itself delivers when a get's timeout expires.
+
+    Zenoh 1.x sends the text `Timeout` from one of two places, whichever is first: the
+    asking session (no replier, encoding zenoh/string) or the routing core of a node on the
+    way to the queryable (a replier with entity id 0, which Zenoh reserves for it). Replies
+    of a queryable, such as the daemon's JSON errors, always carry an entity id above 0.
+    """
+    err = reply.err
+    if err is None or err.payload.to_bytes() != b"Timeout":
+        return False
+    replier = getattr(reply, "replier_id", None)
+    return replier is None or int(replier.eid) == _ROUTING_CORE_ENTITY
 
 
 class Commander:
@@ -80,12 +101,17 @@ class Commander:
         encoding: zenoh.Encoding = JSON,
     ) -> dict[str, Any]:
         """One get on `key` (payload sent with `encoding`): the first reply's JSON body, or
-        the error it carries."""
+        the error it carries.
+
+        Raises `NoReplyError` when no daemon answers: at once when nothing serves `key`
+        (`no_queryable`), or when the timeout expires.
+        """
         wait = self.timeout if timeout is None else timeout
         kwargs: dict[str, Any] = {"timeout": wait}
         if payload is not None:
             kwargs["payload"] = payload
             kwargs["encoding"] = encoding
+        started = time.monotonic()
         for reply in self.session.get(key, **kwargs):
             if reply.ok is not None:
                 # orjson: a plan is some 50 kB of JSON, and the standard parser took about
@@ -95,8 +121,11 @@ class Commander:
                     return orjson.loads(reply.ok.payload.to_bytes())
                 except orjson.JSONDecodeError as err:
                     raise DaemonError("internal", f"reply on {key} is not JSON: {err}", key) from err
+            if _is_zenoh_timeout(reply):
+                raise NoReplyError(key, wait)
             raise DaemonError.from_body(reply.err.payload.to_bytes(), key)
-        raise NoReplyError(key, wait)
+        elapsed = time.monotonic() - started
+        raise NoReplyError(key, wait, no_queryable=elapsed < _NO_QUERYABLE_FRACTION * wait)
 
     def is_alive(self, timeout: float = 1.0) -> bool:
         """Whether the daemon's liveliness token is visible."""
@@ -105,8 +134,6 @@ class Commander:
 
     def wait_alive(self, timeout: float = 30.0) -> None:
         """Waits until the daemon's liveliness token appears, or raises `NoReplyError`."""
-        import time
-
         deadline = time.monotonic() + timeout
         while time.monotonic() < deadline:
             if self.is_alive(timeout=min(1.0, max(0.1, deadline - time.monotonic()))):

@@ -34,9 +34,17 @@ class DaemonError(ClearwayError):
 
 
 class NoReplyError(ClearwayError):
-    """No daemon answered the query before the timeout."""
+    """No daemon answered the query: none was reachable on the key, or it did not answer in time."""
 
-    def __init__(self, key: str, timeout: float) -> None:
+    def __init__(self, key: str, timeout: float, *, no_queryable: bool = False) -> None:
         self.key = key
         self.timeout = timeout
-        super().__init__(f"no reply on {key} within {timeout:.1f} s: is clearwayd running for this robot?")
+        # True: the get ended at once without a reply, so nothing serves `key` (no daemon for
+        # this robot, or none reachable). False: the timeout expired.
+        self.no_queryable = no_queryable
+        if no_queryable:
+            message = (f"no daemon (queryable) answered on {key}: "
+                       "is clearwayd running for this robot and reachable?")
+        else:
+            message = f"no reply on {key} within {timeout:.1f} s: is clearwayd running for this robot?"
+        super().__init__(message)

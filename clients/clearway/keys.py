@@ -9,10 +9,12 @@ _RESERVED = ("/", "*", "$", "?", "#")
 
 
 def _check_chunk(s: str, what: str) -> str:
-    if not s or any(c in s for c in _RESERVED):
+    """`s` if usable as one chunk of our keys: no separator or wildcard, and not a Zenoh
+    verbatim chunk (`@...`), which wildcard subscriptions do not match."""
+    if not s or any(c in s for c in _RESERVED) or s.startswith("@"):
         raise ValueError(
             f"{what} {s!r} is not usable in a key expression "
-            "(it must be non-empty and free of '/', '*', '$', '?', '#')"
+            "(it must be non-empty, free of '/', '*', '$', '?', '#', and not start with '@')"
         )
     return s
 
@@ -25,6 +27,8 @@ class Keys:
 
     def __post_init__(self) -> None:
         _check_chunk(self.robot, "robot name")
+        if any(c.isspace() or not c.isprintable() for c in self.robot):
+            raise ValueError(f"robot name {self.robot!r} is not usable in a key expression (it has white space)")
 
     def _key(self, rest: str) -> str:
         return f"{ROOT}/{self.robot}/{rest}"

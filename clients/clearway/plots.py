@@ -8,6 +8,7 @@ then after each removal), with the threshold line and the IK and collision flags
 from __future__ import annotations
 
 import math
+import os
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -27,6 +28,45 @@ from clearway.scene import approach_direction, footprint_radius  # noqa: E402
 DEFAULT_TABLE: dict[str, Any] = {"x": [0.30, 1.10], "y": [-0.80, 0.80], "thickness": 0.05}
 DEFAULT_ALPHA = math.radians(5.0)
 ARM_COLORS = {"right": "tab:blue", "left": "tab:orange"}
+# Formats matplotlib lists that are no pictures to look at (raw, rgba: bare pixel dumps) or
+# that need more than matplotlib (pgf: a LaTeX installation).
+_NOT_PICTURES = frozenset({"pgf", "raw", "rgba"})
+
+
+def picture_formats() -> list[str]:
+    """The file extensions a figure can be written as (png, pdf, svg, ...)."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+    return sorted(set(FigureCanvasAgg.get_supported_filetypes()) - _NOT_PICTURES)
+
+
+def check_output_path(path: str | Path) -> Path:
+    """`path` if a figure can be written there; else `ValueError` saying why.
+
+    Checked before any work is done, so that a plan is not made for a figure that cannot be
+    saved. The extension names the format: without one matplotlib would write `path.png`,
+    a file the caller did not name.
+    """
+    out = Path(path)
+    formats = picture_formats()
+    ext = out.suffix.lower().lstrip(".")
+    known = ", ".join(f".{f}" for f in formats)
+    if out.is_dir():
+        raise ValueError(f"{str(path)!r} is a directory, not a file name")
+    if not ext:
+        raise ValueError(f"{str(path)!r} has no extension to name the picture format ({known})")
+    if ext not in formats:
+        raise ValueError(f"{str(path)!r}: .{ext} is not a picture format matplotlib writes ({known})")
+    folder = out.parent
+    if not folder.exists():
+        raise ValueError(f"{str(path)!r}: the directory {str(folder)!r} does not exist")
+    if not folder.is_dir():
+        raise ValueError(f"{str(path)!r}: {str(folder)!r} is not a directory")
+    if not os.access(folder, os.W_OK | os.X_OK):
+        raise ValueError(f"{str(path)!r}: the directory {str(folder)!r} is not writable")
+    if out.exists() and not os.access(out, os.W_OK):
+        raise ValueError(f"{str(path)!r} exists and is not writable")
+    return out
 
 
 @dataclass(frozen=True)

@@ -15,7 +15,9 @@ use clearway_proto::SceneMsg;
 static ALLOCATOR: mimalloc::MiMalloc = mimalloc::MiMalloc;
 
 #[derive(Debug, Parser)]
-#[command(name = "clearwayd", version, about = "Task planner for manipulation in clutter, over Zenoh")]
+// The daemon's flags mean nothing to the offline tools: given with one, they are refused
+// rather than silently ignored.
+#[command(name = "clearwayd", version, about = "Task planner for manipulation in clutter, over Zenoh", args_conflicts_with_subcommands = true)]
 struct Cli {
     #[command(subcommand)]
     tool: Option<Tool>,
@@ -104,7 +106,8 @@ fn run_daemon(args: DaemonArgs) -> anyhow::Result<()> {
     })?;
     let filter = tracing_subscriber::EnvFilter::try_from_default_env()
         .or_else(|_| tracing_subscriber::EnvFilter::try_new(&config.logging.level))
-        .context("logging.level is not a valid tracing filter")?;
+        // The filter error repeats its own message as its source: one line says it all.
+        .map_err(|e| anyhow::anyhow!("logging.level {:?} is not a valid tracing filter: {e}", config.logging.level))?;
     tracing_subscriber::fmt()
         .with_env_filter(filter)
         .with_writer(std::io::stderr)
@@ -115,33 +118,47 @@ fn run_daemon(args: DaemonArgs) -> anyhow::Result<()> {
         (None, true) => Some(parse_scene(defaults::DEMO_SCENE).context("the embedded demo scene")?),
         (None, false) => None,
     };
-    let backend = service::default_backend(&config)?;
     let runtime = tokio::runtime::Builder::new_multi_thread().enable_all().build()?;
-    runtime.block_on(service::run(config, backend, scene, shutdown_signal()))?;
+    // Listening before the slow start (the robot model, the start-up scene query): a signal
+    // that arrives meanwhile is kept and shuts the daemon down as soon as it serves.
+    let signals = runtime.block_on(async { Signals::listen() })?;
+    let backend = service::default_backend(&config)?;
+    runtime.block_on(service::run(config, backend, scene, signals.first()))?;
     Ok(())
 }
 
-/// Completes on SIGINT or SIGTERM.
-async fn shutdown_signal() {
-    let interrupt = tokio::signal::ctrl_c();
-    #[cfg(unix)]
-    {
-        let mut terminate = match tokio::signal::unix::signal(tokio::signal::unix::SignalKind::terminate()) {
-            Ok(s) => s,
-            Err(e) => {
-                tracing::error!("cannot listen for SIGTERM: {e}");
-                let _ = interrupt.await;
-                return;
-            }
-        };
+/// SIGINT and SIGTERM, listened to from the start.
+struct Signals {
+    interrupt: tokio::signal::unix::Signal,
+    terminate: tokio::signal::unix::Signal,
+}
+
+impl Signals {
+    fn listen() -> anyhow::Result<Self> {
+        use tokio::signal::unix::{signal, SignalKind};
+        Ok(Self {
+            interrupt: signal(SignalKind::interrupt()).context("listening for SIGINT")?,
+            terminate: signal(SignalKind::terminate()).context("listening for SIGTERM")?,
+        })
+    }
+
+    async fn next(&mut self) -> &'static str {
         tokio::select! {
-            _ = interrupt => {}
-            _ = terminate.recv() => {}
+            _ = self.interrupt.recv() => "SIGINT",
+            _ = self.terminate.recv() => "SIGTERM",
         }
     }
-    #[cfg(not(unix))]
-    {
-        let _ = interrupt.await;
+
+    /// Completes on the first signal, which starts the graceful shutdown; a second one ends
+    /// the process at once (exit code 130), for when waiting for the queries in flight takes
+    /// longer than the operator wants.
+    async fn first(mut self) {
+        let name = self.next().await;
+        tracing::info!("{name} received (send another to exit without waiting)");
+        tokio::spawn(async move {
+            let name = self.next().await;
+            tracing::warn!("{name} received again: exiting without answering the queries in flight");
+            std::process::exit(130);
+        });
     }
-    tracing::info!("signal received");
 }

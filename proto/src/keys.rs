@@ -1,7 +1,8 @@
 //! The key-expression table, defined once: a format and a parse helper per key.
 //!
 //! Every key lives under `clearway/{robot}/`. `{robot}` is the robot's name from the config
-//! (default `justin`); it may not contain `/`, `*`, `$`, `?` or `#`.
+//! (default `justin`); it may not contain `/`, `*`, `$`, `?`, `#` or white space, nor start
+//! with `@` (Zenoh's verbatim chunks, which wildcards do not match).
 
 use thiserror::Error;
 
@@ -12,13 +13,13 @@ pub const ROOT: &str = "clearway";
 #[derive(Debug, Clone, PartialEq, Eq, Error)]
 pub enum KeyError {
     /// The robot name is empty or has a character Zenoh reserves.
-    #[error("robot name {name:?} is not usable in a key expression (it must be non-empty and free of '/', '*', '$', '?', '#')")]
+    #[error("robot name {name:?} is not usable in a key expression (it must be non-empty, free of '/', '*', '$', '?', '#' and white space, and not start with '@')")]
     BadRobotName {
         /// The name given.
         name: String,
     },
     /// An object or plan id is empty or has a reserved character.
-    #[error("id {id:?} is not usable in a key expression (it must be non-empty and free of '/', '*', '$', '?', '#')")]
+    #[error("id {id:?} is not usable in a key expression (it must be non-empty, free of '/', '*', '$', '?', '#', and not start with '@')")]
     BadId {
         /// The id given.
         id: String,
@@ -33,8 +34,10 @@ pub enum KeyError {
     },
 }
 
+/// A chunk usable in our keys: no separator or wildcard, and not a verbatim chunk (`@...`),
+/// which `*` does not match, so the daemon's wildcard subscriptions would never see it.
 fn check_chunk(s: &str) -> bool {
-    !s.is_empty() && !s.contains(['/', '*', '$', '?', '#'])
+    !s.is_empty() && !s.contains(['/', '*', '$', '?', '#']) && !s.starts_with('@')
 }
 
 /// The keys of one robot, built from its validated name.
@@ -71,7 +74,7 @@ pub enum ParsedKey {
 impl Keys {
     /// The keys of robot `robot`; refuses names Zenoh would misread.
     pub fn new(robot: &str) -> Result<Self, KeyError> {
-        if !check_chunk(robot) {
+        if !check_chunk(robot) || robot.chars().any(|c| c.is_whitespace() || c.is_control()) {
             return Err(KeyError::BadRobotName { name: robot.to_owned() });
         }
         Ok(Self { robot: robot.to_owned() })
@@ -198,7 +201,11 @@ mod tests {
         assert!(k.parse("clearway/justin/nonsense").is_err());
         assert!(Keys::new("a/b").is_err());
         assert!(Keys::new("").is_err());
+        assert!(Keys::new(" ").is_err());
+        assert!(Keys::new("a b").is_err());
+        assert!(Keys::new("@x").is_err());
         assert!(k.object("x*").is_err());
+        assert!(k.object("@x").is_err());
     }
 
     #[test]

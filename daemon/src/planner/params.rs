@@ -31,7 +31,28 @@ pub enum ParamsError {
         /// The smallest allowed value.
         min: usize,
     },
+    /// A value so fine or so large that planning would need more memory or time than any
+    /// machine has (a lattice, a sector or a sample count grows with it).
+    #[error("planner.{field} = {value} is out of range: {bound}")]
+    OutOfRange {
+        /// The parameter.
+        field: &'static str,
+        /// Its value.
+        value: f64,
+        /// The bound it breaks, in words.
+        bound: &'static str,
+    },
 }
+
+/// Most sectors per arm (a sector of 0.25 degrees): every sector costs IK and collision
+/// checks per object, so finer sectors than this only multiply the work.
+pub const MAX_SECTORS: usize = 360;
+/// Most configurations on one approach segment.
+pub const MAX_APPROACH_SAMPLES: usize = 1000;
+/// The finest step of the brute-force reachability analysis, radians (0.25 degrees).
+pub const MIN_REACHABILITY_STEP: f64 = 0.25 * PI / 180.0;
+/// The finest placement lattice, metres: a 10 m table then has 4 million spots.
+pub const MIN_PLACEMENT_GRID: f64 = 0.005;
 
 /// The planner's parameters; `Default` carries method.md's values.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -139,11 +160,26 @@ impl PlannerParams {
             }
         }
         let n = (0.5 * PI / self.sector_width).round();
+        if n > MAX_SECTORS as f64 {
+            let bound = "at least 0.25 degrees (at most 360 sectors per arm)";
+            return Err(ParamsError::OutOfRange { field: "sector_width", value: self.sector_width, bound });
+        }
         if n < 1.0 || (n * self.sector_width - 0.5 * PI).abs() > 1e-9 {
             return Err(ParamsError::SectorWidth { value: self.sector_width });
         }
         if self.approach_samples < 2 {
             return Err(ParamsError::TooSmall { field: "approach_samples", min: 2 });
+        }
+        if self.approach_samples > MAX_APPROACH_SAMPLES {
+            let bound = "at most 1000";
+            return Err(ParamsError::OutOfRange { field: "approach_samples", value: self.approach_samples as f64, bound });
+        }
+        if !(MIN_REACHABILITY_STEP..=PI).contains(&self.reachability_step) {
+            let bound = "between 0.25 degrees and pi radians";
+            return Err(ParamsError::OutOfRange { field: "reachability_step", value: self.reachability_step, bound });
+        }
+        if self.placement_grid < MIN_PLACEMENT_GRID {
+            return Err(ParamsError::OutOfRange { field: "placement_grid", value: self.placement_grid, bound: "at least 0.005 m" });
         }
         if self.max_nodes < 1 {
             return Err(ParamsError::TooSmall { field: "max_nodes", min: 1 });
@@ -189,5 +225,28 @@ mod tests {
         assert!(serde_json::from_str::<PlannerParams>(r#"{"treshold": 0.05}"#).is_err());
         let bad = PlannerParams { sector_width: 7.0_f64.to_radians(), ..PlannerParams::default() };
         assert!(matches!(bad.validate(), Err(ParamsError::SectorWidth { .. })));
+    }
+
+    /// Values that pass the simple checks but would make planning allocate without bound
+    /// (a lattice or histogram per value) are refused with the field's name.
+    #[test]
+    fn values_that_would_exhaust_memory_are_refused() {
+        let base = PlannerParams::default();
+        let cases = [
+            ("sector_width", PlannerParams { sector_width: 1e-9, ..base.clone() }),
+            ("sector_width", PlannerParams { sector_width: 0.5 * PI / 361.0, ..base.clone() }),
+            ("approach_samples", PlannerParams { approach_samples: 100_000_000_000, ..base.clone() }),
+            ("reachability_step", PlannerParams { reachability_step: 1e-9, ..base.clone() }),
+            ("reachability_step", PlannerParams { reachability_step: 4.0, ..base.clone() }),
+            ("placement_grid", PlannerParams { placement_grid: 1e-6, ..base.clone() }),
+        ];
+        for (field, params) in cases {
+            match params.validate() {
+                Err(ParamsError::OutOfRange { field: f, .. }) => assert_eq!(f, field),
+                other => panic!("{field}: {other:?}"),
+            }
+        }
+        PlannerParams { sector_width: 0.5 * PI / 360.0, approach_samples: 1000, ..base.clone() }.validate().unwrap();
+        PlannerParams { placement_grid: 0.005, reachability_step: MIN_REACHABILITY_STEP, ..base }.validate().unwrap();
     }
 }

@@ -40,9 +40,15 @@ pub fn plan(world: &World, robot: &dyn RobotOracle, params: &PlannerParams, requ
     plan_with_threads(world, robot, params, request, 1)
 }
 
-/// [`plan`] with the removal tree's layers searched on up to `threads` threads: the plan is
-/// the same for every thread count, only its latency changes.
+/// The most threads one plan's search uses; more only add forks, and a layer seldom has
+/// enough independent candidates for them.
+pub const MAX_SEARCH_THREADS: usize = 64;
+
+/// [`plan`] with the removal tree's layers searched on up to `threads` threads (at most
+/// [`MAX_SEARCH_THREADS`]): the plan is the same for every thread count, only its latency
+/// changes.
 pub fn plan_with_threads(world: &World, robot: &dyn RobotOracle, params: &PlannerParams, request: &PlanRequest, threads: usize) -> Result<Plan, PlanError> {
+    let threads = threads.clamp(1, MAX_SEARCH_THREADS);
     let target = check_inputs(world, robot, params, &request.target, &request.arms, request.checks)?;
     let arms = normalised_arms(&request.arms);
     let mut ev = Evaluator::new(world, params, robot, request.checks);

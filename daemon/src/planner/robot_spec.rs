@@ -31,6 +31,38 @@ pub struct ArmSpec {
     pub preferred: BTreeMap<String, f64>,
 }
 
+/// An arm as the config gives it: every field optional, each one given replacing Justin's
+/// value of that side as a whole (a `rest` given is the whole rest posture).
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ArmSpecPatch {
+    base_link: Option<String>,
+    tip_link: Option<String>,
+    hand_links: Option<Vec<String>>,
+    rest: Option<BTreeMap<String, f64>>,
+    preferred: Option<BTreeMap<String, f64>>,
+}
+
+impl ArmSpecPatch {
+    fn over(self, base: ArmSpec) -> ArmSpec {
+        ArmSpec {
+            base_link: self.base_link.unwrap_or(base.base_link),
+            tip_link: self.tip_link.unwrap_or(base.tip_link),
+            hand_links: self.hand_links.unwrap_or(base.hand_links),
+            rest: self.rest.unwrap_or(base.rest),
+            preferred: self.preferred.unwrap_or(base.preferred),
+        }
+    }
+}
+
+fn right_over_justin<'de, D: serde::Deserializer<'de>>(d: D) -> Result<ArmSpec, D::Error> {
+    Ok(ArmSpecPatch::deserialize(d)?.over(ArmSpec::justin_right()))
+}
+
+fn left_over_justin<'de, D: serde::Deserializer<'de>>(d: D) -> Result<ArmSpec, D::Error> {
+    Ok(ArmSpecPatch::deserialize(d)?.over(ArmSpec::justin_left()))
+}
+
 /// The torso joints and their locked posture.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -47,11 +79,11 @@ pub struct TorsoSpec {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct RobotSpec {
-    /// The right arm (default: Justin's right arm).
-    #[serde(default = "ArmSpec::justin_right")]
+    /// The right arm (default: Justin's right arm; each field given replaces Justin's).
+    #[serde(default = "ArmSpec::justin_right", deserialize_with = "right_over_justin")]
     pub right: ArmSpec,
-    /// The left arm (default: Justin's left arm).
-    #[serde(default = "ArmSpec::justin_left")]
+    /// The left arm (default: Justin's left arm; each field given replaces Justin's).
+    #[serde(default = "ArmSpec::justin_left", deserialize_with = "left_over_justin")]
     pub left: ArmSpec,
     /// The torso (default: Justin's, locked at 0).
     pub torso: TorsoSpec,

@@ -138,9 +138,14 @@ pub struct ZenohSection {
     pub connect: Vec<String>,
     /// Multicast scouting (default false).
     pub multicast: bool,
-    /// A Zenoh config file used untouched instead of the four keys above (default none).
+    /// A Zenoh config file used untouched instead of the four keys above (default none);
+    /// those keys and the flags `--mode`, `--listen`, `--connect` are refused beside it.
     pub config_file: Option<PathBuf>,
 }
+
+/// The most plans at once, and threads of one plan's search: each is an OS thread, so a
+/// value in the thousands would spawn thousands per command.
+pub const MAX_PLANNING_CONCURRENCY: usize = 256;
 
 /// `limits`: what the daemon accepts and how much it does at once.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -150,11 +155,16 @@ pub struct LimitsSection {
     pub max_payload_bytes: usize,
     /// Most objects a world may hold (default 1000).
     pub max_objects: usize,
-    /// Planning threads at the same time (default 2): up to this many plans at once, and a
-    /// plan that starts while some are free searches on those too.
+    /// Planning threads at the same time (default 2, at most 256): up to this many plans at
+    /// once, and a plan that starts while some are free searches on those too (on at most
+    /// [`MAX_SEARCH_THREADS`](crate::planner::planning::MAX_SEARCH_THREADS) threads).
     pub planning_concurrency: usize,
     /// How long the start-up scene query waits for perception, milliseconds (default 1000).
     pub scene_query_timeout_ms: u64,
+    /// For this long after start, milliseconds, a world that nothing has filled yet asks
+    /// perception again every half second (default 10000; 0: ask once). Perception nodes
+    /// that connect to the daemon reach a restarted one only when they reconnect.
+    pub scene_refill_ms: u64,
 }
 
 impl Default for LimitsSection {
@@ -164,6 +174,7 @@ impl Default for LimitsSection {
             max_objects: 1000,
             planning_concurrency: 2,
             scene_query_timeout_ms: 1000,
+            scene_refill_ms: 10_000,
         }
     }
 }
@@ -239,15 +250,42 @@ impl Config {
         Ok(config)
     }
 
-    /// Reads and parses a JSON5 file.
+    /// Reads and parses a JSON5 file. Relative paths in it (`robot.urdf`,
+    /// `zenoh.config_file`) are taken from the file's own folder, as a config that travels
+    /// with its URDF expects, not from wherever the daemon was started.
     pub fn from_file(path: &Path) -> Result<Self, ConfigError> {
         let text = std::fs::read_to_string(path)
             .map_err(|source| ConfigError::Read { path: path.to_owned(), source })?;
-        Self::from_json5(&text, &path.display().to_string())
+        let mut config = Self::from_json5(&text, &path.display().to_string())?;
+        let folder = path.parent().unwrap_or(Path::new(""));
+        for file in [&mut config.robot.urdf, &mut config.zenoh.config_file].into_iter().flatten() {
+            if file.is_relative() {
+                *file = folder.join(&*file);
+            }
+        }
+        Ok(config)
     }
 
-    /// Applies command-line flags on top of the file.
+    /// Applies command-line flags on top of the file. `--mode`, `--listen` and `--connect`
+    /// cannot be combined with a Zenoh config file, which is used untouched.
     pub fn apply(&mut self, overrides: &Overrides) -> Result<(), ConfigError> {
+        let flags: Vec<&str> = [
+            (overrides.mode.is_some(), "--mode"),
+            (!overrides.listen.is_empty(), "--listen"),
+            (!overrides.connect.is_empty(), "--connect"),
+        ]
+        .into_iter()
+        .filter_map(|(given, flag)| given.then_some(flag))
+        .collect();
+        if let (Some(file), Some(flag)) = (overrides.zenoh_config.as_ref().or(self.zenoh.config_file.as_ref()), flags.first()) {
+            return Err(ConfigError::Value {
+                key: "zenoh.config_file".into(),
+                message: format!(
+                    "{flag} cannot be combined with the Zenoh config file {}, which is used untouched: set it in that file",
+                    file.display()
+                ),
+            });
+        }
         if let Some(robot) = &overrides.robot {
             self.robot.name = robot.clone();
         }
@@ -279,8 +317,22 @@ impl Config {
         if self.limits.max_objects == 0 {
             return Err(value("limits.max_objects", "must be at least 1".into()));
         }
-        if self.limits.planning_concurrency == 0 {
-            return Err(value("limits.planning_concurrency", "must be at least 1".into()));
+        if !(1..=MAX_PLANNING_CONCURRENCY).contains(&self.limits.planning_concurrency) {
+            let message = format!("must be between 1 and {MAX_PLANNING_CONCURRENCY}, got {}", self.limits.planning_concurrency);
+            return Err(value("limits.planning_concurrency", message));
+        }
+        if let Some(file) = &self.zenoh.config_file {
+            let defaults = ZenohSection::default();
+            let set_too = [
+                (self.zenoh.mode != defaults.mode, "zenoh.mode"),
+                (!self.zenoh.listen.is_empty(), "zenoh.listen"),
+                (!self.zenoh.connect.is_empty(), "zenoh.connect"),
+                (self.zenoh.multicast != defaults.multicast, "zenoh.multicast"),
+            ];
+            if let Some((_, key)) = set_too.iter().find(|(set, _)| *set) {
+                let message = format!("{key} cannot be combined with the Zenoh config file {}, which is used untouched: set it in that file", file.display());
+                return Err(value(key, message));
+            }
         }
         let radius = self.replan.invalidation_radius;
         if !radius.is_finite() || radius < 0.0 {
@@ -288,6 +340,7 @@ impl Config {
         }
         self.planner.validate().map_err(|e| value("planner", e.to_string()))?;
         self.collision.validate().map_err(|e| value("collision", e.to_string()))?;
+        self.ik.validate().map_err(|e| value("ik", e.to_string()))?;
         Ok(())
     }
 }
@@ -365,7 +418,7 @@ mod tests {
                 mode: Some(ZenohMode::Router),
                 listen: vec!["tcp/127.0.0.1:3".into()],
                 connect: vec![],
-                zenoh_config: Some("z.json5".into()),
+                zenoh_config: None,
                 demo: true,
             })
             .unwrap();
@@ -373,8 +426,68 @@ mod tests {
         assert_eq!(config.zenoh.mode, ZenohMode::Router);
         assert_eq!(config.zenoh.listen, vec!["tcp/127.0.0.1:3".to_owned()]);
         assert_eq!(config.zenoh.connect, vec!["tcp/127.0.0.1:2".to_owned()], "empty flag keeps the file's list");
-        assert_eq!(config.zenoh.config_file, Some(PathBuf::from("z.json5")));
         assert!(config.demo.enabled);
         assert!(config.apply(&Overrides { robot: Some("x*".into()), ..Overrides::default() }).is_err());
+    }
+
+    /// A Zenoh config file is used untouched, so a mode or endpoints given beside it would be
+    /// silently ignored: that is refused, naming where each came from.
+    #[test]
+    fn a_zenoh_config_file_excludes_the_session_keys() {
+        let mut config = Config::default();
+        config.apply(&Overrides { zenoh_config: Some("z.json5".into()), ..Overrides::default() }).unwrap();
+        assert_eq!(config.zenoh.config_file, Some(PathBuf::from("z.json5")));
+        for overrides in [
+            Overrides { listen: vec!["tcp/127.0.0.1:3".into()], ..Overrides::default() },
+            Overrides { connect: vec!["tcp/127.0.0.1:3".into()], ..Overrides::default() },
+            Overrides { mode: Some(ZenohMode::Client), ..Overrides::default() },
+        ] {
+            let mut config = Config::default();
+            let err = config.apply(&Overrides { zenoh_config: Some("z.json5".into()), ..overrides }).unwrap_err();
+            assert!(err.to_string().contains("used untouched"), "{err}");
+        }
+        let err = Config::from_json5("{zenoh: {config_file: 'z.json5', listen: ['tcp/127.0.0.1:1']}}", "t").unwrap_err();
+        assert!(err.to_string().contains("zenoh.listen"), "{err}");
+        let err = Config::from_json5("{zenoh: {config_file: 'z.json5', multicast: true}}", "t").unwrap_err();
+        assert!(err.to_string().contains("zenoh.multicast"), "{err}");
+    }
+
+    #[test]
+    fn relative_paths_are_taken_from_the_config_files_folder() {
+        let dir = std::env::temp_dir().join(format!("clearway-config-paths-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let file = dir.join("clearway.json5");
+        std::fs::write(&file, "{robot: {urdf: 'robots/r.urdf'}, zenoh: {config_file: '/etc/z.json5'}}").unwrap();
+        let config = Config::from_file(&file).unwrap();
+        std::fs::remove_dir_all(&dir).unwrap();
+        assert_eq!(config.robot.urdf, Some(dir.join("robots/r.urdf")));
+        assert_eq!(config.zenoh.config_file, Some(PathBuf::from("/etc/z.json5")), "absolute paths stay");
+    }
+
+    /// "Every key is optional" holds inside an arm too: the fields given replace Justin's,
+    /// the others keep them.
+    #[test]
+    fn an_arm_given_in_part_keeps_justins_other_fields() {
+        let config = Config::from_json5("{robot: {spec: {right: {tip_link: 'right_hand'}, left: {preferred: {}}}}}", "t").unwrap();
+        let justin = RobotSpec::default();
+        assert_eq!(config.robot.spec.right.tip_link, "right_hand");
+        assert_eq!(config.robot.spec.right.base_link, justin.right.base_link);
+        assert_eq!(config.robot.spec.right.rest, justin.right.rest);
+        assert_eq!(config.robot.spec.right.preferred, justin.right.preferred);
+        assert!(config.robot.spec.left.preferred.is_empty());
+        assert_eq!(config.robot.spec.left.hand_links, justin.left.hand_links);
+        let err = Config::from_json5("{robot: {spec: {right: {tip_lnk: 'x'}}}}", "t").unwrap_err();
+        assert!(err.to_string().contains("tip_lnk"), "{err}");
+    }
+
+    #[test]
+    fn limits_that_would_spawn_thousands_of_threads_and_bad_ik_values_are_refused() {
+        let err = Config::from_json5("{limits: {planning_concurrency: 100000}}", "t").unwrap_err();
+        assert!(err.to_string().contains("limits.planning_concurrency"), "{err}");
+        Config::from_json5("{limits: {planning_concurrency: 256}}", "t").unwrap();
+        let err = Config::from_json5("{ik: {position_tolerance: -1}}", "t").unwrap_err();
+        assert!(err.to_string().contains("ik.position_tolerance"), "{err}");
+        let err = Config::from_json5("{planner: {sector_width: 1e-9}}", "t").unwrap_err();
+        assert!(err.to_string().contains("planner.sector_width"), "{err}");
     }
 }

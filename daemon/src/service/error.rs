@@ -31,6 +31,14 @@ pub enum ServiceError {
         /// What was wrong.
         message: String,
     },
+    /// Another daemon already serves this robot on the network.
+    #[error("another clearwayd already serves robot {robot:?} on this Zenoh network (its liveliness token {token} is visible): stop it, or start this one with another --robot")]
+    AlreadyServed {
+        /// The robot's name.
+        robot: String,
+        /// The liveliness key seen.
+        token: String,
+    },
     /// The start-up scene (file or demo) was refused by the world model.
     #[error("the start-up scene was refused: {0}")]
     StartupScene(String),

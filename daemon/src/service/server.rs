@@ -39,9 +39,13 @@ use super::plan_book::{status, PlanBook};
 use super::resolve::describe_objects;
 use super::world_model::WorldModel;
 use super::zenoh_config::zenoh_config;
+use crate::planner::planning::MAX_SEARCH_THREADS;
 
 /// How long the demo waits for its own command's reply.
 const DEMO_TIMEOUT: Duration = Duration::from_secs(300);
+/// How often an empty world asks perception for its scene after start (see
+/// `Shared::keep_asking_for_the_scene`).
+const REFILL_PERIOD: Duration = Duration::from_millis(500);
 
 type Task = Pin<Box<dyn Future<Output = ()> + Send + 'static>>;
 
@@ -148,8 +152,8 @@ impl Shared {
     }
 
     /// [`Self::blocking`] for work that can use several threads: after its permit it takes
-    /// every other one that is free without waiting (when `more_threads`), and `work` gets
-    /// the number of permits held.
+    /// every other one that is free without waiting (when `more_threads`, up to
+    /// [`MAX_SEARCH_THREADS`]), and `work` gets the number of permits held.
     async fn blocking_threaded<R: Send + 'static>(
         &self,
         more_threads: bool,
@@ -158,7 +162,8 @@ impl Shared {
         let unavailable = || ErrorMsg { code: ErrorCode::Unavailable, message: "the daemon is shutting down".into() };
         let mut permit = self.planning.acquire().await.map_err(|_| unavailable())?;
         if more_threads {
-            while let Ok(more) = self.planning.try_acquire() {
+            while permit.num_permits() < MAX_SEARCH_THREADS {
+                let Ok(more) = self.planning.try_acquire() else { break };
                 permit.merge(more);
             }
         }
@@ -455,21 +460,77 @@ impl Shared {
     }
 
     /// Asks perception for the latest scene (a perception node answering gets refills a
-    /// restarted daemon).
-    async fn query_startup_scene(self: &Arc<Self>) {
-        let timeout = Duration::from_millis(self.config.limits.scene_query_timeout_ms);
+    /// restarted daemon), waiting up to `timeout`; whether the world was filled. A scene is
+    /// taken only while the world has had no change at all, so an answer that arrives after
+    /// perception's own put (or after `--scene`) never undoes it.
+    async fn ask_perception_for_its_scene(self: &Arc<Self>, timeout: Duration) -> bool {
         let replies = match self.session.get(self.keys.scene()).timeout(timeout).await {
             Ok(r) => r,
-            Err(e) => return warn!("start-up scene query failed: {e}"),
+            Err(e) => {
+                warn!("start-up scene query failed: {e}");
+                return false;
+            }
         };
         while let Ok(reply) = replies.recv_async().await {
             let Ok(sample) = reply.result() else { continue };
-            match self.ingest(&ParsedKey::Scene, sample) {
-                Ok(_) => return info!("world filled from perception's latest scene"),
+            match self.refill(sample) {
+                Ok(Some(revision)) => {
+                    info!(revision, "world filled from perception's latest scene");
+                    return true;
+                }
+                Ok(None) => return false,
                 Err(e) => warn!("perception's latest scene was refused: {}", e.message),
             }
         }
         debug!("no perception node answered the start-up scene query");
+        false
+    }
+
+    /// The world replaced by the scene in `sample` if it is still untouched (revision 0):
+    /// the new revision, or `None` when something changed the world first.
+    fn refill(&self, sample: &Sample) -> Result<Option<u64>, ErrorMsg> {
+        let scene: SceneMsg = decode_json(&sample.payload().to_bytes(), self.config.limits.max_payload_bytes, "scene")?;
+        self.backend.validate_scene(&scene)?;
+        let mut st = self.lock();
+        if st.world.revision() != 0 {
+            return Ok(None);
+        }
+        st.world.replace(scene).map(Some)
+    }
+
+    /// Asks perception again every [`REFILL_PERIOD`] while the world is untouched, until
+    /// `limits.scene_refill_ms` after start. Peers that connect to the daemon, rather than
+    /// the daemon to them, reach a restarted daemon only when their reconnection comes
+    /// round, seconds after the start-up query found nobody.
+    async fn keep_asking_for_the_scene(self: Arc<Self>, started: tokio::time::Instant) {
+        let until = started + Duration::from_millis(self.config.limits.scene_refill_ms);
+        loop {
+            tokio::time::sleep(REFILL_PERIOD).await;
+            if tokio::time::Instant::now() >= until || self.lock().world.revision() != 0 {
+                return;
+            }
+            if self.ask_perception_for_its_scene(REFILL_PERIOD).await {
+                return;
+            }
+        }
+    }
+
+    /// Fails when another daemon's liveliness token for this robot is visible: two planners
+    /// for one robot would both plan every command and publish two plans for the executor.
+    async fn refuse_a_second_daemon(&self) -> Result<(), ServiceError> {
+        let replies = self
+            .session
+            .liveliness()
+            .get(self.keys.alive())
+            .timeout(Duration::from_millis(self.config.limits.scene_query_timeout_ms))
+            .await
+            .map_err(|e| ServiceError::zenoh("look for another daemon's liveliness token", e))?;
+        while let Ok(reply) = replies.recv_async().await {
+            if reply.result().is_ok() {
+                return Err(ServiceError::AlreadyServed { robot: self.keys.robot().to_owned(), token: self.keys.alive() });
+            }
+        }
+        Ok(())
     }
 
     async fn run_demo(self: Arc<Self>) {
@@ -520,6 +581,9 @@ pub async fn run(
         config,
         tasks: Mutex::new(JoinSet::new()),
     });
+    let started = tokio::time::Instant::now();
+    // Before any declaration: a second daemon must not answer a single query.
+    shared.refuse_a_second_daemon().await?;
     let z = |what: &'static str| move |e: zenoh::Error| ServiceError::zenoh(what, e);
     // Perception and executor feedback share one queue, so they are handled in the order they
     // arrived: an executor reports a step, republishes the scene it changed, reports the next;
@@ -547,7 +611,8 @@ pub async fn run(
     let world_q = session.declare_queryable(keys.world()).await.map_err(z("declare the world queryable"))?;
     let explain_q = session.declare_queryable(keys.explain()).await.map_err(z("declare the explain queryable"))?;
 
-    shared.query_startup_scene().await;
+    let scene_timeout = Duration::from_millis(shared.config.limits.scene_query_timeout_ms);
+    shared.ask_perception_for_its_scene(scene_timeout).await;
     if let Some(scene) = initial_scene {
         shared.backend.validate_scene(&scene).map_err(|e| ServiceError::StartupScene(e.message.clone()))?;
         let revision = shared.lock().world.replace(scene).map_err(|e| ServiceError::StartupScene(e.message))?;
@@ -555,6 +620,8 @@ pub async fn run(
     }
     let token = session.liveliness().declare_token(keys.alive()).await.map_err(z("declare the liveliness token"))?;
     info!(robot = %keys.robot(), zid = %session.zid(), "clearwayd ready");
+    // Not a tracked task: shutdown stops it rather than waiting for it.
+    let refill = (shared.lock().world.revision() == 0).then(|| tokio::spawn(Arc::clone(&shared).keep_asking_for_the_scene(started)));
     if shared.config.demo.enabled {
         let me = Arc::clone(&shared);
         shared.spawn(Box::pin(me.run_demo()));
@@ -619,6 +686,9 @@ pub async fn run(
     };
 
     info!("shutting down: answering the queries in flight");
+    if let Some(refill) = refill {
+        refill.abort();
+    }
     drop((command_q, explain_q, world_q, command_sub, scene_sub, objects_sub, feedback_sub));
     shared.drain().await;
     shared.planning.close();

@@ -64,9 +64,11 @@ fn printable_name(what: &str, name: &str) -> Result<(), ErrorMsg> {
 /// Checks one object on its own.
 pub fn validate_object(object: &ObjectMsg) -> Result<(), ErrorMsg> {
     printable_name("object id", &object.id)?;
-    if object.id.is_empty() || object.id.contains(['/', '*', '$', '?', '#']) || object.id.trim() != object.id {
+    if object.id.is_empty() || object.id.contains(['/', '*', '$', '?', '#']) || object.id.trim() != object.id || object.id.starts_with('@') {
+        // '@' starts a verbatim chunk in Zenoh: `perception/objects/*` does not match
+        // `perception/objects/@x`, so the object's own updates would never arrive.
         return Err(invalid(format!(
-            "object id {:?} must be non-empty, without surrounding spaces and free of '/', '*', '$', '?', '#'",
+            "object id {:?} must be non-empty, without surrounding spaces, free of '/', '*', '$', '?', '#' and not start with '@'",
             object.id
         )));
     }
@@ -165,6 +167,8 @@ mod tests {
         assert_eq!(validate_object(&o).unwrap_err().code, ErrorCode::InvalidValue);
         assert!(validate_object(&cyl("a/b")).is_err());
         assert!(validate_object(&cyl("")).is_err());
+        assert!(validate_object(&cyl("@cup")).unwrap_err().message.contains("not start with '@'"));
+        assert!(validate_object(&cyl("cup@2")).is_ok());
         let mut o = cyl("a");
         o.label = " ".into();
         assert!(validate_object(&o).is_err());

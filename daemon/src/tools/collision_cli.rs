@@ -23,7 +23,7 @@
 //!   exact distance (0 when overlapping) of every checked pair not allowed.
 
 use std::collections::BTreeMap;
-use std::io::{BufRead, Write};
+use std::io::Write;
 use std::path::PathBuf;
 
 use clearway_proto::scene::{ObjectMsg, ShapeMsg, TableMsg};
@@ -81,9 +81,9 @@ pub enum CollisionCliError {
 
 /// One request line.
 #[derive(Debug, Deserialize)]
-#[serde(tag = "op", rename_all = "snake_case")]
+#[serde(tag = "op", rename_all = "snake_case", deny_unknown_fields)]
 enum Request {
-    Info,
+    Info {},
     Check(Query),
     Distances(Query),
 }
@@ -181,7 +181,7 @@ impl Session {
             Err(e) => return json!({"error": format!("malformed request: {e}")}),
         };
         let result = match request {
-            Request::Info => Ok(self.info()),
+            Request::Info {} => Ok(self.info()),
             Request::Check(query) => self.prepare(&query).map(|(q, env, margin, allowed)| {
                 let poses = self.robot.link_poses(&q);
                 let free = self.collision.is_free(&poses, &env, margin, &allowed);
@@ -219,12 +219,12 @@ pub fn run(args: &CollisionArgs) -> Result<(), CollisionCliError> {
         return Ok(());
     }
     let session = Session { robot, collision };
-    for line in std::io::stdin().lock().lines() {
-        let line = line?;
-        if line.trim().is_empty() {
-            continue;
-        }
-        writeln!(out, "{}", session.answer(&line))?;
+    for line in super::request_lines(std::io::stdin().lock()) {
+        let answer = match line? {
+            Ok(line) => session.answer(&line),
+            Err(message) => json!({"error": message}),
+        };
+        writeln!(out, "{answer}")?;
         out.flush()?;
     }
     Ok(())

@@ -24,7 +24,7 @@
 //! - Anything malformed -> `{"ok":false,"error":"..."}`, and the tool reads on.
 
 use std::collections::BTreeMap;
-use std::io::{BufRead, Write};
+use std::io::Write;
 use std::path::PathBuf;
 use std::time::Instant;
 
@@ -231,8 +231,8 @@ impl Session {
         let [qx, qy, qz, qw] = target.quaternion;
         let quaternion = Quaternion::new(qw, qx, qy, qz);
         let norm = quaternion.norm();
-        if !norm.is_finite() || norm < 1e-9 || target.position.iter().any(|v| !v.is_finite()) {
-            return Err("target needs a finite position and a non-zero quaternion".into());
+        if !norm.is_finite() || norm < 1e-9 || target.position.iter().any(|v| !v.is_finite() || v.abs() > MAX_TARGET_DISTANCE) {
+            return Err("target needs a finite position within 1000 m of the base and a non-zero quaternion".into());
         }
         let [x, y, z] = target.position;
         let target = Isometry3::from_parts(Translation3::new(x, y, z), UnitQuaternion::from_quaternion(quaternion));
@@ -254,6 +254,10 @@ impl Session {
     }
 }
 
+/// The farthest an IK target may be from the base on any axis, metres: far beyond any arm,
+/// and near enough that residuals stay finite numbers (at 1e300 m their squares overflow).
+const MAX_TARGET_DISTANCE: f64 = 1000.0;
+
 fn pose_json(p: &Isometry3<f64>) -> Value {
     let t = p.translation.vector;
     let q = p.rotation.quaternion();
@@ -266,12 +270,11 @@ pub fn run(args: &KinematicsArgs) -> Result<(), KinematicsCliError> {
     let stdin = std::io::stdin();
     let stdout = std::io::stdout();
     let mut out = std::io::BufWriter::new(stdout.lock());
-    for line in stdin.lock().lines() {
-        let line = line?;
-        if line.trim().is_empty() {
-            continue;
-        }
-        let answer = session.answer(&line);
+    for line in super::request_lines(stdin.lock()) {
+        let answer = match line? {
+            Ok(line) => session.answer(&line),
+            Err(message) => json!({"ok": false, "error": message}),
+        };
         serde_json::to_writer(&mut out, &answer).map_err(std::io::Error::from)?;
         out.write_all(b"\n")?;
         out.flush()?;

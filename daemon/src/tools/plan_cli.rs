@@ -21,7 +21,7 @@ use crate::planner::collision::CollisionParams;
 use crate::planner::kinematics::IkParams;
 use crate::planner::params::PlannerParams;
 use crate::planner::plan::{Checks, PlanError, PlanRequest};
-use crate::planner::planning::{explain, plan_with_threads};
+use crate::planner::planning::{explain, plan_with_threads, MAX_SEARCH_THREADS};
 use crate::planner::reach_sphere_robot::ReachSphereRobot;
 use crate::planner::robot_oracle::RobotOracle;
 use crate::planner::robot_spec::RobotSpec;
@@ -80,7 +80,7 @@ pub struct PlanArgs {
     #[arg(long, value_enum, default_value_t = RobotArg::Justin)]
     pub robot: RobotArg,
     /// Threads that search the removal tree's layers (the plan is the same for any count).
-    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u64).range(1..=64))]
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u64).range(1..=MAX_SEARCH_THREADS as u64))]
     pub threads: u64,
 }
 
@@ -144,7 +144,12 @@ pub fn run(args: &PlanArgs) -> Result<(), PlanCliError> {
     };
     let params = match &args.params {
         None => PlannerParams::default(),
-        Some(path) => json5::from_str(&read(path)?).map_err(|e| PlanCliError::Parse { path: path.clone(), message: e.to_string() })?,
+        Some(path) => {
+            let params: PlannerParams =
+                json5::from_str(&read(path)?).map_err(|e| PlanCliError::Parse { path: path.clone(), message: e.to_string() })?;
+            params.validate().map_err(|e| PlanCliError::Parse { path: path.clone(), message: e.to_string() })?;
+            params
+        }
     };
     let world = world_from_scene(&scene, &Table::default())?;
     let arms: Vec<Arm> = args

@@ -78,19 +78,24 @@ pub struct Environment {
 // The names of checked numbers are built only on failure: environments are built often (a
 // scene per planning state checked), and formatting the names each time cost more than the
 // shapes.
+/// The largest coordinate or size of an environment body, metres. Beyond it the distance
+/// queries (GJK in f64) lose every digit of a robot's millimetres: a cylinder of radius 1e300
+/// came out "free" of a link inside it.
+pub const MAX_EXTENT: f64 = 1e4;
+
 fn finite(what: impl FnOnce() -> String, value: f64) -> Result<f64, CollisionError> {
-    if value.is_finite() {
+    if value.is_finite() && value.abs() <= MAX_EXTENT {
         Ok(value)
     } else {
-        Err(CollisionError::BadNumber { what: what(), requirement: "finite", value })
+        Err(CollisionError::BadNumber { what: what(), requirement: "finite and within 10 km", value })
     }
 }
 
 fn positive(what: impl FnOnce() -> String, value: f64) -> Result<f64, CollisionError> {
-    if value.is_finite() && value > 0.0 {
+    if value.is_finite() && value > 0.0 && value <= MAX_EXTENT {
         Ok(value)
     } else {
-        Err(CollisionError::BadNumber { what: what(), requirement: "finite and > 0", value })
+        Err(CollisionError::BadNumber { what: what(), requirement: "finite, > 0 and at most 10 km", value })
     }
 }
 
@@ -102,7 +107,7 @@ fn body(name: String, shape: SharedShape, pose: Isometry3<f64>) -> EnvBody {
 /// The collision body of the table.
 pub fn table_body(table: &TableBox) -> Result<EnvBody, CollisionError> {
     for (axis, range) in [("x", table.x), ("y", table.y)] {
-        if !(range[0].is_finite() && range[1].is_finite() && range[0] < range[1]) {
+        if !(range[0].is_finite() && range[1].is_finite() && range[0] < range[1] && range[0].abs().max(range[1].abs()) <= MAX_EXTENT) {
             return Err(CollisionError::BadTableExtent { axis, range });
         }
     }
@@ -137,7 +142,9 @@ pub fn object_body(object: &EnvObject) -> Result<EnvBody, CollisionError> {
             let sx = positive(|| format!("object {id} size x"), size[0])?;
             let sy = positive(|| format!("object {id} size y"), size[1])?;
             let sz = positive(|| format!("object {id} size z"), size[2])?;
-            let yaw = finite(|| format!("object {id} yaw"), yaw)?;
+            if !yaw.is_finite() {
+                return Err(CollisionError::BadNumber { what: format!("object {id} yaw"), requirement: "finite", value: yaw });
+            }
             let pose = Isometry3::from_parts(
                 Translation3::new(x, y, z + sz / 2.0),
                 UnitQuaternion::from_axis_angle(&Vector3::z_axis(), yaw),

@@ -45,8 +45,9 @@ pub enum CollisionError {
         /// The value given.
         value: f64,
     },
-    /// A table whose extent is empty (min >= max).
-    #[error("table extent {axis} = {range:?} is empty or not finite")]
+    /// A table whose extent is empty (min >= max), not finite or beyond
+    /// [`MAX_EXTENT`](super::environment::MAX_EXTENT).
+    #[error("table extent {axis} = {range:?} is empty, not finite or beyond 10 km")]
     BadTableExtent {
         /// "x" or "y".
         axis: &'static str,

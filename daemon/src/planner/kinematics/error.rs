@@ -64,4 +64,15 @@ pub enum KinematicsError {
         /// Best orientation residual found, radians.
         orientation_error: f64,
     },
+    /// An `ik` parameter that no solve can work with (a tolerance that is not positive, a
+    /// NaN weight, a budget of no steps or of billions).
+    #[error("ik.{field} = {value} is invalid: {expected}")]
+    InvalidParameter {
+        /// The parameter.
+        field: &'static str,
+        /// Its value.
+        value: f64,
+        /// What it must be, in words.
+        expected: &'static str,
+    },
 }

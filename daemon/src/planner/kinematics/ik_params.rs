@@ -2,6 +2,8 @@
 
 use serde::{Deserialize, Serialize};
 
+use super::KinematicsError;
+
 /// Tolerances and budget of [`IkSolver`](super::IkSolver). Every field may be omitted from
 /// the config; the defaults are the values below.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -51,5 +53,77 @@ impl Default for IkParams {
             null_space_gain: 0.2,
             free_joint_samples: 171,
         }
+    }
+}
+
+/// The largest step budget of one attempt, and of the random restarts and the sweep's
+/// samples: far above any useful value, low enough that a solve always ends.
+const MAX_BUDGET: usize = 100_000;
+
+impl IkParams {
+    /// Checks that a solver with these parameters can converge and always ends: tolerances,
+    /// weight, damping and step positive and finite, the budgets bounded. A bad value would
+    /// otherwise show up much later as every target "unreachable".
+    pub fn validate(&self) -> Result<(), KinematicsError> {
+        let invalid = |field, value: f64, expected| Err(KinematicsError::InvalidParameter { field, value, expected });
+        let positive = [
+            ("position_tolerance", self.position_tolerance),
+            ("orientation_tolerance", self.orientation_tolerance),
+            ("orientation_weight", self.orientation_weight),
+            ("initial_damping", self.initial_damping),
+            ("max_damping", self.max_damping),
+            ("max_step", self.max_step),
+        ];
+        for (field, value) in positive {
+            if !(value.is_finite() && value > 0.0) {
+                return invalid(field, value, "a positive finite number");
+            }
+        }
+        if self.max_damping < self.initial_damping {
+            return invalid("max_damping", self.max_damping, "at least ik.initial_damping");
+        }
+        if !(self.null_space_gain.is_finite() && self.null_space_gain >= 0.0) {
+            return invalid("null_space_gain", self.null_space_gain, "a finite number >= 0");
+        }
+        if !(1..=MAX_BUDGET).contains(&self.max_iterations) {
+            return invalid("max_iterations", self.max_iterations as f64, "between 1 and 100000");
+        }
+        if self.max_restarts > MAX_BUDGET {
+            return invalid("max_restarts", self.max_restarts as f64, "at most 100000");
+        }
+        if self.free_joint_samples == 1 || self.free_joint_samples > MAX_BUDGET {
+            return invalid("free_joint_samples", self.free_joint_samples as f64, "0 (no sweep) or between 2 and 100000");
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_defaults_are_valid_and_unusable_values_are_named() {
+        IkParams::default().validate().unwrap();
+        let base = IkParams::default();
+        let cases = [
+            ("position_tolerance", IkParams { position_tolerance: -1.0, ..base.clone() }),
+            ("orientation_tolerance", IkParams { orientation_tolerance: 0.0, ..base.clone() }),
+            ("orientation_weight", IkParams { orientation_weight: f64::NAN, ..base.clone() }),
+            ("max_damping", IkParams { max_damping: -1.0, ..base.clone() }),
+            ("max_damping", IkParams { max_damping: 1e-4, ..base.clone() }),
+            ("max_step", IkParams { max_step: f64::INFINITY, ..base.clone() }),
+            ("null_space_gain", IkParams { null_space_gain: -0.1, ..base.clone() }),
+            ("max_iterations", IkParams { max_iterations: 0, ..base.clone() }),
+            ("max_restarts", IkParams { max_restarts: 1 << 40, ..base.clone() }),
+            ("free_joint_samples", IkParams { free_joint_samples: 1, ..base.clone() }),
+        ];
+        for (field, params) in cases {
+            match params.validate() {
+                Err(KinematicsError::InvalidParameter { field: f, .. }) => assert_eq!(f, field),
+                other => panic!("{field}: {other:?}"),
+            }
+        }
+        IkParams { free_joint_samples: 0, null_space_gain: 0.0, ..base }.validate().unwrap();
     }
 }
