@@ -149,16 +149,23 @@ impl Signals {
         }
     }
 
-    /// Completes on the first signal, which starts the graceful shutdown; a second one ends
-    /// the process at once (exit code 130), for when waiting for the queries in flight takes
-    /// longer than the operator wants.
+    /// Completes on the first signal, which starts the graceful shutdown. A SIGINT after it
+    /// (a second Ctrl-C) ends the process at once (exit code 130), for when waiting for the
+    /// queries in flight takes longer than the operator wants. A repeated SIGTERM changes
+    /// nothing: supervisors resend it while they wait, and escalate with SIGKILL themselves.
     async fn first(mut self) {
         let name = self.next().await;
-        tracing::info!("{name} received (send another to exit without waiting)");
+        tracing::info!("{name} received: shutting down (Ctrl-C again exits without waiting)");
         tokio::spawn(async move {
-            let name = self.next().await;
-            tracing::warn!("{name} received again: exiting without answering the queries in flight");
-            std::process::exit(130);
+            loop {
+                match self.next().await {
+                    "SIGINT" => {
+                        tracing::warn!("SIGINT received again: exiting without answering the queries in flight");
+                        std::process::exit(130);
+                    }
+                    name => tracing::info!("{name} received again: already shutting down"),
+                }
+            }
         });
     }
 }

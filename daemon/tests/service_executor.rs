@@ -4,6 +4,7 @@
 
 mod service_common;
 
+use std::sync::atomic::Ordering;
 use std::time::Duration;
 
 use clearway_proto::*;
@@ -121,5 +122,45 @@ async fn a_scene_change_near_a_waiting_plan_supersedes_it() {
         seen.push((s.plan_id.clone(), s.state, s.superseded_by.clone()));
     }
     assert!(seen.contains(&(first.plan_id.clone(), PlanState::Superseded, Some(replan.plan_id.clone()))), "{seen:?}");
+    daemon.stop().await.unwrap();
+}
+
+/// A burst of updates near a waiting plan costs one replan while it runs, not one per
+/// update, and the replacement ends up made on the last world of the burst.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_burst_of_changes_near_a_waiting_plan_is_replanned_once_at_a_time() {
+    let backend = ScriptedBackend::new(Duration::from_millis(300));
+    let (daemon, session) = started(backend.clone(), |_| {}).await;
+    let k = keys();
+    let plans = session.declare_subscriber(k.plans_wildcard()).await.unwrap();
+    tokio::time::sleep(Duration::from_millis(200)).await;
+    let first: PlanMsg = get(&session, &k.command(), "grasp T with the right hand").await.unwrap();
+    let _: PlanMsg = next(&plans).await;
+    assert_eq!(backend.plans.load(Ordering::SeqCst), 1);
+
+    // Ten nudges of an object next to the target, faster than one plan takes.
+    let mut near = fixture_scene("paper-exp1").objects[0].clone();
+    near.id = "near".into();
+    for i in 0..10 {
+        near.position = [0.70, -0.15 + 0.001 * i as f64, 0.0];
+        put_json(&session, &k.object("near").unwrap(), &near).await;
+    }
+    let last_revision = world_until(&session, |w| w.objects.iter().any(|o| o.id == "near" && (o.position[1] + 0.141).abs() < 1e-9)).await.revision;
+    // Replans follow until one is made on the last world; then all is quiet.
+    let mut replans = Vec::new();
+    loop {
+        let plan: PlanMsg = next(&plans).await;
+        let done = plan.world_revision == last_revision;
+        replans.push(plan);
+        if done {
+            break;
+        }
+    }
+    assert!(nothing_within(&plans, Duration::from_millis(800)).await);
+    // One for the first nudge, at most one more for the nudges made while it ran (and, on a
+    // slow machine, a third at most): never one per nudge.
+    assert!(replans.len() <= 3, "{} replans for 10 nudges", replans.len());
+    assert_eq!(backend.plans.load(Ordering::SeqCst), 1 + replans.len());
+    assert_ne!(replans[0].plan_id, first.plan_id);
     daemon.stop().await.unwrap();
 }

@@ -183,8 +183,9 @@ impl Default for LimitsSection {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct ReplanSection {
-    /// A world change invalidates a waiting plan when an object changes within this distance,
-    /// metres, of an object the plan touches or of a placement spot (default 0.25).
+    /// A world change invalidates a waiting plan when the changed object's footprint comes
+    /// within this distance, metres, of an object the plan touches or of a placement spot
+    /// (default 0.25).
     pub invalidation_radius: f64,
 }
 

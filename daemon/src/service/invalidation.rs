@@ -6,8 +6,9 @@
 //! - the table changes (placements may leave it), or
 //! - a hand the plan uses takes an object (it can grasp nothing else until it is free), or
 //! - any other object appears, disappears or changes (in either version) with its footprint
-//!   centre within `radius` of the target, of an object the plan removes, or of a placement
-//!   spot: it may block an approach sector, a placement, or free a better one.
+//!   (the circle around it, so a long box counts by its ends) within `radius` of the target,
+//!   of an object the plan removes, or of a placement spot: it may block an approach sector,
+//!   a placement, or free a better one.
 //!
 //! Changes further away leave the plan waiting. The radius is `replan.invalidation_radius`
 //! (default 0.25 m, about a hand's width beyond the objects near a grasp); a radius larger than
@@ -16,7 +17,7 @@
 
 use std::collections::{BTreeMap, BTreeSet};
 
-use clearway_proto::{ObjectMsg, PlanMsg, WorldMsg};
+use clearway_proto::{ObjectMsg, PlanMsg, ShapeMsg, WorldMsg};
 
 /// Ids the plan acts on: its target and every object a step moves.
 pub fn touched_objects(plan: &PlanMsg) -> BTreeSet<String> {
@@ -32,6 +33,15 @@ pub fn plan_spots(plan: &PlanMsg, world: &WorldMsg) -> Vec<[f64; 2]> {
         world.objects.iter().filter(|o| touched.contains(&o.id)).map(|o| [o.position[0], o.position[1]]).collect();
     spots.extend(plan.steps.iter().filter_map(|s| s.place));
     spots
+}
+
+/// The radius of the circle around an object's footprint, metres: a cylinder's radius, half
+/// a box's diagonal.
+fn footprint_radius(o: &ObjectMsg) -> f64 {
+    match &o.shape {
+        ShapeMsg::Cylinder { radius, .. } => *radius,
+        ShapeMsg::Box { size, .. } => 0.5 * size[0].hypot(size[1]),
+    }
 }
 
 fn by_id(world: &WorldMsg) -> BTreeMap<&str, &ObjectMsg> {
@@ -54,7 +64,8 @@ pub fn is_invalidated(plan: &PlanMsg, before: &WorldMsg, after: &WorldMsg, radiu
     }
     let spots = plan_spots(plan, before);
     let near = |o: &ObjectMsg| {
-        spots.iter().any(|s| (o.position[0] - s[0]).hypot(o.position[1] - s[1]) <= radius)
+        let reach = radius + footprint_radius(o);
+        spots.iter().any(|s| (o.position[0] - s[0]).hypot(o.position[1] - s[1]) <= reach)
     };
     let ids: BTreeSet<&str> = old.keys().chain(new.keys()).copied().collect();
     ids.into_iter().any(|id| {
@@ -66,7 +77,7 @@ pub fn is_invalidated(plan: &PlanMsg, before: &WorldMsg, after: &WorldMsg, radiu
 #[cfg(test)]
 mod tests {
     use super::*;
-    use clearway_proto::{ArmName, ChecksMode, DiagnosticsMsg, PlanOutcome, ShapeMsg, StepAction, StepMsg, TableMsg};
+    use clearway_proto::{ArmName, ChecksMode, DiagnosticsMsg, PlanOutcome, StepAction, StepMsg, TableMsg};
 
     fn obj(id: &str, x: f64, y: f64) -> ObjectMsg {
         ObjectMsg {
@@ -138,6 +149,23 @@ mod tests {
         let mut table = world(base());
         table.table.x = [0.3, 0.9];
         assert!(is_invalidated(&plan(), &before, &table, 0.25));
+    }
+
+    /// A long object counts by its extent, not its centre: a bench whose centre is 0.26 m
+    /// from a placement spot but whose end covers it makes the plan stale.
+    #[test]
+    fn a_large_object_over_a_spot_invalidates_though_its_centre_is_far() {
+        let before = world(base());
+        let mut bench = obj("bench", 0.4 + 0.26, -0.6);
+        bench.shape = ShapeMsg::Box { size: [0.6, 0.1, 0.1], yaw: 0.0 };
+        let mut added = base();
+        added.push(bench.clone());
+        assert!(is_invalidated(&plan(), &before, &world(added), 0.25));
+        // The same centre with a small footprint stays out of reach.
+        bench.shape = ShapeMsg::Cylinder { radius: 0.005, height: 0.1 };
+        let mut small = base();
+        small.push(bench);
+        assert!(!is_invalidated(&plan(), &before, &world(small), 0.25));
     }
 
     #[test]

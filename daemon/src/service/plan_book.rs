@@ -65,6 +65,8 @@ pub struct PlanBook {
     next_seq: u64,
     plans: BTreeMap<String, PlanRecord>,
     inserted: u64,
+    /// Waiting plans whose replacement is being planned because the world changed.
+    replanning: std::collections::BTreeSet<String>,
 }
 
 fn invalid(message: String) -> ErrorMsg {
@@ -79,7 +81,20 @@ pub fn status(plan_id: &str, state: PlanState, world_revision: u64) -> PlanStatu
 impl PlanBook {
     /// An empty book whose ids are `{prefix}-{n}`; the prefix keeps ids unique across restarts.
     pub fn new(prefix: &str) -> Self {
-        Self { prefix: prefix.to_owned(), next_seq: 1, plans: BTreeMap::new(), inserted: 0 }
+        Self { prefix: prefix.to_owned(), next_seq: 1, plans: BTreeMap::new(), inserted: 0, replanning: Default::default() }
+    }
+
+    /// Notes that waiting plan `plan_id` is being replanned for a world change; false when it
+    /// already is. A burst of updates near a plan then costs one replan, not one per update:
+    /// the replacement is checked against the world when it is done and replanned again if a
+    /// later update made it stale.
+    pub fn begin_replan(&mut self, plan_id: &str) -> bool {
+        self.replanning.insert(plan_id.to_owned())
+    }
+
+    /// The replan that [`Self::begin_replan`] noted is over.
+    pub fn end_replan(&mut self, plan_id: &str) {
+        self.replanning.remove(plan_id);
     }
 
     /// A fresh plan id.

@@ -256,8 +256,21 @@ impl Shared {
 
     /// Replans the request of plan `old_id` on the current world and supersedes it.
     /// `invalidated`: the old plan is waiting and a world change made it stale (else: a step
-    /// of it failed).
+    /// of it failed). A stale plan is replanned once at a time: changes that arrive while its
+    /// replacement is planned are caught by the replacement's own staleness check.
     async fn replace_plan(self: Arc<Self>, old_id: String, reason: String, invalidated: bool) {
+        if invalidated && !self.lock().plans.begin_replan(&old_id) {
+            debug!(plan = %old_id, "already being replanned: {reason}");
+            return;
+        }
+        self.replace_plan_now(&old_id, reason, invalidated).await;
+        if invalidated {
+            self.lock().plans.end_replan(&old_id);
+        }
+    }
+
+    async fn replace_plan_now(self: &Arc<Self>, old_id: &str, reason: String, invalidated: bool) {
+        let old_id = old_id.to_owned();
         let (request, snapshot) = {
             let st = self.lock();
             let Some(record) = st.plans.get(&old_id) else { return };
