@@ -105,8 +105,10 @@ fn check_field_types(fields: &serde_json::Map<String, serde_json::Value>) -> Res
         ("arms", "a list of \"right\" and \"left\"", &strings),
         ("checks", "\"full\" or \"heuristic\"", &Value::is_string),
     ];
+    // `arms` and `checks` are optional: null means "not given", as the schema says.
+    let nullable = |name: &str, v: &Value| v.is_null() && matches!(name, "arms" | "checks");
     for (name, expected, fits) in rules {
-        if let Some(value) = fields.get(name).filter(|v| !fits(v)) {
+        if let Some(value) = fields.get(name).filter(|v| !fits(v) && !nullable(name, v)) {
             let mut shown = value.to_string();
             if shown.chars().count() > 40 {
                 shown = shown.chars().take(40).collect::<String>() + "...";
@@ -199,6 +201,9 @@ mod tests {
         let e = err(br#"{"text": "grasp T", "arms": ["Left"]}"#);
         assert_eq!(e.code, ErrorCode::MalformedPayload);
         assert!(e.message.contains("text command") && e.message.contains("unknown variant `Left`"), "{}", e.message);
+        let nulls = decode_command(br#"{"text": "grasp T", "arms": null, "checks": null}"#, 1000).unwrap();
+        assert_eq!(nulls, decode_command(br#"{"text": "grasp T"}"#, 1000).unwrap(), "null is \"not given\"");
+        assert!(err(br#"{"text": null}"#).message.contains("\"text\" must be a string"));
         let e = err(br#"{"text": "grasp T", "checks": 1}"#);
         assert!(e.message.contains(r#"the command's "checks" must be "full" or "heuristic", not 1"#), "{}", e.message);
         let e = err(br#"{"text": "grasp T", "arms": "left"}"#);
