@@ -281,6 +281,12 @@ class _SceneRefusals:
         with self._lock:
             return self._refusal
 
+    def raise_if_refused(self) -> None:
+        """Raises `CliError` with the daemon's reason when it refused the scene since `clear`."""
+        refusal = self.refusal()
+        if refusal is not None:
+            raise CliError(f"the daemon refused the scene: {refusal.code}: {refusal.message}")
+
     def close(self) -> None:
         self._sub.undeclare()
 
@@ -291,9 +297,7 @@ def _confirm_scene(commander: Commander, refusals: _SceneRefusals, before: int, 
     deadline = time.monotonic() + bound
     while True:
         refusals.arrived.wait(_CONFIRM_POLL)
-        refusal = refusals.refusal()
-        if refusal is not None:
-            raise CliError(f"the daemon refused the scene: {refusal.code}: {refusal.message}")
+        refusals.raise_if_refused()
         left = deadline - time.monotonic()
         if left <= 0:
             return None
@@ -303,9 +307,7 @@ def _confirm_scene(commander: Commander, refusals: _SceneRefusals, before: int, 
             return None
         if revision > before:
             # The daemon handles puts in order: a refusal of ours would have come first.
-            refusal = refusals.refusal()
-            if refusal is not None:
-                raise CliError(f"the daemon refused the scene: {refusal.code}: {refusal.message}")
+            refusals.raise_if_refused()
             return revision
 
 

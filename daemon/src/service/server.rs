@@ -263,14 +263,13 @@ impl Shared {
             debug!(plan = %old_id, "already being replanned: {reason}");
             return;
         }
-        self.replace_plan_now(&old_id, reason, invalidated).await;
+        self.replace_plan_now(old_id.clone(), reason, invalidated).await;
         if invalidated {
             self.lock().plans.end_replan(&old_id);
         }
     }
 
-    async fn replace_plan_now(self: &Arc<Self>, old_id: &str, reason: String, invalidated: bool) {
-        let old_id = old_id.to_owned();
+    async fn replace_plan_now(self: &Arc<Self>, old_id: String, reason: String, invalidated: bool) {
         let (request, snapshot) = {
             let st = self.lock();
             let Some(record) = st.plans.get(&old_id) else { return };
@@ -365,8 +364,7 @@ impl Shared {
         };
         match (parsed, sample.kind()) {
             (ParsedKey::Scene, SampleKind::Put) => {
-                let scene: SceneMsg = decode_json(&bytes, max, "scene")?;
-                self.backend.validate_scene(&scene)?;
+                let scene = self.valid_scene(sample)?;
                 apply(&|w| w.replace(scene.clone()), scene.seq, scene.stamp)
             }
             (ParsedKey::Scene, SampleKind::Delete) => Err(ErrorMsg {
@@ -499,11 +497,17 @@ impl Shared {
         false
     }
 
+    /// The scene a sample carries, decoded and checked as every scene is.
+    fn valid_scene(&self, sample: &Sample) -> Result<SceneMsg, ErrorMsg> {
+        let scene: SceneMsg = decode_json(&sample.payload().to_bytes(), self.config.limits.max_payload_bytes, "scene")?;
+        self.backend.validate_scene(&scene)?;
+        Ok(scene)
+    }
+
     /// The world replaced by the scene in `sample` if it is still untouched (revision 0):
     /// the new revision, or `None` when something changed the world first.
     fn refill(&self, sample: &Sample) -> Result<Option<u64>, ErrorMsg> {
-        let scene: SceneMsg = decode_json(&sample.payload().to_bytes(), self.config.limits.max_payload_bytes, "scene")?;
-        self.backend.validate_scene(&scene)?;
+        let scene = self.valid_scene(sample)?;
         let mut st = self.lock();
         if st.world.revision() != 0 {
             return Ok(None);
