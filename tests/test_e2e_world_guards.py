@@ -1,6 +1,6 @@
 """The world model stays one the planner can use: object updates are checked against the
 world's own table, an executed step that would put an object off the table is not applied, a
-hand that holds an object takes no part in later plans, and a command put names one robot.
+hand that holds an object takes no part in later plans, and a command names one robot.
 
 Each test has a daemon of its own, since each changes the world in its own way."""
 
@@ -117,6 +117,28 @@ def test_a_command_put_on_a_wildcard_is_refused(fresh_daemon: DaemonClients) -> 
     finally:
         rejections.close()
 
+
+
+def test_a_command_get_on_a_wildcard_is_refused_and_planned_nowhere(fresh_daemon: DaemonClients) -> None:
+    session, perception, commander = fresh_daemon.session, fresh_daemon.perception, fresh_daemon.commander
+    world = publish_and_wait(perception, commander, load_fixture("paper-exp1"))
+    statuses: list[str] = []
+    sub = session.declare_subscriber(KEYS.plan_status_wildcard, lambda sample: statuses.append(str(sample.key_expr)))
+    try:
+        for key in ("clearway/*/command", "clearway/**/command"):
+            replies = list(session.get(key, payload="grasp the green bottle", timeout=10.0))
+            assert len(replies) == 1, (key, replies)
+            error = replies[0].err
+            assert error is not None, f"{key}: the command was answered with a plan"
+            body = json.loads(error.payload.to_bytes())
+            assert body["code"] == "invalid_value" and KEYS.command in body["message"], body
+        # An exact key is still served, and only its plan has statuses.
+        plan = commander.command("grasp the green bottle", checks="heuristic")
+        wait_until(lambda: any(plan["plan_id"] in key for key in statuses), what="the exact command's plan status")
+        assert all(plan["plan_id"] in key for key in statuses), statuses
+        assert commander.world()["revision"] == world["revision"]
+    finally:
+        sub.undeclare()
 
 NEAR_THE_BASE = {
     "objects": [

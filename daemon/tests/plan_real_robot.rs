@@ -239,3 +239,29 @@ fn plans_do_not_depend_on_the_thread_count() {
         }
     }
 }
+
+/// An object that reaches into the robot's body, and a table under it, collide with every
+/// configuration: the reason says so and names them, rather than only that IK and collision
+/// checks failed.
+#[test]
+fn a_world_that_reaches_into_the_robot_is_named_in_the_reason() {
+    let scene: SceneMsg = serde_json::from_value(serde_json::json!({"objects": [
+        {"id": "T", "label": "bottle", "position": [0.62, -0.20, 0.0], "shape": {"type": "cylinder", "radius": 0.035, "height": 0.25}},
+        {"id": "crate", "label": "crate", "position": [0.05, 0.0, 0.0], "shape": {"type": "box", "size": [0.3, 0.3, 0.6], "yaw": 0.0}}
+    ], "table": {"x": [-0.5, 1.1], "y": [-0.8, 0.8], "thickness": 0.05}}))
+    .unwrap();
+    let world = world_from_scene(&scene, &Table::default()).unwrap();
+    let robot = justin();
+    let answer = plan(&world, &robot, &PlannerParams::default(), &PlanRequest { target: "T".into(), arms: Arm::BOTH.to_vec(), checks: Checks::Full }).unwrap();
+    let reason = answer.infeasible.expect("no plan");
+    assert_eq!(reason.code, InfeasibleCode::UnreachableTarget);
+    assert!(reason.message.contains("for the right or the left arm"), "{}", reason.message);
+    assert!(reason.message.contains("at its rest posture the robot already touches"), "{}", reason.message);
+    assert!(reason.message.contains("\"crate\" (links "), "{}", reason.message);
+    assert!(reason.message.contains("torso_link"), "{}", reason.message);
+    // Without the crate, on the default table, the same bottle is grasped.
+    let alone: SceneMsg = serde_json::from_value(serde_json::json!({"objects": [scene.objects[0]]})).unwrap();
+    let alone = world_from_scene(&alone, &Table::default()).unwrap();
+    let fine = plan(&alone, &robot, &PlannerParams::default(), &PlanRequest { target: "T".into(), arms: Arm::BOTH.to_vec(), checks: Checks::Full }).unwrap();
+    assert!(fine.infeasible.is_none(), "{:?}", fine.infeasible);
+}

@@ -164,3 +164,131 @@ async fn a_burst_of_changes_near_a_waiting_plan_is_replanned_once_at_a_time() {
     assert_ne!(replans[0].plan_id, first.plan_id);
     daemon.stop().await.unwrap();
 }
+
+/// The status messages of plan `plan_id` until one in `state` arrives.
+async fn status_of(statuses: &zenoh::pubsub::Subscriber<zenoh::handlers::FifoChannelHandler<zenoh::sample::Sample>>, plan_id: &str, state: PlanState) -> PlanStatusMsg {
+    loop {
+        let s: PlanStatusMsg = next(statuses).await;
+        if s.plan_id == plan_id && s.state == state {
+            return s;
+        }
+    }
+}
+
+/// A replan follows the command's words: when perception now calls the target something the
+/// command did not ask for, the replacement takes another object that fits, and when none
+/// does, the stale plan is superseded with no replacement rather than replanned for the wrong
+/// object.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_replan_takes_an_object_that_still_fits_the_commands_words() {
+    let (daemon, session) = started(ScriptedBackend::new(Duration::ZERO), |_| {}).await;
+    let k = keys();
+    let plans = session.declare_subscriber(k.plans_wildcard()).await.unwrap();
+    let statuses = session.declare_subscriber(k.plan_status_wildcard()).await.unwrap();
+    tokio::time::sleep(Duration::from_millis(200)).await;
+    let scene = fixture_scene("paper-exp1");
+    let mut target = scene.objects.iter().find(|o| o.id == "T").unwrap().clone();
+    let mut other = target.clone();
+    other.id = "G2".into();
+    other.position = [0.9, 0.6, 0.0];
+    put_json(&session, &k.object("G2").unwrap(), &other).await;
+    world_until(&session, |w| w.revision == 2).await;
+    // Two green bottles: the nearer (T) is chosen, G2 is the alternative.
+    let first: PlanMsg = get(&session, &k.command(), "grasp the green bottle with the right hand").await.unwrap();
+    assert_eq!((first.target.as_str(), first.alternatives.clone()), ("T", vec!["G2".to_owned()]));
+    let _: PlanMsg = next(&plans).await;
+
+    target.attributes.insert("color".into(), "red".into());
+    put_json(&session, &k.object("T").unwrap(), &target).await;
+    let replan: PlanMsg = next(&plans).await;
+    assert_eq!(replan.world_revision, 3);
+    assert_eq!(replan.target, "G2", "T is red now; the command asked for a green bottle");
+    assert!(replan.alternatives.is_empty(), "{:?}", replan.alternatives);
+    let superseded = status_of(&statuses, &first.plan_id, PlanState::Superseded).await;
+    assert_eq!(superseded.superseded_by.as_deref(), Some(replan.plan_id.as_str()));
+
+    // No green bottle is left: no plan for a red one.
+    other.attributes.insert("color".into(), "red".into());
+    put_json(&session, &k.object("G2").unwrap(), &other).await;
+    let superseded = status_of(&statuses, &replan.plan_id, PlanState::Superseded).await;
+    assert_eq!(superseded.superseded_by, None);
+    let message = superseded.message.unwrap();
+    assert!(message.contains("\"G2\" no longer fits \"green bottle\""), "{message}");
+    assert!(message.contains("no object on the table matches"), "{message}");
+    assert!(nothing_within(&plans, Duration::from_millis(300)).await, "no plan for an object the command did not name");
+    daemon.stop().await.unwrap();
+}
+
+/// Perception's delete of an object in a hand empties the hand (it was handed over), and
+/// the hand takes part in commands again.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_delete_of_the_held_object_frees_its_hand() {
+    let (daemon, session) = started(ScriptedBackend::new(Duration::ZERO), |_| {}).await;
+    let k = keys();
+    tokio::time::sleep(Duration::from_millis(200)).await;
+    let plan: PlanMsg = get(&session, &k.command(), "bring me T with the right hand").await.unwrap();
+    for step in 0..plan.steps.len() {
+        put_json(&session, &k.feedback(), &feedback(&plan.plan_id, step, StepEvent::Succeeded)).await;
+    }
+    let held = world_until(&session, |w| !w.held.is_empty()).await;
+    assert_eq!((held.held[0].arm, held.held[0].object.id.as_str()), (ArmName::Right, "T"));
+    let busy = get::<PlanMsg>(&session, &k.command(), "grasp the red can with the right hand").await.unwrap_err();
+    assert_eq!(busy.code, ErrorCode::HandOccupied);
+    assert!(busy.message.contains("or deletes it"), "{}", busy.message);
+
+    session.delete(k.object("T").unwrap()).await.unwrap();
+    let emptied = world_until(&session, |w| w.held.is_empty()).await;
+    assert_eq!(emptied.revision, held.revision + 1);
+    assert!(emptied.objects.iter().all(|o| o.id != "T"));
+    let next_plan: PlanMsg = get(&session, &k.command(), "grasp the red can with the right hand").await.unwrap();
+    assert_eq!(next_plan.arms, vec![ArmName::Right]);
+    daemon.stop().await.unwrap();
+}
+
+/// A ready plan that no executor starts within `replan.ready_timeout_s` fails, and later
+/// world changes near it no longer replan it.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_ready_plan_nobody_starts_fails_after_the_timeout() {
+    let backend = ScriptedBackend::new(Duration::ZERO);
+    let (daemon, session) = started(backend.clone(), |c| c.replan.ready_timeout_s = 1).await;
+    let k = keys();
+    let statuses = session.declare_subscriber(k.plan_status_wildcard()).await.unwrap();
+    tokio::time::sleep(Duration::from_millis(200)).await;
+    let plan: PlanMsg = get(&session, &k.command(), "grasp T with the right hand").await.unwrap();
+    let asked = std::time::Instant::now();
+    let failed = status_of(&statuses, &plan.plan_id, PlanState::Failed).await;
+    let waited = asked.elapsed();
+    assert!(waited >= Duration::from_millis(900), "failed after {waited:?}, before its timeout");
+    assert!(failed.message.as_deref().unwrap().starts_with("not taken up"), "{:?}", failed.message);
+    // A change next to it no longer makes a plan.
+    let mut near = fixture_scene("paper-exp1").objects[0].clone();
+    near.id = "near".into();
+    near.position = [0.70, -0.15, 0.0];
+    put_json(&session, &k.object("near").unwrap(), &near).await;
+    world_until(&session, |w| w.objects.iter().any(|o| o.id == "near")).await;
+    assert!(nothing_within(&statuses, Duration::from_millis(300)).await);
+    assert_eq!(backend.plans.load(Ordering::SeqCst), 1);
+    daemon.stop().await.unwrap();
+}
+
+/// A failed step whose request cannot be replanned (the target left the table meanwhile)
+/// says so on the failed plan's status, instead of leaving the commander waiting.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_failed_step_without_a_replan_says_why_on_its_status() {
+    let (daemon, session) = started(ScriptedBackend::new(Duration::ZERO), |_| {}).await;
+    let k = keys();
+    let statuses = session.declare_subscriber(k.plan_status_wildcard()).await.unwrap();
+    tokio::time::sleep(Duration::from_millis(200)).await;
+    let plan: PlanMsg = get(&session, &k.command(), "grasp T with the right hand").await.unwrap();
+    put_json(&session, &k.feedback(), &feedback(&plan.plan_id, 0, StepEvent::Started)).await;
+    status_of(&statuses, &plan.plan_id, PlanState::Executing).await;
+    session.delete(k.object("T").unwrap()).await.unwrap();
+    world_until(&session, |w| w.objects.iter().all(|o| o.id != "T")).await;
+    put_json(&session, &k.feedback(), &feedback(&plan.plan_id, 0, StepEvent::Failed)).await;
+    let first = status_of(&statuses, &plan.plan_id, PlanState::Failed).await;
+    assert!(first.message.unwrap().starts_with("step 0 (remove "));
+    let second = status_of(&statuses, &plan.plan_id, PlanState::Failed).await;
+    let message = second.message.unwrap();
+    assert!(message.starts_with("no replan after the failed step: \"T\" is no longer on the table"), "{message}");
+    daemon.stop().await.unwrap();
+}

@@ -42,7 +42,7 @@ pub enum PlanState {
     Executing,
     /// Every step succeeded.
     Done,
-    /// A step failed, or planning found no plan.
+    /// A step failed, planning found no plan, or no executor took it up in time.
     Failed,
     /// Replaced by a newer plan (a replan, or a scene change made it stale).
     Superseded,

@@ -109,6 +109,16 @@ pub enum StepAction {
     Grasp,
 }
 
+impl StepAction {
+    /// The wire name ("remove", "grasp"), for messages and tables.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            StepAction::Remove => "remove",
+            StepAction::Grasp => "grasp",
+        }
+    }
+}
+
 /// One goal configuration of a step.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]

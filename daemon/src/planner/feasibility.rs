@@ -28,7 +28,7 @@ use super::grasp_frame::ObjectFrame;
 use super::grasp_poses::{grasp_poses, GraspPoses};
 use super::params::PlannerParams;
 use super::plan::Checks;
-use super::robot_oracle::{Obstacle, ObstacleScene, PreparedConfig, PreparedScene, RobotOracle};
+use super::robot_oracle::{Contact, Obstacle, ObstacleScene, PreparedConfig, PreparedScene, RobotOracle};
 use super::world::{Object, World};
 
 /// The poses a hand is checked at before IK, in order: pre-grasp, grasp and lift for a
@@ -290,6 +290,16 @@ impl<'a> Evaluator<'a> {
             moved_blocks_place: HashMap::default(),
             spot_orders: HashMap::default(),
         }
+    }
+
+    /// The robot's contacts with the perceived world at its rest posture (none in heuristic
+    /// mode). The torso and head do not move for a grasp, so a table or an object that
+    /// reaches into them collides with every configuration: this names why.
+    pub(crate) fn contacts_at_rest(&self) -> Vec<Contact> {
+        if self.rest.is_empty() {
+            return Vec::new();
+        }
+        self.robot.collisions_in(&self.rest, &self.perceived, self.params.collision_margin, None)
     }
 
     /// The perceived scene, prepared.

@@ -11,7 +11,7 @@ use super::plan::{
     Step, StepAction, TreeNode, Waypoint, WaypointKind,
 };
 use super::removal_tree::{search, search_with_threads, SearchResult};
-use super::robot_oracle::RobotOracle;
+use super::robot_oracle::{Contact, Obstacle, RobotOracle};
 use super::world::World;
 
 fn check_inputs(world: &World, robot: &dyn RobotOracle, params: &PlannerParams, object: &str, arms: &[Arm], checks: Checks) -> Result<usize, PlanError> {
@@ -228,6 +228,41 @@ fn build_steps(ev: &mut Evaluator<'_>, result: &SearchResult, path: &[usize], ta
     steps
 }
 
+/// "the table (links torso_link3, left_arm_link2) and \"crate\" (link head_link)": what the
+/// robot touches at rest, with up to three links each; `None` when it touches nothing
+/// (self-contacts of the model are not the world's fault and are left out).
+fn describe_rest_contacts(contacts: &[Contact]) -> Option<String> {
+    let mut touched: Vec<(String, Vec<&str>)> = Vec::new();
+    for c in contacts {
+        let what = match &c.obstacle {
+            Obstacle::Table => "the table".to_owned(),
+            Obstacle::Object(id) => format!("{id:?}"),
+            Obstacle::RobotLink(_) => continue,
+        };
+        match touched.iter_mut().find(|(w, _)| *w == what) {
+            Some((_, links)) => links.push(&c.link),
+            None => touched.push((what, vec![&c.link])),
+        }
+    }
+    let parts: Vec<String> = touched
+        .into_iter()
+        .map(|(what, mut links)| {
+            links.sort_unstable();
+            links.dedup();
+            let more = links.len().saturating_sub(3);
+            links.truncate(3);
+            let noun = if links.len() + more == 1 { "link" } else { "links" };
+            let more = if more > 0 { format!(" and {more} more") } else { String::new() };
+            format!("{what} ({noun} {}{more})", links.join(", "))
+        })
+        .collect();
+    match parts.split_last() {
+        None => None,
+        Some((last, [])) => Some(last.clone()),
+        Some((last, rest)) => Some(format!("{} and {last}", rest.join(", "))),
+    }
+}
+
 /// Why the search found no leaf. The target is looked at with every movable object gone:
 /// - no open sector then: unmovable objects block it (`UnmovableBlocker`, naming them);
 /// - open sectors, but each fails IK or collides with unmovable objects only: if some open
@@ -282,11 +317,14 @@ fn infeasibility(ev: &mut Evaluator<'_>, result: &SearchResult, target: usize, a
         };
     }
     if !accessible {
-        return Infeasibility {
-            code: InfeasibleCode::UnreachableTarget,
-            message: format!("{id:?} has open sectors, but none passes IK and collision checks for arms {arms:?}"),
-            blockers: Vec::new(),
-        };
+        let arms: Vec<&str> = arms.iter().map(|a| a.as_str()).collect();
+        let mut message = format!("{id:?} has open sectors, but none passes IK and collision checks for the {} arm", arms.join(" or the "));
+        if let Some(touched) = describe_rest_contacts(&ev.contacts_at_rest()) {
+            message.push_str(&format!(
+                "; at its rest posture the robot already touches {touched}; the world reaches into the robot's body"
+            ));
+        }
+        return Infeasibility { code: InfeasibleCode::UnreachableTarget, message, blockers: Vec::new() };
     }
     Infeasibility {
         code: InfeasibleCode::UnreachableTarget,

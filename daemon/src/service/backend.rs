@@ -3,6 +3,8 @@
 
 use clearway_proto::{ArmName, ChecksMode, ErrorMsg, ExplainReply, ExplainRequest, ObjectMsg, PlanMsg, SceneMsg, TableMsg, WorldMsg};
 
+use super::resolve::TargetQuery;
+
 /// What the service asks the planner for, once the command is parsed and the target resolved.
 #[derive(Debug, Clone, PartialEq)]
 pub struct PlanRequest {
@@ -14,6 +16,9 @@ pub struct PlanRequest {
     pub arms: Vec<ArmName>,
     /// Full checks or the heuristic.
     pub checks: ChecksMode,
+    /// The command's description of the target ("green bottle", or an id). A replan keeps
+    /// the target only while it still fits these words, and otherwise resolves them again.
+    pub words: TargetQuery,
 }
 
 /// The planning core as the service sees it. Every method is blocking and pure in its inputs.

@@ -6,7 +6,7 @@ use clearway_proto::{ArmName, ChecksMode, ErrorCode, ErrorMsg, StructuredCommand
 use super::backend::PlanningBackend;
 use super::parser::{parse_command, ParseError};
 use super::payload::check_size;
-use super::resolve::{resolve_target, TargetQuery};
+use super::resolve::{matching_objects, resolve_target, TargetQuery};
 use super::PlanRequest;
 
 /// A command before its target is resolved.
@@ -132,7 +132,7 @@ pub fn free_arms(arms: &[ArmName], world: &WorldMsg) -> Result<Vec<ArmName>, Err
         return Err(ErrorMsg {
             code: ErrorCode::HandOccupied,
             message: format!(
-                "no free hand for this command: {}; the world puts an object back on the table when perception reports it there",
+                "no free hand for this command: {}; a hand is emptied when perception reports its object on the table again, or deletes it",
                 held.join(" and ")
             ),
         });
@@ -149,7 +149,36 @@ pub fn plan_request(input: &CommandInput, world: &WorldMsg, backend: &dyn Planni
             Some(several) if e.code == ErrorCode::UnknownTarget => several.clone(),
             _ => e,
         })?;
-    Ok(PlanRequest { target: resolution.target, alternatives: resolution.alternatives, arms, checks: input.checks })
+    Ok(PlanRequest {
+        target: resolution.target,
+        alternatives: resolution.alternatives,
+        arms,
+        checks: input.checks,
+        words: input.target.clone(),
+    })
+}
+
+/// The request of a plan being replaced, brought up to the current `world`: only free hands
+/// take part, and the target must still fit the command's words. A target that left the
+/// table, or that no longer fits them (perception now calls the green bottle red), gives way
+/// to the most accessible object that does fit; when none does, the replan is refused.
+/// Alternatives that left or stopped fitting are dropped.
+pub fn refresh_request(request: &PlanRequest, world: &WorldMsg, backend: &dyn PlanningBackend) -> Result<PlanRequest, ErrorMsg> {
+    let arms = free_arms(&request.arms, world)?;
+    let fitting = matching_objects(world, &request.words);
+    if fitting.contains(&request.target) {
+        let mut refreshed = PlanRequest { arms, ..request.clone() };
+        refreshed.alternatives.retain(|id| fitting.contains(id));
+        return Ok(refreshed);
+    }
+    let why = if world.objects.iter().any(|o| o.id == request.target) {
+        format!("{:?} no longer fits \"{}\"", request.target, request.words)
+    } else {
+        format!("{:?} is no longer on the table", request.target)
+    };
+    let resolution = resolve_target(world, &request.words, |candidates| backend.rank_candidates(world, candidates, &arms))
+        .map_err(|e| ErrorMsg { code: e.code, message: format!("{why}, and {}", e.message) })?;
+    Ok(PlanRequest { target: resolution.target, alternatives: resolution.alternatives, arms, ..request.clone() })
 }
 
 #[cfg(test)]

@@ -187,11 +187,15 @@ pub struct ReplanSection {
     /// within this distance, metres, of an object the plan touches or of a placement spot
     /// (default 0.25).
     pub invalidation_radius: f64,
+    /// A ready plan that no executor starts within this many seconds fails with "not taken
+    /// up" (default 600; 0 = waits for ever). A waiting plan is replanned at every nearby
+    /// world change, so one that nobody will execute would cost planning time for ever.
+    pub ready_timeout_s: u64,
 }
 
 impl Default for ReplanSection {
     fn default() -> Self {
-        Self { invalidation_radius: 0.25 }
+        Self { invalidation_radius: 0.25, ready_timeout_s: 600 }
     }
 }
 

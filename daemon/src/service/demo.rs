@@ -1,6 +1,6 @@
 //! `--demo`: the plan as a table a person can read.
 
-use clearway_proto::{PlanMsg, PlanOutcome, StepAction};
+use clearway_proto::{PlanMsg, PlanOutcome};
 
 /// The plan as text: a header line and one row per step (arm, approach angle in degrees, p,
 /// placement).
@@ -26,10 +26,7 @@ pub fn plan_table(plan: &PlanMsg) -> String {
         "step", "action", "object", "arm", "sector", "phi/deg", "p", "place [x, y] m"
     ));
     for (i, s) in plan.steps.iter().enumerate() {
-        let action = match s.action {
-            StepAction::Remove => "remove",
-            StepAction::Grasp => "grasp",
-        };
+        let action = s.action.as_str();
         let place = s.place.map(|p| format!("[{:.3}, {:.3}]", p[0], p[1])).unwrap_or_else(|| "-".to_owned());
         out.push_str(&format!(
             "{:>4}  {:<7} {:<8} {:<6} {:>6} {:>9.1} {:>10.6}  {}\n",
@@ -49,7 +46,7 @@ pub fn plan_table(plan: &PlanMsg) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use clearway_proto::{ArmName, ChecksMode, DiagnosticsMsg, StepMsg};
+    use clearway_proto::{ArmName, ChecksMode, DiagnosticsMsg, StepAction, StepMsg};
 
     #[test]
     fn rows_show_degrees_p_and_placement() {

@@ -63,6 +63,16 @@ pub enum ParseError {
         /// The hand phrase as written.
         phrase: String,
     },
+    /// "with the left hand ... with the right arm": two hand phrases that name different
+    /// arms. Hands joined by "and" or "or" in one phrase allow both; separate phrases that
+    /// disagree are a contradiction, refused rather than read as "either hand".
+    #[error("the command names two different hands, {first:?} and {second:?}; say one hand, or \"with either hand\"")]
+    ConflictingHands {
+        /// The first hand phrase as written.
+        first: String,
+        /// The first phrase after it that names other arms.
+        second: String,
+    },
     /// "grasp the red can and the green bottle": one command plans one grasp.
     #[error(
         "a command grasps one object, but this one names {} objects: {}; send one command for each: {}",
@@ -82,7 +92,9 @@ impl ParseError {
         match self {
             ParseError::Empty | ParseError::NoTarget { .. } => ErrorCode::EmptyCommand,
             ParseError::UnknownVerb { .. } => ErrorCode::UnknownVerb,
-            ParseError::UnknownHand { .. } | ParseError::SeveralTargets { .. } => ErrorCode::InvalidValue,
+            ParseError::UnknownHand { .. } | ParseError::ConflictingHands { .. } | ParseError::SeveralTargets { .. } => {
+                ErrorCode::InvalidValue
+            }
         }
     }
 }
@@ -227,8 +239,11 @@ fn find_hand_phrase(words: &[String]) -> Option<HandPhrase> {
             continue;
         };
         let (mut end, mut arms) = (first.end, first.arms);
-        while HAND_CONJUNCTIONS.contains(&word(end)) || PREPOSITIONS.contains(&word(end)) {
-            let Some(next) = read_hand_group(words, end + 1, ends_a_phrase) else { break };
+        // "and" or "or" joins another hand, with or without its own preposition ("or with the
+        // right hand"); a preposition alone starts another hand phrase.
+        while HAND_CONJUNCTIONS.contains(&word(end)) {
+            let after = if PREPOSITIONS.contains(&word(end + 1)) { end + 2 } else { end + 1 };
+            let Some(next) = read_hand_group(words, after, ends_a_phrase) else { break };
             end = next.end;
             arms = arms.zip(next.arms).map(|(mut a, b)| {
                 a.extend(b);
@@ -240,8 +255,8 @@ fn find_hand_phrase(words: &[String]) -> Option<HandPhrase> {
     None
 }
 
-/// Removes every hand phrase from `tokens` and returns the arms they name together; an error
-/// (after all are removed) when one names a hand the robot lacks.
+/// Removes every hand phrase from `tokens` and returns the arms they name; an error (after
+/// all are removed) when one names a hand the robot lacks, or when two name different arms.
 fn take_hand_phrases(tokens: &mut Vec<String>) -> Result<Option<Vec<ArmName>>, ParseError> {
     // "with a free hand", "with any spare arm": whichever hand is free, which the daemon
     // knows; the word says nothing more than the limb.
@@ -253,24 +268,31 @@ fn take_hand_phrases(tokens: &mut Vec<String>) -> Result<Option<Vec<ArmName>>, P
             i += 1;
         }
     }
-    let mut named: Option<Vec<ArmName>> = None;
-    let mut unknown: Option<ParseError> = None;
+    // Canonical order, no duplicates: "the left hand and the right hand" is "both hands".
+    let canonical = |named: Vec<ArmName>| -> Vec<ArmName> { [ArmName::Right, ArmName::Left].into_iter().filter(|a| named.contains(a)).collect() };
+    let mut named: Option<(String, Vec<ArmName>)> = None;
+    let mut error: Option<ParseError> = None;
     loop {
         let lower: Vec<String> = tokens.iter().map(|t| t.to_lowercase()).collect();
         let Some(phrase) = find_hand_phrase(&lower) else { break };
         let written = tokens.drain(phrase.start..phrase.end).collect::<Vec<_>>().join(" ");
-        match phrase.arms {
-            Some(arms) => named.get_or_insert_with(Vec::new).extend(arms),
-            None => {
-                unknown.get_or_insert(ParseError::UnknownHand { phrase: written });
+        match (phrase.arms.map(canonical), &named) {
+            (None, _) => {
+                if !matches!(error, Some(ParseError::UnknownHand { .. })) {
+                    error = Some(ParseError::UnknownHand { phrase: written });
+                }
             }
+            (Some(arms), None) => named = Some((written, arms)),
+            (Some(arms), Some((first, earlier))) if arms != *earlier => {
+                error.get_or_insert(ParseError::ConflictingHands { first: first.clone(), second: written });
+            }
+            (Some(_), Some(_)) => {}
         }
     }
-    if let Some(error) = unknown {
-        return Err(error);
+    match error {
+        Some(error) => Err(error),
+        None => Ok(named.map(|(_, arms)| arms)),
     }
-    // Canonical order, no duplicates: "the left hand and the right hand" is "both hands".
-    Ok(named.map(|named| [ArmName::Right, ArmName::Left].into_iter().filter(|a| named.contains(a)).collect()))
 }
 
 /// Parses one sentence; case-insensitive, punctuation and politeness ignored.
@@ -475,7 +497,7 @@ mod tests {
         }
         assert_eq!(
             parse_command("grasp the bottle with the middle hand with the right hand").unwrap_err(),
-            ParseError::UnknownHand { phrase: "with the middle hand with the right hand".into() }
+            ParseError::UnknownHand { phrase: "with the middle hand".into() }
         );
         // The verb is judged first.
         assert_eq!(parse_command("throw the cup with the middle hand").unwrap_err(), ParseError::UnknownVerb { verb: "throw".into() });
@@ -495,11 +517,11 @@ mod tests {
         let both = Some(vec![ArmName::Right, ArmName::Left]);
         for (text, arms) in [
             ("grasp the green bottle with the left hand and the right hand", both.clone()),
-            ("grasp the green bottle with the left hand with the right hand", both.clone()),
             ("grasp the green bottle with the left and the right hand", both.clone()),
             ("grasp the green bottle using the right arm or the left arm", both.clone()),
             ("grasp the green bottle with the left hand and right", both.clone()),
-            ("with the left hand, grasp the green bottle with the right hand", both.clone()),
+            ("grasp the green bottle with the left or with the right hand", both.clone()),
+            ("with the left hand, grasp the green bottle with the left arm", Some(vec![ArmName::Left])),
             ("grasp the green bottle with the left hand and the left arm", Some(vec![ArmName::Left])),
             ("grasp the green bottle with its right gripper", Some(vec![ArmName::Right])),
             ("grasp the green bottle with one hand", both.clone()),
@@ -508,6 +530,23 @@ mod tests {
             assert_eq!(parsed.arms, arms, "{text}");
             assert_eq!(parsed.target, phrase("bottle", &["green"], &[]), "{text}");
         }
+    }
+
+    #[test]
+    fn two_hand_phrases_that_disagree_are_refused() {
+        for (text, first, second) in [
+            ("grasp the green bottle with the left hand with the right arm", "with the left hand", "with the right arm"),
+            ("with the left hand, grasp the green bottle with the right hand", "with the left hand", "with the right hand"),
+            ("grasp the cup using the right arm, with both hands", "using the right arm", "with both hands"),
+        ] {
+            let error = parse_command(text).unwrap_err();
+            assert_eq!(error, ParseError::ConflictingHands { first: first.into(), second: second.into() }, "{text}");
+            assert_eq!(error.code(), ErrorCode::InvalidValue);
+            assert!(error.to_string().contains("two different hands"), "{error}");
+        }
+        // A hand the robot lacks is the first thing to report.
+        let error = parse_command("grasp the cup with the left hand with the right foot").unwrap_err();
+        assert!(matches!(error, ParseError::UnknownHand { .. }), "{error:?}");
     }
 
     #[test]

@@ -26,6 +26,29 @@ pub fn decode_json<T: DeserializeOwned>(bytes: &[u8], max_bytes: usize, what: &s
     })
 }
 
+/// The longest message of an error reply, a rejection or a plan status, in characters.
+/// Messages quote the input they refuse (a verb, an id, a key), and input can be as long as
+/// the payload limit: a reply must not echo a megabyte back, nor a log line hold it.
+pub const MAX_MESSAGE_CHARS: usize = 1000;
+
+/// `message` cut to [`MAX_MESSAGE_CHARS`]: its start and its end (where messages say what
+/// would be right), with how much was left out between them.
+pub fn bounded(message: &str) -> String {
+    let count = message.chars().count();
+    if count <= MAX_MESSAGE_CHARS {
+        return message.to_owned();
+    }
+    let (head, tail) = (MAX_MESSAGE_CHARS * 7 / 10, MAX_MESSAGE_CHARS / 5);
+    let start: String = message.chars().take(head).collect();
+    let end: String = message.chars().skip(count - tail).collect();
+    format!("{start} [... {} characters left out ...] {end}", count - head - tail)
+}
+
+/// [`bounded`] for an error.
+pub fn bounded_error(error: ErrorMsg) -> ErrorMsg {
+    ErrorMsg { message: bounded(&error.message), ..error }
+}
+
 /// Serialises a message for the wire.
 pub fn encode_json<T: serde::Serialize>(message: &T) -> Vec<u8> {
     // Serialising our own plain data types cannot fail (string keys, no custom serialisers);
@@ -53,5 +76,18 @@ mod tests {
         assert_eq!(decode_json::<SceneMsg>(wrong, 1000, "scene").unwrap_err().code, ErrorCode::MalformedPayload);
         let ok = decode_json::<SceneMsg>(b"{\"objects\": []}", 100, "scene").unwrap();
         assert!(ok.objects.is_empty());
+    }
+
+    #[test]
+    fn long_messages_keep_their_start_and_end() {
+        assert_eq!(bounded("short"), "short");
+        let exact = "é".repeat(MAX_MESSAGE_CHARS);
+        assert_eq!(bounded(&exact), exact);
+        let long = format!("unknown verb {:?}; known verbs: grasp, take", "x".repeat(1_000_000));
+        let cut = bounded(&long);
+        assert!(cut.chars().count() < MAX_MESSAGE_CHARS + 60, "{}", cut.len());
+        assert!(cut.starts_with("unknown verb \"xxx"), "{cut}");
+        assert!(cut.ends_with("; known verbs: grasp, take"), "{cut}");
+        assert!(cut.contains(&format!("[... {} characters left out ...]", long.chars().count() - 900)), "{cut}");
     }
 }

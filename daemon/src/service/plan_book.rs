@@ -3,9 +3,10 @@
 //! a failed step fails the plan and asks for a replan.
 
 use std::collections::BTreeMap;
+use std::time::{Duration, Instant};
 
 use clearway_proto::{
-    ErrorCode, ErrorMsg, FeedbackMsg, ObjectMsg, PlanMsg, PlanOutcome, PlanState, PlanStatusMsg, StepAction, StepEvent,
+    ArmName, ErrorCode, ErrorMsg, FeedbackMsg, ObjectMsg, PlanMsg, PlanOutcome, PlanState, PlanStatusMsg, StepAction, StepEvent,
     WorldMsg,
 };
 
@@ -30,6 +31,8 @@ pub struct PlanRecord {
     pub target_object: Option<ObjectMsg>,
     /// Insertion order, for evicting the oldest finished plans.
     seq: u64,
+    /// When it was recorded, for [`PlanBook::expire_waiting`].
+    made_at: Instant,
 }
 
 impl PlanRecord {
@@ -114,7 +117,7 @@ impl PlanBook {
     pub fn insert(&mut self, plan: PlanMsg, request: PlanRequest, target_object: Option<ObjectMsg>) -> PlanState {
         let state = if plan.status == PlanOutcome::Ok { PlanState::Ready } else { PlanState::Failed };
         self.inserted += 1;
-        let record = PlanRecord { plan, request, state, next_step: 0, target_object, seq: self.inserted };
+        let record = PlanRecord { plan, request, state, next_step: 0, target_object, seq: self.inserted, made_at: Instant::now() };
         self.plans.insert(record.plan.plan_id.clone(), record);
         self.evict_finished();
         state
@@ -157,6 +160,26 @@ impl PlanBook {
             .collect()
     }
 
+    /// Fails every ready plan recorded more than `timeout` before `now` that no executor has
+    /// started, and returns their statuses. Their feedback is refused from then on, as for any
+    /// finished plan; the commander sends the command again if it still wants it done.
+    pub fn expire_waiting(&mut self, timeout: Duration, now: Instant, world_revision: u64) -> Vec<PlanStatusMsg> {
+        let mut statuses = Vec::new();
+        for record in self.plans.values_mut() {
+            let waited = now.checked_duration_since(record.made_at).unwrap_or_default();
+            if record.state == PlanState::Ready && waited > timeout {
+                record.state = PlanState::Failed;
+                let mut failed = status(&record.plan.plan_id, PlanState::Failed, world_revision);
+                failed.message = Some(format!(
+                    "not taken up: no executor started it within {} s (replan.ready_timeout_s); send the command again",
+                    timeout.as_secs()
+                ));
+                statuses.push(failed);
+            }
+        }
+        statuses
+    }
+
     /// Whether `plan_id` is still waiting for an executor.
     pub fn is_ready(&self, plan_id: &str) -> bool {
         self.plans.get(plan_id).is_some_and(|r| r.state == PlanState::Ready)
@@ -181,7 +204,7 @@ impl PlanBook {
     pub fn apply_feedback(&mut self, world: &mut WorldModel, feedback: &FeedbackMsg) -> Result<FeedbackOutcome, ErrorMsg> {
         let record = self
             .plans
-            .get_mut(&feedback.plan_id)
+            .get(&feedback.plan_id)
             .ok_or_else(|| invalid(format!("feedback names plan {:?}, which this daemon did not make", feedback.plan_id)))?;
         if !matches!(record.state, PlanState::Ready | PlanState::Executing) {
             let state = serde_json::to_value(record.state).ok().and_then(|v| v.as_str().map(str::to_owned)).unwrap_or_default();
@@ -200,6 +223,10 @@ impl PlanBook {
                 feedback.plan_id, record.next_step, feedback.step
             )));
         }
+        if record.state == PlanState::Ready && feedback.event != StepEvent::Failed {
+            check_hands_for(record, &self.plans, world)?;
+        }
+        let record = self.plans.get_mut(&feedback.plan_id).expect("looked up above");
         let mut outcome = FeedbackOutcome::default();
         let id = feedback.plan_id.clone();
         if record.state == PlanState::Ready && feedback.event != StepEvent::Failed {
@@ -213,9 +240,22 @@ impl PlanBook {
                 let effect = match (step.action, step.place) {
                     (StepAction::Remove, Some(place)) => world.move_object(&step.object, place),
                     (StepAction::Remove, None) => Err(invalid(format!("remove of {:?} has no placement", step.object))),
-                    (StepAction::Grasp, _) => match (world.attach(&step.object, step.arm), &record.target_object) {
-                        (Err(_), Some(target)) if target.id == step.object => world.hold(target.clone(), step.arm),
-                        (result, _) => result,
+                    (StepAction::Grasp, _) => match world.holding(step.arm) {
+                        // Checked when the plan started; a hand can still fill since (perception
+                        // put an object in it). What the hand holds is not dropped from the world.
+                        Some(held) if held != step.object => Err(ErrorMsg {
+                            code: ErrorCode::HandOccupied,
+                            message: format!(
+                                "the {} hand already holds {held:?}, so the grasp of {:?} is not applied; {:?} stays where perception last saw it",
+                                step.arm.as_str(),
+                                step.object,
+                                step.object
+                            ),
+                        }),
+                        _ => match (world.attach(&step.object, step.arm), &record.target_object) {
+                            (Err(_), Some(target)) if target.id == step.object => world.hold(target.clone(), step.arm),
+                            (result, _) => result,
+                        },
                     },
                 };
                 match effect {
@@ -232,9 +272,9 @@ impl PlanBook {
                 record.state = PlanState::Failed;
                 let mut failed = status(&id, PlanState::Failed, world.revision());
                 failed.message = Some(format!(
-                    "step {} ({:?} {}) failed: {}",
+                    "step {} ({} {}) failed: {}",
                     feedback.step,
-                    record.plan.steps[feedback.step].action,
+                    record.plan.steps[feedback.step].action.as_str(),
                     record.plan.steps[feedback.step].object,
                     feedback.message.as_deref().unwrap_or("no reason given")
                 ));
@@ -244,6 +284,37 @@ impl PlanBook {
         }
         Ok(outcome)
     }
+}
+
+/// Refuses to start `record` when a hand it uses is no longer free: it holds an object (the
+/// plan was made while it was empty, and its replacement is on the way), or another plan being
+/// executed uses the same arm. Two executions with one arm would fight over it, and a grasp
+/// into a full hand would lose what it holds from the world.
+fn check_hands_for(record: &PlanRecord, plans: &BTreeMap<String, PlanRecord>, world: &WorldModel) -> Result<(), ErrorMsg> {
+    let id = &record.plan.plan_id;
+    let mut arms: Vec<ArmName> = record.plan.steps.iter().map(|s| s.arm).collect();
+    arms.dedup();
+    for arm in arms {
+        let refused = |message: String| ErrorMsg { code: ErrorCode::HandOccupied, message };
+        if let Some(held) = world.holding(arm) {
+            return Err(refused(format!(
+                "plan {id:?} uses the {} hand, which holds {held:?} since the plan was made; its start is refused, \
+                 and a plan made for the hand as it is now follows",
+                arm.as_str()
+            )));
+        }
+        let busy = plans
+            .values()
+            .find(|other| other.state == PlanState::Executing && other.plan.steps[other.next_step..].iter().any(|s| s.arm == arm));
+        if let Some(other) = busy {
+            return Err(refused(format!(
+                "plan {id:?} uses the {} arm, which plan {:?} is executing; its start is refused until that plan is done or failed",
+                arm.as_str(),
+                other.plan.plan_id
+            )));
+        }
+    }
+    Ok(())
 }
 
 #[cfg(test)]
@@ -270,7 +341,13 @@ mod tests {
     }
 
     fn request() -> PlanRequest {
-        PlanRequest { target: "T".into(), alternatives: vec![], arms: vec![ArmName::Right], checks: ChecksMode::Full }
+        PlanRequest {
+            target: "T".into(),
+            alternatives: vec![],
+            arms: vec![ArmName::Right],
+            checks: ChecksMode::Full,
+            words: Default::default(),
+        }
     }
 
     fn plan(id: &str) -> PlanMsg {
@@ -426,5 +503,88 @@ mod tests {
         assert_eq!(book.get("running").unwrap().state, PlanState::Executing);
         assert!(book.get("w-0").is_none() && book.get("w-10").is_none());
         assert!(book.get("w-11").is_some());
+    }
+
+    /// A plan of one grasp of `target` with `arm`.
+    fn grasp_plan(id: &str, target: &str, arm: ArmName) -> PlanMsg {
+        let mut p = plan(id);
+        p.target = target.into();
+        p.steps.retain(|s| s.action == StepAction::Grasp);
+        p.steps[0].object = target.into();
+        p.steps[0].arm = arm;
+        p
+    }
+
+    #[test]
+    fn a_plan_cannot_start_with_an_arm_that_another_plan_is_executing() {
+        let mut w = world();
+        let mut book = PlanBook::new("p");
+        book.insert(plan("first"), request(), None);
+        book.insert(grasp_plan("second", "1", ArmName::Right), request(), None);
+        book.insert(grasp_plan("other-arm", "1", ArmName::Left), request(), None);
+        book.apply_feedback(&mut w, &fb("first", 0, StepEvent::Started)).unwrap();
+        let refused = book.apply_feedback(&mut w, &fb("second", 0, StepEvent::Started)).unwrap_err();
+        assert_eq!(refused.code, ErrorCode::HandOccupied);
+        assert!(refused.message.contains("the right arm, which plan \"first\" is executing"), "{}", refused.message);
+        assert_eq!(book.get("second").unwrap().state, PlanState::Ready);
+        // The other arm is free to work at the same time.
+        book.apply_feedback(&mut w, &fb("other-arm", 0, StepEvent::Started)).unwrap();
+        assert_eq!(book.get("other-arm").unwrap().state, PlanState::Executing);
+    }
+
+    #[test]
+    fn a_grasp_into_a_full_hand_is_refused_at_start_and_never_drops_what_it_holds() {
+        let mut w = world();
+        let mut book = PlanBook::new("p");
+        book.insert(grasp_plan("takes-T", "T", ArmName::Right), request(), None);
+        book.insert(grasp_plan("takes-1", "1", ArmName::Right), request(), None);
+        book.apply_feedback(&mut w, &fb("takes-T", 0, StepEvent::Succeeded)).unwrap();
+        assert_eq!(w.holding(ArmName::Right), Some("T"));
+        // Made while the right hand was empty: it may not start now.
+        let refused = book.apply_feedback(&mut w, &fb("takes-1", 0, StepEvent::Started)).unwrap_err();
+        assert_eq!(refused.code, ErrorCode::HandOccupied);
+        assert!(refused.message.contains("which holds \"T\""), "{}", refused.message);
+        // Had it started before the hand filled, its grasp is still not applied over T.
+        let mut w = world();
+        let mut book = PlanBook::new("p");
+        book.insert(grasp_plan("takes-1", "1", ArmName::Right), request(), None);
+        book.apply_feedback(&mut w, &fb("takes-1", 0, StepEvent::Started)).unwrap();
+        w.hold(obj("T", 0.62, -0.2), ArmName::Right).unwrap();
+        let revision = w.revision();
+        let outcome = book.apply_feedback(&mut w, &fb("takes-1", 0, StepEvent::Succeeded)).unwrap();
+        assert!(!outcome.world_changed);
+        assert!(outcome.warning.as_deref().unwrap().contains("already holds \"T\""), "{:?}", outcome.warning);
+        assert_eq!(w.holding(ArmName::Right), Some("T"));
+        assert!(w.object("1").is_some(), "the object not grasped stays on the table");
+        assert_eq!(w.revision(), revision);
+    }
+
+    #[test]
+    fn a_failed_step_is_named_by_its_wire_action() {
+        let mut w = world();
+        let mut book = PlanBook::new("p");
+        book.insert(plan("p-1"), request(), None);
+        let out = book.apply_feedback(&mut w, &fb("p-1", 0, StepEvent::Failed)).unwrap();
+        assert_eq!(out.statuses[0].message.as_deref(), Some("step 0 (remove 1) failed: no reason given"));
+    }
+
+    #[test]
+    fn ready_plans_nobody_starts_expire_and_take_no_feedback() {
+        let mut w = world();
+        let mut book = PlanBook::new("p");
+        book.insert(plan("waiting"), request(), None);
+        book.insert(plan("running"), request(), None);
+        book.apply_feedback(&mut w, &fb("running", 0, StepEvent::Started)).unwrap();
+        let timeout = Duration::from_secs(600);
+        assert!(book.expire_waiting(timeout, Instant::now(), 1).is_empty(), "not yet");
+        let later = Instant::now() + Duration::from_secs(601);
+        let expired = book.expire_waiting(timeout, later, 7);
+        assert_eq!(expired.len(), 1);
+        assert_eq!((expired[0].plan_id.as_str(), expired[0].state, expired[0].world_revision), ("waiting", PlanState::Failed, 7));
+        assert!(expired[0].message.as_deref().unwrap().contains("within 600 s"), "{:?}", expired[0].message);
+        assert_eq!(book.get("running").unwrap().state, PlanState::Executing, "a started plan never expires");
+        assert!(book.expire_waiting(timeout, later, 7).is_empty(), "once");
+        let refused = book.apply_feedback(&mut w, &fb("waiting", 0, StepEvent::Started)).unwrap_err();
+        assert!(refused.message.contains("is failed"), "{}", refused.message);
     }
 }

@@ -157,21 +157,30 @@ pub fn matching_objects(world: &WorldMsg, query: &TargetQuery) -> Vec<String> {
     Vec::new()
 }
 
-/// "T (green bottle), 0 (red can)": what is on the table, for error messages.
+/// How many objects [`describe_objects`] names before it just counts the rest.
+const DESCRIBED_OBJECTS: usize = 30;
+
+/// "T (green bottle), 0 (red can)": what is on the table, for error messages; past
+/// [`DESCRIBED_OBJECTS`] objects, "and 9970 more", so a crowded world keeps replies short.
 pub fn describe_objects(world: &WorldMsg) -> String {
     if world.objects.is_empty() {
         return "nothing (the world is empty)".to_owned();
     }
-    world
+    let mut listed = world
         .objects
         .iter()
+        .take(DESCRIBED_OBJECTS)
         .map(|o| {
             let mut words: Vec<&str> = o.attributes.values().map(String::as_str).collect();
             words.push(&o.label);
             format!("{} ({})", o.id, words.join(" "))
         })
         .collect::<Vec<_>>()
-        .join(", ")
+        .join(", ");
+    if let Some(more) = world.objects.len().checked_sub(DESCRIBED_OBJECTS).filter(|&n| n > 0) {
+        listed.push_str(&format!(" and {more} more"));
+    }
+    listed
 }
 
 /// Picks the target for `query`: the only match, or among several the one `rank` scores
@@ -325,5 +334,16 @@ mod tests {
         for text in ["grasp the salt and pepper shaker", "grasp the shaker", "grasp the black and white shaker"] {
             assert_eq!(resolve_target(&w, &query(text), no_rank).map(|r| r.target), Ok("s".to_owned()), "{text}");
         }
+    }
+
+    #[test]
+    fn a_crowded_table_is_described_by_its_first_objects_and_a_count() {
+        let mut crowded = world();
+        crowded.objects = (0..100).map(|n| obj(&format!("c{n:03}"), "cup", "blue")).collect();
+        let text = describe_objects(&crowded);
+        assert!(text.starts_with("c000 (blue cup), c001 (blue cup)"), "{text}");
+        assert!(text.ends_with("c029 (blue cup) and 70 more"), "{text}");
+        crowded.objects.truncate(DESCRIBED_OBJECTS);
+        assert!(describe_objects(&crowded).ends_with("c029 (blue cup)"));
     }
 }

@@ -29,12 +29,12 @@ use zenoh::sample::{Sample, SampleKind};
 use zenoh::Session;
 
 use super::backend::{PlanRequest, PlanningBackend};
-use super::command::{decode_command, free_arms, plan_request};
+use super::command::{decode_command, plan_request, refresh_request};
 use super::config::Config;
 use super::demo::plan_table;
 use super::error::ServiceError;
 use super::invalidation::is_invalidated;
-use super::payload::{decode_json, encode_json};
+use super::payload::{bounded, bounded_error, decode_json, encode_json};
 use super::plan_book::{status, PlanBook};
 use super::resolve::describe_objects;
 use super::world_model::WorldModel;
@@ -132,15 +132,18 @@ impl Shared {
         match self.keys.plan_status(&message.plan_id) {
             Ok(key) => {
                 debug!(plan = %message.plan_id, state = ?message.state, "plan status");
-                self.publish(&key, message).await;
+                // A failed step's message is the executor's own words.
+                let message = PlanStatusMsg { message: message.message.as_deref().map(bounded), ..message.clone() };
+                self.publish(&key, &message).await;
             }
             Err(e) => error!("{e}"),
         }
     }
 
     async fn reject(&self, key: &str, error: ErrorMsg) {
+        let (key, error) = (bounded(key), bounded_error(error));
         warn!(key, code = ?error.code, "refused: {}", error.message);
-        self.publish(&self.keys.rejected(), &RejectionMsg { key: key.to_owned(), error }).await;
+        self.publish(&self.keys.rejected(), &RejectionMsg { key, error }).await;
     }
 
     /// Runs `work` on the blocking pool under a planning permit.
@@ -278,28 +281,23 @@ impl Shared {
             }
             (record.request.clone(), st.world.snapshot())
         };
-        let mut request = request;
-        let on_table = |id: &str| snapshot.objects.iter().any(|o| o.id == id);
-        request.alternatives.retain(|id| on_table(id));
-        let outcome = if !on_table(&request.target) {
-            Err(ErrorMsg { code: ErrorCode::UnknownTarget, message: format!("target {:?} is no longer on the table", request.target) })
-        } else {
-            // A hand that took an object since the plan was made no longer takes part.
-            match free_arms(&request.arms, &snapshot) {
-                Err(e) => Err(e),
-                Ok(arms) => {
-                    request.arms = arms;
-                    info!(plan = %old_id, "replanning: {reason}");
-                    match self.make_plan_replacing(request.clone(), snapshot.clone(), invalidated.then_some(old_id.as_str())).await {
-                        Ok(Some((plan, _))) => Ok(plan.plan_id),
-                        // Withdrawn: the old plan is being executed and stays.
-                        Ok(None) => return,
-                        Err(e) => Err(e),
-                    }
+        let refreshed = {
+            let snapshot = snapshot.clone();
+            self.blocking(move |backend| refresh_request(&request, &snapshot, backend)).await
+        };
+        let outcome = match refreshed {
+            Err(e) => Err(e),
+            Ok(request) => {
+                info!(plan = %old_id, target = %request.target, "replanning: {reason}");
+                match self.make_plan_replacing(request, snapshot, invalidated.then_some(old_id.as_str())).await {
+                    Ok(Some((plan, _))) => Ok(plan.plan_id),
+                    // Withdrawn: the old plan is being executed and stays.
+                    Ok(None) => return,
+                    Err(e) => Err(e),
                 }
             }
         };
-        let superseded = {
+        let settled = {
             let mut st = self.lock();
             let revision = st.world.revision();
             match &outcome {
@@ -315,13 +313,30 @@ impl Shared {
                 }
                 Err(e) if invalidated => st.plans.supersede(&old_id, None, &format!("{reason}; no new plan: {}", e.message), revision),
                 Err(e) => {
-                    warn!(plan = %old_id, "no replan after the failure: {}", e.message);
-                    None
+                    // Told on the failed plan's status too: the commander waits for a replan
+                    // that will not come.
+                    warn!(plan = %old_id, "no replan after the failure: {}", bounded(&e.message));
+                    let mut failed = status(&old_id, PlanState::Failed, revision);
+                    failed.message = Some(format!("no replan after the failed step: {}", e.message));
+                    Some(failed)
                 }
             }
         };
-        if let Some(message) = superseded {
+        if let Some(message) = settled {
             self.publish_status(&message).await;
+        }
+    }
+
+    /// Fails the ready plans that no executor started within `timeout`.
+    async fn expire_waiting_plans(&self, timeout: Duration) {
+        let expired = {
+            let mut st = self.lock();
+            let revision = st.world.revision();
+            st.plans.expire_waiting(timeout, std::time::Instant::now(), revision)
+        };
+        for message in &expired {
+            info!(plan = %message.plan_id, "no executor took the plan up within {} s; it fails", timeout.as_secs());
+            self.publish_status(message).await;
         }
     }
 
@@ -461,6 +476,7 @@ impl Shared {
         let sent = match result {
             Ok(payload) => query.reply(key, payload).encoding(Encoding::APPLICATION_JSON).await,
             Err(e) => {
+                let e = bounded_error(e);
                 warn!(key, code = ?e.code, "query refused: {}", e.message);
                 query.reply_err(encode_json(&e)).encoding(Encoding::APPLICATION_JSON).await
             }
@@ -490,7 +506,7 @@ impl Shared {
                     return true;
                 }
                 Ok(None) => return false,
-                Err(e) => warn!("perception's latest scene was refused: {}", e.message),
+                Err(e) => warn!("perception's latest scene was refused: {}", bounded(&e.message)),
             }
         }
         debug!("no perception node answered the start-up scene query");
@@ -644,15 +660,31 @@ pub async fn run(
         shared.spawn(Box::pin(me.run_demo()));
     }
 
+    // Ready plans that wait longer than replan.ready_timeout_s fail; checked once a second.
+    let ready_timeout = Duration::from_secs(shared.config.replan.ready_timeout_s);
+    let mut expiry = tokio::time::interval(Duration::from_secs(1));
+    expiry.set_missed_tick_behavior(tokio::time::MissedTickBehavior::Delay);
+
     tokio::pin!(shutdown);
     let served: Result<(), ServiceError> = loop {
         tokio::select! {
             () = &mut shutdown => break Ok(()),
+            _ = expiry.tick(), if !ready_timeout.is_zero() => shared.expire_waiting_plans(ready_timeout).await,
             query = command_q.recv_async() => {
                 let Ok(query) = query else { break Err(ServiceError::zenoh("receive", "the command queryable closed")) };
                 let me = Arc::clone(&shared);
                 shared.spawn(Box::pin(async move {
-                    let result = me.handle_command(payload_of(&query)).await;
+                    let asked = query.key_expr().as_str();
+                    let result = if asked == me.keys.command() {
+                        me.handle_command(payload_of(&query)).await
+                    } else {
+                        // A get on a wildcard ("clearway/*/command") reaches every robot's
+                        // daemon, and each would plan and publish: a command names its robot.
+                        Err(ErrorMsg {
+                            code: ErrorCode::InvalidValue,
+                            message: format!("a command names one robot: send it to {:?}, not to {asked:?}", me.keys.command()),
+                        })
+                    };
                     me.answer_payload(&query, &me.keys.command(), result).await;
                 }));
             }

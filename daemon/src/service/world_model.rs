@@ -94,12 +94,28 @@ impl WorldModel {
         Ok(self.bump())
     }
 
-    /// Removes one object from the table; returns the new revision.
+    /// Removes one object from the table or from a hand; returns the new revision.
+    ///
+    /// A delete of a held object empties its hand: the object left the robot (it was handed
+    /// over, after "bring me"), and perception is the one to tell. Without it the hand would
+    /// stay full until the object was reported back on the table.
     pub fn delete(&mut self, id: &str) -> Result<u64, ErrorMsg> {
         if self.objects.remove(id).is_none() {
-            return Err(self.unknown(id));
+            let held = self.held.len();
+            self.held.retain(|h| h.object.id != id);
+            if self.held.len() == held {
+                return Err(ErrorMsg {
+                    code: ErrorCode::UnknownObject,
+                    message: format!("the world of {} has no object {id:?}, on the table or in a hand", self.robot),
+                });
+            }
         }
         Ok(self.bump())
+    }
+
+    /// The id of the object the hand of `arm` holds, if any.
+    pub fn holding(&self, arm: ArmName) -> Option<&str> {
+        self.held.iter().find(|h| h.arm == arm).map(|h| h.object.id.as_str())
     }
 
     /// The effect of a succeeded `remove`: the object now stands at `place` ([x, y]).
@@ -153,10 +169,6 @@ impl WorldModel {
         self.held.push(HeldMsg { arm, object });
         self.held.sort_by_key(|h| h.arm);
         Ok(self.bump())
-    }
-
-    fn unknown(&self, id: &str) -> ErrorMsg {
-        Self::unknown_in(&self.robot, id)
     }
 
     fn unknown_in(robot: &str, id: &str) -> ErrorMsg {
@@ -244,5 +256,20 @@ mod tests {
         // Perception seeing it on the table again puts it back.
         w.upsert(cyl("T", 0.6)).unwrap();
         assert!(w.snapshot().held.is_empty());
+    }
+
+    #[test]
+    fn a_delete_of_a_held_object_empties_its_hand() {
+        let mut w = WorldModel::new("justin", 10);
+        w.replace(scene(vec![cyl("a", 0.5), cyl("T", 0.6)])).unwrap();
+        w.attach("T", ArmName::Left).unwrap();
+        assert_eq!(w.holding(ArmName::Left), Some("T"));
+        assert_eq!(w.delete("T").unwrap(), 3);
+        assert_eq!(w.holding(ArmName::Left), None);
+        assert_eq!(w.snapshot().objects.len(), 1, "the table is untouched");
+        let error = w.delete("T").unwrap_err();
+        assert_eq!(error.code, ErrorCode::UnknownObject);
+        assert!(error.message.contains("on the table or in a hand"), "{}", error.message);
+        assert_eq!(w.revision(), 3);
     }
 }
