@@ -265,3 +265,22 @@ fn a_world_that_reaches_into_the_robot_is_named_in_the_reason() {
     let fine = plan(&alone, &robot, &PlannerParams::default(), &PlanRequest { target: "T".into(), arms: Arm::BOTH.to_vec(), checks: Checks::Full }).unwrap();
     assert!(fine.infeasible.is_none(), "{:?}", fine.infeasible);
 }
+
+/// A cup too low for a side grasp (method.md grasps at min(0.5 h, h - 0.02)): the reason says
+/// that the arm meets the table at that height, and a slightly taller cup is grasped.
+#[test]
+fn a_target_too_low_for_the_arm_is_named_in_the_reason() {
+    let robot = justin();
+    let cup = |height: f64| {
+        let scene: SceneMsg = serde_json::from_value(serde_json::json!({"objects": [
+            {"id": "cup", "label": "cup", "position": [0.6, -0.2, 0.0], "shape": {"type": "cylinder", "radius": 0.04, "height": height}}
+        ]}))
+        .unwrap();
+        let world = world_from_scene(&scene, &Table::default()).unwrap();
+        plan(&world, &robot, &PlannerParams::default(), &PlanRequest { target: "cup".into(), arms: Arm::BOTH.to_vec(), checks: Checks::Full }).unwrap()
+    };
+    let low = cup(0.10).infeasible.expect("too low");
+    assert_eq!(low.code, InfeasibleCode::UnreachableTarget);
+    assert!(low.message.contains("the arm touches the table: \"cup\" is 0.100 m tall, so it is grasped 0.050 m above the table"), "{}", low.message);
+    assert!(cup(0.12).infeasible.is_none());
+}

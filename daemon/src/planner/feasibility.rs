@@ -567,6 +567,23 @@ impl<'a> Evaluator<'a> {
         self.sector_check(k, arm, sector).configs.clone()
     }
 
+    /// Whether the arm touches the table at some configuration of sector `sector` of object
+    /// `k` (pre-grasp to lift; false when IK found none). The grasp height of method.md is
+    /// fixed by the object's height, so a low object brings a side grasp's forearm or hand
+    /// down onto the table.
+    pub fn arm_touches_table_in_sector(&self, k: usize, arm: Arm, sector: usize) -> bool {
+        if self.checks == Checks::Heuristic {
+            return false;
+        }
+        let check = self.sector_check(k, arm, sector);
+        let id = self.world.objects()[k].id.as_str();
+        check.checked.iter().any(|c| {
+            let allow = c.hand_may_touch.then_some((arm, id));
+            let contacts = self.robot.collisions_prepared_except(&c.config, &self.perceived, self.params.collision_margin, allow, &[]);
+            contacts.iter().any(|contact| contact.obstacle == Obstacle::Table)
+        })
+    }
+
     /// Whether the configurations of `checked` are blocked by object `j` standing at `spot`.
     pub(crate) fn blocked_by_object_at(&self, checked: &[CheckedConfig], j: usize, spot: Spot) -> bool {
         let c = self.spot_centre(spot);

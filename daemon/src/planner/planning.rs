@@ -4,7 +4,7 @@
 use super::accessibility::{histogram, is_open, Footprint};
 use super::arm::Arm;
 use super::feasibility::{Evaluator, State, Whereabouts};
-use super::grasp_poses::{grasp_poses, place_poses};
+use super::grasp_poses::{grasp_height, grasp_poses, place_poses};
 use super::params::PlannerParams;
 use super::plan::{
     Checks, Explanation, HistogramReport, Infeasibility, InfeasibleCode, Plan, PlanError, PlanRequest, Removal, RemovalTree,
@@ -297,6 +297,8 @@ fn infeasibility(ev: &mut Evaluator<'_>, result: &SearchResult, target: usize, a
     let mut any_open = false;
     let mut accessible = false;
     let mut blocked_by_unmovable = false;
+    // Sectors that IK reaches but that collide, and how many of those put the arm on the table.
+    let (mut colliding, mut on_table) = (0, 0);
     for &arm in arms {
         let access = ev.arm_access(&clear, target, arm, true);
         any_open |= access.p.iter().any(|&p| is_open(ev.params, p));
@@ -304,6 +306,8 @@ fn infeasibility(ev: &mut Evaluator<'_>, result: &SearchResult, target: usize, a
         for sector in 0..access.p.len() {
             if access.ik[sector] == Some(true) && access.collision_free[sector] == Some(false) {
                 blocked_by_unmovable |= ev.sector_blocked_by_objects_only(target, arm, sector);
+                colliding += 1;
+                on_table += usize::from(ev.arm_touches_table_in_sector(target, arm, sector));
             }
         }
     }
@@ -322,6 +326,14 @@ fn infeasibility(ev: &mut Evaluator<'_>, result: &SearchResult, target: usize, a
         if let Some(touched) = describe_rest_contacts(&ev.contacts_at_rest()) {
             message.push_str(&format!(
                 "; at its rest posture the robot already touches {touched}; the world reaches into the robot's body"
+            ));
+        } else if colliding > 0 && on_table == colliding {
+            let object = &ev.world.objects()[target];
+            message.push_str(&format!(
+                "; in every sector that IK reaches the arm touches the table: {id:?} is {:.3} m tall, so it is grasped {:.3} m \
+                 above the table, too low for the arm",
+                object.shape.height(),
+                grasp_height(ev.params, object)
             ));
         }
         return Infeasibility { code: InfeasibleCode::UnreachableTarget, message, blockers: Vec::new() };
