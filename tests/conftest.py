@@ -505,3 +505,25 @@ def fresh_daemon() -> Iterator[DaemonClients]:
     yield clients
     code = clients.close()
     assert code == 0, f"clearwayd exited with {code} after SIGTERM:\n{clients.daemon.log_tail()}"
+
+
+class StatusLog:
+    """Every plan status the daemon publishes."""
+
+    def __init__(self, session: zenoh.Session) -> None:
+        self.lock = threading.Lock()
+        self.statuses: list[dict[str, Any]] = []
+        self.sub = session.declare_subscriber(Keys("justin").plan_status_wildcard, self._on)
+
+    def _on(self, sample: zenoh.Sample) -> None:
+        with self.lock:
+            self.statuses.append(json.loads(sample.payload.to_bytes()))
+
+    def states(self, plan_id: str) -> list[str]:
+        with self.lock:
+            return [s["state"] for s in self.statuses if s["plan_id"] == plan_id]
+
+    def last(self, plan_id: str) -> dict[str, Any] | None:
+        with self.lock:
+            mine = [s for s in self.statuses if s["plan_id"] == plan_id]
+        return mine[-1] if mine else None

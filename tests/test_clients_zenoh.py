@@ -4,6 +4,7 @@ in-process stand-in of the daemon (no binary needed)."""
 from __future__ import annotations
 
 import json
+import queue
 import threading
 import time
 from typing import Any
@@ -13,7 +14,7 @@ import zenoh
 from conftest import FakeDaemon, load_fixture, wait_until
 
 from clearway import Commander, DaemonError, ExecutorSim, FailureInjection, NoReplyError, PerceptionPublisher, open_session
-from clearway.executor import SimWorld
+from clearway.executor import HandOccupiedError, SimWorld
 from clearway.keys import Keys
 
 PLAN = {"plan_id": "p1", "world_revision": 3, "status": "ok", "target": "T", "arms": ["right"],
@@ -216,3 +217,130 @@ def test_failure_injection_counts_negative_steps_from_the_end() -> None:
     assert last.fails(0, 2, 3) and not last.fails(0, 1, 3) and not last.fails(1, 2, 3)
     second = FailureInjection(1, 1)
     assert second.fails(1, 1, 3) and not second.fails(0, 1, 3)
+
+
+def _answer_world(server: zenoh.Session, keys: Keys, scene: dict[str, Any]) -> Any:
+    """A stand-in of the daemon's `world` queryable (so the executor asks it to confirm starts)."""
+    world = {"robot": "justin", "revision": 1, "table": {"x": [0.3, 1.1], "y": [-0.8, 0.8], "thickness": 0.05},
+             "objects": scene["objects"]}
+
+    def reply(query: Any) -> None:
+        query.reply(keys.world, json.dumps(world))
+
+    return server.declare_queryable(keys.world, reply)
+
+
+def test_sim_world_refuses_a_grasp_into_a_full_hand() -> None:
+    world = SimWorld.from_scene(load_fixture("paper-exp1"))
+    world.apply(GRASP_T)
+    grasp_0 = dict(GRASP_T, object="0")
+    with pytest.raises(HandOccupiedError, match="right hand already holds 'T'"):
+        world.apply(grasp_0)
+    # Nothing was lost: T still in the hand, 0 still on the table.
+    assert world.held["right"]["id"] == "T" and "0" in world.objects
+    world.apply(dict(grasp_0, arm="left"))
+    assert world.held["left"]["id"] == "0"
+
+
+def test_sim_world_from_a_daemon_world_keeps_held_objects_and_the_table() -> None:
+    scene = load_fixture("paper-exp1")["scene"]
+    table = {"x": [0.3, 1.2], "y": [-0.8, 0.8], "thickness": 0.05}
+    held = next(o for o in scene["objects"] if o["id"] == "T")
+    world = SimWorld.from_world({"robot": "justin", "revision": 7, "table": table,
+                                 "objects": [o for o in scene["objects"] if o["id"] != "T"],
+                                 "held": [{"arm": "right", "object": held}]})
+    assert world.held["right"]["id"] == "T" and "T" not in world.objects
+    assert world.scene()["table"] == table and [o["id"] for o in world.scene()["objects"]] == ["0", "1", "2"]
+    with pytest.raises(HandOccupiedError):
+        world.apply(dict(GRASP_T, object="0"))
+
+
+def _feedback_and_scenes(server: zenoh.Session, keys: Keys) -> tuple[list[dict[str, Any]], list[dict[str, Any]], list[Any]]:
+    """Collects the executor's feedback and republished scenes on the daemon side."""
+    feedback: list[dict[str, Any]] = []
+    scenes: list[dict[str, Any]] = []
+    subs = [server.declare_subscriber(keys.feedback, lambda s: feedback.append(json.loads(s.payload.to_bytes()))),
+            server.declare_subscriber(keys.scene, lambda s: scenes.append(json.loads(s.payload.to_bytes())))]
+    return feedback, scenes, subs
+
+
+def test_executor_stops_a_plan_whose_start_is_refused(pair: Any) -> None:
+    client, server = pair
+    keys = Keys("justin")
+    feedback, scenes, subs = _feedback_and_scenes(server, keys)
+    refusals: queue.Queue[str | None] = queue.Queue()
+    subs.append(server.declare_subscriber(
+        keys.feedback, lambda s: refusals.put(json.loads(s.payload.to_bytes())["plan_id"])))
+
+    def refuse() -> None:
+        # As the daemon does for a hand another plan is executing with (from a thread, not the callback).
+        while (plan_id := refusals.get()) is not None:
+            server.put(keys.rejected, json.dumps({"key": keys.feedback, "error": {
+                "code": "hand_occupied",
+                "message": f'plan "{plan_id}" uses the right arm, which plan "other" is executing; its start is refused'}}))
+
+    thread = threading.Thread(target=refuse, daemon=True)
+    thread.start()
+    subs.append(_answer_world(server, keys, load_fixture("paper-exp1")["scene"]))
+    executor = ExecutorSim(client)
+    try:
+        time.sleep(0.3)
+        server.put(keys.plan("a"), json.dumps(_plan("a", [REMOVE_1, GRASP_T])))
+        records = executor.wait_for(1, timeout=10)
+        assert [(r.plan_id, r.outcome, r.steps_done) for r in records] == [("a", "refused", 0)]
+        assert records[0].message is not None and records[0].message.startswith("hand_occupied: ")
+        time.sleep(0.3)
+        assert [(f["step"], f["event"]) for f in feedback] == [(0, "started")]
+        assert scenes == []
+        assert executor.world is not None and "T" in executor.world.objects and not executor.world.held
+        assert executor.world.objects["1"]["position"][:2] != REMOVE_1["place"]
+    finally:
+        executor.close()
+        refusals.put(None)
+        thread.join(timeout=5)
+        for s in subs:
+            s.undeclare()
+
+
+def test_executor_without_a_confirmed_start_stops_unless_told_not_to_ask(pair: Any) -> None:
+    client, server = pair
+    keys = Keys("justin")
+    feedback, scenes, subs = _feedback_and_scenes(server, keys)
+    subs.append(_answer_world(server, keys, load_fixture("paper-exp1")["scene"]))
+    try:
+        with ExecutorSim(client, confirm_timeout=0.5) as executor:
+            time.sleep(0.3)
+            server.put(keys.plan("a"), json.dumps(_plan("a", [REMOVE_1, GRASP_T])))
+            record = executor.wait_for(1, timeout=10)[0]
+            assert (record.outcome, record.steps_done) == ("refused", 0)
+            assert "did not confirm" in (record.message or "")
+        assert [f["event"] for f in feedback] == ["started"] and scenes == []
+        with ExecutorSim(client, confirm_timeout=None) as executor:
+            time.sleep(0.3)
+            server.put(keys.plan("b"), json.dumps(_plan("b", [REMOVE_1, GRASP_T])))
+            assert executor.wait_for(1, timeout=10)[0].outcome == "done"
+    finally:
+        for s in subs:
+            s.undeclare()
+
+
+def test_executor_fails_a_grasp_into_a_full_hand(pair: Any) -> None:
+    client, server = pair
+    keys = Keys("justin")
+    feedback, scenes, subs = _feedback_and_scenes(server, keys)
+    executor = ExecutorSim(client, scene=load_fixture("paper-exp1"))
+    try:
+        assert executor.world is not None
+        executor.world.held["right"] = executor.world.objects.pop("0")
+        time.sleep(0.3)
+        server.put(keys.plan("a"), json.dumps(_plan("a", [GRASP_T])))
+        record = executor.wait_for(1, timeout=10)[0]
+        assert (record.outcome, record.steps_done) == ("failed", 0)
+        wait_until(lambda: len(feedback) == 2, 5, "started and failed")
+        assert [f["event"] for f in feedback] == ["started", "failed"]
+        assert "right hand already holds '0'" in feedback[-1]["message"]
+        assert scenes == [] and executor.world.held["right"]["id"] == "0" and "T" in executor.world.objects
+    finally:
+        executor.close()
+        for s in subs:
+            s.undeclare()

@@ -11,32 +11,10 @@ from typing import Any, Callable
 
 import pytest
 import zenoh
-from conftest import DaemonClients, approx_abs, load_fixture, publish_and_wait, wait_until
+from conftest import DaemonClients, StatusLog, approx_abs, load_fixture, publish_and_wait, wait_until
 
 from clearway import ExecutorSim, FailureInjection
 from clearway.keys import Keys
-
-
-class StatusLog:
-    """Every plan status the daemon publishes."""
-
-    def __init__(self, session: zenoh.Session) -> None:
-        self.lock = threading.Lock()
-        self.statuses: list[dict[str, Any]] = []
-        self.sub = session.declare_subscriber(Keys("justin").plan_status_wildcard, self._on)
-
-    def _on(self, sample: zenoh.Sample) -> None:
-        with self.lock:
-            self.statuses.append(json.loads(sample.payload.to_bytes()))
-
-    def states(self, plan_id: str) -> list[str]:
-        with self.lock:
-            return [s["state"] for s in self.statuses if s["plan_id"] == plan_id]
-
-    def last(self, plan_id: str) -> dict[str, Any] | None:
-        with self.lock:
-            mine = [s for s in self.statuses if s["plan_id"] == plan_id]
-        return mine[-1] if mine else None
 
 
 @pytest.fixture

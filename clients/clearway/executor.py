@@ -35,6 +35,10 @@ class FailureInjection:
         return plan_index == self.plan_index and step == wanted
 
 
+class HandOccupiedError(ValueError):
+    """A grasp into a hand that already holds another object."""
+
+
 @dataclass
 class SimWorld:
     """The executor's own world: objects on the table and objects held by a hand."""
@@ -53,6 +57,19 @@ class SimWorld:
         extra = {k: v for k, v in doc.items() if k not in ("objects", "seq", "stamp")}
         return cls(objects=objects, extra=extra)
 
+    @classmethod
+    def from_world(cls, world: Mapping[str, Any]) -> "SimWorld":
+        """The world a daemon's `world` reply describes, held objects included, so that a plan
+        starts from what the daemon knows now (perception may have changed it since)."""
+        scene: dict[str, Any] = {"objects": world["objects"]}
+        if world.get("table") is not None:
+            # Republished with the scene: a scene without a table would reset the daemon's.
+            scene["table"] = world["table"]
+        sim = cls.from_scene(scene)
+        for held in world.get("held") or []:
+            sim.held[str(held["arm"])] = copy.deepcopy(held["object"])
+        return sim
+
     def scene(self) -> Scene:
         """The scene perception would see now: the table's objects, sorted by id."""
         doc: Scene = copy.deepcopy(self.extra)
@@ -61,8 +78,17 @@ class SimWorld:
 
     def apply(self, step: Mapping[str, Any]) -> None:
         """The effect of a succeeded step: a remove moves the object to `place`, a grasp takes
-        the target off the table into the acting hand. Raises `KeyError` for an unknown object."""
+        the target off the table into the acting hand. Raises `KeyError` for an unknown object
+        and `HandOccupiedError` for a grasp into a hand that holds another object (overwriting
+        it would lose that object from this world and, once republished, from the daemon's)."""
         object_id = str(step["object"])
+        if step.get("action") == "grasp":
+            arm = str(step["arm"])
+            held = self.held.get(arm)
+            if held is not None and str(held.get("id")) != object_id:
+                raise HandOccupiedError(
+                    f"the {arm} hand already holds {held.get('id')!r}; it cannot grasp {object_id!r}"
+                )
         if object_id not in self.objects:
             raise KeyError(f"object {object_id!r} is not on the table")
         if step["action"] == "remove":
@@ -82,18 +108,31 @@ class ExecutionRecord:
     plan_id: str
     outcome: str
     """`done`, `failed` (a step failed), `superseded` (stopped by a newer plan), `skipped`
-    (infeasible or without steps)."""
+    (infeasible or without steps), `refused` (the daemon refused its start, or did not confirm
+    it in time: nothing was applied or republished)."""
     steps_done: int = 0
+    message: str | None = None
+    """Why a plan was refused or failed, when known."""
 
 
 class ExecutorSim:
     """Subscribes to `plans/*` and executes each plan step by step.
 
+    Each plan starts from the daemon's world as it is then (a get on `world`, held objects
+    included), so perception's changes since the last plan are not overwritten; with no daemon
+    answering, the executor keeps its own copy (the `scene` given, or the last one).
+
     For each step it puts `started` on `executor/feedback`, applies the step to its own world
     (or puts `failed` when a `FailureInjection` says so), republishes its world as the scene
-    (a grasped target is no longer on the table), then puts `succeeded`. A failed plan stops; the daemon replans and the new
-    plan arrives like any other. Plans are handed from the Zenoh callback to a worker thread
-    through a queue, so no callback ever blocks.
+    (a grasped target is no longer on the table), then puts `succeeded`. The daemon may refuse
+    a plan's start (a hand it needs is busy or full): when a daemon answered the plan's world
+    get, the executor waits after the first `started` until the plan's status is `executing`
+    or a rejection names the plan, and stops with `refused` on a rejection or when neither
+    came within `confirm_timeout`, without applying or republishing anything. With no daemon
+    answering (a stand-in that publishes no statuses) nobody could refuse it, and it executes
+    unconfirmed. A failed plan stops; the daemon replans and the new
+    plan arrives like any other. Plans, statuses and rejections are handed from the Zenoh
+    callbacks to a worker thread, so no callback ever blocks.
     """
 
     def __init__(
@@ -105,22 +144,34 @@ class ExecutorSim:
         failures: Iterable[FailureInjection] = (),
         step_delay: float = 0.0,
         republish_scene: bool = True,
+        confirm_timeout: float | None = 5.0,
     ) -> None:
+        """`confirm_timeout`: seconds to wait for the daemon to accept a plan's start (and, at
+        a plan's end, for its final status, so that the next plan's world has its effects);
+        None never waits."""
         self.session = session
         self.keys = Keys(robot)
         self.world = SimWorld.from_scene(scene) if scene is not None else None
         self.failures = list(failures)
         self.step_delay = step_delay
         self.republish_scene = republish_scene
+        self.confirm_timeout = confirm_timeout
         self.records: list[ExecutionRecord] = []
         self._plans: queue.Queue[dict[str, Any] | None] = queue.Queue()
         self._superseded: set[str] = set()
+        self._states: dict[str, set[str]] = {}
+        """Every state the daemon published, by plan id."""
+        self._awaiting: str | None = None
+        """The plan whose start is being confirmed; rejections naming it are kept."""
+        self._refusals: dict[str, str] = {}
         self._lock = threading.Lock()
         self._idle = threading.Condition(self._lock)
+        self._news = threading.Condition(self._lock)
         self._pending = 0
         self._received = 0
         self._plan_sub = session.declare_subscriber(self.keys.plans_wildcard, self._on_plan)
         self._status_sub = session.declare_subscriber(self.keys.plan_status_wildcard, self._on_status)
+        self._rejected_sub = session.declare_subscriber(self.keys.rejected, self._on_rejected)
         self._worker = threading.Thread(target=self._run, name="clearway-executor", daemon=True)
         self._worker.start()
 
@@ -140,9 +191,30 @@ class ExecutorSim:
             status = orjson.loads(sample.payload.to_bytes())
         except orjson.JSONDecodeError:
             return
-        if isinstance(status, dict) and status.get("state") == "superseded":
-            with self._lock:
-                self._superseded.add(str(status.get("plan_id")))
+        if not isinstance(status, dict) or not isinstance(status.get("state"), str):
+            return
+        plan_id = str(status.get("plan_id"))
+        with self._lock:
+            self._states.setdefault(plan_id, set()).add(status["state"])
+            if status["state"] == "superseded":
+                self._superseded.add(plan_id)
+            self._news.notify_all()
+
+    def _on_rejected(self, sample: zenoh.Sample) -> None:
+        """Keeps a rejection of feedback that names the plan being started."""
+        try:
+            doc = orjson.loads(sample.payload.to_bytes())
+        except orjson.JSONDecodeError:
+            return
+        if not isinstance(doc, dict) or doc.get("key") != self.keys.feedback:
+            return
+        error = doc.get("error") if isinstance(doc.get("error"), dict) else {}
+        message = str(error.get("message", ""))
+        code = str(error.get("code", "rejected"))
+        with self._lock:
+            if self._awaiting is not None and _names_plan(message, self._awaiting):
+                self._refusals[self._awaiting] = f"{code}: {message}"
+                self._news.notify_all()
 
     def wait_for(self, count: int, timeout: float = 30.0) -> list[ExecutionRecord]:
         """Waits until `count` plans have been handled and none is pending; returns the records."""
@@ -161,7 +233,10 @@ class ExecutorSim:
         """Stops executing and undeclares the subscribers (the session stays open)."""
         self._plan_sub.undeclare()
         self._status_sub.undeclare()
+        self._rejected_sub.undeclare()
         self._plans.put(None)
+        with self._lock:
+            self._news.notify_all()
         self._worker.join(timeout=10.0)
 
     def __enter__(self) -> "ExecutorSim":
@@ -177,14 +252,51 @@ class ExecutorSim:
         self.session.put(self.keys.feedback, json.dumps(body), encoding=JSON)
 
     def _fetch_world(self) -> SimWorld | None:
+        """The daemon's world now, or None when no daemon answers."""
         for reply in self.session.get(self.keys.world, timeout=10.0):
             if reply.ok is not None:
-                world = orjson.loads(reply.ok.payload.to_bytes())
-                sim = SimWorld.from_scene({"objects": world["objects"]})
-                for held in world.get("held", []):
-                    sim.held[held["arm"]] = held["object"]
-                return sim
+                try:
+                    return SimWorld.from_world(orjson.loads(reply.ok.payload.to_bytes()))
+                except (orjson.JSONDecodeError, KeyError, TypeError, ValueError):
+                    return None
         return None
+
+    def _confirm_start(self, plan_id: str) -> str | None:
+        """Waits in the worker (never in a callback) for the daemon's answer to the plan's
+        first `started`: None when accepted, else why it is not (`superseded` stays apart)."""
+        if self.confirm_timeout is None:
+            return None
+        deadline = time.monotonic() + self.confirm_timeout
+        with self._news:
+            try:
+                while True:
+                    if plan_id in self._refusals:
+                        return self._refusals.pop(plan_id)
+                    states = self._states.get(plan_id, set())
+                    if states & {"executing", "done"}:
+                        return None
+                    if plan_id in self._superseded:
+                        return "superseded"
+                    left = deadline - time.monotonic()
+                    if left <= 0:
+                        return f"the daemon did not confirm the start within {self.confirm_timeout:.1f} s"
+                    self._news.wait(left)
+            finally:
+                self._awaiting = None
+
+    def _settle(self, plan_id: str, outcome: str) -> None:
+        """Waits (bounded) until the daemon has published the plan's final status, so that the
+        next plan's world fetch sees this plan's effects."""
+        if self.confirm_timeout is None:
+            return
+        final = {"done"} if outcome == "done" else {"failed", "superseded"}
+        deadline = time.monotonic() + self.confirm_timeout
+        with self._news:
+            while not (self._states.get(plan_id, set()) & final):
+                left = deadline - time.monotonic()
+                if left <= 0:
+                    return
+                self._news.wait(left)
 
     def _run(self) -> None:
         while True:
@@ -204,29 +316,58 @@ class ExecutorSim:
         steps = plan.get("steps") or []
         if plan.get("status") != "ok" or not steps:
             return ExecutionRecord(plan_id, "skipped")
+        with self._lock:
+            if plan_id in self._superseded:
+                return ExecutionRecord(plan_id, "superseded", 0)
+        fresh = self._fetch_world()
+        if fresh is not None:
+            self.world = fresh
+        # Only a daemon that answers can accept or refuse the start, and publish statuses.
+        confirm = fresh is not None and self.confirm_timeout is not None
         if self.world is None:
-            self.world = self._fetch_world()
-            if self.world is None:
-                return ExecutionRecord(plan_id, "skipped")
+            return ExecutionRecord(plan_id, "skipped", message="no world: no daemon answered and no scene was given")
+        world = self.world
         failures = list(self.failures)
         for k, step in enumerate(steps):
             with self._lock:
                 if plan_id in self._superseded:
                     return ExecutionRecord(plan_id, "superseded", k)
+                if k == 0 and confirm:
+                    self._awaiting = plan_id
             self._feedback(plan_id, k, "started")
+            if k == 0 and confirm:
+                refusal = self._confirm_start(plan_id)
+                if refusal == "superseded":
+                    return ExecutionRecord(plan_id, "superseded", 0)
+                if refusal is not None:
+                    return ExecutionRecord(plan_id, "refused", 0, refusal)
             if self.step_delay > 0:
                 time.sleep(self.step_delay)
             failure = next((f for f in failures if f.fails(index, k, len(steps))), None)
             if failure is not None:
                 self._feedback(plan_id, k, "failed", failure.message)
-                return ExecutionRecord(plan_id, "failed", k)
+                if confirm:
+                    self._settle(plan_id, "failed")
+                return ExecutionRecord(plan_id, "failed", k, failure.message)
             try:
-                self.world.apply(step)
+                world.apply(step)
             except (KeyError, ValueError) as err:
-                self._feedback(plan_id, k, "failed", str(err))
-                return ExecutionRecord(plan_id, "failed", k)
+                message = str(err.args[0]) if isinstance(err, KeyError) and err.args else str(err)
+                self._feedback(plan_id, k, "failed", message)
+                if confirm:
+                    self._settle(plan_id, "failed")
+                return ExecutionRecord(plan_id, "failed", k, message)
             if self.republish_scene:
                 # As a camera would: perception sees the effect no later than the executor reports it.
-                self.session.put(self.keys.scene, json.dumps(self.world.scene()), encoding=JSON)
+                self.session.put(self.keys.scene, json.dumps(world.scene()), encoding=JSON)
             self._feedback(plan_id, k, "succeeded")
+        if confirm:
+            self._settle(plan_id, "done")
         return ExecutionRecord(plan_id, "done", len(steps))
+
+
+def _names_plan(message: str, plan_id: str) -> bool:
+    """Whether a daemon message is about plan `plan_id`: the first plan it names (`plan "id"`,
+    as the daemon quotes ids) is this one, not a plan it merely mentions as the arm's user."""
+    at = message.find('plan "')
+    return at >= 0 and message.startswith(json.dumps(plan_id), at + len("plan "))

@@ -123,3 +123,34 @@ async fn a_lone_command_plans_on_every_planning_permit() {
         daemon.stop().await.unwrap();
     }
 }
+
+/// Among several matches, the most accessible one that cannot be planned gives way to the next
+/// one that can: "the blue cup" means any blue cup.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn an_ambiguous_target_falls_back_to_a_match_that_can_be_planned() {
+    let backend = ScriptedBackend::new(Duration::ZERO);
+    let (daemon, session) = started(backend.clone(), |_| {}).await;
+    let k = keys();
+    let mut cup = fixture_scene("paper-exp1").objects[1].clone();
+    cup.label = "cup".into();
+    cup.attributes.insert("color".into(), "blue".into());
+    let mut wall = cup.clone();
+    wall.label = "wall".into();
+    wall.movable = false;
+    // Cup A is ranked first (nearer the base) but walled in; cup B is free.
+    for (id, x, y, object) in [("A", 0.40, 0.50, &cup), ("B", 0.70, 0.55, &cup), ("wall", 0.40, 0.62, &wall)] {
+        let mut o = object.clone();
+        o.id = id.into();
+        o.position = [x, y, 0.0];
+        put_json(&session, &k.object(id).unwrap(), &o).await;
+    }
+    world_until(&session, |w| w.revision == 4).await;
+    let plan: PlanMsg = get(&session, &k.command(), "grasp the blue cup").await.unwrap();
+    assert_eq!(plan.status, PlanOutcome::Ok);
+    assert_eq!((plan.target.as_str(), plan.alternatives.clone()), ("B", vec!["A".to_owned()]));
+    assert_eq!(backend.plans.load(std::sync::atomic::Ordering::SeqCst), 2);
+    // Asked for by id, the walled-in cup stays infeasible: no other object fits an id.
+    let plan: PlanMsg = get(&session, &k.command(), r#"{"task": "grasp", "target": {"id": "A"}}"#).await.unwrap();
+    assert_eq!((plan.status, plan.target.as_str()), (PlanOutcome::Infeasible, "A"));
+    daemon.stop().await.unwrap();
+}

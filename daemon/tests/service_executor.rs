@@ -292,3 +292,65 @@ async fn a_failed_step_without_a_replan_says_why_on_its_status() {
     assert!(message.starts_with("no replan after the failed step: \"T\" is no longer on the table"), "{message}");
     daemon.stop().await.unwrap();
 }
+
+/// A camera's noise (moves of a few millimetres) leaves a waiting plan alone; drift adds up
+/// against the plan's own world until it counts. A replacement made for a world change keeps
+/// its command's ready timeout.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn camera_noise_leaves_a_waiting_plan_and_drift_replans_it_on_the_commands_clock() {
+    let backend = ScriptedBackend::new(Duration::ZERO);
+    let (daemon, session) = started(backend.clone(), |c| c.replan.ready_timeout_s = 3).await;
+    let k = keys();
+    let plans = session.declare_subscriber(k.plans_wildcard()).await.unwrap();
+    let statuses = session.declare_subscriber(k.plan_status_wildcard()).await.unwrap();
+    tokio::time::sleep(Duration::from_millis(200)).await;
+    let asked = std::time::Instant::now();
+    let first: PlanMsg = get(&session, &k.command(), "grasp T with the right hand").await.unwrap();
+    let _: PlanMsg = next(&plans).await;
+    let mut target = fixture_scene("paper-exp1").objects.iter().find(|o| o.id == "T").unwrap().clone();
+    let x = target.position[0];
+    for (i, dx) in [0.002, -0.003, 0.004, 0.001].into_iter().enumerate() {
+        target.position[0] = x + dx;
+        put_json(&session, &k.object("T").unwrap(), &target).await;
+        world_until(&session, |w| w.revision == 2 + i as u64).await;
+    }
+    assert!(nothing_within(&plans, Duration::from_millis(300)).await, "noise replanned the plan");
+    assert_eq!(backend.plans.load(Ordering::SeqCst), 1);
+    // 4 mm, then 7 mm from where the plan saw it: the second counts.
+    tokio::time::sleep(Duration::from_millis(1500)).await;
+    target.position[0] = x + 0.007;
+    put_json(&session, &k.object("T").unwrap(), &target).await;
+    let replan: PlanMsg = next(&plans).await;
+    assert_eq!(replan.world_revision, 6);
+    status_of(&statuses, &first.plan_id, PlanState::Superseded).await;
+    // Made about 2 s after the command, it fails 3 to 4 s after the command, not 3 s after itself.
+    let failed = status_of(&statuses, &replan.plan_id, PlanState::Failed).await;
+    let waited = asked.elapsed();
+    assert!(failed.message.unwrap().starts_with("not taken up"));
+    assert!(waited < Duration::from_millis(4600), "the replacement expired {waited:?} after the command");
+    daemon.stop().await.unwrap();
+}
+
+/// An arm that an executing plan still needs takes no part in new commands, and an executor
+/// that goes silent frees it.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_busy_arm_is_left_out_of_new_plans_until_its_executor_goes_silent() {
+    let (daemon, session) = started(ScriptedBackend::new(Duration::ZERO), |c| c.replan.executor_silence_s = 1).await;
+    let k = keys();
+    let statuses = session.declare_subscriber(k.plan_status_wildcard()).await.unwrap();
+    tokio::time::sleep(Duration::from_millis(200)).await;
+    let running: PlanMsg = get(&session, &k.command(), "grasp T").await.unwrap();
+    assert_eq!(running.steps[0].arm, ArmName::Right);
+    put_json(&session, &k.feedback(), &feedback(&running.plan_id, 0, StepEvent::Started)).await;
+    status_of(&statuses, &running.plan_id, PlanState::Executing).await;
+    let other: PlanMsg = get(&session, &k.command(), "grasp the red can").await.unwrap();
+    assert_eq!(other.arms, vec![ArmName::Left]);
+    let busy = get::<PlanMsg>(&session, &k.command(), "grasp the red can with the right hand").await.unwrap_err();
+    assert_eq!(busy.code, ErrorCode::HandOccupied);
+    assert!(busy.message.contains(&format!("the right arm is executing plan {}", running.plan_id)), "{}", busy.message);
+    let silent = status_of(&statuses, &running.plan_id, PlanState::Failed).await;
+    assert!(silent.message.unwrap().starts_with("the executor went silent"));
+    let freed: PlanMsg = get(&session, &k.command(), "grasp the red can with the right hand").await.unwrap();
+    assert_eq!(freed.arms, vec![ArmName::Right]);
+    daemon.stop().await.unwrap();
+}

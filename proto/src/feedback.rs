@@ -48,6 +48,20 @@ pub enum PlanState {
     Superseded,
 }
 
+impl PlanState {
+    /// The wire name ("ready", "executing", ...), for messages.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            PlanState::Planning => "planning",
+            PlanState::Ready => "ready",
+            PlanState::Executing => "executing",
+            PlanState::Done => "done",
+            PlanState::Failed => "failed",
+            PlanState::Superseded => "superseded",
+        }
+    }
+}
+
 /// Published on `plans/{plan_id}/status` at every change of state.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]

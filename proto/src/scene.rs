@@ -17,7 +17,9 @@ pub struct SceneMsg {
     /// Perception's own sequence number, echoed in logs; not interpreted.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub seq: Option<u64>,
-    /// Perception's time stamp in seconds, echoed in logs; not interpreted.
+    /// Perception's time stamp in seconds (the capture time), echoed in logs. A scene stamped
+    /// earlier than the last stamped scene the daemon took is refused as out of order, so a
+    /// late frame cannot undo a newer one; unstamped scenes are always taken.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub stamp: Option<f64>,
 }

@@ -140,10 +140,31 @@ pub fn free_arms(arms: &[ArmName], world: &WorldMsg) -> Result<Vec<ArmName>, Err
     Ok(free)
 }
 
+/// The arms that plans being executed still need, each with the id of such a plan.
+pub type BusyArms = Vec<(ArmName, String)>;
+
+/// The allowed arms that are free ([`free_arms`]) and not needed by a plan being executed:
+/// a plan for such an arm could not start until that plan is over, and its world would have
+/// changed by then. When every free arm is busy, the command is refused.
+pub fn available_arms(arms: &[ArmName], world: &WorldMsg, busy: &[(ArmName, String)]) -> Result<Vec<ArmName>, ErrorMsg> {
+    let free = free_arms(arms, world)?;
+    let busy_with = |arm: ArmName| busy.iter().find(|(a, _)| *a == arm).map(|(_, plan)| plan.as_str());
+    let available: Vec<ArmName> = free.iter().copied().filter(|&a| busy_with(a).is_none()).collect();
+    if available.is_empty() {
+        let taken: Vec<String> =
+            free.iter().filter_map(|&a| busy_with(a).map(|plan| format!("the {} arm is executing plan {plan}", a.as_str()))).collect();
+        return Err(ErrorMsg {
+            code: ErrorCode::HandOccupied,
+            message: format!("no free arm for this command: {}; send it again when that is done or failed", taken.join(" and ")),
+        });
+    }
+    Ok(available)
+}
+
 /// Resolves the command's target in `world` (ranking ambiguous matches with the backend),
-/// with the arms narrowed to those whose hand is empty.
-pub fn plan_request(input: &CommandInput, world: &WorldMsg, backend: &dyn PlanningBackend) -> Result<PlanRequest, ErrorMsg> {
-    let arms = free_arms(&input.arms, world)?;
+/// with the arms narrowed to those whose hand is empty and that no executing plan needs.
+pub fn plan_request(input: &CommandInput, world: &WorldMsg, busy: &[(ArmName, String)], backend: &dyn PlanningBackend) -> Result<PlanRequest, ErrorMsg> {
+    let arms = available_arms(&input.arms, world, busy)?;
     let resolution = resolve_target(world, &input.target, |candidates| backend.rank_candidates(world, candidates, &arms))
         .map_err(|e| match &input.several {
             Some(several) if e.code == ErrorCode::UnknownTarget => several.clone(),
@@ -159,12 +180,12 @@ pub fn plan_request(input: &CommandInput, world: &WorldMsg, backend: &dyn Planni
 }
 
 /// The request of a plan being replaced, brought up to the current `world`: only free hands
-/// take part, and the target must still fit the command's words. A target that left the
+/// that no executing plan needs take part, and the target must still fit the command's words. A target that left the
 /// table, or that no longer fits them (perception now calls the green bottle red), gives way
 /// to the most accessible object that does fit; when none does, the replan is refused.
 /// Alternatives that left or stopped fitting are dropped.
-pub fn refresh_request(request: &PlanRequest, world: &WorldMsg, backend: &dyn PlanningBackend) -> Result<PlanRequest, ErrorMsg> {
-    let arms = free_arms(&request.arms, world)?;
+pub fn refresh_request(request: &PlanRequest, world: &WorldMsg, busy: &[(ArmName, String)], backend: &dyn PlanningBackend) -> Result<PlanRequest, ErrorMsg> {
+    let arms = available_arms(&request.arms, world, busy)?;
     let fitting = matching_objects(world, &request.words);
     if fitting.contains(&request.target) {
         let mut refreshed = PlanRequest { arms, ..request.clone() };
@@ -272,5 +293,11 @@ mod tests {
         assert!(e.message.contains("the right hand holds \"T\" and the left hand holds \"U\""), "{}", e.message);
         world.held.clear();
         assert_eq!(free_arms(&both, &world).unwrap(), both.to_vec());
+        // An arm that an executing plan needs takes no part; with none left, the command is refused.
+        let busy = vec![(ArmName::Right, "p-7".to_owned())];
+        assert_eq!(available_arms(&both, &world, &busy).unwrap(), vec![ArmName::Left]);
+        let e = available_arms(&[ArmName::Right], &world, &busy).unwrap_err();
+        assert_eq!(e.code, ErrorCode::HandOccupied);
+        assert!(e.message.contains("the right arm is executing plan p-7"), "{}", e.message);
     }
 }

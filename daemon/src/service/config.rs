@@ -10,6 +10,7 @@ use std::path::{Path, PathBuf};
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
+use super::invalidation::Staleness;
 use crate::planner::collision::CollisionParams;
 use crate::planner::kinematics::IkParams;
 use crate::planner::params::PlannerParams;
@@ -187,15 +188,32 @@ pub struct ReplanSection {
     /// within this distance, metres, of an object the plan touches or of a placement spot
     /// (default 0.25).
     pub invalidation_radius: f64,
-    /// A ready plan that no executor starts within this many seconds fails with "not taken
-    /// up" (default 600; 0 = waits for ever). A waiting plan is replanned at every nearby
+    /// An object that moved by at most this distance, metres, since a waiting plan was made
+    /// counts as unchanged for it (default 0.005): camera noise must not replan at every frame.
+    pub position_tolerance: f64,
+    /// A box turned by at most this angle, radians, counts as unchanged (default 0.02).
+    pub yaw_tolerance: f64,
+    /// A ready plan that no executor starts within this many seconds of its command fails with
+    /// "not taken up" (default 600; 0 = waits for ever); a replacement made for a world change
+    /// counts from its predecessor's command. A waiting plan is replanned at every nearby
     /// world change, so one that nobody will execute would cost planning time for ever.
     pub ready_timeout_s: u64,
+    /// An executing plan with no executor feedback for this many seconds fails: its executor
+    /// is taken as gone, and the arms and objects the plan held back are free for others
+    /// (default 300; 0 = never).
+    pub executor_silence_s: u64,
 }
 
 impl Default for ReplanSection {
     fn default() -> Self {
-        Self { invalidation_radius: 0.25, ready_timeout_s: 600 }
+        Self { invalidation_radius: 0.25, position_tolerance: 0.005, yaw_tolerance: 0.02, ready_timeout_s: 600, executor_silence_s: 300 }
+    }
+}
+
+impl ReplanSection {
+    /// The rules that tell a waiting plan's world from the current one.
+    pub fn staleness(&self) -> Staleness {
+        Staleness { radius: self.invalidation_radius, position_tolerance: self.position_tolerance, yaw_tolerance: self.yaw_tolerance }
     }
 }
 
@@ -339,9 +357,14 @@ impl Config {
                 return Err(value(key, message));
             }
         }
-        let radius = self.replan.invalidation_radius;
-        if !radius.is_finite() || radius < 0.0 {
-            return Err(value("replan.invalidation_radius", format!("{radius} is not a finite distance >= 0")));
+        for (key, number, what) in [
+            ("replan.invalidation_radius", self.replan.invalidation_radius, "distance"),
+            ("replan.position_tolerance", self.replan.position_tolerance, "distance"),
+            ("replan.yaw_tolerance", self.replan.yaw_tolerance, "angle"),
+        ] {
+            if !number.is_finite() || number < 0.0 {
+                return Err(value(key, format!("{number} is not a finite {what} >= 0")));
+            }
         }
         self.planner.validate().map_err(|e| value("planner", e.to_string()))?;
         self.collision.validate().map_err(|e| value("collision", e.to_string()))?;

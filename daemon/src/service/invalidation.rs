@@ -1,7 +1,8 @@
 //! When a world change makes a waiting plan stale.
 //!
-//! A plan is made on one world revision. A later change invalidates it when it can change the
-//! plan's steps or make them unsafe:
+//! A plan is made on one world revision. The world it waits in invalidates it, compared with
+//! that world (not with the previous revision, so that many small changes add up), when a
+//! difference can change the plan's steps or make them unsafe:
 //! - an object the plan touches (its target, an object it removes) disappears or changes, or
 //! - the table changes (placements may leave it), or
 //! - a hand the plan uses takes an object (it can grasp nothing else until it is free), or
@@ -12,12 +13,52 @@
 //!
 //! Changes further away leave the plan waiting. The radius is `replan.invalidation_radius`
 //! (default 0.25 m, about a hand's width beyond the objects near a grasp); a radius larger than
-//! the table makes every change invalidate. An invalidated plan is replanned on the new
-//! world under a new id and superseded.
+//! the table makes every change invalidate. An object counts as changed only when it moved by
+//! more than `replan.position_tolerance` (default 5 mm) or turned by more than
+//! `replan.yaw_tolerance` (default 0.02 rad), or changed in anything else: a camera's noise
+//! must not replan a waiting plan at every frame, and a grasp tolerates millimetres. An
+//! invalidated plan is replanned on the new world under a new id and superseded.
 
 use std::collections::{BTreeMap, BTreeSet};
 
 use clearway_proto::{ObjectMsg, PlanMsg, ShapeMsg, WorldMsg};
+
+/// What makes a difference between two worlds count, from `replan` of the config.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Staleness {
+    /// How near a plan's objects and spots another object's footprint must come, metres.
+    pub radius: f64,
+    /// A move up to this distance, metres, is no change.
+    pub position_tolerance: f64,
+    /// A box turned up to this angle, radians, is no change.
+    pub yaw_tolerance: f64,
+}
+
+impl Staleness {
+    /// Exact comparison: every difference counts.
+    pub fn exact(radius: f64) -> Self {
+        Self { radius, position_tolerance: 0.0, yaw_tolerance: 0.0 }
+    }
+
+    /// Whether `a` and `b` (versions of one object, either absent) differ beyond the tolerances.
+    fn differ(&self, a: Option<&ObjectMsg>, b: Option<&ObjectMsg>) -> bool {
+        let (a, b) = match (a, b) {
+            (None, None) => return false,
+            (Some(a), Some(b)) => (a, b),
+            _ => return true,
+        };
+        let moved = a.position.iter().zip(&b.position).map(|(p, q)| (p - q).powi(2)).sum::<f64>().sqrt();
+        let shape_differs = match (&a.shape, &b.shape) {
+            (ShapeMsg::Box { size: s, yaw: y }, ShapeMsg::Box { size: t, yaw: z }) => {
+                // Yaw wrapped to (-pi, pi]: a box turned by 2 pi is the same box.
+                let turn = (y - z).sin().atan2((y - z).cos()).abs();
+                s != t || turn > self.yaw_tolerance
+            }
+            (p, q) => p != q,
+        };
+        moved > self.position_tolerance || shape_differs || a.label != b.label || a.attributes != b.attributes || a.movable != b.movable || a.id != b.id
+    }
+}
 
 /// Ids the plan acts on: its target and every object a step moves.
 pub fn touched_objects(plan: &PlanMsg) -> BTreeSet<String> {
@@ -48,29 +89,29 @@ fn by_id(world: &WorldMsg) -> BTreeMap<&str, &ObjectMsg> {
     world.objects.iter().map(|o| (o.id.as_str(), o)).collect()
 }
 
-/// Whether the change from `before` to `after` invalidates `plan` (see the module doc).
-pub fn is_invalidated(plan: &PlanMsg, before: &WorldMsg, after: &WorldMsg, radius: f64) -> bool {
-    if before.table != after.table {
+/// Whether `now` invalidates `plan`, made on `made_on` (see the module doc).
+pub fn is_invalidated(plan: &PlanMsg, made_on: &WorldMsg, now: &WorldMsg, rules: &Staleness) -> bool {
+    if made_on.table != now.table {
         return true;
     }
-    let newly_full = |arm| after.held.iter().any(|h| h.arm == arm) && !before.held.iter().any(|h| h.arm == arm);
+    let newly_full = |arm| now.held.iter().any(|h| h.arm == arm) && !made_on.held.iter().any(|h| h.arm == arm);
     if plan.steps.iter().any(|s| newly_full(s.arm)) {
         return true;
     }
-    let (old, new) = (by_id(before), by_id(after));
+    let (old, new) = (by_id(made_on), by_id(now));
     let touched = touched_objects(plan);
-    if touched.iter().any(|id| old.get(id.as_str()) != new.get(id.as_str())) {
+    if touched.iter().any(|id| rules.differ(old.get(id.as_str()).copied(), new.get(id.as_str()).copied())) {
         return true;
     }
-    let spots = plan_spots(plan, before);
+    let spots = plan_spots(plan, made_on);
     let near = |o: &ObjectMsg| {
-        let reach = radius + footprint_radius(o);
+        let reach = rules.radius + footprint_radius(o);
         spots.iter().any(|s| (o.position[0] - s[0]).hypot(o.position[1] - s[1]) <= reach)
     };
     let ids: BTreeSet<&str> = old.keys().chain(new.keys()).copied().collect();
     ids.into_iter().any(|id| {
-        let (a, b) = (old.get(id), new.get(id));
-        a != b && (a.is_some_and(|o| near(o)) || b.is_some_and(|o| near(o)))
+        let (a, b) = (old.get(id).copied(), new.get(id).copied());
+        rules.differ(a, b) && (a.is_some_and(near) || b.is_some_and(near))
     })
 }
 
@@ -122,11 +163,11 @@ mod tests {
         let before = world(base());
         let mut moved = base();
         moved[2].position = [1.0, 0.6, 0.0];
-        assert!(!is_invalidated(&plan(), &before, &world(moved), 0.25));
+        assert!(!is_invalidated(&plan(), &before, &world(moved), &Staleness::exact(0.25)));
         let mut added = base();
         added.push(obj("new", 0.9, 0.5));
-        assert!(!is_invalidated(&plan(), &before, &world(added), 0.25));
-        assert!(!is_invalidated(&plan(), &before, &before.clone(), 0.25));
+        assert!(!is_invalidated(&plan(), &before, &world(added), &Staleness::exact(0.25)));
+        assert!(!is_invalidated(&plan(), &before, &before.clone(), &Staleness::exact(0.25)));
     }
 
     #[test]
@@ -134,21 +175,21 @@ mod tests {
         let before = world(base());
         let mut target_moved = base();
         target_moved[0].position[0] += 0.01;
-        assert!(is_invalidated(&plan(), &before, &world(target_moved), 0.25));
+        assert!(is_invalidated(&plan(), &before, &world(target_moved), &Staleness::exact(0.25)));
         let removed_gone: Vec<ObjectMsg> = base().into_iter().filter(|o| o.id != "1").collect();
-        assert!(is_invalidated(&plan(), &before, &world(removed_gone), 0.25));
+        assert!(is_invalidated(&plan(), &before, &world(removed_gone), &Staleness::exact(0.25)));
         let mut near_target = base();
         near_target.push(obj("new", 0.70, -0.1));
-        assert!(is_invalidated(&plan(), &before, &world(near_target), 0.25));
+        assert!(is_invalidated(&plan(), &before, &world(near_target), &Staleness::exact(0.25)));
         let mut on_the_spot = base();
         on_the_spot.push(obj("new", 0.42, -0.62));
-        assert!(is_invalidated(&plan(), &before, &world(on_the_spot), 0.25));
+        assert!(is_invalidated(&plan(), &before, &world(on_the_spot), &Staleness::exact(0.25)));
         let mut far_moved_near = base();
         far_moved_near[2].position = [0.65, -0.25, 0.0];
-        assert!(is_invalidated(&plan(), &before, &world(far_moved_near), 0.25));
+        assert!(is_invalidated(&plan(), &before, &world(far_moved_near), &Staleness::exact(0.25)));
         let mut table = world(base());
         table.table.x = [0.3, 0.9];
-        assert!(is_invalidated(&plan(), &before, &table, 0.25));
+        assert!(is_invalidated(&plan(), &before, &table, &Staleness::exact(0.25)));
     }
 
     /// A long object counts by its extent, not its centre: a bench whose centre is 0.26 m
@@ -160,12 +201,12 @@ mod tests {
         bench.shape = ShapeMsg::Box { size: [0.6, 0.1, 0.1], yaw: 0.0 };
         let mut added = base();
         added.push(bench.clone());
-        assert!(is_invalidated(&plan(), &before, &world(added), 0.25));
+        assert!(is_invalidated(&plan(), &before, &world(added), &Staleness::exact(0.25)));
         // The same centre with a small footprint stays out of reach.
         bench.shape = ShapeMsg::Cylinder { radius: 0.005, height: 0.1 };
         let mut small = base();
         small.push(bench);
-        assert!(!is_invalidated(&plan(), &before, &world(small), 0.25));
+        assert!(!is_invalidated(&plan(), &before, &world(small), &Staleness::exact(0.25)));
     }
 
     #[test]
@@ -175,12 +216,41 @@ mod tests {
         // The far object goes into the left hand: the right-arm plan stays.
         let mut left_full = world(base().into_iter().filter(|o| o.id != "far").collect());
         left_full.held.push(HeldMsg { arm: ArmName::Left, object: obj("far", 1.0, 0.7) });
-        assert!(!is_invalidated(&plan(), &before, &left_full, 0.25));
+        assert!(!is_invalidated(&plan(), &before, &left_full, &Staleness::exact(0.25)));
         // Into the right hand: the plan's hand is full.
         let mut right_full = left_full.clone();
         right_full.held[0].arm = ArmName::Right;
-        assert!(is_invalidated(&plan(), &before, &right_full, 0.25));
+        assert!(is_invalidated(&plan(), &before, &right_full, &Staleness::exact(0.25)));
         // A hand that was full already changes nothing.
-        assert!(!is_invalidated(&plan(), &right_full, &right_full.clone(), 0.25));
+        assert!(!is_invalidated(&plan(), &right_full, &right_full.clone(), &Staleness::exact(0.25)));
+    }
+
+    #[test]
+    fn moves_within_the_tolerance_are_no_change_but_they_add_up() {
+        let rules = Staleness { radius: 0.25, position_tolerance: 0.005, yaw_tolerance: 0.02 };
+        let made_on = world(base());
+        let mut jitter = base();
+        jitter[0].position[0] += 0.003;
+        jitter[1].position[1] -= 0.004;
+        assert!(!is_invalidated(&plan(), &made_on, &world(jitter.clone()), &rules));
+        // Compared with the plan's own world, drift in one direction counts once it adds up.
+        jitter[0].position[0] += 0.003;
+        assert!(is_invalidated(&plan(), &made_on, &world(jitter), &rules));
+        // Anything but the pose still counts at once.
+        let mut recoloured = base();
+        recoloured[0].attributes.insert("color".into(), "red".into());
+        assert!(is_invalidated(&plan(), &made_on, &world(recoloured), &rules));
+        // A box near the target turned a little, then a lot, then by a full turn.
+        let mut boxed = base();
+        boxed.push(ObjectMsg { shape: ShapeMsg::Box { size: [0.1, 0.1, 0.1], yaw: 0.0 }, ..obj("b", 0.7, -0.2) });
+        let made_on = world(boxed.clone());
+        let turned = |yaw: f64| {
+            let mut w = boxed.clone();
+            w[3].shape = ShapeMsg::Box { size: [0.1, 0.1, 0.1], yaw };
+            world(w)
+        };
+        assert!(!is_invalidated(&plan(), &made_on, &turned(0.01), &rules));
+        assert!(is_invalidated(&plan(), &made_on, &turned(0.1), &rules));
+        assert!(!is_invalidated(&plan(), &made_on, &turned(2.0 * std::f64::consts::PI), &rules));
     }
 }

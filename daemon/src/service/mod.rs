@@ -10,6 +10,7 @@ pub mod config;
 pub mod planner_backend;
 pub mod demo;
 pub mod error;
+pub mod first_feasible;
 pub mod invalidation;
 pub mod parser;
 pub mod payload;

@@ -3,6 +3,7 @@
 //! a failed step fails the plan and asks for a replan.
 
 use std::collections::BTreeMap;
+use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 use clearway_proto::{
@@ -11,7 +12,8 @@ use clearway_proto::{
 };
 
 use super::backend::PlanRequest;
-use super::invalidation::is_invalidated;
+use super::command::BusyArms;
+use super::invalidation::{is_invalidated, touched_objects, Staleness};
 use super::world_model::WorldModel;
 
 /// One plan and where it stands.
@@ -29,16 +31,43 @@ pub struct PlanRecord {
     /// target gone from the table (it is in the hand) before the executor reports the grasp
     /// succeeded; the grasp then attaches this copy.
     pub target_object: Option<ObjectMsg>,
+    /// The world the plan was made on, while it waits (ready): later worlds are compared with
+    /// it. Dropped when the plan leaves `ready`, so that finished plans hold no world.
+    made_on: Option<Arc<WorldMsg>>,
+    /// Since when the daemon waits for an executor, for [`PlanBook::expire`]: while ready,
+    /// since the command (a replacement made for a world change keeps its predecessor's);
+    /// while executing, since the last feedback.
+    waiting_since: Instant,
     /// Insertion order, for evicting the oldest finished plans.
     seq: u64,
-    /// When it was recorded, for [`PlanBook::expire_waiting`].
-    made_at: Instant,
 }
 
 impl PlanRecord {
     fn is_finished(&self) -> bool {
         matches!(self.state, PlanState::Done | PlanState::Failed | PlanState::Superseded)
     }
+
+    /// Moves the plan on from `ready` (or any state) to `state`.
+    fn enter(&mut self, state: PlanState) {
+        self.state = state;
+        if state != PlanState::Ready {
+            self.made_on = None;
+        }
+    }
+
+    /// Since when the daemon waits for an executor (see the field).
+    pub fn waiting_since(&self) -> Instant {
+        self.waiting_since
+    }
+}
+
+/// What recording a plan did.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Recorded {
+    /// The plan's state: `ready` when it has steps, `failed` when infeasible.
+    pub state: PlanState,
+    /// Statuses of waiting plans the book forgot to make room ([`MAX_KEPT_PLANS`]).
+    pub forgotten: Vec<PlanStatusMsg>,
 }
 
 /// How many plans the book keeps, so a long-running daemon's memory stays flat. Beyond it
@@ -112,15 +141,21 @@ impl PlanBook {
         self.plans.get(plan_id)
     }
 
-    /// Records a published plan: `ready` when it has steps, `failed` when infeasible.
-    /// `target_object` is the target as the plan's world had it.
-    pub fn insert(&mut self, plan: PlanMsg, request: PlanRequest, target_object: Option<ObjectMsg>) -> PlanState {
+    /// Records a published plan made on `made_on`, whose command waits since now.
+    pub fn insert(&mut self, plan: PlanMsg, request: PlanRequest, made_on: Arc<WorldMsg>) -> Recorded {
+        self.insert_waiting_since(plan, request, made_on, Instant::now())
+    }
+
+    /// [`Self::insert`] for a command that waits since `waiting_since`.
+    pub fn insert_waiting_since(&mut self, plan: PlanMsg, request: PlanRequest, made_on: Arc<WorldMsg>, waiting_since: Instant) -> Recorded {
         let state = if plan.status == PlanOutcome::Ok { PlanState::Ready } else { PlanState::Failed };
         self.inserted += 1;
-        let record = PlanRecord { plan, request, state, next_step: 0, target_object, seq: self.inserted, made_at: Instant::now() };
+        let target_object = made_on.objects.iter().find(|o| o.id == plan.target).cloned();
+        let made_on = (state == PlanState::Ready).then_some(made_on);
+        let record = PlanRecord { plan, request, state, next_step: 0, target_object, made_on, waiting_since, seq: self.inserted };
         self.plans.insert(record.plan.plan_id.clone(), record);
-        self.evict_finished();
-        state
+        let forgotten = self.evict_finished();
+        Recorded { state, forgotten }
     }
 
     /// How many plans the book holds.
@@ -133,9 +168,11 @@ impl PlanBook {
         self.plans.is_empty()
     }
 
-    fn evict_finished(&mut self) {
+    /// Forgets the plans beyond [`MAX_KEPT_PLANS`]; returns a `failed` status for each waiting
+    /// one, which would otherwise wait for ever as far as its commander can tell.
+    fn evict_finished(&mut self) -> Vec<PlanStatusMsg> {
         if self.plans.len() <= MAX_KEPT_PLANS {
-            return;
+            return Vec::new();
         }
         // Finished plans sort before waiting ones, older before newer.
         let mut evictable: Vec<(bool, u64, String)> = self
@@ -146,38 +183,74 @@ impl PlanBook {
             .collect();
         evictable.sort_unstable();
         let excess = self.plans.len() - MAX_KEPT_PLANS;
+        let mut forgotten = Vec::new();
         for (_, _, id) in evictable.into_iter().take(excess) {
-            self.plans.remove(&id);
+            let Some(record) = self.plans.remove(&id) else { continue };
+            if record.state == PlanState::Ready {
+                let revision = record.made_on.as_ref().map_or(record.plan.world_revision, |w| w.revision);
+                let mut failed = status(&id, PlanState::Failed, revision);
+                failed.message = Some(format!(
+                    "not taken up: {MAX_KEPT_PLANS} newer plans were made while it waited, and the daemon keeps {MAX_KEPT_PLANS}; send the command again"
+                ));
+                forgotten.push(failed);
+            }
         }
+        forgotten
     }
 
-    /// Ids of waiting (`ready`) plans that the change `before` -> `after` invalidates.
-    pub fn invalidated(&self, before: &WorldMsg, after: &WorldMsg, radius: f64) -> Vec<String> {
+    /// Ids of waiting (`ready`) plans that the world `now` invalidates, each compared with the
+    /// world it was made on.
+    pub fn invalidated(&self, now: &WorldMsg, rules: &Staleness) -> Vec<String> {
         self.plans
             .values()
-            .filter(|r| r.state == PlanState::Ready && is_invalidated(&r.plan, before, after, radius))
+            .filter(|r| r.state == PlanState::Ready && r.made_on.as_ref().is_some_and(|made_on| is_invalidated(&r.plan, made_on, now, rules)))
             .map(|r| r.plan.plan_id.clone())
             .collect()
     }
 
-    /// Fails every ready plan recorded more than `timeout` before `now` that no executor has
-    /// started, and returns their statuses. Their feedback is refused from then on, as for any
-    /// finished plan; the commander sends the command again if it still wants it done.
-    pub fn expire_waiting(&mut self, timeout: Duration, now: Instant, world_revision: u64) -> Vec<PlanStatusMsg> {
+    /// Fails the plans the daemon waited for too long at `now`: ready ones that no executor
+    /// started within `ready_timeout` of their command ("not taken up"), and executing ones
+    /// with no feedback for `silence_timeout` (the executor is taken as gone, and the arms and
+    /// objects it held back are free again). A zero timeout never expires. Their feedback is
+    /// refused from then on, as for any finished plan; the commander sends the command again
+    /// if it still wants it done. Returns their statuses.
+    pub fn expire(&mut self, ready_timeout: Duration, silence_timeout: Duration, now: Instant, world_revision: u64) -> Vec<PlanStatusMsg> {
         let mut statuses = Vec::new();
         for record in self.plans.values_mut() {
-            let waited = now.checked_duration_since(record.made_at).unwrap_or_default();
-            if record.state == PlanState::Ready && waited > timeout {
-                record.state = PlanState::Failed;
-                let mut failed = status(&record.plan.plan_id, PlanState::Failed, world_revision);
-                failed.message = Some(format!(
-                    "not taken up: no executor started it within {} s (replan.ready_timeout_s); send the command again",
-                    timeout.as_secs()
-                ));
-                statuses.push(failed);
-            }
+            let waited = now.checked_duration_since(record.waiting_since).unwrap_or_default();
+            let why = match record.state {
+                PlanState::Ready if !ready_timeout.is_zero() && waited > ready_timeout => format!(
+                    "not taken up: no executor started it within {} s of the command (replan.ready_timeout_s); send the command again",
+                    ready_timeout.as_secs()
+                ),
+                PlanState::Executing if !silence_timeout.is_zero() && waited > silence_timeout => format!(
+                    "the executor went silent: no feedback for {} s (replan.executor_silence_s) after step {}; \
+                     the world keeps the effects reported so far",
+                    silence_timeout.as_secs(),
+                    record.next_step
+                ),
+                _ => continue,
+            };
+            record.enter(PlanState::Failed);
+            let mut failed = status(&record.plan.plan_id, PlanState::Failed, world_revision);
+            failed.message = Some(why);
+            statuses.push(failed);
         }
         statuses
+    }
+
+    /// The arms that executing plans still need for their remaining steps, each with one such
+    /// plan's id.
+    pub fn busy_arms(&self) -> BusyArms {
+        let mut busy: BusyArms = Vec::new();
+        for record in self.plans.values().filter(|r| r.state == PlanState::Executing) {
+            for step in &record.plan.steps[record.next_step..] {
+                if !busy.iter().any(|(arm, _)| *arm == step.arm) {
+                    busy.push((step.arm, record.plan.plan_id.clone()));
+                }
+            }
+        }
+        busy
     }
 
     /// Whether `plan_id` is still waiting for an executor.
@@ -192,7 +265,7 @@ impl PlanBook {
         if record.state == PlanState::Superseded {
             return None;
         }
-        record.state = PlanState::Superseded;
+        record.enter(PlanState::Superseded);
         let mut msg = status(plan_id, PlanState::Superseded, world_revision);
         msg.superseded_by = by.map(str::to_owned);
         msg.message = Some(reason.to_owned());
@@ -205,12 +278,17 @@ impl PlanBook {
         let record = self
             .plans
             .get(&feedback.plan_id)
-            .ok_or_else(|| invalid(format!("feedback names plan {:?}, which this daemon did not make", feedback.plan_id)))?;
+            .ok_or_else(|| {
+                invalid(format!(
+                    "feedback names plan {:?}, which this daemon did not make or no longer keeps (it keeps the newest {MAX_KEPT_PLANS})",
+                    feedback.plan_id
+                ))
+            })?;
         if !matches!(record.state, PlanState::Ready | PlanState::Executing) {
-            let state = serde_json::to_value(record.state).ok().and_then(|v| v.as_str().map(str::to_owned)).unwrap_or_default();
             return Err(invalid(format!(
-                "plan {:?} is {state}, not ready or executing; its feedback is refused",
-                feedback.plan_id
+                "plan {:?} is {}, not ready or executing; its feedback is refused",
+                feedback.plan_id,
+                record.state.as_str()
             )));
         }
         let steps = record.plan.steps.len();
@@ -227,10 +305,11 @@ impl PlanBook {
             check_hands_for(record, &self.plans, world)?;
         }
         let record = self.plans.get_mut(&feedback.plan_id).expect("looked up above");
+        record.waiting_since = Instant::now();
         let mut outcome = FeedbackOutcome::default();
         let id = feedback.plan_id.clone();
         if record.state == PlanState::Ready && feedback.event != StepEvent::Failed {
-            record.state = PlanState::Executing;
+            record.enter(PlanState::Executing);
             outcome.statuses.push(status(&id, PlanState::Executing, world.revision()));
         }
         match feedback.event {
@@ -240,10 +319,19 @@ impl PlanBook {
                 let effect = match (step.action, step.place) {
                     (StepAction::Remove, Some(place)) => world.move_object(&step.object, place),
                     (StepAction::Remove, None) => Err(invalid(format!("remove of {:?} has no placement", step.object))),
-                    (StepAction::Grasp, _) => match world.holding(step.arm) {
+                    (StepAction::Grasp, _) => match (world.holding(step.arm), world.hand_holding(&step.object)) {
+                        (_, Some(other)) if other != step.arm => Err(ErrorMsg {
+                            code: ErrorCode::HandOccupied,
+                            message: format!(
+                                "{:?} is in the {} hand already, so its grasp by the {} hand is not applied",
+                                step.object,
+                                other.as_str(),
+                                step.arm.as_str()
+                            ),
+                        }),
                         // Checked when the plan started; a hand can still fill since (perception
                         // put an object in it). What the hand holds is not dropped from the world.
-                        Some(held) if held != step.object => Err(ErrorMsg {
+                        (Some(held), _) if held != step.object => Err(ErrorMsg {
                             code: ErrorCode::HandOccupied,
                             message: format!(
                                 "the {} hand already holds {held:?}, so the grasp of {:?} is not applied; {:?} stays where perception last saw it",
@@ -264,12 +352,12 @@ impl PlanBook {
                 }
                 record.next_step += 1;
                 if record.next_step == steps {
-                    record.state = PlanState::Done;
+                    record.enter(PlanState::Done);
                     outcome.statuses.push(status(&id, PlanState::Done, world.revision()));
                 }
             }
             StepEvent::Failed => {
-                record.state = PlanState::Failed;
+                record.enter(PlanState::Failed);
                 let mut failed = status(&id, PlanState::Failed, world.revision());
                 failed.message = Some(format!(
                     "step {} ({} {}) failed: {}",
@@ -288,10 +376,24 @@ impl PlanBook {
 
 /// Refuses to start `record` when a hand it uses is no longer free: it holds an object (the
 /// plan was made while it was empty, and its replacement is on the way), or another plan being
-/// executed uses the same arm. Two executions with one arm would fight over it, and a grasp
-/// into a full hand would lose what it holds from the world.
+/// executed uses the same arm; or when another plan being executed still has to act on an
+/// object this one acts on. Two executions with one arm would fight over it, a grasp into a
+/// full hand would lose what it holds from the world, and two hands must not take one object.
 fn check_hands_for(record: &PlanRecord, plans: &BTreeMap<String, PlanRecord>, world: &WorldModel) -> Result<(), ErrorMsg> {
     let id = &record.plan.plan_id;
+    let touched = touched_objects(&record.plan);
+    let executing = || plans.values().filter(|other| other.state == PlanState::Executing);
+    if let Some((other, object)) =
+        executing().find_map(|other| other.plan.steps[other.next_step..].iter().find(|s| touched.contains(&s.object)).map(|s| (other, &s.object)))
+    {
+        return Err(ErrorMsg {
+            code: ErrorCode::HandOccupied,
+            message: format!(
+                "plan {id:?} acts on {object:?}, which plan {:?} is executing on; its start is refused until that plan is done or failed",
+                other.plan.plan_id
+            ),
+        });
+    }
     let mut arms: Vec<ArmName> = record.plan.steps.iter().map(|s| s.arm).collect();
     arms.dedup();
     for arm in arms {
@@ -299,13 +401,11 @@ fn check_hands_for(record: &PlanRecord, plans: &BTreeMap<String, PlanRecord>, wo
         if let Some(held) = world.holding(arm) {
             return Err(refused(format!(
                 "plan {id:?} uses the {} hand, which holds {held:?} since the plan was made; its start is refused, \
-                 and a plan made for the hand as it is now follows",
+                 and the plan is replaced for the hands as they are now (see its status)",
                 arm.as_str()
             )));
         }
-        let busy = plans
-            .values()
-            .find(|other| other.state == PlanState::Executing && other.plan.steps[other.next_step..].iter().any(|s| s.arm == arm));
+        let busy = executing().find(|other| other.plan.steps[other.next_step..].iter().any(|s| s.arm == arm));
         if let Some(other) = busy {
             return Err(refused(format!(
                 "plan {id:?} uses the {} arm, which plan {:?} is executing; its start is refused until that plan is done or failed",
@@ -338,6 +438,11 @@ mod tests {
         w.replace(SceneMsg { objects: vec![obj("T", 0.62, -0.2), obj("1", 0.4, -0.29)], table: None, seq: None, stamp: None })
             .unwrap();
         w
+    }
+
+    /// The world the test plans are made on.
+    fn made_on() -> Arc<WorldMsg> {
+        Arc::new(world().snapshot())
     }
 
     fn request() -> PlanRequest {
@@ -391,7 +496,7 @@ mod tests {
     fn executing_a_plan_moves_the_obstacle_and_attaches_the_target() {
         let mut w = world();
         let mut book = PlanBook::new("p");
-        assert_eq!(book.insert(plan("p-1"), request(), None), PlanState::Ready);
+        assert_eq!(book.insert(plan("p-1"), request(), made_on()).state, PlanState::Ready);
         let out = book.apply_feedback(&mut w, &fb("p-1", 0, StepEvent::Started)).unwrap();
         assert_eq!(out.statuses.iter().map(|s| s.state).collect::<Vec<_>>(), vec![PlanState::Executing]);
         assert!(!out.world_changed);
@@ -415,7 +520,7 @@ mod tests {
         let mut w = world();
         let mut book = PlanBook::new("p");
         let first = book.next_id();
-        book.insert(plan(&first), request(), None);
+        book.insert(plan(&first), request(), made_on());
         let mut failed = fb("p-1", 0, StepEvent::Failed);
         failed.message = Some("gripper slipped".into());
         let out = book.apply_feedback(&mut w, &failed).unwrap();
@@ -434,7 +539,7 @@ mod tests {
     fn wrong_feedback_is_refused_and_changes_nothing() {
         let mut w = world();
         let mut book = PlanBook::new("p");
-        book.insert(plan("p-1"), request(), None);
+        book.insert(plan("p-1"), request(), made_on());
         for bad in [fb("nope", 0, StepEvent::Started), fb("p-1", 5, StepEvent::Succeeded), fb("p-1", 1, StepEvent::Succeeded)] {
             assert_eq!(book.apply_feedback(&mut w, &bad).unwrap_err().code, ErrorCode::InvalidValue);
         }
@@ -443,19 +548,20 @@ mod tests {
         let mut infeasible = plan("p-2");
         infeasible.status = PlanOutcome::Infeasible;
         infeasible.steps.clear();
-        assert_eq!(book.insert(infeasible, request(), None), PlanState::Failed);
+        assert_eq!(book.insert(infeasible, request(), made_on()).state, PlanState::Failed);
     }
 
     #[test]
     fn only_waiting_plans_are_invalidated() {
         let mut w = world();
         let mut book = PlanBook::new("p");
-        book.insert(plan("p-1"), request(), None);
-        book.insert(plan("p-2"), request(), None);
+        book.insert(plan("p-1"), request(), made_on());
+        book.insert(plan("p-2"), request(), made_on());
         book.apply_feedback(&mut w, &fb("p-2", 0, StepEvent::Started)).unwrap();
         let before = w.snapshot();
         w.upsert(obj("new", 0.6, -0.25)).unwrap();
-        assert_eq!(book.invalidated(&before, &w.snapshot(), 0.25), vec!["p-1".to_owned()]);
+        assert_eq!(before, *made_on());
+        assert_eq!(book.invalidated(&w.snapshot(), &Staleness::exact(0.25)), vec!["p-1".to_owned()]);
     }
 
     #[test]
@@ -463,7 +569,8 @@ mod tests {
         let mut w = world();
         let target = w.snapshot().objects.iter().find(|o| o.id == "T").cloned();
         let mut book = PlanBook::new("p");
-        book.insert(plan("p-1"), request(), target);
+        assert_eq!(target.map(|t| t.id), Some("T".to_owned()));
+        book.insert(plan("p-1"), request(), made_on());
         book.apply_feedback(&mut w, &fb("p-1", 0, StepEvent::Succeeded)).unwrap();
         // The camera sees the target leave the table before the executor reports the grasp.
         w.replace(SceneMsg { objects: vec![obj("1", 0.4, -0.6)], table: None, seq: None, stamp: None }).unwrap();
@@ -478,10 +585,10 @@ mod tests {
     #[test]
     fn the_book_forgets_the_oldest_finished_plans_only() {
         let mut book = PlanBook::new("p");
-        book.insert(plan("keep"), request(), None);
+        book.insert(plan("keep"), request(), made_on());
         for n in 0..(MAX_KEPT_PLANS + 50) {
             let id = format!("q-{n}");
-            book.insert(plan(&id), request(), None);
+            book.insert(plan(&id), request(), made_on());
             book.supersede(&id, None, "test", 1);
         }
         assert_eq!(book.len(), MAX_KEPT_PLANS);
@@ -494,13 +601,20 @@ mod tests {
     fn waiting_plans_are_forgotten_oldest_first_but_executing_ones_never() {
         let mut w = world();
         let mut book = PlanBook::new("p");
-        book.insert(plan("running"), request(), None);
+        book.insert(plan("running"), request(), made_on());
         book.apply_feedback(&mut w, &fb("running", 0, StepEvent::Started)).unwrap();
+        let mut forgotten = Vec::new();
         for n in 0..(MAX_KEPT_PLANS + 10) {
-            book.insert(plan(&format!("w-{n}")), request(), None);
+            forgotten.extend(book.insert(plan(&format!("w-{n}")), request(), made_on()).forgotten);
         }
         assert_eq!(book.len(), MAX_KEPT_PLANS);
         assert_eq!(book.get("running").unwrap().state, PlanState::Executing);
+        // Each forgotten waiting plan fails, so that its commander does not wait for ever.
+        let ids: Vec<&str> = forgotten.iter().map(|s| s.plan_id.as_str()).collect();
+        assert_eq!(ids, (0..=10).map(|n| format!("w-{n}")).collect::<Vec<_>>().iter().map(String::as_str).collect::<Vec<_>>());
+        assert!(forgotten.iter().all(|s| s.state == PlanState::Failed && s.message.as_deref().unwrap().starts_with("not taken up")));
+        let refused = book.apply_feedback(&mut w, &fb("w-0", 0, StepEvent::Started)).unwrap_err();
+        assert!(refused.message.contains("no longer keeps"), "{}", refused.message);
         assert!(book.get("w-0").is_none() && book.get("w-10").is_none());
         assert!(book.get("w-11").is_some());
     }
@@ -519,9 +633,9 @@ mod tests {
     fn a_plan_cannot_start_with_an_arm_that_another_plan_is_executing() {
         let mut w = world();
         let mut book = PlanBook::new("p");
-        book.insert(plan("first"), request(), None);
-        book.insert(grasp_plan("second", "1", ArmName::Right), request(), None);
-        book.insert(grasp_plan("other-arm", "1", ArmName::Left), request(), None);
+        book.insert(plan("first"), request(), made_on());
+        book.insert(grasp_plan("second", "elsewhere", ArmName::Right), request(), made_on());
+        book.insert(grasp_plan("other-arm", "elsewhere", ArmName::Left), request(), made_on());
         book.apply_feedback(&mut w, &fb("first", 0, StepEvent::Started)).unwrap();
         let refused = book.apply_feedback(&mut w, &fb("second", 0, StepEvent::Started)).unwrap_err();
         assert_eq!(refused.code, ErrorCode::HandOccupied);
@@ -536,8 +650,8 @@ mod tests {
     fn a_grasp_into_a_full_hand_is_refused_at_start_and_never_drops_what_it_holds() {
         let mut w = world();
         let mut book = PlanBook::new("p");
-        book.insert(grasp_plan("takes-T", "T", ArmName::Right), request(), None);
-        book.insert(grasp_plan("takes-1", "1", ArmName::Right), request(), None);
+        book.insert(grasp_plan("takes-T", "T", ArmName::Right), request(), made_on());
+        book.insert(grasp_plan("takes-1", "1", ArmName::Right), request(), made_on());
         book.apply_feedback(&mut w, &fb("takes-T", 0, StepEvent::Succeeded)).unwrap();
         assert_eq!(w.holding(ArmName::Right), Some("T"));
         // Made while the right hand was empty: it may not start now.
@@ -547,7 +661,7 @@ mod tests {
         // Had it started before the hand filled, its grasp is still not applied over T.
         let mut w = world();
         let mut book = PlanBook::new("p");
-        book.insert(grasp_plan("takes-1", "1", ArmName::Right), request(), None);
+        book.insert(grasp_plan("takes-1", "1", ArmName::Right), request(), made_on());
         book.apply_feedback(&mut w, &fb("takes-1", 0, StepEvent::Started)).unwrap();
         w.hold(obj("T", 0.62, -0.2), ArmName::Right).unwrap();
         let revision = w.revision();
@@ -563,7 +677,7 @@ mod tests {
     fn a_failed_step_is_named_by_its_wire_action() {
         let mut w = world();
         let mut book = PlanBook::new("p");
-        book.insert(plan("p-1"), request(), None);
+        book.insert(plan("p-1"), request(), made_on());
         let out = book.apply_feedback(&mut w, &fb("p-1", 0, StepEvent::Failed)).unwrap();
         assert_eq!(out.statuses[0].message.as_deref(), Some("step 0 (remove 1) failed: no reason given"));
     }
@@ -572,19 +686,46 @@ mod tests {
     fn ready_plans_nobody_starts_expire_and_take_no_feedback() {
         let mut w = world();
         let mut book = PlanBook::new("p");
-        book.insert(plan("waiting"), request(), None);
-        book.insert(plan("running"), request(), None);
+        book.insert(plan("waiting"), request(), made_on());
+        book.insert(plan("running"), request(), made_on());
         book.apply_feedback(&mut w, &fb("running", 0, StepEvent::Started)).unwrap();
         let timeout = Duration::from_secs(600);
-        assert!(book.expire_waiting(timeout, Instant::now(), 1).is_empty(), "not yet");
+        let never = Duration::ZERO;
+        assert!(book.expire(timeout, never, Instant::now(), 1).is_empty(), "not yet");
         let later = Instant::now() + Duration::from_secs(601);
-        let expired = book.expire_waiting(timeout, later, 7);
+        let expired = book.expire(timeout, never, later, 7);
         assert_eq!(expired.len(), 1);
         assert_eq!((expired[0].plan_id.as_str(), expired[0].state, expired[0].world_revision), ("waiting", PlanState::Failed, 7));
         assert!(expired[0].message.as_deref().unwrap().contains("within 600 s"), "{:?}", expired[0].message);
-        assert_eq!(book.get("running").unwrap().state, PlanState::Executing, "a started plan never expires");
-        assert!(book.expire_waiting(timeout, later, 7).is_empty(), "once");
+        assert_eq!(book.get("running").unwrap().state, PlanState::Executing, "a started plan does not expire as a waiting one");
+        assert!(book.expire(timeout, never, later, 7).is_empty(), "once");
+        // An executor that went silent frees its plan's arm.
+        let expired = book.expire(timeout, Duration::from_secs(300), later, 7);
+        assert_eq!((expired[0].plan_id.as_str(), expired[0].state), ("running", PlanState::Failed));
+        assert!(expired[0].message.as_deref().unwrap().starts_with("the executor went silent: no feedback for 300 s"));
         let refused = book.apply_feedback(&mut w, &fb("waiting", 0, StepEvent::Started)).unwrap_err();
         assert!(refused.message.contains("is failed"), "{}", refused.message);
+    }
+
+    #[test]
+    fn two_plans_never_take_one_object_with_two_hands() {
+        let mut w = world();
+        let mut book = PlanBook::new("p");
+        book.insert(grasp_plan("right", "T", ArmName::Right), request(), made_on());
+        book.insert(grasp_plan("left", "T", ArmName::Left), request(), made_on());
+        book.apply_feedback(&mut w, &fb("right", 0, StepEvent::Started)).unwrap();
+        let refused = book.apply_feedback(&mut w, &fb("left", 0, StepEvent::Started)).unwrap_err();
+        assert_eq!(refused.code, ErrorCode::HandOccupied);
+        assert!(refused.message.contains("acts on \"T\", which plan \"right\" is executing on"), "{}", refused.message);
+        // Both started before either grasped (an executor that ignores refusals): the second
+        // grasp does not move the object from one hand to the other.
+        let mut w = world();
+        let mut book = PlanBook::new("p");
+        book.insert(grasp_plan("left", "T", ArmName::Left), request(), made_on());
+        book.apply_feedback(&mut w, &fb("left", 0, StepEvent::Started)).unwrap();
+        w.attach("T", ArmName::Right).unwrap();
+        let outcome = book.apply_feedback(&mut w, &fb("left", 0, StepEvent::Succeeded)).unwrap();
+        assert!(outcome.warning.as_deref().unwrap().contains("is in the right hand already"), "{:?}", outcome.warning);
+        assert_eq!((w.hand_holding("T"), w.holding(ArmName::Left)), (Some(ArmName::Right), None));
     }
 }

@@ -33,6 +33,7 @@ use super::command::{decode_command, plan_request, refresh_request};
 use super::config::Config;
 use super::demo::plan_table;
 use super::error::ServiceError;
+use super::first_feasible::plan_first_feasible;
 use super::invalidation::is_invalidated;
 use super::payload::{bounded, bounded_error, decode_json, encode_json};
 use super::plan_book::{status, PlanBook};
@@ -62,6 +63,15 @@ struct Shared {
     planning: Semaphore,
     state: Mutex<State>,
     tasks: Mutex<JoinSet<()>>,
+}
+
+/// Why the replacement of plan `old_id` is withdrawn: that plan left `ready` (as `state`)
+/// while the replacement was planned.
+fn withdrawal(old_id: &str, state: PlanState) -> String {
+    match state {
+        PlanState::Executing | PlanState::Done => format!("withdrawn: plan {old_id}, which it was to replace, started executing"),
+        state => format!("withdrawn: plan {old_id}, which it was to replace, is {} now", state.as_str()),
+    }
 }
 
 fn internal(message: String) -> ErrorMsg {
@@ -197,11 +207,11 @@ impl Shared {
         self.publish_status(&status(&plan_id, PlanState::Planning, snapshot.revision)).await;
         let world = Arc::new(snapshot);
         let result = {
-            let (world, request) = (Arc::clone(&world), request.clone());
-            self.blocking_threaded(true, move |backend, threads| backend.plan(&world, &request, threads)).await
+            let world = Arc::clone(&world);
+            self.blocking_threaded(true, move |backend, threads| plan_first_feasible(backend, &world, request, threads)).await
         };
-        let mut plan = match result {
-            Ok(plan) => plan,
+        let (mut plan, request) = match result {
+            Ok(planned) => planned,
             Err(e) => {
                 let mut failed = status(&plan_id, PlanState::Failed, world.revision);
                 failed.message = Some(e.message.clone());
@@ -212,27 +222,41 @@ impl Shared {
         plan.plan_id = plan_id.clone();
         plan.world_revision = world.revision;
         plan.alternatives = request.alternatives.clone();
-        let radius = self.config.replan.invalidation_radius;
-        let withdrawn = {
-            let st = self.lock();
-            replacing.filter(|old| !st.plans.is_ready(old)).map(|old| (old.to_owned(), st.world.revision()))
-        };
-        if let Some((old_id, revision)) = withdrawn {
-            warn!(plan = %old_id, replacement = %plan_id, "the plan started executing while it was replanned; the replacement is withdrawn");
-            let mut message = status(&plan_id, PlanState::Superseded, revision);
-            message.superseded_by = Some(old_id.clone());
-            message.message = Some(format!("withdrawn: plan {old_id}, which it was to replace, started executing"));
-            self.publish_status(&message).await;
-            return Ok(None);
-        }
-        let (state, stale, revision) = {
+        let rules = self.config.replan.staleness();
+        // Withdrawn, or recorded: under one lock, so that the old plan cannot start in between.
+        let recorded = {
             let mut st = self.lock();
-            let target_object = world.objects.iter().find(|o| o.id == plan.target).cloned();
-            let state = st.plans.insert(plan.clone(), request, target_object);
-            let current = st.world.snapshot();
-            let stale = state == PlanState::Ready && current.revision != world.revision && is_invalidated(&plan, &world, &current, radius);
-            (state, stale, current.revision)
+            let revision = st.world.revision();
+            match replacing.map(|old| (old, st.plans.get(old).map(|r| (r.state, r.waiting_since())))) {
+                Some((old, Some((old_state, _)))) if old_state != PlanState::Ready => Err((old.to_owned(), old_state, revision)),
+                Some((old, None)) => Err((old.to_owned(), PlanState::Superseded, revision)),
+                replaced => {
+                    // A replacement for a world change waits since its predecessor's command.
+                    let waiting_since = replaced.and_then(|(_, r)| r).map_or_else(std::time::Instant::now, |(_, since)| since);
+                    let recorded = st.plans.insert_waiting_since(plan.clone(), request, Arc::clone(&world), waiting_since);
+                    let current = st.world.snapshot();
+                    let stale = recorded.state == PlanState::Ready
+                        && current.revision != world.revision
+                        && is_invalidated(&plan, &world, &current, &rules);
+                    Ok((recorded, stale, current.revision))
+                }
+            }
         };
+        let (recorded, stale, revision) = match recorded {
+            Ok(recorded) => recorded,
+            Err((old_id, old_state, revision)) => {
+                warn!(plan = %old_id, replacement = %plan_id, "the plan is {} now; its replacement is withdrawn", old_state.as_str());
+                let mut message = status(&plan_id, PlanState::Superseded, revision);
+                message.superseded_by = Some(old_id.clone());
+                message.message = Some(withdrawal(&old_id, old_state));
+                self.publish_status(&message).await;
+                return Ok(None);
+            }
+        };
+        for message in &recorded.forgotten {
+            self.publish_status(message).await;
+        }
+        let state = recorded.state;
         // The status goes out before the plan: an executor acts on the plan at once, and every
         // status its feedback causes (executing, failed, superseded) must come after `ready`.
         let mut ready = status(&plan_id, state, revision);
@@ -273,17 +297,17 @@ impl Shared {
     }
 
     async fn replace_plan_now(self: &Arc<Self>, old_id: String, reason: String, invalidated: bool) {
-        let (request, snapshot) = {
+        let (request, snapshot, busy) = {
             let st = self.lock();
             let Some(record) = st.plans.get(&old_id) else { return };
             if invalidated && record.state != PlanState::Ready {
                 return;
             }
-            (record.request.clone(), st.world.snapshot())
+            (record.request.clone(), st.world.snapshot(), st.plans.busy_arms())
         };
         let refreshed = {
             let snapshot = snapshot.clone();
-            self.blocking(move |backend| refresh_request(&request, &snapshot, backend)).await
+            self.blocking(move |backend| refresh_request(&request, &snapshot, &busy, backend)).await
         };
         let outcome = match refreshed {
             Err(e) => Err(e),
@@ -302,11 +326,11 @@ impl Shared {
             let revision = st.world.revision();
             match &outcome {
                 Ok(new_id) => {
-                    if invalidated && !st.plans.is_ready(&old_id) {
-                        // It started just after the replacement was published: withdraw that.
-                        warn!(plan = %old_id, replacement = %new_id, "the plan started executing while it was replanned; the replacement is withdrawn");
-                        let message = format!("withdrawn: plan {old_id}, which it was to replace, started executing");
-                        st.plans.supersede(new_id, Some(&old_id), &message, revision)
+                    let old_state = st.plans.get(&old_id).map_or(PlanState::Superseded, |r| r.state);
+                    if invalidated && old_state != PlanState::Ready {
+                        // It left `ready` just after the replacement was published: withdraw that.
+                        warn!(plan = %old_id, replacement = %new_id, "the plan is {} now; its replacement is withdrawn", old_state.as_str());
+                        st.plans.supersede(new_id, Some(&old_id), &withdrawal(&old_id, old_state), revision)
                     } else {
                         st.plans.supersede(&old_id, Some(new_id), &reason, revision)
                     }
@@ -327,15 +351,15 @@ impl Shared {
         }
     }
 
-    /// Fails the ready plans that no executor started within `timeout`.
-    async fn expire_waiting_plans(&self, timeout: Duration) {
+    /// Fails the plans waited for too long (see [`PlanBook::expire`]).
+    async fn expire_plans(&self, ready_timeout: Duration, silence_timeout: Duration) {
         let expired = {
             let mut st = self.lock();
             let revision = st.world.revision();
-            st.plans.expire_waiting(timeout, std::time::Instant::now(), revision)
+            st.plans.expire(ready_timeout, silence_timeout, std::time::Instant::now(), revision)
         };
         for message in &expired {
-            info!(plan = %message.plan_id, "no executor took the plan up within {} s; it fails", timeout.as_secs());
+            info!(plan = %message.plan_id, "{}", message.message.as_deref().unwrap_or("expired"));
             self.publish_status(message).await;
         }
     }
@@ -343,10 +367,13 @@ impl Shared {
     /// A command, from a get or a put, to a published plan.
     async fn handle_command(self: &Arc<Self>, bytes: Vec<u8>) -> Result<ZBytes, ErrorMsg> {
         let input = decode_command(&bytes, self.config.limits.max_payload_bytes)?;
-        let snapshot = self.lock().world.snapshot();
+        let (snapshot, busy) = {
+            let st = self.lock();
+            (st.world.snapshot(), st.plans.busy_arms())
+        };
         let request = {
             let snapshot = snapshot.clone();
-            self.blocking(move |backend| plan_request(&input, &snapshot, backend)).await?
+            self.blocking(move |backend| plan_request(&input, &snapshot, &busy, backend)).await?
         };
         self.make_plan(request, snapshot).await
     }
@@ -367,15 +394,14 @@ impl Shared {
     fn ingest(&self, parsed: &ParsedKey, sample: &Sample) -> Result<Vec<String>, ErrorMsg> {
         let max = self.config.limits.max_payload_bytes;
         let bytes = sample.payload().to_bytes();
-        let radius = self.config.replan.invalidation_radius;
+        let rules = self.config.replan.staleness();
         // `seq` and `stamp` are a scene's own, echoed in the log line.
         let apply = |change: &dyn Fn(&mut WorldModel) -> Result<u64, ErrorMsg>, seq: Option<u64>, stamp: Option<f64>| -> Result<Vec<String>, ErrorMsg> {
             let mut st = self.lock();
-            let before = st.world.snapshot();
             let revision = change(&mut st.world)?;
             let after = st.world.snapshot();
             info!(key = %sample.key_expr(), revision, objects = after.objects.len(), seq, stamp, "world updated");
-            Ok(st.plans.invalidated(&before, &after, radius))
+            Ok(st.plans.invalidated(&after, &rules))
         };
         match (parsed, sample.kind()) {
             (ParsedKey::Scene, SampleKind::Put) => {
@@ -412,11 +438,10 @@ impl Shared {
             Ok(f) => f,
             Err(e) => return self.reject(&key, e).await,
         };
-        let radius = self.config.replan.invalidation_radius;
+        let rules = self.config.replan.staleness();
         let result = {
             let mut st = self.lock();
             let kept = st.world.clone();
-            let before = kept.snapshot();
             let State { world, plans } = &mut *st;
             plans.apply_feedback(world, &feedback).map(|mut outcome| {
                 // A step's effect that leaves a world the planner refuses (a placement the
@@ -428,7 +453,7 @@ impl Shared {
                         outcome.warning = Some(format!("step {} of plan {:?} is not applied to the world: {}", feedback.step, feedback.plan_id, e.message));
                     }
                 }
-                let invalidated = if outcome.world_changed { plans.invalidated(&before, &world.snapshot(), radius) } else { vec![] };
+                let invalidated = if outcome.world_changed { plans.invalidated(&world.snapshot(), &rules) } else { vec![] };
                 (outcome, invalidated)
             })
         };
@@ -660,8 +685,11 @@ pub async fn run(
         shared.spawn(Box::pin(me.run_demo()));
     }
 
-    // Ready plans that wait longer than replan.ready_timeout_s fail; checked once a second.
+    // Plans waited for too long fail (replan.ready_timeout_s, replan.executor_silence_s);
+    // checked once a second.
     let ready_timeout = Duration::from_secs(shared.config.replan.ready_timeout_s);
+    let silence_timeout = Duration::from_secs(shared.config.replan.executor_silence_s);
+    let expires = !(ready_timeout.is_zero() && silence_timeout.is_zero());
     let mut expiry = tokio::time::interval(Duration::from_secs(1));
     expiry.set_missed_tick_behavior(tokio::time::MissedTickBehavior::Delay);
 
@@ -669,7 +697,7 @@ pub async fn run(
     let served: Result<(), ServiceError> = loop {
         tokio::select! {
             () = &mut shutdown => break Ok(()),
-            _ = expiry.tick(), if !ready_timeout.is_zero() => shared.expire_waiting_plans(ready_timeout).await,
+            _ = expiry.tick(), if expires => shared.expire_plans(ready_timeout, silence_timeout).await,
             query = command_q.recv_async() => {
                 let Ok(query) = query else { break Err(ServiceError::zenoh("receive", "the command queryable closed")) };
                 let me = Arc::clone(&shared);

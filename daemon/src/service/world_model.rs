@@ -23,6 +23,8 @@ pub struct WorldModel {
     objects: BTreeMap<String, ObjectMsg>,
     held: Vec<HeldMsg>,
     max_objects: usize,
+    /// The stamp of the last stamped scene taken: earlier stamps are out of order.
+    last_stamp: Option<f64>,
 }
 
 impl WorldModel {
@@ -35,6 +37,7 @@ impl WorldModel {
             objects: BTreeMap::new(),
             held: Vec::new(),
             max_objects,
+            last_stamp: None,
         }
     }
 
@@ -71,8 +74,23 @@ impl WorldModel {
 
     /// Replaces the table's objects with a full scene (held objects it lists are put back on
     /// the table); returns the new revision.
+    ///
+    /// A scene stamped earlier than the last stamped scene taken is refused: frames can arrive
+    /// out of order (two perception nodes, a replay, a slow pipeline), and a late one would
+    /// put back what a newer one moved or took away.
     pub fn replace(&mut self, scene: SceneMsg) -> Result<u64, ErrorMsg> {
         validate_scene(&scene, self.max_objects)?;
+        if let (Some(stamp), Some(last)) = (scene.stamp, self.last_stamp) {
+            if stamp < last {
+                return Err(ErrorMsg {
+                    code: ErrorCode::InvalidValue,
+                    message: format!(
+                        "the scene is stamped {stamp} s, earlier than the last scene taken ({last} s): an out-of-order frame is dropped"
+                    ),
+                });
+            }
+        }
+        self.last_stamp = scene.stamp.or(self.last_stamp);
         self.table = scene.table.unwrap_or_else(default_table);
         self.objects = scene.objects.into_iter().map(|o| (o.id.clone(), o)).collect();
         let objects = &self.objects;
@@ -111,6 +129,11 @@ impl WorldModel {
             }
         }
         Ok(self.bump())
+    }
+
+    /// The arm whose hand holds object `id`, if one does.
+    pub fn hand_holding(&self, id: &str) -> Option<ArmName> {
+        self.held.iter().find(|h| h.object.id == id).map(|h| h.arm)
     }
 
     /// The id of the object the hand of `arm` holds, if any.
@@ -271,5 +294,21 @@ mod tests {
         assert_eq!(error.code, ErrorCode::UnknownObject);
         assert!(error.message.contains("on the table or in a hand"), "{}", error.message);
         assert_eq!(w.revision(), 3);
+    }
+
+    #[test]
+    fn an_out_of_order_stamped_scene_is_refused() {
+        let mut w = WorldModel::new("justin", 10);
+        let stamped = |stamp: Option<f64>, x: f64| SceneMsg { stamp, ..scene(vec![cyl("a", x)]) };
+        w.replace(stamped(Some(100.0), 0.5)).unwrap();
+        let late = w.replace(stamped(Some(99.5), 0.6)).unwrap_err();
+        assert_eq!(late.code, ErrorCode::InvalidValue);
+        assert!(late.message.contains("earlier than the last scene taken (100 s)"), "{}", late.message);
+        assert_eq!(w.object("a").unwrap().position[0], 0.5);
+        // Unstamped scenes (an executor's republish) are taken and leave the last stamp.
+        w.replace(stamped(None, 0.7)).unwrap();
+        assert!(w.replace(stamped(Some(99.9), 0.6)).is_err());
+        w.replace(stamped(Some(100.0), 0.8)).unwrap();
+        assert_eq!((w.object("a").unwrap().position[0], w.revision()), (0.8, 3));
     }
 }
