@@ -124,6 +124,11 @@ def test_bad_object_updates_are_rejected(
     rejection = rejections.wait_new(seen)
     assert rejection["error"]["code"] == "unknown_object"
     _unchanged(commander, known_world)
+    seen = rejections.count()
+    session.delete(KEYS.feedback)
+    rejection = rejections.wait_new(seen)
+    assert rejection["key"] == KEYS.feedback and "a delete on executor feedback means nothing" in rejection["error"]["message"]
+    _unchanged(commander, known_world)
 
 
 BAD_COMMANDS: dict[str, tuple[Any, str]] = {
@@ -139,6 +144,7 @@ BAD_COMMANDS: dict[str, tuple[Any, str]] = {
     "no arms": ({"text": "grasp the green bottle", "arms": []}, "invalid_value"),
     "two objects": ("grasp the red can and the green bottle", "invalid_value"),
     "a hand the robot lacks": ("grasp the green bottle with the middle hand", "invalid_value"),
+    "two hands that disagree": ("grasp the green bottle with the left hand with the right arm", "invalid_value"),
 }
 
 

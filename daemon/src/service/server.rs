@@ -434,6 +434,13 @@ impl Shared {
 
     async fn handle_feedback(self: &Arc<Self>, sample: Sample) {
         let key = sample.key_expr().as_str().to_owned();
+        if sample.kind() == SampleKind::Delete {
+            let error = ErrorMsg {
+                code: ErrorCode::MalformedPayload,
+                message: "a delete on executor feedback means nothing; put {\"plan_id\", \"step\", \"event\"}".into(),
+            };
+            return self.reject(&key, error).await;
+        }
         let feedback: FeedbackMsg = match decode_json(&sample.payload().to_bytes(), self.config.limits.max_payload_bytes, "feedback") {
             Ok(f) => f,
             Err(e) => return self.reject(&key, e).await,
