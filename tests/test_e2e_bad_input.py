@@ -124,6 +124,13 @@ def test_bad_object_updates_are_rejected(
     rejection = rejections.wait_new(seen)
     assert rejection["error"]["code"] == "unknown_object"
     _unchanged(commander, known_world)
+    # A key below an object's key is no object's key: refused, not silently missed.
+    seen = rejections.count()
+    nested = KEYS.object("cup_c") + "/extra"
+    session.put(nested, json.dumps(_cup("cup_c", 0.5, 0.3)), encoding=JSON)
+    rejection = rejections.wait_new(seen)
+    assert rejection["key"] == nested and rejection["error"]["code"] == "invalid_value", rejection
+    _unchanged(commander, known_world)
     seen = rejections.count()
     session.delete(KEYS.feedback)
     rejection = rejections.wait_new(seen)
@@ -145,6 +152,7 @@ BAD_COMMANDS: dict[str, tuple[Any, str]] = {
     "two objects": ("grasp the red can and the green bottle", "invalid_value"),
     "a hand the robot lacks": ("grasp the green bottle with the middle hand", "invalid_value"),
     "two hands that disagree": ("grasp the green bottle with the left hand with the right arm", "invalid_value"),
+    "no particular object": ("grasp that one", "empty_command"),
 }
 
 

@@ -100,9 +100,11 @@ impl Keys {
         }
         Ok(self.key(&format!("perception/objects/{id}")))
     }
-    /// `clearway/{robot}/perception/objects/*`: subscription to all object updates.
+    /// `clearway/{robot}/perception/objects/**`: subscription to all object updates, and to
+    /// keys below them (`objects/a/b`), which are no object's key: they are received to be
+    /// refused, not silently missed.
     pub fn objects_wildcard(&self) -> String {
-        self.key("perception/objects/*")
+        self.key("perception/objects/**")
     }
     /// `clearway/{robot}/command`.
     pub fn command(&self) -> String {
@@ -215,7 +217,7 @@ mod tests {
         assert_eq!(k.object("cup_3").unwrap(), "clearway/rollin/perception/objects/cup_3");
         assert_eq!(k.plan_status("p-1").unwrap(), "clearway/rollin/plans/p-1/status");
         assert_eq!(k.feedback(), "clearway/rollin/executor/feedback");
-        assert_eq!(k.objects_wildcard(), "clearway/rollin/perception/objects/*");
+        assert_eq!(k.objects_wildcard(), "clearway/rollin/perception/objects/**");
         assert_eq!(k.parse("clearway/rollin/plans/p-1/status"), Ok(ParsedKey::PlanStatus("p-1".into())));
         assert!(Keys::new("justin").unwrap().parse("clearway/rollin/command").is_err());
         assert!(k.parse("clearway/rollin/plans/p-1/status/extra").is_err());

@@ -44,13 +44,23 @@ impl TargetQuery {
         TargetQuery { id: spec.id.clone(), label: spec.label.clone(), attributes: spec.attributes.clone(), ..Self::default() }
     }
 
+    /// Whether the query is a generic noun alone ("the object", "that one", "the thing"),
+    /// which fits every object.
+    pub fn names_nothing_particular(&self) -> bool {
+        self.id.is_none()
+            && self.label.is_none()
+            && self.attributes.is_empty()
+            && self.modifiers.is_empty()
+            && self.noun.as_deref().is_some_and(|n| GENERIC_NOUNS.contains(&n.to_lowercase().as_str()))
+    }
+
     /// Whether the query says anything at all.
     pub fn is_empty(&self) -> bool {
         self.id.is_none() && self.label.is_none() && self.attributes.is_empty() && self.noun.is_none() && self.modifiers.is_empty()
     }
 
     fn attribute_matches(object: &ObjectMsg, key: &str, value: &str) -> bool {
-        let get = |k: &str| object.attributes.get(k).is_some_and(|v| v.eq_ignore_ascii_case(value));
+        let get = |k: &str| object.attributes.get(k).is_some_and(|v| same_text(v, value));
         get(key) || (key == "color" && get("colour")) || (key == "colour" && get("color"))
     }
 
@@ -59,7 +69,7 @@ impl TargetQuery {
         if self.id.as_ref().is_some_and(|id| *id != object.id) {
             return false;
         }
-        if self.label.as_ref().is_some_and(|l| !l.eq_ignore_ascii_case(&object.label)) {
+        if self.label.as_ref().is_some_and(|l| !same_text(l, &object.label)) {
             return false;
         }
         if !self.attributes.iter().all(|(k, v)| Self::attribute_matches(object, k, v)) {
@@ -71,9 +81,9 @@ impl TargetQuery {
             let last_label_word_is = |word: &str| label_words.last().is_some_and(|w| w == word);
             let as_written = || {
                 GENERIC_NOUNS.contains(&lower.as_str())
-                    || object.id.eq_ignore_ascii_case(noun)
+                    || same_text(&object.id, noun)
                     || last_label_word_is(&lower)
-                    || object.label.eq_ignore_ascii_case(noun)
+                    || same_text(&object.label, noun)
             };
             let fits = match reading {
                 NounReading::ExactId => *noun == object.id,
@@ -87,10 +97,15 @@ impl TargetQuery {
         // A modifier is an attribute value, a word of one ("black" of "black and white"), or
         // a word of the label.
         self.modifiers.iter().all(|m| {
-            object.attributes.values().any(|v| v.eq_ignore_ascii_case(m) || v.to_lowercase().split_whitespace().any(|w| w == m))
+            object.attributes.values().any(|v| same_text(v, m) || v.to_lowercase().split_whitespace().any(|w| w == m))
                 || label_words.iter().any(|w| w == m)
         })
     }
+}
+
+/// Whether two words are the same but for case, in any script ("Tasse À Thé", "tasse à thé").
+fn same_text(a: &str, b: &str) -> bool {
+    a.eq_ignore_ascii_case(b) || a.to_lowercase() == b.to_lowercase()
 }
 
 /// How a sentence's noun may name an object, loosest last: the readings are tried in order
@@ -200,6 +215,15 @@ pub fn resolve_target(
             message: format!("no object on the table matches \"{query}\"; the table has: {}", describe_objects(world)),
         }),
         1 => Ok(Resolution { target: candidates[0].clone(), alternatives: Vec::new() }),
+        // "grasp the object", "grasp that one" among several: the arm must not move for a
+        // command that picks nothing out.
+        n if query.names_nothing_particular() => Err(ErrorMsg {
+            code: ErrorCode::EmptyCommand,
+            message: format!(
+                "\"{query}\" could be any of the {n} objects on the table; say which, by a label, a colour or an id: the table has: {}",
+                describe_objects(world)
+            ),
+        }),
         _ => {
             let scores = rank(&candidates);
             let score = |i: usize| scores.get(i).copied().filter(|s| !s.is_nan()).unwrap_or(f64::INFINITY);
@@ -345,5 +369,37 @@ mod tests {
         assert!(text.ends_with("c029 (blue cup) and 70 more"), "{text}");
         crowded.objects.truncate(DESCRIBED_OBJECTS);
         assert!(describe_objects(&crowded).ends_with("c029 (blue cup)"));
+    }
+
+    #[test]
+    fn a_generic_noun_alone_picks_nothing_out_of_several() {
+        let w = world();
+        for text in ["grasp the object", "grasp that one", "grasp the thing"] {
+            let query = TargetQuery::from_phrase(&parse_command(text).unwrap().target);
+            let e = resolve_target(&w, &query, |c| vec![0.0; c.len()]).unwrap_err();
+            assert_eq!(e.code, ErrorCode::EmptyCommand, "{text}");
+            assert!(e.message.contains("could be any of the"), "{}", e.message);
+        }
+        // Narrowed by a colour it picks out objects, and alone on the table it is that object.
+        let red = TargetQuery::from_phrase(&parse_command("grasp the red object").unwrap().target);
+        assert!(resolve_target(&w, &red, |c| vec![0.0; c.len()]).is_ok());
+        let mut lone = world();
+        lone.objects.truncate(1);
+        let any = TargetQuery::from_phrase(&parse_command("grasp the object").unwrap().target);
+        assert_eq!(resolve_target(&lone, &any, |c| vec![0.0; c.len()]).unwrap().target, lone.objects[0].id);
+    }
+
+    #[test]
+    fn case_is_ignored_in_any_script() {
+        let mut w = world();
+        w.objects[0].id = "tasse_à_thé".into();
+        w.objects[0].label = "Tasse À Thé".into();
+        w.objects[0].attributes.insert("color".into(), "Écru".into());
+        let by_id = TargetQuery::from_phrase(&parse_command("grasp TASSE_À_THÉ").unwrap().target);
+        assert_eq!(matching_objects(&w, &by_id), vec!["tasse_à_thé".to_owned()]);
+        let structured = TargetQuery { label: Some("TASSE À THÉ".into()), ..TargetQuery::default() };
+        assert_eq!(matching_objects(&w, &structured), vec!["tasse_à_thé".to_owned()]);
+        let colour = TargetQuery { attributes: [("color".to_owned(), "écru".to_owned())].into_iter().collect(), ..TargetQuery::default() };
+        assert_eq!(matching_objects(&w, &colour), vec!["tasse_à_thé".to_owned()]);
     }
 }
