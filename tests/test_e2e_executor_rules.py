@@ -100,15 +100,20 @@ def test_a_plan_whose_start_is_refused_changes_nothing(fresh_daemon: DaemonClien
         log.sub.undeclare()
 
 
+def _grasp_the_bottle_with_the_right_hand(commander: Any, executor: ExecutorSim) -> None:
+    """The first plan of a test, executed: T ends in the right hand."""
+    first = commander.command("grasp the green bottle with the right hand", checks="heuristic")
+    assert first["status"] == "ok"
+    assert executor.wait_for(1, timeout=60)[0].outcome == "done"
+    wait_until(lambda: _held(commander.world()) == [("right", "T")], 20, "T in the right hand")
+
+
 def test_an_object_perception_adds_between_plans_survives_the_next_plan(fresh_daemon: DaemonClients) -> None:
     session, perception, commander = fresh_daemon.session, fresh_daemon.perception, fresh_daemon.commander
     fixture = load_fixture("paper-exp1")
     publish_and_wait(perception, commander, fixture)
     with ExecutorSim(session, scene=fixture) as executor:
-        first = commander.command("grasp the green bottle with the right hand", checks="heuristic")
-        assert first["status"] == "ok"
-        assert executor.wait_for(1, timeout=60)[0].outcome == "done"
-        wait_until(lambda: _held(commander.world()) == [("right", "T")], 20, "T in the right hand")
+        _grasp_the_bottle_with_the_right_hand(commander, executor)
         # Another perception source sees a new cup, far from everything.
         session.put(KEYS.object("far"), json.dumps(_far_cup("far")))
         wait_until(lambda: "far" in _on_table(commander.world()), 10, "the new cup in the world")
@@ -129,10 +134,7 @@ def test_a_hand_emptied_by_perception_between_plans_grasps_again(fresh_daemon: D
     fixture = load_fixture("paper-exp1")
     publish_and_wait(perception, commander, fixture)
     with ExecutorSim(session, scene=fixture) as executor:
-        first = commander.command("grasp the green bottle with the right hand", checks="heuristic")
-        assert first["status"] == "ok"
-        assert executor.wait_for(1, timeout=60)[0].outcome == "done"
-        wait_until(lambda: _held(commander.world()) == [("right", "T")], 20, "T in the right hand")
+        _grasp_the_bottle_with_the_right_hand(commander, executor)
         # T was handed over: perception deletes it, which empties the hand.
         session.delete(KEYS.object("T"))
         wait_until(lambda: not commander.world().get("held"), 10, "the right hand empty")

@@ -40,7 +40,8 @@ impl Staleness {
         Self { radius, position_tolerance: 0.0, yaw_tolerance: 0.0 }
     }
 
-    /// Whether `a` and `b` (versions of one object, either absent) differ beyond the tolerances.
+    /// Whether `a` and `b` (versions of one object, same id, either absent) differ beyond the
+    /// tolerances.
     fn differ(&self, a: Option<&ObjectMsg>, b: Option<&ObjectMsg>) -> bool {
         let (a, b) = match (a, b) {
             (None, None) => return false,
@@ -56,7 +57,7 @@ impl Staleness {
             }
             (p, q) => p != q,
         };
-        moved > self.position_tolerance || shape_differs || a.label != b.label || a.attributes != b.attributes || a.movable != b.movable || a.id != b.id
+        moved > self.position_tolerance || shape_differs || a.label != b.label || a.attributes != b.attributes || a.movable != b.movable
     }
 }
 

@@ -110,6 +110,11 @@ pub fn status(plan_id: &str, state: PlanState, world_revision: u64) -> PlanStatu
     PlanStatusMsg { plan_id: plan_id.to_owned(), state, world_revision, superseded_by: None, message: None }
 }
 
+/// The status message of plan `plan_id` failing, and why.
+pub fn failed(plan_id: &str, world_revision: u64, why: String) -> PlanStatusMsg {
+    PlanStatusMsg { message: Some(why), ..status(plan_id, PlanState::Failed, world_revision) }
+}
+
 impl PlanBook {
     /// An empty book whose ids are `{prefix}-{n}`; the prefix keeps ids unique across restarts.
     pub fn new(prefix: &str) -> Self {
@@ -188,11 +193,11 @@ impl PlanBook {
             let Some(record) = self.plans.remove(&id) else { continue };
             if record.state == PlanState::Ready {
                 let revision = record.made_on.as_ref().map_or(record.plan.world_revision, |w| w.revision);
-                let mut failed = status(&id, PlanState::Failed, revision);
-                failed.message = Some(format!(
-                    "not taken up: {MAX_KEPT_PLANS} newer plans were made while it waited, and the daemon keeps {MAX_KEPT_PLANS}; send the command again"
+                forgotten.push(failed(
+                    &id,
+                    revision,
+                    format!("not taken up: {MAX_KEPT_PLANS} newer plans were made while it waited, and the daemon keeps {MAX_KEPT_PLANS}; send the command again"),
                 ));
-                forgotten.push(failed);
             }
         }
         forgotten
@@ -232,9 +237,7 @@ impl PlanBook {
                 _ => continue,
             };
             record.enter(PlanState::Failed);
-            let mut failed = status(&record.plan.plan_id, PlanState::Failed, world_revision);
-            failed.message = Some(why);
-            statuses.push(failed);
+            statuses.push(failed(&record.plan.plan_id, world_revision, why));
         }
         statuses
     }
@@ -358,15 +361,15 @@ impl PlanBook {
             }
             StepEvent::Failed => {
                 record.enter(PlanState::Failed);
-                let mut failed = status(&id, PlanState::Failed, world.revision());
-                failed.message = Some(format!(
+                let step = &record.plan.steps[feedback.step];
+                let why = format!(
                     "step {} ({} {}) failed: {}",
                     feedback.step,
-                    record.plan.steps[feedback.step].action.as_str(),
-                    record.plan.steps[feedback.step].object,
+                    step.action.as_str(),
+                    step.object,
                     feedback.message.as_deref().unwrap_or("no reason given")
-                ));
-                outcome.statuses.push(failed);
+                );
+                outcome.statuses.push(failed(&id, world.revision(), why));
                 outcome.replan = Some((id, record.request.clone()));
             }
         }

@@ -36,7 +36,7 @@ use super::error::ServiceError;
 use super::first_feasible::plan_first_feasible;
 use super::invalidation::is_invalidated;
 use super::payload::{bounded, bounded_error, decode_json, encode_json};
-use super::plan_book::{status, PlanBook};
+use super::plan_book::{failed, status, PlanBook};
 use super::resolve::describe_objects;
 use super::world_model::WorldModel;
 use super::zenoh_config::zenoh_config;
@@ -213,9 +213,7 @@ impl Shared {
         let (mut plan, request) = match result {
             Ok(planned) => planned,
             Err(e) => {
-                let mut failed = status(&plan_id, PlanState::Failed, world.revision);
-                failed.message = Some(e.message.clone());
-                self.publish_status(&failed).await;
+                self.publish_status(&failed(&plan_id, world.revision, e.message.clone())).await;
                 return Err(e);
             }
         };
@@ -226,21 +224,20 @@ impl Shared {
         // Withdrawn, or recorded: under one lock, so that the old plan cannot start in between.
         let recorded = {
             let mut st = self.lock();
-            let revision = st.world.revision();
-            match replacing.map(|old| (old, st.plans.get(old).map(|r| (r.state, r.waiting_since())))) {
-                Some((old, Some((old_state, _)))) if old_state != PlanState::Ready => Err((old.to_owned(), old_state, revision)),
-                Some((old, None)) => Err((old.to_owned(), PlanState::Superseded, revision)),
-                replaced => {
-                    // A replacement for a world change waits since its predecessor's command.
-                    let waiting_since = replaced.and_then(|(_, r)| r).map_or_else(std::time::Instant::now, |(_, since)| since);
-                    let recorded = st.plans.insert_waiting_since(plan.clone(), request, Arc::clone(&world), waiting_since);
-                    let current = st.world.snapshot();
-                    let stale = recorded.state == PlanState::Ready
-                        && current.revision != world.revision
-                        && is_invalidated(&plan, &world, &current, &rules);
-                    Ok((recorded, stale, current.revision))
-                }
-            }
+            // A replacement for a world change waits since its predecessor's command; it is
+            // withdrawn when the predecessor left `ready` (a forgotten one counts as superseded).
+            let waiting_since = match replacing.map(|old| (old, st.plans.get(old))) {
+                None => Ok(std::time::Instant::now()),
+                Some((_, Some(r))) if r.state == PlanState::Ready => Ok(r.waiting_since()),
+                Some((old, r)) => Err((old.to_owned(), r.map_or(PlanState::Superseded, |r| r.state), st.world.revision())),
+            };
+            waiting_since.map(|since| {
+                let recorded = st.plans.insert_waiting_since(plan.clone(), request, Arc::clone(&world), since);
+                let current = st.world.snapshot();
+                let stale =
+                    recorded.state == PlanState::Ready && current.revision != world.revision && is_invalidated(&plan, &world, &current, &rules);
+                (recorded, stale, current.revision)
+            })
         };
         let (recorded, stale, revision) = match recorded {
             Ok(recorded) => recorded,
@@ -340,9 +337,7 @@ impl Shared {
                     // Told on the failed plan's status too: the commander waits for a replan
                     // that will not come.
                     warn!(plan = %old_id, "no replan after the failure: {}", bounded(&e.message));
-                    let mut failed = status(&old_id, PlanState::Failed, revision);
-                    failed.message = Some(format!("no replan after the failed step: {}", e.message));
-                    Some(failed)
+                    Some(failed(&old_id, revision, format!("no replan after the failed step: {}", e.message)))
                 }
             }
         };
