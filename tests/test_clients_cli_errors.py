@@ -188,6 +188,9 @@ def test_broken_scene_json_names_its_line_and_column(tmp_path: Path, capsys: pyt
     (["execute", "--step-delay", "-0.5"], "argument --step-delay: must be a non-negative finite number of seconds"),
     (["execute", "--step-delay", "nan"], "must be a non-negative finite number of seconds, not 'nan'"),
     (["execute", "--step-delay", "inf"], "must be a non-negative finite number of seconds, not 'inf'"),
+    (["cancel", "p1/status"], "argument PLAN_ID: plan id 'p1/status' is not usable in a key expression"),
+    (["cancel", "*"], "argument PLAN_ID: plan id '*' is not usable in a key expression"),
+    (["cancel"], "the following arguments are required: PLAN_ID"),
 ])
 def test_bad_flags_are_usage_errors(argv: list[str], message: str) -> None:
     # A subprocess with a time limit: accepted by mistake, `execute` would run until interrupted.

@@ -344,3 +344,140 @@ def test_executor_fails_a_grasp_into_a_full_hand(pair: Any) -> None:
         executor.close()
         for s in subs:
             s.undeclare()
+
+
+def test_commander_cancel_sends_the_reason_and_returns_the_status(pair: Any) -> None:
+    client, server = pair
+    keys = Keys("justin")
+    received: list[tuple[str, bytes | None]] = []
+
+    def answer(query: Any) -> None:
+        # Replies at once, as the daemon does: a reply or an error, never a wait in the callback.
+        key = str(query.key_expr)
+        payload = None if query.payload is None else query.payload.to_bytes()
+        received.append((key, payload))
+        plan_id = key.split("/")[-2]
+        if plan_id == "gone":
+            query.reply_err(json.dumps({"code": "invalid_value",
+                                        "message": 'plan "gone" is done already; there is nothing to cancel'}))
+        else:
+            query.reply(key, json.dumps({"plan_id": plan_id, "state": "failed", "world_revision": 5,
+                                         "message": "cancelled on request; it had not started"}))
+
+    queryable = server.declare_queryable(keys.plan_cancel_wildcard, answer)
+    token = server.liveliness().declare_token(keys.alive)
+    try:
+        commander = Commander(client, timeout=10)
+        commander.wait_alive(timeout=10)
+        status = commander.cancel("p1")
+        assert status == {"plan_id": "p1", "state": "failed", "world_revision": 5,
+                          "message": "cancelled on request; it had not started"}
+        assert received[-1] == ("clearway/justin/plans/p1/cancel", None)
+        commander.cancel("p2", "the operator changed their mind")
+        assert received[-1][0] == "clearway/justin/plans/p2/cancel"
+        assert json.loads(received[-1][1] or b"") == {"reason": "the operator changed their mind"}
+        with pytest.raises(DaemonError) as info:
+            commander.cancel("gone")
+        assert info.value.code == "invalid_value" and "nothing to cancel" in info.value.message
+        assert info.value.key == "clearway/justin/plans/gone/cancel"
+        with pytest.raises(ValueError):
+            commander.cancel("a/b")
+        assert len(received) == 3, "a bad plan id was sent"
+    finally:
+        token.undeclare()
+        queryable.undeclare()
+
+
+def test_commander_cancel_without_a_daemon_is_no_reply() -> None:
+    session = open_session()
+    try:
+        with pytest.raises(NoReplyError, match="clearway/nobody/plans/p1/cancel"):
+            Commander(session, robot="nobody", timeout=0.3).cancel("p1")
+    finally:
+        session.close()
+
+
+def _failed_status(plan_id: str, message: str) -> str:
+    return json.dumps({"plan_id": plan_id, "state": "failed", "world_revision": 4, "message": message})
+
+
+def test_executor_stops_a_plan_the_daemon_fails_during_a_step(pair: Any) -> None:
+    client, server = pair
+    keys = Keys("justin")
+    feedback, scenes, subs = _feedback_and_scenes(server, keys)
+    executor = ExecutorSim(client, scene=load_fixture("paper-exp1"), step_delay=1.0)
+    try:
+        time.sleep(0.3)
+        server.put(keys.plan("a"), json.dumps(_plan("a", [REMOVE_1, REMOVE_2, GRASP_T])))
+        # Cancelled during step 1's delay: after step 0 succeeded and step 1 started.
+        wait_until(lambda: [(f["step"], f["event"]) for f in feedback] == [(0, "started"), (0, "succeeded"),
+                                                                          (1, "started")], 5, "step 1 started")
+        cancelled_at = time.monotonic()
+        server.put(keys.plan_status("a"), _failed_status("a", "cancelled on request, after 1 of its 3 steps"))
+        record = executor.wait_for(1, timeout=10)[0]
+        assert time.monotonic() - cancelled_at < 0.6, "the cancel did not cut the step's delay short"
+        assert (record.plan_id, record.outcome, record.steps_done) == ("a", "cancelled", 1), record
+        assert record.message == "cancelled on request, after 1 of its 3 steps"
+        # Step 1 was neither applied nor reported: everything the executor sent came before
+        # this marker, put on the same key after the record.
+        client.put(keys.feedback, json.dumps({"plan_id": "marker", "step": 0, "event": "started"}))
+        wait_until(lambda: feedback[-1:] and feedback[-1]["plan_id"] == "marker", 5, "the marker")
+        assert [(f["step"], f["event"]) for f in feedback[:-1]] == [(0, "started"), (0, "succeeded"), (1, "started")]
+        assert len(scenes) == 1
+        assert executor.world is not None
+        assert executor.world.objects["1"]["position"][:2] == REMOVE_1["place"]
+        assert executor.world.objects["2"]["position"][:2] != REMOVE_2["place"]
+        # The executor goes on with the next plan.
+        server.put(keys.plan("b"), json.dumps(_plan("b", [REMOVE_2])))
+        assert executor.wait_for(2, timeout=10)[-1].outcome == "done"
+    finally:
+        executor.close()
+        for s in subs:
+            s.undeclare()
+
+
+def test_executor_does_not_start_a_plan_the_daemon_failed_before(pair: Any) -> None:
+    client, server = pair
+    keys = Keys("justin")
+    feedback, scenes, subs = _feedback_and_scenes(server, keys)
+    subs.append(_answer_world(server, keys, load_fixture("paper-exp1")["scene"]))
+    executor = ExecutorSim(client)
+    try:
+        time.sleep(0.3)
+        # Cancelled while it waited; the plan reaches this executor afterwards (a late delivery).
+        server.put(keys.plan_status("a"), _failed_status("a", "cancelled: wrong bottle; it had not started"))
+        wait_until(lambda: "a" in executor._failed_messages, 5, "the status at the executor")
+        server.put(keys.plan("a"), json.dumps(_plan("a", [REMOVE_1, GRASP_T])))
+        record = executor.wait_for(1, timeout=10)[0]
+        assert (record.outcome, record.steps_done, record.message) == (
+            "cancelled", 0, "cancelled: wrong bottle; it had not started")
+        client.put(keys.feedback, json.dumps({"plan_id": "marker", "step": 0, "event": "started"}))
+        wait_until(lambda: bool(feedback), 5, "the marker")
+        assert [f["plan_id"] for f in feedback] == ["marker"] and scenes == []
+    finally:
+        executor.close()
+        for s in subs:
+            s.undeclare()
+
+
+def test_a_failed_status_of_the_executors_own_failure_is_no_cancel(pair: Any) -> None:
+    """The daemon publishes `failed` after the executor reported a failed step; a plan received
+    again afterwards is tried (and refused by a daemon), not taken for a cancelled one."""
+    client, server = pair
+    keys = Keys("justin")
+    feedback, scenes, subs = _feedback_and_scenes(server, keys)
+    executor = ExecutorSim(client, scene=load_fixture("paper-exp1"), failures=[FailureInjection(0, 0, "slipped")],
+                           confirm_timeout=None)
+    try:
+        time.sleep(0.3)
+        plan = json.dumps(_plan("a", [REMOVE_1, GRASP_T]))
+        server.put(keys.plan("a"), plan)
+        assert executor.wait_for(1, timeout=10)[0].outcome == "failed"
+        server.put(keys.plan_status("a"), _failed_status("a", "step 0 failed: slipped"))
+        wait_until(lambda: "a" in executor._failed_messages, 5, "the status at the executor")
+        server.put(keys.plan("a"), plan)
+        assert executor.wait_for(2, timeout=10)[-1].outcome == "done"
+    finally:
+        executor.close()
+        for s in subs:
+            s.undeclare()

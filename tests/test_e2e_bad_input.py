@@ -52,6 +52,7 @@ BAD_SCENES: dict[str, tuple[str | bytes, set[str]]] = {
     "negative box size": (_scene_text([_cup("a", 0.5, 0.0, shape={"type": "box", "size": [0.1, -0.1, 0.1]})]),
                           {"invalid_value"}),
     "duplicate ids": (_scene_text([_cup("a", 0.5, 0.0), _cup("a", 0.6, 0.1)]), {"invalid_value"}),
+    "two objects in one place": (_scene_text([_cup("a", 0.5, 0.0), _cup("b", 0.52, 0.0)]), {"invalid_value"}),
     "10 000 objects": (_many_objects(10_000), {"payload_too_large"}),
     "table 20 km long": (json.dumps({"objects": [], "table": {"x": [-10000, 10000], "y": [-0.8, 0.8], "thickness": 0.05}}),
                          {"invalid_value"}),
@@ -112,6 +113,8 @@ def test_bad_object_updates_are_rejected(
          {"invalid_value"}),
         (KEYS.object("cup_c"), "{", {"malformed_payload"}),
         (KEYS.object("cup_c"), json.dumps(_cup("cup_d", 0.5, 0.3)), {"invalid_value", "malformed_payload"}),
+        # Into cup_a's place: two solids cannot share it.
+        (KEYS.object("cup_c"), json.dumps(_cup("cup_c", 0.81, 0.4)), {"invalid_value"}),
     ]
     for key, payload, codes in cases:
         seen = rejections.count()
@@ -150,6 +153,7 @@ BAD_COMMANDS: dict[str, tuple[Any, str]] = {
     "bad arm": ({"text": "grasp the green bottle", "arms": ["middle"]}, "malformed_payload"),
     "no arms": ({"text": "grasp the green bottle", "arms": []}, "invalid_value"),
     "two objects": ("grasp the red can and the green bottle", "invalid_value"),
+    "a choice of two objects": ("grasp the red can or the green bottle", "invalid_value"),
     "a hand the robot lacks": ("grasp the green bottle with the middle hand", "invalid_value"),
     "two hands that disagree": ("grasp the green bottle with the left hand with the right arm", "invalid_value"),
     "no particular object": ("grasp that one", "empty_command"),

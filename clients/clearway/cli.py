@@ -52,6 +52,15 @@ def _robot_name(value: str) -> str:
         raise argparse.ArgumentTypeError(str(err)) from None
 
 
+def _plan_id(value: str) -> str:
+    """argparse type of a plan id: usable as one key chunk."""
+    try:
+        Keys().plan(value)
+    except ValueError as err:
+        raise argparse.ArgumentTypeError(str(err)) from None
+    return value
+
+
 def _seconds(value: str, *, allow_zero: bool) -> float:
     try:
         seconds = float(value)
@@ -135,6 +144,10 @@ def _parser() -> argparse.ArgumentParser:
     explain.add_argument("--arms", help="comma-separated arms (right,left)")
     explain.add_argument("--checks", choices=["full", "heuristic"], help="checks mode")
     explain.add_argument("--plot", metavar="FILE", help="draw figures 5 and 6 to this picture (.png, .pdf, .svg, ...)")
+
+    cancel = sub.add_parser("cancel", help="cancel a plan and print its new status", parents=[common])
+    cancel.add_argument("plan_id", type=_plan_id, metavar="PLAN_ID", help="the id of the plan to cancel")
+    cancel.add_argument("--reason", metavar="TEXT", help="why, for a person: it goes into the plan's status")
 
     execute = sub.add_parser("execute", help="run the executor simulator until interrupted", parents=[common])
     execute.add_argument("--fail-step", type=_step_index, metavar="K", help="fail step K (from 0) of the first plan")
@@ -382,6 +395,8 @@ def run(args: argparse.Namespace) -> int:
 
                 world = commander.world()
                 _draw(lambda: plots.plot_explain(reply, world["objects"], plot, world.get("table")), plot)
+        elif args.verb == "cancel":
+            _print(commander.cancel(args.plan_id, args.reason))
         elif args.verb == "execute":
             failures = [] if args.fail_step is None else [FailureInjection(0, args.fail_step)]
             with ExecutorSim(session, args.robot, failures=failures, step_delay=args.step_delay) as executor:

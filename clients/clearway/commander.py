@@ -92,6 +92,18 @@ class Commander:
             body["checks"] = checks
         return self.query(self.keys.explain, json.dumps(body), timeout=timeout)
 
+    def cancel(self, plan_id: str, reason: str | None = None, *, timeout: float | None = None) -> dict[str, Any]:
+        """Cancels plan `plan_id`: a waiting plan is withdrawn, an executing one is stopped.
+
+        Returns the plan's new status (state `failed`, its message saying it was cancelled,
+        with `reason` when given). A plan the daemon does not know, or one that is finished
+        already, is a `DaemonError` (`invalid_value`); no reply is a `NoReplyError`, as for
+        every other call. A bad `plan_id` (not one key chunk) is a `ValueError`.
+        """
+        key = self.keys.plan_cancel(plan_id)
+        payload = None if reason is None else json.dumps({"reason": reason})
+        return self.query(key, payload, timeout=timeout)
+
     def query(
         self,
         key: str,

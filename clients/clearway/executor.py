@@ -109,10 +109,12 @@ class ExecutionRecord:
     outcome: str
     """`done`, `failed` (a step failed), `superseded` (stopped by a newer plan), `skipped`
     (infeasible or without steps), `refused` (the daemon refused its start, or did not confirm
-    it in time: nothing was applied or republished)."""
+    it in time: nothing was applied or republished), `cancelled` (the daemon published the plan
+    `failed` without this executor having reported a failure, before or while it ran: a
+    cancel, or an expiry; the step under way was not applied, and `steps_done` steps were)."""
     steps_done: int = 0
     message: str | None = None
-    """Why a plan was refused or failed, when known."""
+    """Why a plan was refused, failed or cancelled (the daemon's status message), when known."""
 
 
 class ExecutorSim:
@@ -131,8 +133,11 @@ class ExecutorSim:
     came within `confirm_timeout`, without applying or republishing anything. With no daemon
     answering (a stand-in that publishes no statuses) nobody could refuse it, and it executes
     unconfirmed. A failed plan stops; the daemon replans and the new
-    plan arrives like any other. Plans, statuses and rejections are handed from the Zenoh
-    callbacks to a worker thread, so no callback ever blocks.
+    plan arrives like any other. A plan the daemon itself publishes as `failed` (cancelled on
+    request, or expired) is stopped before its next step, or as soon as the status arrives
+    during a step's delay, without applying or reporting that step; it is recorded as
+    `cancelled`, and no replan follows. Plans, statuses and rejections are handed from the
+    Zenoh callbacks to a worker thread, so no callback ever blocks.
     """
 
     def __init__(
@@ -161,6 +166,10 @@ class ExecutorSim:
         self._superseded: set[str] = set()
         self._states: dict[str, set[str]] = {}
         """Every state the daemon published, by plan id."""
+        self._failed_messages: dict[str, str | None] = {}
+        """The message of each `failed` status the daemon published, by plan id."""
+        self._reported_failed: set[str] = set()
+        """Plans this executor reported a failed step of (their `failed` status is no cancel)."""
         self._awaiting: str | None = None
         """The plan whose start is being confirmed; rejections naming it are kept."""
         self._refusals: dict[str, str] = {}
@@ -198,6 +207,9 @@ class ExecutorSim:
             self._states.setdefault(plan_id, set()).add(status["state"])
             if status["state"] == "superseded":
                 self._superseded.add(plan_id)
+            elif status["state"] == "failed":
+                message = status.get("message")
+                self._failed_messages[plan_id] = message if isinstance(message, str) else None
             self._news.notify_all()
 
     def _on_rejected(self, sample: zenoh.Sample) -> None:
@@ -246,7 +258,9 @@ class ExecutorSim:
         self.close()
 
     def _feedback(self, plan_id: str, step: int, event: str, message: str | None = None) -> None:
-        body: dict[str, Any] = {"plan_id": plan_id, "step": step, "event": event}
+        # Stamped on the wall clock that perception's scene stamps use, so that a camera
+        # frame captured before this event but delivered after it does not undo the step.
+        body: dict[str, Any] = {"plan_id": plan_id, "step": step, "event": event, "stamp": time.time()}
         if message is not None:
             body["message"] = message
         self.session.put(self.keys.feedback, json.dumps(body), encoding=JSON)
@@ -261,15 +275,44 @@ class ExecutorSim:
                     return None
         return None
 
+    def _failed_by_daemon(self, plan_id: str) -> bool:
+        """Whether the daemon published the plan `failed` without this executor reporting a
+        failure (a cancel, or an expiry). The caller holds the lock."""
+        return plan_id in self._failed_messages and plan_id not in self._reported_failed
+
+    def _cancelled(self, plan_id: str, steps_done: int) -> ExecutionRecord | None:
+        """The `cancelled` record of a plan the daemon failed by itself, else None."""
+        with self._lock:
+            if not self._failed_by_daemon(plan_id):
+                return None
+            message = self._failed_messages[plan_id]
+        return ExecutionRecord(plan_id, "cancelled", steps_done,
+                               message or "the daemon published the plan failed, without a message")
+
+    def _pause(self, plan_id: str, delay: float) -> None:
+        """Waits `delay` s in the worker, or less when the daemon fails the plan meanwhile."""
+        deadline = time.monotonic() + delay
+        with self._news:
+            while not self._failed_by_daemon(plan_id):
+                left = deadline - time.monotonic()
+                if left <= 0:
+                    return
+                self._news.wait(left)
+
     def _confirm_start(self, plan_id: str) -> str | None:
         """Waits in the worker (never in a callback) for the daemon's answer to the plan's
-        first `started`: None when accepted, else why it is not (`superseded` stays apart)."""
+        first `started`: None when accepted, else why it is not (`superseded` and `cancelled`,
+        a plan the daemon failed by itself, stay apart)."""
         if self.confirm_timeout is None:
             return None
         deadline = time.monotonic() + self.confirm_timeout
         with self._news:
             try:
                 while True:
+                    if self._failed_by_daemon(plan_id):
+                        # Its feedback is refused too, but the status says why.
+                        self._refusals.pop(plan_id, None)
+                        return "cancelled"
                     if plan_id in self._refusals:
                         return self._refusals.pop(plan_id)
                     states = self._states.get(plan_id, set())
@@ -319,6 +362,10 @@ class ExecutorSim:
         with self._lock:
             if plan_id in self._superseded:
                 return ExecutionRecord(plan_id, "superseded", 0)
+        # Cancelled (or expired) before it reached this executor: nothing to start.
+        cancelled = self._cancelled(plan_id, 0)
+        if cancelled is not None:
+            return cancelled
         fresh = self._fetch_world()
         if fresh is not None:
             self.world = fresh
@@ -332,6 +379,10 @@ class ExecutorSim:
             with self._lock:
                 if plan_id in self._superseded:
                     return ExecutionRecord(plan_id, "superseded", k)
+            cancelled = self._cancelled(plan_id, k)
+            if cancelled is not None:
+                return cancelled
+            with self._lock:
                 if k == 0 and confirm:
                     self._awaiting = plan_id
             self._feedback(plan_id, k, "started")
@@ -339,12 +390,20 @@ class ExecutorSim:
                 refusal = self._confirm_start(plan_id)
                 if refusal == "superseded":
                     return ExecutionRecord(plan_id, "superseded", 0)
+                if refusal == "cancelled":
+                    return self._cancelled(plan_id, 0) or ExecutionRecord(plan_id, "cancelled", 0)
                 if refusal is not None:
                     return ExecutionRecord(plan_id, "refused", 0, refusal)
             if self.step_delay > 0:
-                time.sleep(self.step_delay)
+                self._pause(plan_id, self.step_delay)
+            # A cancel during the step: the step is not applied, nor reported done.
+            cancelled = self._cancelled(plan_id, k)
+            if cancelled is not None:
+                return cancelled
             failure = next((f for f in failures if f.fails(index, k, len(steps))), None)
             if failure is not None:
+                with self._lock:
+                    self._reported_failed.add(plan_id)
                 self._feedback(plan_id, k, "failed", failure.message)
                 if confirm:
                     self._settle(plan_id, "failed")
@@ -353,6 +412,8 @@ class ExecutorSim:
                 world.apply(step)
             except (KeyError, ValueError) as err:
                 message = str(err.args[0]) if isinstance(err, KeyError) and err.args else str(err)
+                with self._lock:
+                    self._reported_failed.add(plan_id)
                 self._feedback(plan_id, k, "failed", message)
                 if confirm:
                     self._settle(plan_id, "failed")

@@ -65,6 +65,16 @@ class Keys:
         """Every plan's status changes."""
         return self._key("plans/*/status")
 
+    def plan_cancel(self, plan_id: str) -> str:
+        """One plan's cancel: a get is answered with the plan's new status or an error, a put's
+        refusal goes to `rejected`."""
+        return f"{self.plan(plan_id)}/cancel"
+
+    @property
+    def plan_cancel_wildcard(self) -> str:
+        """Every plan's cancel key (what the daemon serves; a cancel itself names one plan)."""
+        return self._key("plans/*/cancel")
+
     @property
     def feedback(self) -> str:
         """Executor feedback."""
@@ -91,7 +101,8 @@ class Keys:
         return self._key("rejected")
 
     def plan_id_of(self, key: str) -> str | None:
-        """The plan id of a `plans/{id}` key, or None when `key` is not one."""
+        """The plan id of a `plans/{id}` key, or None when `key` is not one (a plan's
+        `status` or `cancel` key is not)."""
         prefix = self._key("plans/")
         if not key.startswith(prefix):
             return None

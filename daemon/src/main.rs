@@ -155,7 +155,11 @@ impl Signals {
     /// nothing: supervisors resend it while they wait, and escalate with SIGKILL themselves.
     async fn first(mut self) {
         let name = self.next().await;
-        tracing::info!("{name} received: shutting down (Ctrl-C again exits without waiting)");
+        if name == "SIGINT" {
+            tracing::info!("{name} received: shutting down (Ctrl-C again exits without waiting)");
+        } else {
+            tracing::info!("{name} received: shutting down");
+        }
         tokio::spawn(async move {
             loop {
                 match self.next().await {

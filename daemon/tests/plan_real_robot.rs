@@ -284,3 +284,96 @@ fn a_target_too_low_for_the_arm_is_named_in_the_reason() {
     assert!(low.message.contains("the arm touches the table: \"cup\" is 0.100 m tall, so it is grasped 0.050 m above the table"), "{}", low.message);
     assert!(cup(0.12).infeasible.is_none());
 }
+
+/// The hand closes on objects up to `max_grasp_width` (0.15 m): a wider target gets no grasp
+/// plan, and the reason says how wide it is; one just as wide as the hand opens is grasped.
+#[test]
+fn a_target_too_wide_for_the_hand_is_named_in_the_reason() {
+    let robot = justin();
+    let answer = |shape: serde_json::Value| {
+        let scene: SceneMsg = serde_json::from_value(serde_json::json!({"objects": [
+            {"id": "pot", "label": "pot", "position": [0.6, -0.25, 0.0], "shape": shape}
+        ]}))
+        .unwrap();
+        let world = world_from_scene(&scene, &Table::default()).unwrap();
+        plan(&world, &robot, &PlannerParams::default(), &PlanRequest { target: "pot".into(), arms: Arm::BOTH.to_vec(), checks: Checks::Full }).unwrap()
+    };
+    let wide = answer(serde_json::json!({"type": "cylinder", "radius": 0.08, "height": 0.2})).infeasible.expect("too wide");
+    assert_eq!(wide.code, InfeasibleCode::UnreachableTarget);
+    assert!(
+        wide.message.contains("\"pot\" is too wide for the hand: it is at least 0.160 m across between the fingers from every open sector, and the hand closes on objects up to 0.150 m"),
+        "{}",
+        wide.message
+    );
+    let crate_ = answer(serde_json::json!({"type": "box", "size": [0.5, 0.5, 0.2], "yaw": 0.3})).infeasible.expect("too wide");
+    assert!(crate_.message.contains("too wide for the hand"), "{}", crate_.message);
+    let fits = answer(serde_json::json!({"type": "cylinder", "radius": 0.075, "height": 0.2}));
+    assert!(fits.infeasible.is_none(), "{:?}", fits.infeasible);
+    // The heuristic mode is the paper's 2-D analysis: open means feasible, whatever the hand.
+    let scene: SceneMsg = serde_json::from_value(serde_json::json!({"objects": [
+        {"id": "pot", "label": "pot", "position": [0.6, -0.25, 0.0], "shape": {"type": "cylinder", "radius": 0.08, "height": 0.2}}
+    ]}))
+    .unwrap();
+    let world = world_from_scene(&scene, &Table::default()).unwrap();
+    let heuristic = plan(&world, &robot, &PlannerParams::default(), &PlanRequest { target: "pot".into(), arms: Arm::BOTH.to_vec(), checks: Checks::Heuristic }).unwrap();
+    assert!(heuristic.infeasible.is_none());
+}
+
+/// A board 0.25 m long and 0.12 m deep is narrow enough between the fingers from a few
+/// sectors only; where those fail IK or collide, the reason says that the others were too
+/// wide rather than only that IK and collision checks failed.
+#[test]
+fn a_target_too_wide_in_some_sectors_says_so() {
+    let scene: SceneMsg = serde_json::from_value(serde_json::json!({"objects": [
+        {"id": "board", "label": "board", "position": [0.6, -0.2, 0.0], "shape": {"type": "box", "size": [0.25, 0.12, 0.2], "yaw": -15f64.to_radians()}}
+    ]}))
+    .unwrap();
+    let world = world_from_scene(&scene, &Table::default()).unwrap();
+    let answer = plan(&world, &justin(), &PlannerParams::default(), &PlanRequest { target: "board".into(), arms: vec![Arm::Right], checks: Checks::Full }).unwrap();
+    let reason = answer.infeasible.expect("no sector both narrow enough and reachable");
+    assert!(reason.message.contains("none passes IK and collision checks for the right arm"), "{}", reason.message);
+    assert!(reason.message.contains("of its 18 open sectors it is wider than the hand opens (0.150 m, planner.max_grasp_width)"), "{}", reason.message);
+}
+
+/// An obstacle too wide for the hand is never taken in a removal. In paper-exp1 the jar "1"
+/// (0.10 m across) is removed first; with a hand that closes on 0.095 m at most, no plan
+/// removes it, and every object a plan does take fits the hand.
+#[test]
+fn an_obstacle_too_wide_for_the_hand_is_not_removed() {
+    let robot = justin();
+    let (world, f) = fixture("paper-exp1");
+    let removed = |params: &PlannerParams| {
+        let answer = plan(&world, &robot, params, &request(&f)).unwrap();
+        answer.steps.iter().map(|s| s.object.clone()).collect::<Vec<_>>()
+    };
+    assert_eq!(removed(&PlannerParams::default()), ["1", "2", "T"]);
+    let small_hand = PlannerParams { max_grasp_width: 0.095, ..PlannerParams::default() };
+    let answer = plan(&world, &robot, &small_hand, &request(&f)).unwrap();
+    let reason = answer.infeasible.expect("without the jar's removal, paper-exp1 has no plan");
+    assert!(reason.message.contains("in its way, the hand cannot take \"1\" (at least 0.100 m across between the fingers)"), "{}", reason.message);
+    let taken = removed(&small_hand);
+    assert!(!taken.contains(&"1".to_string()), "{taken:?}");
+    for id in &taken {
+        let object = world.object(id).unwrap();
+        assert!(object.footprint_radius() * 2.0 <= 0.095, "{id} is {} m across", object.footprint_radius() * 2.0);
+    }
+}
+
+/// An object too flat for a side grasp (method.md's grasp height is below its base) gets no
+/// plan in either mode, and the reason says so; as an obstacle it is never removed.
+#[test]
+fn an_object_too_flat_to_grasp_gets_no_plan() {
+    let robot = justin();
+    let scene: SceneMsg = serde_json::from_value(serde_json::json!({"objects": [
+        {"id": "coaster", "label": "coaster", "position": [0.6, -0.25, 0.0], "shape": {"type": "cylinder", "radius": 0.05, "height": 0.005}}
+    ]}))
+    .unwrap();
+    let world = world_from_scene(&scene, &Table::default()).unwrap();
+    for checks in [Checks::Heuristic, Checks::Full] {
+        let answer = plan(&world, &robot, &PlannerParams::default(), &PlanRequest { target: "coaster".into(), arms: Arm::BOTH.to_vec(), checks }).unwrap();
+        let reason = answer.infeasible.expect("too flat");
+        assert_eq!(reason.code, InfeasibleCode::UnreachableTarget);
+        assert!(reason.message.contains("\"coaster\" is 0.005 m tall: too flat for a side grasp"), "{checks:?}: {}", reason.message);
+        assert!(answer.steps.is_empty());
+    }
+}

@@ -11,7 +11,7 @@ use clearway_proto::*;
 use service_common::*;
 
 fn feedback(plan_id: &str, step: usize, event: StepEvent) -> FeedbackMsg {
-    FeedbackMsg { plan_id: plan_id.into(), step, event, message: None }
+    FeedbackMsg { plan_id: plan_id.into(), step, event, message: None, stamp: None }
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
@@ -352,5 +352,182 @@ async fn a_busy_arm_is_left_out_of_new_plans_until_its_executor_goes_silent() {
     assert!(silent.message.unwrap().starts_with("the executor went silent"));
     let freed: PlanMsg = get(&session, &k.command(), "grasp the red can with the right hand").await.unwrap();
     assert_eq!(freed.arms, vec![ArmName::Right]);
+    daemon.stop().await.unwrap();
+}
+
+/// A cancel over Zenoh: a waiting plan is withdrawn, an executing one stops and frees its arm
+/// for the next command; the replies and the published statuses say so; the plans' feedback
+/// is refused afterwards; finished, unknown and wildcard cancels are refused.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn cancelled_plans_stop_and_free_their_arm() {
+    let (daemon, session) = started(ScriptedBackend::new(Duration::ZERO), |_| {}).await;
+    let k = keys();
+    let statuses = session.declare_subscriber(k.plan_status_wildcard()).await.unwrap();
+    let rejections = session.declare_subscriber(k.rejected()).await.unwrap();
+    tokio::time::sleep(Duration::from_millis(200)).await;
+    let command = "grasp the green bottle with the right hand";
+
+    // Waiting: withdrawn, with the reason given.
+    let waiting: PlanMsg = get(&session, &k.command(), command).await.unwrap();
+    let _: PlanStatusMsg = next(&statuses).await; // planning
+    let _: PlanStatusMsg = next(&statuses).await; // ready
+    let cancel = k.plan_cancel(&waiting.plan_id).unwrap();
+    let reply: PlanStatusMsg = get(&session, &cancel, r#"{"reason": "the operator changed their mind"}"#).await.unwrap();
+    assert_eq!(reply.state, PlanState::Failed);
+    assert_eq!(reply.message.as_deref(), Some("cancelled: the operator changed their mind; it had not started"));
+    let published: PlanStatusMsg = next(&statuses).await;
+    assert_eq!(published, reply);
+    put_json(&session, &k.feedback(), &feedback(&waiting.plan_id, 0, StepEvent::Started)).await;
+    let refused: RejectionMsg = next(&rejections).await;
+    assert!(refused.error.message.contains("is failed, not ready or executing"), "{}", refused.error.message);
+    let again = get::<PlanStatusMsg>(&session, &cancel, "").await.unwrap_err();
+    assert_eq!(again.code, ErrorCode::InvalidValue);
+    assert!(again.message.contains("nothing to cancel"), "{}", again.message);
+
+    // Executing: stopped after its first step, whose effect stays; the arm is free again.
+    let running: PlanMsg = get(&session, &k.command(), command).await.unwrap();
+    let _: PlanStatusMsg = next(&statuses).await; // planning
+    let _: PlanStatusMsg = next(&statuses).await; // ready
+    put_json(&session, &k.feedback(), &feedback(&running.plan_id, 0, StepEvent::Succeeded)).await;
+    let executing: PlanStatusMsg = next(&statuses).await;
+    assert_eq!(executing.state, PlanState::Executing);
+    let moved = world_until(&session, |w| w.objects.iter().any(|o| o.id == "2" && o.position == [0.40, -0.60, 0.0])).await;
+    // A put cancels too; an empty payload is a cancel without a reason.
+    put_json(&session, &k.plan_cancel(&running.plan_id).unwrap(), &CancelMsg::default()).await;
+    let stopped: PlanStatusMsg = next(&statuses).await;
+    assert_eq!((stopped.plan_id.as_str(), stopped.state), (running.plan_id.as_str(), PlanState::Failed));
+    assert_eq!(
+        stopped.message.as_deref(),
+        Some("cancelled on request, after 1 of its 3 steps; the world keeps the effects of the steps reported done")
+    );
+    assert_eq!(world(&session).await.objects, moved.objects, "a cancel changes nothing in the world");
+    put_json(&session, &k.feedback(), &feedback(&running.plan_id, 1, StepEvent::Succeeded)).await;
+    let refused: RejectionMsg = next(&rejections).await;
+    assert_eq!(refused.key, k.feedback());
+    let next_plan: PlanMsg = get(&session, &k.command(), command).await.unwrap();
+    assert_eq!(next_plan.status, PlanOutcome::Ok, "the right arm is free again: {:?}", next_plan.reason);
+
+    // Unknown plans, wildcards and bad payloads.
+    let unknown = get::<PlanStatusMsg>(&session, &k.plan_cancel("no-such-plan").unwrap(), "").await.unwrap_err();
+    assert!(unknown.message.contains("there is no plan \"no-such-plan\" to cancel"), "{}", unknown.message);
+    let wildcard = get::<PlanStatusMsg>(&session, &k.plan_cancel_wildcard(), "").await.unwrap_err();
+    assert!(wildcard.message.contains("a cancel names one plan"), "{}", wildcard.message);
+    let cancel_next = k.plan_cancel(&next_plan.plan_id).unwrap();
+    let bad = get::<PlanStatusMsg>(&session, &cancel_next, r#"{"reason": "x", "why": 1}"#).await.unwrap_err();
+    assert_eq!(bad.code, ErrorCode::MalformedPayload, "{}", bad.message);
+    let still: PlanStatusMsg = get(&session, &cancel_next, "").await.unwrap();
+    assert_eq!(still.message.as_deref(), Some("cancelled on request; it had not started"), "a refused cancel left the plan waiting");
+    daemon.stop().await.unwrap();
+}
+
+/// A camera frame captured before a step but delivered after the executor reported it (both
+/// stamped on one clock) does not undo the step: the removed object keeps its placement and
+/// the grasped target stays in the hand, while the frame's other news is taken.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_late_frame_does_not_undo_executed_steps() {
+    let (daemon, session) = started(ScriptedBackend::new(Duration::ZERO), |_| {}).await;
+    let k = keys();
+    tokio::time::sleep(Duration::from_millis(200)).await;
+    let frame = |stamp: f64| SceneMsg { stamp: Some(stamp), ..fixture_scene("paper-exp1") };
+    put_json(&session, &k.scene(), &frame(100.0)).await;
+    let before = world_until(&session, |w| w.revision == 2).await;
+    let plan: PlanMsg = get(&session, &k.command(), "grasp the green bottle with the right hand").await.unwrap();
+    let stamped = |step: usize, stamp: f64| FeedbackMsg { stamp: Some(stamp), ..feedback(&plan.plan_id, step, StepEvent::Succeeded) };
+    put_json(&session, &k.feedback(), &stamped(0, 101.0)).await;
+    put_json(&session, &k.feedback(), &stamped(1, 102.0)).await;
+    put_json(&session, &k.feedback(), &stamped(2, 103.0)).await;
+    let done = world_until(&session, |w| w.held.len() == 1).await;
+    // The frame of 100.5 s shows every object where it stood before the steps, and "0" gone
+    // (someone took it away).
+    let mut late = frame(100.5);
+    late.objects.retain(|o| o.id != "0");
+    put_json(&session, &k.scene(), &late).await;
+    let after = world_until(&session, |w| w.revision > done.revision).await;
+    let at = |w: &WorldMsg, id: &str| w.objects.iter().find(|o| o.id == id).map(|o| o.position);
+    for id in ["1", "2"] {
+        assert_eq!(at(&after, id), at(&done, id), "the removal of {id} stays");
+        assert_ne!(at(&after, id), at(&before, id));
+    }
+    assert_eq!(after.held.len(), 1, "the bottle grasped at 103 s stays in the hand");
+    // A frame of 102.5 s, after the removals and before the grasp: perception's word on the
+    // removed objects (it measures "1" a little off), the bottle stays in the hand.
+    let mut between = frame(102.5);
+    for o in &mut between.objects {
+        if let Some(p) = at(&done, &o.id) {
+            o.position = [p[0] + 0.003, p[1], p[2]];
+        }
+    }
+    between.objects.retain(|o| o.id != "0");
+    put_json(&session, &k.scene(), &between).await;
+    let after = world_until(&session, |w| w.revision > after.revision).await;
+    assert_eq!(at(&after, "1").unwrap()[0], at(&done, "1").unwrap()[0] + 0.003);
+    assert_eq!(after.held.len(), 1);
+    assert_eq!(after.held[0].object.id, "T");
+    assert!(at(&after, "T").is_none());
+    assert!(at(&after, "0").is_none(), "the frame's other news is taken");
+    // A frame captured after the steps is perception's word: the bottle is back on the table.
+    put_json(&session, &k.scene(), &frame(104.0)).await;
+    let later = world_until(&session, |w| w.revision > after.revision).await;
+    assert!(later.held.is_empty());
+    assert_eq!(at(&later, "2"), at(&before, "2"));
+    // A stamp beyond f64 is refused as broken JSON.
+    let rejections = session.declare_subscriber(k.rejected()).await.unwrap();
+    tokio::time::sleep(Duration::from_millis(100)).await;
+    let again: PlanMsg = get(&session, &k.command(), "grasp the green bottle with the right hand").await.unwrap();
+    let bad = format!(r#"{{"plan_id": "{}", "step": 0, "event": "succeeded", "stamp": 1e400}}"#, again.plan_id);
+    session.put(k.feedback(), bad).await.unwrap();
+    let refused: RejectionMsg = next(&rejections).await;
+    assert_eq!(refused.error.code, ErrorCode::MalformedPayload, "{}", refused.error.message);
+    daemon.stop().await.unwrap();
+}
+
+/// A plan can be cancelled while it is being made (its `planning` status is out): it is then
+/// never published, and the command's get is answered with `cancelled`. A cancel of a plan
+/// whose failed step is being replanned withdraws that replan.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn cancels_reach_plans_being_made_and_replans_of_failed_steps() {
+    let (daemon, session) = started(ScriptedBackend::new(Duration::from_millis(600)), |_| {}).await;
+    let k = keys();
+    let plans = session.declare_subscriber(k.plans_wildcard()).await.unwrap();
+    let statuses = session.declare_subscriber(k.plan_status_wildcard()).await.unwrap();
+    tokio::time::sleep(Duration::from_millis(200)).await;
+    let command = "grasp the green bottle with the right hand";
+
+    let asking = {
+        let session = session.clone();
+        let key = k.command();
+        tokio::spawn(async move { get::<PlanMsg>(&session, &key, command).await })
+    };
+    let planning: PlanStatusMsg = next(&statuses).await;
+    assert_eq!(planning.state, PlanState::Planning);
+    let cancel = k.plan_cancel(&planning.plan_id).unwrap();
+    let reply: PlanStatusMsg = get(&session, &cancel, r#"{"reason": "wrong bottle"}"#).await.unwrap();
+    assert_eq!(reply.message.as_deref(), Some("cancelled: wrong bottle, while it was being made: it will not be published"));
+    let answer = asking.await.unwrap().unwrap_err();
+    assert_eq!(answer.code, ErrorCode::Cancelled, "{}", answer.message);
+    assert!(answer.message.contains("wrong bottle"), "{}", answer.message);
+    let published: PlanStatusMsg = next(&statuses).await;
+    assert_eq!(published, reply);
+    assert!(nothing_within(&plans, Duration::from_millis(300)).await, "a plan cancelled while made is never published");
+    assert!(nothing_within(&statuses, Duration::from_millis(100)).await, "nor does it become ready");
+
+    // A failed step is replanned; cancelling the failed plan withdraws the replan.
+    let first: PlanMsg = get(&session, &k.command(), command).await.unwrap();
+    let _: PlanMsg = next(&plans).await;
+    let _: PlanStatusMsg = next(&statuses).await; // planning
+    let _: PlanStatusMsg = next(&statuses).await; // ready
+    put_json(&session, &k.feedback(), &feedback(&first.plan_id, 0, StepEvent::Failed)).await;
+    let failed: PlanStatusMsg = next(&statuses).await;
+    assert_eq!((failed.plan_id.as_str(), failed.state), (first.plan_id.as_str(), PlanState::Failed));
+    let replanning: PlanStatusMsg = next(&statuses).await;
+    assert_eq!(replanning.state, PlanState::Planning);
+    let reply: PlanStatusMsg = get(&session, &k.plan_cancel(&first.plan_id).unwrap(), "").await.unwrap();
+    assert!(reply.message.as_deref().unwrap().contains("the replan being made for it is withdrawn"), "{reply:?}");
+    let _: PlanStatusMsg = next(&statuses).await; // the cancel's own status
+    let withdrawn: PlanStatusMsg = next(&statuses).await;
+    assert_eq!((withdrawn.plan_id.as_str(), withdrawn.state), (replanning.plan_id.as_str(), PlanState::Superseded));
+    assert_eq!(withdrawn.superseded_by.as_deref(), Some(first.plan_id.as_str()));
+    assert!(withdrawn.message.as_deref().unwrap().contains("was cancelled"), "{withdrawn:?}");
+    assert!(nothing_within(&plans, Duration::from_millis(300)).await, "the withdrawn replan is never published");
     daemon.stop().await.unwrap();
 }

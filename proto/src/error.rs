@@ -33,6 +33,8 @@ pub enum ErrorCode {
     UnknownObject,
     /// Every arm the command allows already holds an object.
     HandOccupied,
+    /// The plan the command was making was cancelled before it was ready.
+    Cancelled,
     /// The planner could not be run (busy, shutting down, internal fault).
     Unavailable,
     /// An unexpected internal error; the message says what.

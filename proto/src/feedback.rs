@@ -16,6 +16,11 @@ pub struct FeedbackMsg {
     /// Why it failed, for a person; only with `failed`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub message: Option<String>,
+    /// When the event happened, seconds, on the clock of the scenes' `stamp` (the robot's
+    /// wall clock). With it, a stamped scene captured before a succeeded step, but delivered
+    /// after it, does not undo the step's effect on its object.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub stamp: Option<f64>,
 }
 
 /// What an executor reports about one step.

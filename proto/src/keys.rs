@@ -59,6 +59,8 @@ pub enum ParsedKey {
     Plan(String),
     /// `plans/{plan_id}/status`.
     PlanStatus(String),
+    /// `plans/{plan_id}/cancel`.
+    PlanCancel(String),
     /// `executor/feedback`.
     Feedback,
     /// `world`.
@@ -129,6 +131,16 @@ impl Keys {
     pub fn plan_status_wildcard(&self) -> String {
         self.key("plans/*/status")
     }
+    /// `clearway/{robot}/plans/{plan_id}/cancel`: a get (answered with the plan's new status
+    /// or an error) or a put (refusals on `rejected`) withdraws a waiting plan or stops an
+    /// executing one.
+    pub fn plan_cancel(&self, plan_id: &str) -> Result<String, KeyError> {
+        Ok(format!("{}/cancel", self.plan(plan_id)?))
+    }
+    /// `clearway/{robot}/plans/*/cancel`: the daemon's queryable and subscriber for cancels.
+    pub fn plan_cancel_wildcard(&self) -> String {
+        self.key("plans/*/cancel")
+    }
     /// `clearway/{robot}/executor/feedback`.
     pub fn feedback(&self) -> String {
         self.key("executor/feedback")
@@ -165,6 +177,7 @@ impl Keys {
             ["command"] => ParsedKey::Command,
             ["plans", id] if check_chunk(id) => ParsedKey::Plan((*id).to_owned()),
             ["plans", id, "status"] if check_chunk(id) => ParsedKey::PlanStatus((*id).to_owned()),
+            ["plans", id, "cancel"] if check_chunk(id) => ParsedKey::PlanCancel((*id).to_owned()),
             ["executor", "feedback"] => ParsedKey::Feedback,
             ["world"] => ParsedKey::World,
             ["explain"] => ParsedKey::Explain,
@@ -188,6 +201,10 @@ mod tests {
         assert_eq!(k.parse(&k.command()), Ok(ParsedKey::Command));
         assert_eq!(k.parse(&k.plan("p1").unwrap()), Ok(ParsedKey::Plan("p1".into())));
         assert_eq!(k.parse(&k.plan_status("p1").unwrap()), Ok(ParsedKey::PlanStatus("p1".into())));
+        assert_eq!(k.parse(&k.plan_cancel("p1").unwrap()), Ok(ParsedKey::PlanCancel("p1".into())));
+        assert_eq!(k.plan_cancel("p1").unwrap(), "clearway/justin/plans/p1/cancel");
+        assert_eq!(k.plan_cancel_wildcard(), "clearway/justin/plans/*/cancel");
+        assert!(k.plan_cancel("a/b").is_err());
         assert_eq!(k.parse(&k.feedback()), Ok(ParsedKey::Feedback));
         assert_eq!(k.parse(&k.world()), Ok(ParsedKey::World));
         assert_eq!(k.parse(&k.explain()), Ok(ParsedKey::Explain));

@@ -5,6 +5,7 @@
 //! domain types; the daemon converts at one boundary. JSON Schemas of these types are generated
 //! with `schemars` and committed under `proto/schema/`.
 
+pub mod cancel;
 pub mod command;
 pub mod error;
 pub mod explain;
@@ -15,6 +16,7 @@ pub mod scene;
 pub mod schema;
 pub mod world;
 
+pub use cancel::*;
 pub use command::*;
 pub use error::*;
 pub use explain::*;

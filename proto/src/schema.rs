@@ -7,7 +7,7 @@
 use schemars::{schema_for, Schema};
 
 use crate::{
-    CommandMsg, ErrorMsg, ExplainReply, ExplainRequest, FeedbackMsg, ObjectMsg, PlanMsg,
+    CancelMsg, CommandMsg, ErrorMsg, ExplainReply, ExplainRequest, FeedbackMsg, ObjectMsg, PlanMsg,
     PlanStatusMsg, RejectionMsg, SceneMsg, WorldMsg,
 };
 
@@ -28,6 +28,7 @@ pub fn message_schemas() -> Vec<(&'static str, Schema)> {
         ("explain_request.json", schema_for!(ExplainRequest)),
         ("explain_reply.json", schema_for!(ExplainReply)),
         ("rejection.json", schema_for!(RejectionMsg)),
+        ("cancel.json", schema_for!(CancelMsg)),
     ]
 }
 

@@ -25,7 +25,7 @@ use std::sync::{Arc, Mutex, OnceLock, PoisonError};
 use super::accessibility::{compare_p, is_open, obstacle_terms, preference_term, Footprint};
 use super::arm::Arm;
 use super::grasp_frame::ObjectFrame;
-use super::grasp_poses::{grasp_poses, GraspPoses};
+use super::grasp_poses::{grasp_height, grasp_poses, GraspPoses};
 use super::params::PlannerParams;
 use super::plan::Checks;
 use super::robot_oracle::{Contact, Obstacle, ObstacleScene, PreparedConfig, PreparedScene, RobotOracle};
@@ -425,6 +425,26 @@ impl<'a> Evaluator<'a> {
         self.frames[k].expect("frames of evaluated objects exist").approach_direction(arm, self.params.phi(sector))
     }
 
+    /// Object `k`'s width between the fingers when `arm` grasps it from sector `sector`
+    /// ([`super::world::Shape::width_across`]).
+    pub fn width_across(&self, k: usize, arm: Arm, sector: usize) -> f64 {
+        self.world.objects()[k].shape.width_across(&self.approach(k, arm, sector))
+    }
+
+    /// Whether the hand opens wide enough for object `k` grasped from sector `sector`
+    /// (`max_grasp_width`; a nanometre of slack so that a width equal to it passes).
+    pub fn hand_spans(&self, k: usize, arm: Arm, sector: usize) -> bool {
+        self.width_across(k, arm, sector) <= self.params.max_grasp_width + 1e-9
+    }
+
+    /// Whether object `k` is tall enough for a side grasp: method.md's grasp height
+    /// min(fraction h, h - clearance) is above its base. A coaster 5 mm thick would be grasped
+    /// 15 mm below its base, inside the table; method.md is silent on such objects, and no
+    /// hand closes on them from the side.
+    pub fn stands_tall_enough(&self, k: usize) -> bool {
+        grasp_height(self.params, &self.world.objects()[k]) > 0.0
+    }
+
     /// Solves pre-grasp (from rest), grasp and lift IK for object `k` approached along `u`,
     /// and the configurations the collision rules check (pre-grasp, the approach samples,
     /// grasp, lift).
@@ -632,9 +652,17 @@ impl<'a> Evaluator<'a> {
 
     /// Whether sector `i` of object `k` is feasible for `arm` in `state`, with its IK and
     /// collision verdicts (none in heuristic mode, where open means feasible).
+    /// Full checks also need the hand to close on the object there ([`Evaluator::hand_spans`]);
+    /// a sector where it cannot is not feasible and not solved (its IK and collision verdicts
+    /// stay none). An object too flat for a side grasp ([`Evaluator::stands_tall_enough`]) has
+    /// no feasible sector in either mode: its grasp pose would be in the table.
     fn feasible(&mut self, state: &State, k: usize, arm: Arm, i: usize) -> (bool, Option<bool>, Option<bool>) {
+        if !self.stands_tall_enough(k) {
+            return (false, None, None);
+        }
         match self.checks {
             Checks::Heuristic => (true, None, None),
+            Checks::Full if !self.hand_spans(k, arm, i) => (false, None, None),
             Checks::Full => {
                 let (found, free) = self.sector_verdict(state, k, arm, i);
                 (found && free == Some(true), Some(found), free)
@@ -645,6 +673,9 @@ impl<'a> Evaluator<'a> {
     /// [`Evaluator::feasible`]'s answer, without IK for a sector not checked yet whose hand
     /// alone proves it blocked in `state` (see [`Evaluator::hand_blocks`]).
     fn feasible_in(&mut self, state: &State, k: usize, arm: Arm, i: usize) -> bool {
+        if !self.stands_tall_enough(k) || (self.checks == Checks::Full && !self.hand_spans(k, arm, i)) {
+            return false;
+        }
         if self.checks == Checks::Full && !self.sector_known(k, arm, i) && self.hand_blocks(state, k, arm, i) {
             return false;
         }

@@ -14,6 +14,7 @@ pub mod accessibility;
 pub mod feasibility;
 pub mod grasp_frame;
 pub mod grasp_poses;
+pub mod overlap;
 pub mod params;
 pub mod placement;
 pub mod plan;

@@ -76,6 +76,12 @@ pub struct PlannerParams {
     pub grasp_top_clearance: f64,
     /// Pre-grasp (and retreat) distance along +u, metres (default 0.10).
     pub pregrasp_distance: f64,
+    /// The widest object the hand closes on, metres (default 0.15): a sector whose object
+    /// is wider between the fingers ([`super::world::Shape::width_across`]) is not feasible
+    /// in full checks. method.md is silent on the hand's opening; a side grasp of a 0.5 m
+    /// crate would otherwise be planned. 0.15 m is about the span of a four-finger hand
+    /// the size of a human one, such as DLR's Hand II on Justin.
+    pub max_grasp_width: f64,
     /// Lift height above the grasp, metres (default 0.05).
     pub lift_height: f64,
     /// Collision margin, metres (default 0.01).
@@ -112,6 +118,7 @@ impl Default for PlannerParams {
             grasp_height_fraction: 0.5,
             grasp_top_clearance: 0.02,
             pregrasp_distance: 0.10,
+            max_grasp_width: 0.15,
             lift_height: 0.05,
             collision_margin: 0.01,
             approach_samples: 10,
@@ -136,6 +143,7 @@ impl PlannerParams {
             ("tcp_standoff", self.tcp_standoff),
             ("grasp_height_fraction", self.grasp_height_fraction),
             ("pregrasp_distance", self.pregrasp_distance),
+            ("max_grasp_width", self.max_grasp_width),
             ("lift_height", self.lift_height),
             ("placement_grid", self.placement_grid),
             ("place_above_height", self.place_above_height),

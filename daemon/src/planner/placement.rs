@@ -236,11 +236,17 @@ impl Evaluator<'_> {
     /// explain an infeasible answer: every unmovable object whose term reaches the placement
     /// influence limit in some sector of `arms`.
     pub fn unmovable_influencers(&mut self, target: usize, arms: &[Arm]) -> Vec<usize> {
+        self.influencers_where(target, arms, |o| !o.movable)
+    }
+
+    /// The objects other than the target that `keep` selects whose term (at their perceived
+    /// position) reaches the placement influence limit in some sector of `arms`.
+    pub fn influencers_where(&mut self, target: usize, arms: &[Arm], keep: impl Fn(&super::world::Object) -> bool) -> Vec<usize> {
         let limit = self.params.placement_influence_limit();
         let mut out = BTreeSet::new();
         let frame = self.frames[target].expect("frames of evaluated objects exist");
         for (j, o) in self.world.objects().iter().enumerate() {
-            if j == target || o.movable {
+            if j == target || !keep(o) {
                 continue;
             }
             for &arm in arms {

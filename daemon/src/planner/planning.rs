@@ -263,6 +263,43 @@ fn describe_rest_contacts(contacts: &[Contact]) -> Option<String> {
     }
 }
 
+/// How the hand fits object `k` in the open sectors of `arms` in `state` (full checks; the
+/// heuristic checks no hand): how many sectors are open, in how many the object is wider
+/// than the hand opens, and the narrowest width among those.
+struct HandFit {
+    open: usize,
+    too_wide: usize,
+    narrowest: f64,
+}
+
+fn hand_fit(ev: &mut Evaluator<'_>, state: &State, k: usize, arms: &[Arm]) -> HandFit {
+    let mut fit = HandFit { open: 0, too_wide: 0, narrowest: f64::INFINITY };
+    for &arm in arms {
+        let p = ev.histogram(state, k, arm);
+        for (sector, &p) in p.iter().enumerate() {
+            if is_open(ev.params, p) {
+                fit.open += 1;
+                if ev.checks == Checks::Full && !ev.hand_spans(k, arm, sector) {
+                    fit.too_wide += 1;
+                    fit.narrowest = fit.narrowest.min(ev.width_across(k, arm, sector));
+                }
+            }
+        }
+    }
+    fit
+}
+
+/// Why object `k` cannot be taken at all in `state`, when that is so for a reason of its
+/// own rather than of the scene: too flat for a side grasp, or wider than the hand opens in
+/// every open sector.
+fn cannot_be_taken(ev: &mut Evaluator<'_>, state: &State, k: usize, arms: &[Arm]) -> Option<String> {
+    if !ev.stands_tall_enough(k) {
+        return Some(format!("too flat ({:.3} m tall)", ev.world.objects()[k].shape.height()));
+    }
+    let fit = hand_fit(ev, state, k, arms);
+    (fit.open > 0 && fit.too_wide == fit.open).then(|| format!("at least {:.3} m across between the fingers", fit.narrowest))
+}
+
 /// Why the search found no leaf. The target is looked at with every movable object gone:
 /// - no open sector then: unmovable objects block it (`UnmovableBlocker`, naming them);
 /// - open sectors, but each fails IK or collides with unmovable objects only: if some open
@@ -285,6 +322,16 @@ fn infeasibility(ev: &mut Evaluator<'_>, result: &SearchResult, target: usize, a
             ),
             blockers: Vec::new(),
         };
+    }
+    if !ev.stands_tall_enough(target) {
+        let object = &ev.world.objects()[target];
+        let message = format!(
+            "{id:?} is {:.3} m tall: too flat for a side grasp, which holds an object min({} h, h - {} m) above its base",
+            object.shape.height(),
+            ev.params.grasp_height_fraction,
+            ev.params.grasp_top_clearance
+        );
+        return Infeasibility { code: InfeasibleCode::UnreachableTarget, message, blockers: Vec::new() };
     }
     let n = ev.world.objects().len();
     let mut clear = State::perceived(n);
@@ -321,8 +368,24 @@ fn infeasibility(ev: &mut Evaluator<'_>, result: &SearchResult, target: usize, a
         };
     }
     if !accessible {
-        let arms: Vec<&str> = arms.iter().map(|a| a.as_str()).collect();
-        let mut message = format!("{id:?} has open sectors, but none passes IK and collision checks for the {} arm", arms.join(" or the "));
+        let fit = hand_fit(ev, &clear, target, arms);
+        let hand = ev.params.max_grasp_width;
+        if fit.open > 0 && fit.too_wide == fit.open {
+            let message = format!(
+                "{id:?} is too wide for the hand: it is at least {:.3} m across between the fingers from every open sector, \
+                 and the hand closes on objects up to {hand:.3} m (planner.max_grasp_width)",
+                fit.narrowest
+            );
+            return Infeasibility { code: InfeasibleCode::UnreachableTarget, message, blockers: Vec::new() };
+        }
+        let names: Vec<&str> = arms.iter().map(|a| a.as_str()).collect();
+        let mut message = format!("{id:?} has open sectors, but none passes IK and collision checks for the {} arm", names.join(" or the "));
+        if fit.too_wide > 0 {
+            message.push_str(&format!(
+                "; in {} of its {} open sectors it is wider than the hand opens ({hand:.3} m, planner.max_grasp_width), so those are not tried",
+                fit.too_wide, fit.open
+            ));
+        }
         if let Some(touched) = describe_rest_contacts(&ev.contacts_at_rest()) {
             message.push_str(&format!(
                 "; at its rest posture the robot already touches {touched}; the world reaches into the robot's body"
@@ -338,12 +401,19 @@ fn infeasibility(ev: &mut Evaluator<'_>, result: &SearchResult, target: usize, a
         }
         return Infeasibility { code: InfeasibleCode::UnreachableTarget, message, blockers: Vec::new() };
     }
-    Infeasibility {
-        code: InfeasibleCode::UnreachableTarget,
-        message: format!(
-            "{id:?} would be accessible with the movable objects gone, but no sequence of accessible, placeable removals frees it ({} nodes made)",
-            result.nodes.len()
-        ),
-        blockers: Vec::new(),
+    let mut message = format!(
+        "{id:?} would be accessible with the movable objects gone, but no sequence of accessible, placeable removals frees it ({} nodes made)",
+        result.nodes.len()
+    );
+    // Movable objects in the target's way that the hand cannot take, whatever the scene.
+    let perceived = State::perceived(n);
+    let stuck: Vec<String> = ev
+        .influencers_where(target, arms, |o| o.movable)
+        .into_iter()
+        .filter_map(|j| cannot_be_taken(ev, &perceived, j, arms).map(|why| format!("{:?} ({why})", ev.world.objects()[j].id)))
+        .collect();
+    if !stuck.is_empty() {
+        message.push_str(&format!("; in its way, the hand cannot take {}", stuck.join(", ")));
     }
+    Infeasibility { code: InfeasibleCode::UnreachableTarget, message, blockers: Vec::new() }
 }

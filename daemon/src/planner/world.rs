@@ -62,7 +62,7 @@ pub enum WorldError {
         /// The value given.
         value: f64,
     },
-    /// A number outside the sane bounds.
+    /// A coordinate or angle outside the sane bounds.
     #[error("object {object:?}: {field} = {value} is outside [-{limit}, {limit}]")]
     OutOfBounds {
         /// The object's id.
@@ -72,6 +72,18 @@ pub enum WorldError {
         /// The value given.
         value: f64,
         /// The bound on its magnitude.
+        limit: f64,
+    },
+    /// A size above [`MAX_SIZE`].
+    #[error("object {object:?}: {field} = {value} m is above the largest size, {limit} m")]
+    TooLarge {
+        /// The object's id.
+        object: String,
+        /// The field.
+        field: &'static str,
+        /// The value given.
+        value: f64,
+        /// The largest size accepted.
         limit: f64,
     },
     /// A size below [`MIN_SIZE`].
@@ -117,6 +129,21 @@ pub enum WorldError {
         x: f64,
         /// y of the centre.
         y: f64,
+    },
+    /// Two objects' solids share space deeper than [`super::overlap::MAX_OVERLAP`].
+    #[error(
+        "objects {first:?} and {second:?} overlap by {depth:.3} m (more than the {limit:.3} m that touching objects may): \
+         two solid objects cannot share space, so one of them is misplaced, mis-sized or seen twice"
+    )]
+    Overlap {
+        /// The first object's id (the smaller).
+        first: String,
+        /// The second object's id.
+        second: String,
+        /// How deep they interpenetrate, metres.
+        depth: f64,
+        /// The deepest overlap accepted.
+        limit: f64,
     },
     /// A table whose extent is empty or whose numbers are unusable.
     #[error("table: {field} is invalid ({detail})")]
@@ -209,6 +236,20 @@ impl Shape {
         }
     }
 
+    /// How wide the shape is between the fingers of a side grasp from horizontal direction
+    /// `u` (unit): its footprint's extent along the horizontal perpendicular to `u`, where a
+    /// side grasp's fingers close. A cylinder's diameter; a box's width across that line.
+    pub fn width_across(&self, u: &Vector2<f64>) -> f64 {
+        match *self {
+            Shape::Cylinder { radius, .. } => 2.0 * radius,
+            Shape::Box { size, yaw } => {
+                let across = Vector2::new(-u.y, u.x);
+                let (s, c) = yaw.sin_cos();
+                size[0] * (c * across.x + s * across.y).abs() + size[1] * (-s * across.x + c * across.y).abs()
+            }
+        }
+    }
+
     /// The shape's height, metres.
     pub fn height(&self) -> f64 {
         match *self {
@@ -276,8 +317,10 @@ impl Object {
             }
         };
         let size = |field: &'static str, value: f64| {
-            bounded(field, value, MAX_SIZE)?;
-            if value <= 0.0 {
+            finite(field, value)?;
+            if value > MAX_SIZE {
+                Err(WorldError::TooLarge { object: object(), field, value, limit: MAX_SIZE })
+            } else if value <= 0.0 {
                 Err(WorldError::NotPositive { object: object(), field, value })
             } else if value < MIN_SIZE {
                 Err(WorldError::TooSmall { object: object(), field, value, limit: MIN_SIZE })
@@ -323,11 +366,12 @@ pub struct World {
 impl World {
     /// Validates the table and every object (unique ids, finite numbers, positive and sane
     /// sizes, bases on the table top, footprint centres on the table and off the robot's base
-    /// axis) and sorts the objects by id.
+    /// axis, solids not overlapping) and sorts the objects by id.
     ///
-    /// Overlapping footprints are accepted: perception noise and the circumscribed circles of
-    /// boxes make neighbouring objects' circles overlap often, and the planner handles them
-    /// (each is an obstacle of the other).
+    /// Objects whose solids interpenetrate deeper than [`super::overlap::MAX_OVERLAP`] are
+    /// refused ([`WorldError::Overlap`]); the true shapes count, not the circumscribed
+    /// circles of the 2-D analysis, whose overlaps are common and which the planner handles
+    /// (each object is an obstacle of the other).
     pub fn new(table: Table, mut objects: Vec<Object>) -> Result<Self, WorldError> {
         table.validate()?;
         let mut seen = BTreeSet::new();
@@ -338,6 +382,14 @@ impl World {
             }
         }
         objects.sort_by(|a, b| a.id.cmp(&b.id));
+        if let Some(found) = super::overlap::find_overlap(&objects) {
+            return Err(WorldError::Overlap {
+                first: objects[found.first].id.clone(),
+                second: objects[found.second].id.clone(),
+                depth: found.depth,
+                limit: super::overlap::MAX_OVERLAP,
+            });
+        }
         Ok(Self { table, objects })
     }
 
@@ -398,7 +450,8 @@ mod tests {
         assert!(matches!(neg.validate(&t), Err(WorldError::NotPositive { field: "shape.radius", .. })));
         let mut big = cylinder("h", 0.5, 0.0);
         big.shape = Shape::Box { size: [0.1, 3.0, 0.1], yaw: 0.0 };
-        assert!(matches!(big.validate(&t), Err(WorldError::OutOfBounds { field: "shape.size.y", .. })));
+        assert!(matches!(big.validate(&t), Err(WorldError::TooLarge { field: "shape.size.y", .. })));
+        assert!(big.validate(&t).unwrap_err().to_string().contains("is above the largest size, 2 m"));
         assert!(matches!(cylinder("f", 7.0, 0.0).validate(&t), Err(WorldError::OutOfBounds { field: "position.x", .. })));
         assert!(matches!(cylinder("o", 0.1, 0.0).validate(&t), Err(WorldError::OffTable { .. })));
         let mut tiny = cylinder("t", 0.5, 0.0);
@@ -435,6 +488,33 @@ mod tests {
         ] {
             assert!(matches!(bad, Err(WorldError::BadTable { field: f, .. }) if f == field), "{bad:?}");
         }
+    }
+
+    #[test]
+    fn overlapping_objects_are_refused_touching_ones_are_not() {
+        let err = World::new(Table::default(), vec![cylinder("b", 0.5, 0.0), cylinder("a", 0.52, 0.0)]).unwrap_err();
+        assert!(matches!(&err, WorldError::Overlap { first, second, .. } if first == "a" && second == "b"), "{err:?}");
+        let message = err.to_string();
+        assert!(message.contains("objects \"a\" and \"b\" overlap by 0.0"), "{message}");
+        assert!(message.contains("two solid objects cannot share space"), "{message}");
+        let radius = cylinder("a", 0.5, 0.0).footprint_radius();
+        let touching = World::new(Table::default(), vec![cylinder("a", 0.5, 0.0), cylinder("b", 0.5 + 2.0 * radius - 0.005, 0.0)]);
+        assert!(touching.is_ok(), "{touching:?}");
+    }
+
+    #[test]
+    fn width_across_is_the_extent_between_the_fingers() {
+        let cylinder = Shape::Cylinder { radius: 0.04, height: 0.1 };
+        assert_eq!(cylinder.width_across(&Vector2::new(0.6, 0.8)), 0.08);
+        let plank = Shape::Box { size: [0.50, 0.06, 0.1], yaw: 0.0 };
+        // Approached along its long axis the fingers close across the short one, and the
+        // other way round.
+        assert!((plank.width_across(&Vector2::new(1.0, 0.0)) - 0.06).abs() < 1e-12);
+        assert!((plank.width_across(&Vector2::new(0.0, -1.0)) - 0.50).abs() < 1e-12);
+        let turned = Shape::Box { size: [0.50, 0.06, 0.1], yaw: std::f64::consts::FRAC_PI_2 };
+        assert!((turned.width_across(&Vector2::new(1.0, 0.0)) - 0.50).abs() < 1e-12);
+        let diagonal = Shape::Box { size: [0.1, 0.1, 0.1], yaw: std::f64::consts::FRAC_PI_4 };
+        assert!((diagonal.width_across(&Vector2::new(1.0, 0.0)) - 0.1 * 2f64.sqrt()).abs() < 1e-12);
     }
 
     #[test]

@@ -28,8 +28,9 @@ pub trait PlanningBackend: Send + Sync + 'static {
     /// Planner-specific checks of a whole world: the world model keeps only worlds that pass,
     /// so that every command can be planned on it.
     fn validate_world(&self, world: &WorldMsg) -> Result<(), ErrorMsg>;
-    /// Planner-specific checks of one object standing on `table` (the world's).
-    fn validate_object(&self, object: &ObjectMsg, table: &TableMsg) -> Result<(), ErrorMsg>;
+    /// Planner-specific checks of one object standing on `table` among `others` (the world's
+    /// objects on the table, the object's own earlier version among them).
+    fn validate_object(&self, object: &ObjectMsg, table: &TableMsg, others: &mut dyn Iterator<Item = &ObjectMsg>) -> Result<(), ErrorMsg>;
     /// A plan for `request` in `world`, computed on up to `threads` threads (the plan is the
     /// same for any count); an infeasible plan is `Ok` with status `infeasible`, `Err` means
     /// the planner could not answer. The service sets `plan_id`.

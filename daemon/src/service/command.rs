@@ -19,7 +19,7 @@ pub struct CommandInput {
     /// Checks to run.
     pub checks: ChecksMode,
     /// The answer when the target names no object, because the sentence joined several
-    /// objects with "and" ([`ParsedCommand::several`](super::parser::ParsedCommand::several)).
+    /// objects with "and" or "or" ([`ParsedCommand::several`](super::parser::ParsedCommand::several)).
     pub several: Option<ErrorMsg>,
 }
 
@@ -37,11 +37,53 @@ fn settle_arms(requested: Option<Vec<ArmName>>) -> Result<Vec<ArmName>, ErrorMsg
     Ok(arms)
 }
 
+/// The arms of a text command that also has an `arms` field: the text's hand, which must be
+/// one the field allows ("with the left hand" and `["right", "left"]` is the left arm), or
+/// whichever is given.
+fn text_and_field_arms(text: Option<Vec<ArmName>>, field: Option<Vec<ArmName>>) -> Result<Option<Vec<ArmName>>, ErrorMsg> {
+    match (text, field) {
+        (Some(said), Some(allowed)) => {
+            if said.iter().all(|a| allowed.contains(a)) {
+                Ok(Some(said))
+            } else {
+                let names = |arms: &[ArmName]| arms.iter().map(|a| format!("{:?}", a.as_str())).collect::<Vec<_>>().join(", ");
+                Err(ErrorMsg {
+                    code: ErrorCode::InvalidValue,
+                    message: format!(
+                        "the text asks for the {} hand, but \"arms\" allows only [{}]; leave out one of the two, or make them agree",
+                        said.iter().map(|a| a.as_str()).collect::<Vec<_>>().join(" or the "),
+                        names(&allowed)
+                    ),
+                })
+            }
+        }
+        (said, allowed) => Ok(said.or(allowed)),
+    }
+}
+
+/// Refuses blank fields of a structured target (`{"id": ""}`, a label of spaces, an
+/// attribute without a name or value): they name nothing, and an empty id would otherwise
+/// be looked up as one.
+fn check_target_fields(spec: &clearway_proto::TargetSpec) -> Result<(), ErrorMsg> {
+    let blank = |s: &str| s.trim().is_empty();
+    let field = if spec.id.as_deref().is_some_and(blank) {
+        Some("the target's \"id\"".to_owned())
+    } else if spec.label.as_deref().is_some_and(blank) {
+        Some("the target's \"label\"".to_owned())
+    } else {
+        spec.attributes.iter().find(|(k, v)| blank(k) || blank(v)).map(|(k, v)| format!("the target's attribute {k:?}: {v:?}"))
+    };
+    match field {
+        Some(field) => Err(ErrorMsg { code: ErrorCode::InvalidValue, message: format!("{field} is blank; give a value or leave it out") }),
+        None => Ok(()),
+    }
+}
+
 fn from_text(text: &str, arms: Option<Vec<ArmName>>, checks: Option<ChecksMode>) -> Result<CommandInput, ErrorMsg> {
     let parsed = parse_command(text).map_err(parse_error)?;
     Ok(CommandInput {
         target: TargetQuery::from_phrase(&parsed.target),
-        arms: settle_arms(arms.or(parsed.arms))?,
+        arms: settle_arms(text_and_field_arms(parsed.arms, arms)?)?,
         checks: checks.unwrap_or_default(),
         several: parsed.several.map(parse_error),
     })
@@ -69,6 +111,7 @@ pub fn decode_command(bytes: &[u8], max_bytes: usize) -> Result<CommandInput, Er
             if fields.contains_key("task") {
                 let c: StructuredCommand = serde_json::from_slice(bytes)
                     .map_err(|e| malformed(format!("the structured command is not valid: {e}; {FORMS}")))?;
+                check_target_fields(&c.target)?;
                 let target = TargetQuery::from_spec(&c.target);
                 if target.is_empty() {
                     return Err(ErrorMsg { code: ErrorCode::EmptyCommand, message: "the target names no id, label or attribute".into() });
@@ -220,6 +263,33 @@ mod tests {
         let structured = decode_command(br#"{"task": "grasp", "target": {"id": "T"}}"#, 1000).unwrap();
         assert_eq!(structured.target.id.as_deref(), Some("T"));
         assert_eq!(structured.arms, vec![ArmName::Right, ArmName::Left]);
+    }
+
+    #[test]
+    fn a_hand_in_the_text_must_be_one_the_arms_field_allows() {
+        let arms = |b: &[u8]| decode_command(b, 1000).map(|c| c.arms);
+        assert_eq!(arms(br#"{"text": "grasp T with the left hand", "arms": ["right", "left"]}"#), Ok(vec![ArmName::Left]));
+        assert_eq!(arms(br#"{"text": "grasp T with the left hand", "arms": ["left"]}"#), Ok(vec![ArmName::Left]));
+        assert_eq!(arms(br#"{"text": "grasp T", "arms": ["left"]}"#), Ok(vec![ArmName::Left]));
+        let err = arms(br#"{"text": "grasp T with the left hand", "arms": ["right"]}"#).unwrap_err();
+        assert_eq!(err.code, ErrorCode::InvalidValue);
+        assert!(err.message.contains("the text asks for the left hand, but \"arms\" allows only [\"right\"]"), "{}", err.message);
+        let both = arms(br#"{"text": "grasp T with either hand", "arms": ["right"]}"#).unwrap_err();
+        assert!(both.message.contains("asks for the right or the left hand"), "{}", both.message);
+    }
+
+    #[test]
+    fn blank_structured_target_fields_are_refused() {
+        for (payload, field) in [
+            (&br#"{"task": "grasp", "target": {"id": ""}}"#[..], "the target's \"id\" is blank"),
+            (br#"{"task": "grasp", "target": {"id": "T", "label": "  "}}"#, "the target's \"label\" is blank"),
+            (br#"{"task": "grasp", "target": {"label": "cup", "attributes": {"color": ""}}}"#, "the target's attribute \"color\": \"\" is blank"),
+            (br#"{"task": "grasp", "target": {"attributes": {" ": "red"}}}"#, "the target's attribute \" \": \"red\" is blank"),
+        ] {
+            let err = decode_command(payload, 1000).unwrap_err();
+            assert_eq!(err.code, ErrorCode::InvalidValue);
+            assert!(err.message.contains(field), "{}", err.message);
+        }
     }
 
     #[test]

@@ -76,9 +76,32 @@ pub enum ParseError {
     /// "grasp the red can and the green bottle": one command plans one grasp.
     #[error(
         "a command grasps one object, but this one names {} objects: {}; send one command for each: {}",
-        .phrases.len(), quoted_list(.phrases.iter().cloned()), quoted_list(.phrases.iter().map(|p| format!("{verb} {p}")))
+        .phrases.len(), quoted_list(.phrases.iter().cloned(), "and"), quoted_list(.phrases.iter().map(|p| format!("{verb} {p}")), "and")
     )]
     SeveralTargets {
+        /// The verb given, for the suggested commands.
+        verb: String,
+        /// The object phrases as written, in order.
+        phrases: Vec<String>,
+    },
+    /// "grasp the jar or", "grasp and the mug": a conjunction with no object on one side, as
+    /// a speech transcript cut off mid-sentence leaves it. What was cut off may have changed
+    /// the command, so it is refused rather than planned for the words that came through.
+    #[error("the command has {conjunction:?} with no object {side} it: it looks cut off; send the whole command")]
+    DanglingConjunction {
+        /// The conjunction as written.
+        conjunction: String,
+        /// "after" or "before".
+        side: &'static str,
+    },
+    /// "grasp the jar or the mug": a choice the command leaves to the robot. Which of the two
+    /// a person would rather have is not the robot's to guess (the most accessible one may be
+    /// the one they did not want), so the choice is handed back.
+    #[error(
+        "a command grasps one object, but this one offers a choice of {}: {}; say which one: {}",
+        .phrases.len(), quoted_list(.phrases.iter().cloned(), "or"), quoted_list(.phrases.iter().map(|p| format!("{verb} {p}")), "or")
+    )]
+    AlternativeTargets {
         /// The verb given, for the suggested commands.
         verb: String,
         /// The object phrases as written, in order.
@@ -92,7 +115,11 @@ impl ParseError {
         match self {
             ParseError::Empty | ParseError::NoTarget { .. } => ErrorCode::EmptyCommand,
             ParseError::UnknownVerb { .. } => ErrorCode::UnknownVerb,
-            ParseError::UnknownHand { .. } | ParseError::ConflictingHands { .. } | ParseError::SeveralTargets { .. } => {
+            ParseError::UnknownHand { .. }
+            | ParseError::ConflictingHands { .. }
+            | ParseError::SeveralTargets { .. }
+            | ParseError::AlternativeTargets { .. }
+            | ParseError::DanglingConjunction { .. } => {
                 ErrorCode::InvalidValue
             }
         }
@@ -100,10 +127,10 @@ impl ParseError {
 }
 
 /// `"a", "b" and "c"`, for error messages.
-fn quoted_list(items: impl Iterator<Item = String>) -> String {
+fn quoted_list(items: impl Iterator<Item = String>, conjunction: &str) -> String {
     let quoted: Vec<String> = items.map(|item| format!("{item:?}")).collect();
     match quoted.split_last() {
-        Some((last, rest)) if !rest.is_empty() => format!("{} and {last}", rest.join(", ")),
+        Some((last, rest)) if !rest.is_empty() => format!("{} {conjunction} {last}", rest.join(", ")),
         _ => quoted.concat(),
     }
 }
@@ -128,8 +155,9 @@ pub struct ParsedCommand {
     pub target: TargetPhrase,
     /// The hand the sentence asks for, if it names one ("both hands" names both).
     pub arms: Option<Vec<ArmName>>,
-    /// When the target words join phrases with "and" ("the red can and the green bottle"):
-    /// the error to answer with unless the whole phrase, "and" included, names one object
+    /// When the target words join phrases with "and" or "or" ("the red can and the green
+    /// bottle", "the jar or the mug"): the error to answer with unless the whole phrase,
+    /// conjunctions included, names one object
     /// ("the salt and pepper shaker"), which only the world can tell.
     pub several: Option<ParseError>,
 }
@@ -333,9 +361,22 @@ pub fn parse_command(text: &str) -> Result<ParsedCommand, ParseError> {
     if tokens.first().is_some_and(|t| t.eq_ignore_ascii_case("me") || t.eq_ignore_ascii_case("us")) {
         tokens.remove(0);
     }
-    // One object per command: "the red can and the green bottle" names two (unless the world
-    // has a "red can and green bottle"); a stray "and" is dropped.
-    let mut phrases: Vec<Vec<String>> = tokens.split(|t| t.eq_ignore_ascii_case("and")).map(<[String]>::to_vec).collect();
+    // One object per command: "the red can and the green bottle" names two, "the jar or the
+    // mug" offers a choice (unless the world has a "red can and green bottle" or a "this or
+    // that"); a stray "and" or "or" is dropped.
+    let is_conjunction = |t: &String| t.eq_ignore_ascii_case("and") || t.eq_ignore_ascii_case("or");
+    let mut phrases: Vec<Vec<String>> = Vec::new();
+    let mut joiners: Vec<String> = Vec::new();
+    let mut current = Vec::new();
+    for token in tokens {
+        if is_conjunction(&token) {
+            phrases.push(std::mem::take(&mut current));
+            joiners.push(token);
+        } else {
+            current.push(token);
+        }
+    }
+    phrases.push(current);
     for phrase in &mut phrases {
         // "pick the cup up", "pick up the cup up"; but "pick up up" names an object "up".
         let words = phrase.iter().filter(|t| !is(t, ARTICLES)).count();
@@ -343,10 +384,46 @@ pub fn parse_command(text: &str) -> Result<ParsedCommand, ParseError> {
             phrase.pop();
         }
     }
-    phrases.retain(|phrase| phrase.iter().any(|t| !is(t, ARTICLES)));
-    let several =
-        (phrases.len() > 1).then(|| ParseError::SeveralTargets { verb: verb.clone(), phrases: phrases.iter().map(|p| p.join(" ")).collect() });
-    let mut tokens = phrases.join(&"and".to_owned());
+    let empty = |phrase: &[String]| phrase.iter().all(|t| is(t, ARTICLES));
+    if let (Some(first), Some(last)) = (joiners.first(), joiners.last()) {
+        if empty(&phrases[0]) {
+            return Err(ParseError::DanglingConjunction { conjunction: first.clone(), side: "before" });
+        }
+        if phrases.last().is_some_and(|p| empty(p)) {
+            return Err(ParseError::DanglingConjunction { conjunction: last.clone(), side: "after" });
+        }
+    }
+    // Phrases of articles alone (between two conjunctions) are dropped; every other phrase
+    // after the first keeps the conjunction written before it.
+    let mut kept: Vec<(Vec<String>, Option<String>)> = Vec::new();
+    for (at, phrase) in phrases.into_iter().enumerate() {
+        if phrase.iter().any(|t| !is(t, ARTICLES)) {
+            kept.push((phrase, if at == 0 { None } else { joiners.get(at - 1).cloned() }));
+        }
+    }
+    // As the suggested commands quote them: without a leading "either", "then" or "also".
+    let written: Vec<String> = kept
+        .iter()
+        .map(|(p, _)| {
+            let skip = p.iter().take_while(|t| is(t, &["either", "then", "also"])).count();
+            p[skip..].join(" ")
+        })
+        .collect();
+    let either = kept.iter().skip(1).any(|(_, joiner)| joiner.as_deref().is_some_and(|j| j.eq_ignore_ascii_case("or")));
+    let several = (kept.len() > 1).then(|| {
+        if either {
+            ParseError::AlternativeTargets { verb: verb.clone(), phrases: written }
+        } else {
+            ParseError::SeveralTargets { verb: verb.clone(), phrases: written }
+        }
+    });
+    let mut tokens: Vec<String> = Vec::new();
+    for (at, (phrase, joiner)) in kept.into_iter().enumerate() {
+        if at > 0 {
+            tokens.push(joiner.unwrap_or_else(|| "and".to_owned()));
+        }
+        tokens.extend(phrase);
+    }
     tokens.retain(|t| !is(t, ARTICLES));
     let Some(noun) = tokens.pop() else {
         return Err(ParseError::NoTarget { verb });
@@ -575,9 +652,35 @@ mod tests {
         }
         let err = several("grab the cup and the can and T").unwrap();
         assert!(err.to_string().contains("\"the cup\", \"the can\" and \"T\""), "{err}");
-        // A stray "and" names no second object.
-        assert_eq!(target("grasp the cup and"), phrase("cup", &[], &[]));
-        assert_eq!(several("grasp the cup and"), None);
+        // "or" offers a choice, which is handed back, not taken.
+        let parsed = parse_command("grasp the jar or the mug with the left hand").unwrap();
+        assert_eq!(parsed.target, phrase("mug", &[], &["jar", "or"]));
+        assert_eq!(parsed.arms, Some(vec![ArmName::Left]));
+        let err = parsed.several.unwrap();
+        assert_eq!(err, ParseError::AlternativeTargets { verb: "grasp".into(), phrases: vec!["the jar".into(), "the mug".into()] });
+        assert_eq!(err.code(), ErrorCode::InvalidValue);
+        assert!(
+            err.to_string().contains("offers a choice of 2: \"the jar\" or \"the mug\"; say which one: \"grasp the jar\" or \"grasp the mug\""),
+            "{err}"
+        );
+        assert!(matches!(several("take cup_3, cup_4 or the can"), Some(ParseError::AlternativeTargets { .. })));
+        let err = several("grasp either the jar or the mug").unwrap();
+        assert!(err.to_string().contains("say which one: \"grasp the jar\" or \"grasp the mug\""), "{err}");
+        let err = several("grasp the jar and then the mug").unwrap();
+        assert!(err.to_string().contains("send one command for each: \"grasp the jar\" and \"grasp the mug\""), "{err}");
+        assert!(matches!(several("take cup_3 and cup_4 or the can"), Some(ParseError::AlternativeTargets { .. })));
+        // Hands joined by "or" are one hand phrase, not two objects.
+        let parsed = parse_command("grasp the jar with the left or the right hand").unwrap();
+        assert_eq!((parsed.several, parsed.target), (None, phrase("jar", &[], &[])));
+        // A conjunction with nothing on one side is a command cut off.
+        for (text, conjunction, side) in
+            [("grasp the cup and", "and", "after"), ("grasp the cup or the", "or", "after"), ("grasp or the jar", "or", "before"), ("pick up and the cup", "and", "before")]
+        {
+            let err = parse_command(text).unwrap_err();
+            assert_eq!(err, ParseError::DanglingConjunction { conjunction: conjunction.into(), side }, "{text}");
+            assert!(err.to_string().contains("it looks cut off"), "{err}");
+        }
+        assert_eq!(target("grasp the cup and and the can"), phrase("can", &[], &["cup", "and"]));
         assert_eq!(several("grasp the green bottle"), None);
         // A label with "and" in it keeps its words.
         assert_eq!(target("grasp the salt and pepper shaker"), phrase("shaker", &[], &["salt", "and", "pepper"]));

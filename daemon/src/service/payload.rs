@@ -14,12 +14,22 @@ pub fn check_size(bytes: &[u8], max_bytes: usize) -> Result<(), ErrorMsg> {
     Ok(())
 }
 
-/// Decodes a JSON message of type `T`; `what` names it in the error ("scene", "feedback").
+/// Decodes a JSON message of type `T`, which is a JSON object on the wire; `what` names it in
+/// the error ("scene", "feedback").
 ///
 /// serde_json refuses NaN literals and numbers that overflow to infinity ("number out of
-/// range"), so every decoded float is finite.
+/// range"), so every decoded float is finite. It would also read a struct from a JSON array
+/// of its fields in order (`["T"]` for `{"object": "T"}`), which the schemas do not allow and
+/// no sender means: anything but an object is refused first.
 pub fn decode_json<T: DeserializeOwned>(bytes: &[u8], max_bytes: usize, what: &str) -> Result<T, ErrorMsg> {
     check_size(bytes, max_bytes)?;
+    if bytes.iter().find(|b| !b.is_ascii_whitespace()) != Some(&b'{') {
+        let start = String::from_utf8_lossy(&bytes[..bytes.len().min(20)]).into_owned();
+        return Err(ErrorMsg {
+            code: ErrorCode::MalformedPayload,
+            message: format!("the {what} must be a JSON object {{...}}; the payload starts with {start:?}"),
+        });
+    }
     serde_json::from_slice(bytes).map_err(|e| ErrorMsg {
         code: ErrorCode::MalformedPayload,
         message: format!("the {what} is not valid: {e}"),
@@ -74,6 +84,9 @@ mod tests {
         assert_eq!(decode_json::<SceneMsg>(nan, 1000, "scene").unwrap_err().code, ErrorCode::MalformedPayload);
         let wrong = br#"{"objects":[{"id":"a","label":"c","position":"here","shape":{"type":"cylinder","radius":0.1,"height":0.1}}]}"#;
         assert_eq!(decode_json::<SceneMsg>(wrong, 1000, "scene").unwrap_err().code, ErrorCode::MalformedPayload);
+        let array = decode_json::<clearway_proto::ExplainRequest>(b" [\"T\"]", 100, "explain request").unwrap_err();
+        assert_eq!(array.code, ErrorCode::MalformedPayload);
+        assert!(array.message.contains("the explain request must be a JSON object {...}; the payload starts with \" [\\\"T\\\"]\""), "{}", array.message);
         let ok = decode_json::<SceneMsg>(b"{\"objects\": []}", 100, "scene").unwrap();
         assert!(ok.objects.is_empty());
     }

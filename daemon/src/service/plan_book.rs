@@ -40,6 +40,12 @@ pub struct PlanRecord {
     waiting_since: Instant,
     /// Insertion order, for evicting the oldest finished plans.
     seq: u64,
+    /// The plan that superseded this one, when one did.
+    superseded_by: Option<String>,
+    /// A step failed and its replan is being made.
+    replan_pending: bool,
+    /// Cancelled on request ([`PlanBook::cancel`]).
+    cancelled: bool,
 }
 
 impl PlanRecord {
@@ -99,6 +105,9 @@ pub struct PlanBook {
     inserted: u64,
     /// Waiting plans whose replacement is being planned because the world changed.
     replanning: std::collections::BTreeSet<String>,
+    /// Ids given out for plans still being made, each with the status of its cancel when one
+    /// came meanwhile.
+    being_made: BTreeMap<String, Option<PlanStatusMsg>>,
 }
 
 fn invalid(message: String) -> ErrorMsg {
@@ -118,7 +127,7 @@ pub fn failed(plan_id: &str, world_revision: u64, why: String) -> PlanStatusMsg 
 impl PlanBook {
     /// An empty book whose ids are `{prefix}-{n}`; the prefix keeps ids unique across restarts.
     pub fn new(prefix: &str) -> Self {
-        Self { prefix: prefix.to_owned(), next_seq: 1, plans: BTreeMap::new(), inserted: 0, replanning: Default::default() }
+        Self { prefix: prefix.to_owned(), next_seq: 1, plans: BTreeMap::new(), inserted: 0, replanning: Default::default(), being_made: BTreeMap::new() }
     }
 
     /// Notes that waiting plan `plan_id` is being replanned for a world change; false when it
@@ -135,10 +144,33 @@ impl PlanBook {
     }
 
     /// A fresh plan id.
+    ///
+    /// The id counts as being made until [`Self::made`] says the plan is done (recorded or
+    /// not), so that a cancel can reach a plan whose `planning` status is out already.
     pub fn next_id(&mut self) -> String {
         let id = format!("{}-{}", self.prefix, self.next_seq);
         self.next_seq += 1;
+        self.being_made.insert(id.clone(), None);
         id
+    }
+
+    /// The plan `plan_id` is made (or could not be): the status of the cancel that came while
+    /// it was made, if one did, in which case it must not be recorded or published.
+    pub fn made(&mut self, plan_id: &str) -> Option<PlanStatusMsg> {
+        self.being_made.remove(plan_id).flatten()
+    }
+
+    /// Whether plan `plan_id` (a failed one whose step is being replanned) was cancelled, so
+    /// that its replacement must be withdrawn.
+    pub fn is_cancelled(&self, plan_id: &str) -> bool {
+        self.plans.get(plan_id).is_some_and(|r| r.cancelled)
+    }
+
+    /// The replan after plan `plan_id`'s failed step is over, made or not.
+    pub fn replan_ended(&mut self, plan_id: &str) {
+        if let Some(record) = self.plans.get_mut(plan_id) {
+            record.replan_pending = false;
+        }
     }
 
     /// One plan.
@@ -157,7 +189,7 @@ impl PlanBook {
         self.inserted += 1;
         let target_object = made_on.objects.iter().find(|o| o.id == plan.target).cloned();
         let made_on = (state == PlanState::Ready).then_some(made_on);
-        let record = PlanRecord { plan, request, state, next_step: 0, target_object, made_on, waiting_since, seq: self.inserted };
+        let record = PlanRecord { plan, request, state, next_step: 0, target_object, made_on, waiting_since, seq: self.inserted, superseded_by: None, replan_pending: false, cancelled: false };
         self.plans.insert(record.plan.plan_id.clone(), record);
         let forgotten = self.evict_finished();
         Recorded { state, forgotten }
@@ -242,6 +274,53 @@ impl PlanBook {
         statuses
     }
 
+    /// Cancels plan `plan_id` on a commander's request: a waiting (ready) plan is withdrawn,
+    /// an executing one is stopped, and either fails with a message that says so and why
+    /// (`reason`, when given). Its arms and objects are free at once, and its feedback is
+    /// refused from then on, as for any finished plan: the executor is to stop when it sees
+    /// the status, and the world keeps the effects reported before the cancel (perception
+    /// tells where a step cut short left things). No replan follows.
+    ///
+    /// A plan still being made is cancelled too: it is then never recorded nor published
+    /// ([`Self::made`]). A failed plan whose step is being replanned is cancelled by
+    /// withdrawing that replan ([`Self::is_cancelled`]). Other finished plans, and plans the
+    /// book does not know, are refused with the reason.
+    pub fn cancel(&mut self, plan_id: &str, reason: Option<&str>, world_revision: u64) -> Result<PlanStatusMsg, ErrorMsg> {
+        let why = match reason.map(str::trim).filter(|r| !r.is_empty()) {
+            Some(reason) => format!("cancelled: {reason}"),
+            None => "cancelled on request".to_owned(),
+        };
+        if let Some(cancel) = self.being_made.get_mut(plan_id) {
+            let status = cancel.get_or_insert_with(|| failed(plan_id, world_revision, format!("{why}, while it was being made: it will not be published")));
+            return Ok(status.clone());
+        }
+        let record = self.plans.get_mut(plan_id).ok_or_else(|| {
+            invalid(format!("there is no plan {plan_id:?} to cancel: this daemon did not make it or no longer keeps it (it keeps the newest {MAX_KEPT_PLANS})"))
+        })?;
+        let why = match record.state {
+            PlanState::Ready => format!("{why}; it had not started"),
+            PlanState::Executing => format!(
+                "{why}, after {} of its {} steps; the world keeps the effects of the steps reported done",
+                record.next_step,
+                record.plan.steps.len()
+            ),
+            PlanState::Failed if record.replan_pending && !record.cancelled => {
+                format!("{why}: a step had failed, and the replan being made for it is withdrawn")
+            }
+            PlanState::Superseded if record.superseded_by.is_some() => {
+                let by = record.superseded_by.as_deref().unwrap_or_default();
+                return Err(invalid(format!("plan {plan_id:?} is superseded already, by plan {by:?}: cancel that one")));
+            }
+            _ if record.cancelled => return Err(invalid(format!("plan {plan_id:?} is cancelled already; there is nothing to cancel"))),
+            state => {
+                return Err(invalid(format!("plan {plan_id:?} is {} already; there is nothing to cancel", state.as_str())));
+            }
+        };
+        record.enter(PlanState::Failed);
+        record.cancelled = true;
+        Ok(failed(plan_id, world_revision, why))
+    }
+
     /// The arms that executing plans still need for their remaining steps, each with one such
     /// plan's id.
     pub fn busy_arms(&self) -> BusyArms {
@@ -269,6 +348,8 @@ impl PlanBook {
             return None;
         }
         record.enter(PlanState::Superseded);
+        record.superseded_by = by.map(str::to_owned);
+        record.replan_pending = false;
         let mut msg = status(plan_id, PlanState::Superseded, world_revision);
         msg.superseded_by = by.map(str::to_owned);
         msg.message = Some(reason.to_owned());
@@ -293,6 +374,9 @@ impl PlanBook {
                 feedback.plan_id,
                 record.state.as_str()
             )));
+        }
+        if let Some(stamp) = feedback.stamp.filter(|s| !s.is_finite()) {
+            return Err(invalid(format!("feedback for plan {:?} has a non-finite stamp ({stamp})", feedback.plan_id)));
         }
         let steps = record.plan.steps.len();
         if feedback.step >= steps {
@@ -350,7 +434,12 @@ impl PlanBook {
                     },
                 };
                 match effect {
-                    Ok(_) => outcome.world_changed = true,
+                    Ok(_) => {
+                        outcome.world_changed = true;
+                        if let Some(stamp) = feedback.stamp {
+                            world.record_effect(&step.object, stamp);
+                        }
+                    }
                     Err(e) => outcome.warning = Some(format!("step {} of plan {id:?}: {}", feedback.step, e.message)),
                 }
                 record.next_step += 1;
@@ -370,6 +459,7 @@ impl PlanBook {
                     feedback.message.as_deref().unwrap_or("no reason given")
                 );
                 outcome.statuses.push(failed(&id, world.revision(), why));
+                record.replan_pending = true;
                 outcome.replan = Some((id, record.request.clone()));
             }
         }
@@ -484,7 +574,7 @@ mod tests {
     }
 
     fn fb(plan_id: &str, step: usize, event: StepEvent) -> FeedbackMsg {
-        FeedbackMsg { plan_id: plan_id.into(), step, event, message: None }
+        FeedbackMsg { plan_id: plan_id.into(), step, event, message: None, stamp: None }
     }
 
     #[test]
@@ -683,6 +773,57 @@ mod tests {
         book.insert(plan("p-1"), request(), made_on());
         let out = book.apply_feedback(&mut w, &fb("p-1", 0, StepEvent::Failed)).unwrap();
         assert_eq!(out.statuses[0].message.as_deref(), Some("step 0 (remove 1) failed: no reason given"));
+    }
+
+    #[test]
+    fn cancelled_plans_fail_free_their_arms_and_take_no_feedback() {
+        let mut w = world();
+        let mut book = PlanBook::new("t");
+        book.insert(plan("waiting"), request(), made_on());
+        let status = book.cancel("waiting", Some("  operator changed their mind "), 3).unwrap();
+        assert_eq!((status.state, status.world_revision), (PlanState::Failed, 3));
+        assert_eq!(status.message.as_deref(), Some("cancelled: operator changed their mind; it had not started"));
+        let err = book.apply_feedback(&mut w, &fb("waiting", 0, StepEvent::Started)).unwrap_err();
+        assert!(err.message.contains("is failed"), "{}", err.message);
+        // An executing plan stops where it is, and its arms are free again.
+        book.insert(plan("running"), request(), made_on());
+        book.apply_feedback(&mut w, &fb("running", 0, StepEvent::Succeeded)).unwrap();
+        assert!(!book.busy_arms().is_empty());
+        let status = book.cancel("running", None, 4).unwrap();
+        assert_eq!(
+            status.message.as_deref(),
+            Some("cancelled on request, after 1 of its 2 steps; the world keeps the effects of the steps reported done")
+        );
+        assert!(book.busy_arms().is_empty());
+        assert!(book.apply_feedback(&mut w, &fb("running", 1, StepEvent::Succeeded)).is_err());
+        // Finished and unknown plans have nothing to cancel.
+        let again = book.cancel("running", None, 4).unwrap_err();
+        assert!(again.message.contains("is cancelled already; there is nothing to cancel"), "{}", again.message);
+        // A plan being made is cancelled before it is recorded; then it is gone for good.
+        let coming = book.next_id();
+        let status = book.cancel(&coming, Some("wrong bottle"), 5).unwrap();
+        assert_eq!(status.message.as_deref(), Some("cancelled: wrong bottle, while it was being made: it will not be published"));
+        assert_eq!(book.cancel(&coming, None, 5).unwrap(), status, "a second cancel while it is made changes nothing");
+        assert_eq!(book.made(&coming), Some(status));
+        assert!(book.cancel(&coming, None, 5).is_err());
+        let plain = book.next_id();
+        assert_eq!(book.made(&plain), None);
+        // A failed step's replan is withdrawn by a cancel of the failed plan.
+        book.insert(plan("broken"), request(), made_on());
+        let failure = book.apply_feedback(&mut w, &fb("broken", 0, StepEvent::Failed)).unwrap();
+        assert!(failure.replan.is_some());
+        assert!(!book.is_cancelled("broken"));
+        let status = book.cancel("broken", None, 6).unwrap();
+        assert!(status.message.unwrap().contains("the replan being made for it is withdrawn"));
+        assert!(book.is_cancelled("broken"));
+        // Without a replan on the way, a failed plan has nothing to cancel.
+        book.insert(plan("failed"), request(), made_on());
+        book.apply_feedback(&mut w, &fb("failed", 0, StepEvent::Failed)).unwrap();
+        book.replan_ended("failed");
+        let err = book.cancel("failed", None, 6).unwrap_err();
+        assert!(err.message.contains("is failed already; there is nothing to cancel"), "{}", err.message);
+        let unknown = book.cancel("nope", None, 4).unwrap_err();
+        assert!(unknown.message.contains("there is no plan \"nope\" to cancel"), "{}", unknown.message);
     }
 
     #[test]

@@ -16,7 +16,8 @@ use crate::planner::params::PlannerParams;
 use crate::planner::plan::{PlanError, PlanRequest as CorePlanRequest};
 use crate::planner::planning;
 use crate::planner::urdf_robot::{UrdfRobot, UrdfRobotError};
-use crate::planner::world::{Table, World};
+use crate::planner::overlap::{overlap_with, MAX_OVERLAP};
+use crate::planner::world::{Table, World, WorldError};
 
 /// Why the backend could not be built from the config.
 #[derive(Debug, Error)]
@@ -96,8 +97,19 @@ impl PlanningBackend for PlannerBackend {
         self.world(world).map(|_| ())
     }
 
-    fn validate_object(&self, object: &ObjectMsg, table: &TableMsg) -> Result<(), ErrorMsg> {
-        convert::object_from_msg(object).validate(&convert::table_from_msg(table)).map_err(invalid)
+    fn validate_object(&self, object: &ObjectMsg, table: &TableMsg, others: &mut dyn Iterator<Item = &ObjectMsg>) -> Result<(), ErrorMsg> {
+        let object = convert::object_from_msg(object);
+        object.validate(&convert::table_from_msg(table)).map_err(invalid)?;
+        let others: Vec<_> = others.map(convert::object_from_msg).collect();
+        match overlap_with(&object, &others) {
+            None => Ok(()),
+            Some((j, depth)) => {
+                let mut ids = [object.id.clone(), others[j].id.clone()];
+                ids.sort();
+                let [first, second] = ids;
+                Err(invalid(WorldError::Overlap { first, second, depth, limit: MAX_OVERLAP }))
+            }
+        }
     }
 
     fn plan(&self, world: &WorldMsg, request: &PlanRequest, threads: usize) -> Result<PlanMsg, ErrorMsg> {

@@ -15,7 +15,7 @@ use std::sync::{Arc, Mutex, MutexGuard};
 use std::time::Duration;
 
 use clearway_proto::{
-    ErrorCode, ErrorMsg, ExplainReply, ExplainRequest, FeedbackMsg, Keys, ObjectMsg, ParsedKey, PlanMsg, PlanOutcome,
+    CancelMsg, ErrorCode, ErrorMsg, ExplainReply, ExplainRequest, FeedbackMsg, Keys, ObjectMsg, ParsedKey, PlanMsg, PlanOutcome,
     PlanState, PlanStatusMsg, RejectionMsg, SceneMsg, WorldMsg,
 };
 use serde::Serialize;
@@ -72,6 +72,17 @@ fn withdrawal(old_id: &str, state: PlanState) -> String {
         PlanState::Executing | PlanState::Done => format!("withdrawn: plan {old_id}, which it was to replace, started executing"),
         state => format!("withdrawn: plan {old_id}, which it was to replace, is {} now", state.as_str()),
     }
+}
+
+/// What a plan being made replaces, for [`Shared::make_plan_replacing`].
+#[derive(Debug, Clone, Copy)]
+enum Replacing<'a> {
+    /// Nothing: a command's first plan.
+    Nothing,
+    /// A waiting plan that a world change made stale.
+    Waiting(&'a str),
+    /// A plan whose step failed.
+    FailedStep(&'a str),
 }
 
 fn internal(message: String) -> ErrorMsg {
@@ -193,16 +204,23 @@ impl Shared {
     /// schedules a replan when the world changed meanwhile in a way that invalidates it; the
     /// plan comes back as the payload it was published with.
     async fn make_plan(self: &Arc<Self>, request: PlanRequest, snapshot: WorldMsg) -> Result<ZBytes, ErrorMsg> {
-        let made = self.make_plan_replacing(request, snapshot, None).await?;
+        let made = self.make_plan_replacing(request, snapshot, Replacing::Nothing).await?;
         Ok(made.expect("a plan that replaces nothing is always published").1)
     }
 
-    /// [`Self::make_plan`] for a replacement of the waiting plan `replacing`: when that plan
-    /// has started executing by the time the new one is ready, the new one is withdrawn
-    /// (never published; its status says superseded by the old plan) and this returns none.
-    /// Otherwise an executor would run both plans for one command. A published plan comes
-    /// back with the payload it was published with.
-    async fn make_plan_replacing(self: &Arc<Self>, request: PlanRequest, snapshot: WorldMsg, replacing: Option<&str>) -> Result<Option<(PlanMsg, ZBytes)>, ErrorMsg> {
+    /// [`Self::make_plan`] for a replacement: of a waiting plan, withdrawn when that plan has
+    /// started executing by the time the new one is ready (otherwise an executor would run
+    /// both plans for one command); or of a failed plan, withdrawn when that plan was
+    /// cancelled meanwhile. A withdrawn plan is never published (its status says superseded
+    /// by the old plan) and this returns none. A published plan comes back with the payload
+    /// it was published with. A plan cancelled while it was made is an error
+    /// ([`ErrorCode::Cancelled`]), and is neither recorded nor published.
+    async fn make_plan_replacing(
+        self: &Arc<Self>,
+        request: PlanRequest,
+        snapshot: WorldMsg,
+        replacing: Replacing<'_>,
+    ) -> Result<Option<(PlanMsg, ZBytes)>, ErrorMsg> {
         let plan_id = self.lock().plans.next_id();
         self.publish_status(&status(&plan_id, PlanState::Planning, snapshot.revision)).await;
         let world = Arc::new(snapshot);
@@ -213,7 +231,9 @@ impl Shared {
         let (mut plan, request) = match result {
             Ok(planned) => planned,
             Err(e) => {
-                self.publish_status(&failed(&plan_id, world.revision, e.message.clone())).await;
+                if self.lock().plans.made(&plan_id).is_none() {
+                    self.publish_status(&failed(&plan_id, world.revision, e.message.clone())).await;
+                }
                 return Err(e);
             }
         };
@@ -224,12 +244,25 @@ impl Shared {
         // Withdrawn, or recorded: under one lock, so that the old plan cannot start in between.
         let recorded = {
             let mut st = self.lock();
+            if let Some(cancel) = st.plans.made(&plan_id) {
+                drop(st);
+                info!(plan = %plan_id, "cancelled while it was made: not published");
+                return Err(ErrorMsg { code: ErrorCode::Cancelled, message: format!("plan {plan_id}: {}", cancel.message.unwrap_or_default()) });
+            }
             // A replacement for a world change waits since its predecessor's command; it is
             // withdrawn when the predecessor left `ready` (a forgotten one counts as superseded).
-            let waiting_since = match replacing.map(|old| (old, st.plans.get(old))) {
-                None => Ok(std::time::Instant::now()),
-                Some((_, Some(r))) if r.state == PlanState::Ready => Ok(r.waiting_since()),
-                Some((old, r)) => Err((old.to_owned(), r.map_or(PlanState::Superseded, |r| r.state), st.world.revision())),
+            // A replan after a failed step is withdrawn when that plan was cancelled.
+            let revision = st.world.revision();
+            let waiting_since = match replacing {
+                Replacing::Nothing => Ok(std::time::Instant::now()),
+                Replacing::Waiting(old) => match st.plans.get(old) {
+                    Some(r) if r.state == PlanState::Ready => Ok(r.waiting_since()),
+                    r => Err((old.to_owned(), withdrawal(old, r.map_or(PlanState::Superseded, |r| r.state)), revision)),
+                },
+                Replacing::FailedStep(old) if st.plans.is_cancelled(old) => {
+                    Err((old.to_owned(), format!("withdrawn: plan {old}, whose failed step it was to replan, was cancelled"), revision))
+                }
+                Replacing::FailedStep(_) => Ok(std::time::Instant::now()),
             };
             waiting_since.map(|since| {
                 let recorded = st.plans.insert_waiting_since(plan.clone(), request, Arc::clone(&world), since);
@@ -241,11 +274,11 @@ impl Shared {
         };
         let (recorded, stale, revision) = match recorded {
             Ok(recorded) => recorded,
-            Err((old_id, old_state, revision)) => {
-                warn!(plan = %old_id, replacement = %plan_id, "the plan is {} now; its replacement is withdrawn", old_state.as_str());
+            Err((old_id, why, revision)) => {
+                warn!(plan = %old_id, replacement = %plan_id, "{why}");
                 let mut message = status(&plan_id, PlanState::Superseded, revision);
                 message.superseded_by = Some(old_id.clone());
-                message.message = Some(withdrawal(&old_id, old_state));
+                message.message = Some(why);
                 self.publish_status(&message).await;
                 return Ok(None);
             }
@@ -310,7 +343,8 @@ impl Shared {
             Err(e) => Err(e),
             Ok(request) => {
                 info!(plan = %old_id, target = %request.target, "replanning: {reason}");
-                match self.make_plan_replacing(request, snapshot, invalidated.then_some(old_id.as_str())).await {
+                let replacing = if invalidated { Replacing::Waiting(&old_id) } else { Replacing::FailedStep(&old_id) };
+                match self.make_plan_replacing(request, snapshot, replacing).await {
                     Ok(Some((plan, _))) => Ok(plan.plan_id),
                     // Withdrawn: the old plan is being executed and stays.
                     Ok(None) => return,
@@ -321,6 +355,10 @@ impl Shared {
         let settled = {
             let mut st = self.lock();
             let revision = st.world.revision();
+            let cancelled = !invalidated && st.plans.is_cancelled(&old_id);
+            if !invalidated {
+                st.plans.replan_ended(&old_id);
+            }
             match &outcome {
                 Ok(new_id) => {
                     let old_state = st.plans.get(&old_id).map_or(PlanState::Superseded, |r| r.state);
@@ -328,11 +366,20 @@ impl Shared {
                         // It left `ready` just after the replacement was published: withdraw that.
                         warn!(plan = %old_id, replacement = %new_id, "the plan is {} now; its replacement is withdrawn", old_state.as_str());
                         st.plans.supersede(new_id, Some(&old_id), &withdrawal(&old_id, old_state), revision)
+                    } else if cancelled {
+                        // Cancelled just after the replan was published: withdraw that.
+                        let why = format!("withdrawn: plan {old_id}, whose failed step it was to replan, was cancelled");
+                        warn!(plan = %old_id, replacement = %new_id, "{why}");
+                        st.plans.supersede(new_id, Some(&old_id), &why, revision)
                     } else {
                         st.plans.supersede(&old_id, Some(new_id), &reason, revision)
                     }
                 }
                 Err(e) if invalidated => st.plans.supersede(&old_id, None, &format!("{reason}; no new plan: {}", e.message), revision),
+                Err(e) if cancelled => {
+                    info!(plan = %old_id, "no replan after the failure, which the cancel withdrew anyway: {}", bounded(&e.message));
+                    None
+                }
                 Err(e) => {
                     // Told on the failed plan's status too: the commander waits for a replan
                     // that will not come.
@@ -373,6 +420,36 @@ impl Shared {
         self.make_plan(request, snapshot).await
     }
 
+    /// A cancel on `key` (`plans/{plan_id}/cancel`) with `bytes` (a [`CancelMsg`], or
+    /// nothing): the plan's new status, published, or why it cannot be cancelled.
+    async fn handle_cancel(self: &Arc<Self>, key: &str, bytes: &[u8]) -> Result<PlanStatusMsg, ErrorMsg> {
+        let plan_id = match self.keys.parse(key) {
+            Ok(ParsedKey::PlanCancel(plan_id)) => plan_id,
+            // A wildcard ("plans/*/cancel") would cancel every plan at once: a cancel names one.
+            _ => {
+                return Err(ErrorMsg {
+                    code: ErrorCode::InvalidValue,
+                    message: format!("a cancel names one plan: send it to {:?}, not to {key:?}", self.keys.plan_cancel("{plan_id}").unwrap_or_default()),
+                })
+            }
+        };
+        let request: CancelMsg = if bytes.iter().all(u8::is_ascii_whitespace) {
+            CancelMsg::default()
+        } else {
+            decode_json(bytes, self.config.limits.max_payload_bytes, "cancel")?
+        };
+        // The reason goes into the reply, the status and the log: cut like every message.
+        let reason = request.reason.as_deref().map(bounded);
+        let message = {
+            let mut st = self.lock();
+            let revision = st.world.revision();
+            st.plans.cancel(&plan_id, reason.as_deref(), revision)?
+        };
+        info!(plan = %plan_id, "{}", bounded(message.message.as_deref().unwrap_or_default()));
+        self.publish_status(&message).await;
+        Ok(message)
+    }
+
     async fn handle_explain(self: &Arc<Self>, bytes: Vec<u8>) -> Result<ExplainReply, ErrorMsg> {
         let request: ExplainRequest = decode_json(&bytes, self.config.limits.max_payload_bytes, "explain request")?;
         let snapshot = self.lock().world.snapshot();
@@ -401,7 +478,25 @@ impl Shared {
         match (parsed, sample.kind()) {
             (ParsedKey::Scene, SampleKind::Put) => {
                 let scene = self.valid_scene(sample)?;
-                apply(&|w| w.replace(scene.clone()), scene.seq, scene.stamp)
+                // A late frame keeps what executed steps did since it was captured, unless the
+                // kept objects then collide with what the frame shows (perception saw an
+                // object where a step put one): the frame is then taken as it is.
+                let replace = |w: &mut WorldModel| {
+                    if w.kept_by_effects(&scene).is_empty() {
+                        return w.replace(scene.clone());
+                    }
+                    let before = w.clone();
+                    let revision = w.replace(scene.clone())?;
+                    match self.backend.validate_world(&w.snapshot()) {
+                        Ok(()) => Ok(revision),
+                        Err(e) => {
+                            warn!("the late scene is taken as perceived, without the effects of later steps: {}", bounded(&e.message));
+                            w.roll_back_to(before);
+                            w.replace_as_perceived(scene.clone())
+                        }
+                    }
+                };
+                apply(&replace, scene.seq, scene.stamp)
             }
             (ParsedKey::Scene, SampleKind::Delete) => Err(ErrorMsg {
                 code: ErrorCode::InvalidValue,
@@ -417,7 +512,7 @@ impl Shared {
                 }
                 // Checked against the world's table, under the lock that the upsert takes.
                 let upsert = |w: &mut WorldModel| {
-                    self.backend.validate_object(&object, w.table())?;
+                    self.backend.validate_object(&object, w.table(), &mut w.objects())?;
                     w.upsert(object.clone())
                 };
                 apply(&upsert, None, None)
@@ -543,6 +638,8 @@ impl Shared {
     /// The scene a sample carries, decoded and checked as every scene is.
     fn valid_scene(&self, sample: &Sample) -> Result<SceneMsg, ErrorMsg> {
         let scene: SceneMsg = decode_json(&sample.payload().to_bytes(), self.config.limits.max_payload_bytes, "scene")?;
+        // The service's checks first: the object count bounds the planner's.
+        super::validate::validate_scene(&scene, self.config.limits.max_objects)?;
         self.backend.validate_scene(&scene)?;
         Ok(scene)
     }
@@ -670,6 +767,8 @@ pub async fn run(
     let command_q = session.declare_queryable(keys.command()).await.map_err(z("declare the command queryable"))?;
     let world_q = session.declare_queryable(keys.world()).await.map_err(z("declare the world queryable"))?;
     let explain_q = session.declare_queryable(keys.explain()).await.map_err(z("declare the explain queryable"))?;
+    let cancel_q = session.declare_queryable(keys.plan_cancel_wildcard()).await.map_err(z("declare the cancel queryable"))?;
+    let cancel_sub = session.declare_subscriber(keys.plan_cancel_wildcard()).await.map_err(z("declare the cancel subscriber"))?;
 
     let scene_timeout = Duration::from_millis(shared.config.limits.scene_query_timeout_ms);
     shared.ask_perception_for_its_scene(scene_timeout).await;
@@ -726,6 +825,28 @@ pub async fn run(
                     me.answer(&query, &me.keys.explain(), result).await;
                 }));
             }
+            query = cancel_q.recv_async() => {
+                let Ok(query) = query else { break Err(ServiceError::zenoh("receive", "the cancel queryable closed")) };
+                let key = query.key_expr().as_str().to_owned();
+                // A get that only overlaps the cancel keys ("plans/**", someone browsing plans)
+                // is no cancel: it gets no reply from here. One aimed at cancel keys does.
+                if key.ends_with("/cancel") {
+                    let result = shared.handle_cancel(&key, &payload_of(&query)).await;
+                    shared.answer(&query, &key, result).await;
+                }
+            }
+            sample = cancel_sub.recv_async() => {
+                let Ok(sample) = sample else { break Err(ServiceError::zenoh("receive", "the cancel subscriber closed")) };
+                let key = sample.key_expr().as_str().to_owned();
+                let result = if sample.kind() == SampleKind::Delete {
+                    Err(ErrorMsg { code: ErrorCode::MalformedPayload, message: "a delete on a plan's cancel key means nothing; put or get it".into() })
+                } else {
+                    shared.handle_cancel(&key, &sample.payload().to_bytes()).await.map(|_| ())
+                };
+                if let Err(e) = result {
+                    shared.reject(&key, e).await;
+                }
+            }
             query = world_q.recv_async() => {
                 let Ok(query) = query else { break Err(ServiceError::zenoh("receive", "the world queryable closed")) };
                 let world: WorldMsg = shared.lock().world.snapshot();
@@ -768,7 +889,7 @@ pub async fn run(
     if let Some(refill) = refill {
         refill.abort();
     }
-    drop((command_q, explain_q, world_q, command_sub, scene_sub, objects_sub, feedback_sub));
+    drop((command_q, explain_q, world_q, cancel_q, command_sub, scene_sub, objects_sub, feedback_sub, cancel_sub));
     shared.drain().await;
     shared.planning.close();
     token.undeclare().await.map_err(z("undeclare the liveliness token"))?;

@@ -6,6 +6,8 @@ use std::collections::BTreeMap;
 
 use clearway_proto::{ArmName, ErrorCode, ErrorMsg, HeldMsg, ObjectMsg, SceneMsg, TableMsg, WorldMsg};
 
+use tracing::{info, warn};
+
 use super::validate::{validate_object, validate_scene};
 
 /// The table of method.md when perception reports none: x in [0.30, 1.10], y in
@@ -13,6 +15,11 @@ use super::validate::{validate_object, validate_scene};
 pub fn default_table() -> TableMsg {
     TableMsg { x: [0.30, 1.10], y: [-0.80, 0.80], thickness: 0.05 }
 }
+
+/// The longest a camera frame may take from capture to the daemon, seconds: a scene stamped
+/// later than that before the last one, or an executed step stamped later than that after a
+/// scene, means the two clocks disagree rather than a slow frame.
+pub const MAX_FRAME_DELAY_S: f64 = 10.0;
 
 /// Objects on the table and in the hands, with a revision.
 #[derive(Debug, Clone)]
@@ -25,6 +32,10 @@ pub struct WorldModel {
     max_objects: usize,
     /// The stamp of the last stamped scene taken: earlier stamps are out of order.
     last_stamp: Option<f64>,
+    /// Per object, the stamp of the last executed step that changed it (a grasp, a removal),
+    /// while no stamped scene as new has come: a scene captured before the step, delivered
+    /// after it, must not undo it.
+    effects: BTreeMap<String, f64>,
 }
 
 impl WorldModel {
@@ -38,6 +49,7 @@ impl WorldModel {
             held: Vec::new(),
             max_objects,
             last_stamp: None,
+            effects: BTreeMap::new(),
         }
     }
 
@@ -54,6 +66,11 @@ impl WorldModel {
     /// One object on the table.
     pub fn object(&self, id: &str) -> Option<&ObjectMsg> {
         self.objects.get(id)
+    }
+
+    /// The objects on the table, by id.
+    pub fn objects(&self) -> impl Iterator<Item = &ObjectMsg> {
+        self.objects.values()
     }
 
     /// The world as `WorldMsg` (objects sorted by id).
@@ -77,11 +94,32 @@ impl WorldModel {
     ///
     /// A scene stamped earlier than the last stamped scene taken is refused: frames can arrive
     /// out of order (two perception nodes, a replay, a slow pipeline), and a late one would
-    /// put back what a newer one moved or took away.
+    /// put back what a newer one moved or took away. One stamped more than
+    /// [`MAX_FRAME_DELAY_S`] earlier is no late frame but a reset of perception's clock (a
+    /// restarted simulation, a replayed log, a clock step): it is taken, and the stamps seen
+    /// so far are forgotten, so that one bad stamp cannot shut perception out for good.
+    ///
+    /// Objects that an executed step changed after the scene was captured, by at most
+    /// [`MAX_FRAME_DELAY_S`], keep the world's version (in the hand, or at the placement);
+    /// see [`Self::kept_by_effects`].
     pub fn replace(&mut self, scene: SceneMsg) -> Result<u64, ErrorMsg> {
+        self.replace_with(scene, true)
+    }
+
+    /// [`Self::replace`] taking every object as the scene has it, executed steps or not: for
+    /// a late scene whose objects the steps' effects would run into.
+    pub fn replace_as_perceived(&mut self, scene: SceneMsg) -> Result<u64, ErrorMsg> {
+        self.replace_with(scene, false)
+    }
+
+    fn replace_with(&mut self, scene: SceneMsg, keep_effects: bool) -> Result<u64, ErrorMsg> {
         validate_scene(&scene, self.max_objects)?;
         if let (Some(stamp), Some(last)) = (scene.stamp, self.last_stamp) {
-            if stamp < last {
+            if stamp < last - MAX_FRAME_DELAY_S {
+                warn!(stamp, last, "a scene stamped far earlier than the last one: perception's clock was reset; its stamps start again");
+                self.last_stamp = None;
+                self.effects.clear();
+            } else if stamp < last {
                 return Err(ErrorMsg {
                     code: ErrorCode::InvalidValue,
                     message: format!(
@@ -91,11 +129,56 @@ impl WorldModel {
             }
         }
         self.last_stamp = scene.stamp.or(self.last_stamp);
+        let newer = if keep_effects { self.kept_by_effects(&scene) } else { BTreeMap::new() };
         self.table = scene.table.unwrap_or_else(default_table);
-        self.objects = scene.objects.into_iter().map(|o| (o.id.clone(), o)).collect();
+        let mut objects: BTreeMap<String, ObjectMsg> =
+            scene.objects.into_iter().filter(|o| !newer.contains_key(&o.id)).map(|o| (o.id.clone(), o)).collect();
+        for id in newer.keys() {
+            if let Some(placed) = self.objects.get(id) {
+                objects.insert(id.clone(), placed.clone());
+            }
+        }
+        if !newer.is_empty() {
+            info!(
+                objects = ?newer.keys().collect::<Vec<_>>(),
+                stamp = scene.stamp,
+                "the scene was captured before executed steps that changed these objects: they keep the world's version"
+            );
+        }
+        self.objects = objects;
         let objects = &self.objects;
         self.held.retain(|h| !objects.contains_key(&h.object.id));
+        // A step's stamp is kept until a stamped scene captured after it (or one whose clock
+        // disagrees with the executor's) takes the word on its object, and only while the
+        // object is in the world. An unstamped scene (an executor's republish) leaves them:
+        // a camera's late frame may still come.
+        let held = &self.held;
+        let present = |id: &String| objects.contains_key(id) || held.iter().any(|h| &h.object.id == id);
+        match scene.stamp {
+            Some(_) if keep_effects => self.effects = newer.into_iter().filter(|(id, _)| present(id)).collect(),
+            Some(_) => self.effects.clear(),
+            None => self.effects.retain(|id, _| present(id)),
+        }
         Ok(self.bump())
+    }
+
+    /// The objects (with their steps' stamps) that keep the world's version against `scene`:
+    /// those an executed step changed after the scene was captured, by at most
+    /// [`MAX_FRAME_DELAY_S`] (a later step means the clocks of perception and executor
+    /// disagree, and perception's word wins). None for an unstamped scene, which counts as
+    /// now.
+    pub fn kept_by_effects(&self, scene: &SceneMsg) -> BTreeMap<String, f64> {
+        match scene.stamp {
+            Some(stamp) => self.effects.iter().filter(|(_, &at)| at > stamp && at - stamp <= MAX_FRAME_DELAY_S).map(|(id, &at)| (id.clone(), at)).collect(),
+            None => BTreeMap::new(),
+        }
+    }
+
+    /// Notes that an executed step changed object `id` at `stamp` (seconds, the clock of the
+    /// scenes' stamps): a stamped scene captured earlier (by at most [`MAX_FRAME_DELAY_S`])
+    /// keeps the step's effect on it.
+    pub fn record_effect(&mut self, id: &str, stamp: f64) {
+        self.effects.insert(id.to_owned(), stamp);
     }
 
     /// Adds or replaces one object; returns the new revision.
@@ -310,5 +393,66 @@ mod tests {
         assert!(w.replace(stamped(Some(99.9), 0.6)).is_err());
         w.replace(stamped(Some(100.0), 0.8)).unwrap();
         assert_eq!((w.object("a").unwrap().position[0], w.revision()), (0.8, 3));
+        // Far earlier is perception's clock reset (a restarted simulation), not a late frame:
+        // taken, and its stamps start again; so does a bad stamp far in the future recover.
+        w.replace(stamped(Some(5.0), 0.5)).unwrap();
+        assert!(w.replace(stamped(Some(4.0), 0.6)).is_err());
+        w.replace(stamped(Some(1e300), 0.6)).unwrap();
+        w.replace(stamped(Some(6.0), 0.7)).unwrap();
+        assert_eq!(w.object("a").unwrap().position[0], 0.7);
+    }
+
+    #[test]
+    fn steps_stamped_far_after_a_frame_do_not_shield_their_objects() {
+        let mut w = WorldModel::new("justin", 10);
+        let frame = |stamp: f64, x: f64| SceneMsg { stamp: Some(stamp), ..scene(vec![cyl("a", x)]) };
+        w.replace(frame(100.0, 0.5)).unwrap();
+        w.move_object("a", [0.7, 0.3]).unwrap();
+        // The executor's clock is 100 s ahead of the camera's: its step cannot be newer than
+        // a frame by that much, so the frame is taken.
+        w.record_effect("a", 205.0);
+        assert!(w.kept_by_effects(&frame(104.0, 0.55)).is_empty());
+        w.replace(frame(104.0, 0.55)).unwrap();
+        assert_eq!(w.object("a").unwrap().position[..2], [0.55, 0.0]);
+        // Within the delay it is kept, unless taken as perceived.
+        w.move_object("a", [0.7, 0.3]).unwrap();
+        w.record_effect("a", 106.0);
+        assert_eq!(w.kept_by_effects(&frame(105.0, 0.55)).len(), 1);
+        w.replace_as_perceived(frame(105.0, 0.56)).unwrap();
+        assert_eq!(w.object("a").unwrap().position[..2], [0.56, 0.0]);
+    }
+
+    #[test]
+    fn a_frame_captured_before_an_executed_step_does_not_undo_it() {
+        let mut w = WorldModel::new("justin", 10);
+        let frame = |stamp: f64, b_x: f64| SceneMsg { stamp: Some(stamp), ..scene(vec![cyl("a", 0.5), cyl("b", b_x), cyl("c", 0.9)]) };
+        w.replace(frame(100.0, 0.7)).unwrap();
+        // At 101 s the executor moved "b" and grasped "a".
+        w.move_object("b", [0.75, -0.4]).unwrap();
+        w.record_effect("b", 101.0);
+        w.attach("a", ArmName::Right).unwrap();
+        w.record_effect("a", 101.0);
+        // A frame captured at 100.5 s, before both steps, arrives after them: "b" keeps its
+        // placement, "a" stays in the hand, and "c" takes the frame's news (it is gone).
+        let late = SceneMsg { stamp: Some(100.5), ..scene(vec![cyl("a", 0.5), cyl("b", 0.71)]) };
+        w.replace(late).unwrap();
+        assert_eq!(w.object("b").unwrap().position[..2], [0.75, -0.4]);
+        assert_eq!(w.holding(ArmName::Right), Some("a"));
+        assert!(w.object("c").is_none());
+        // A frame captured after the steps is perception's word again: "a" was put back.
+        w.replace(frame(101.5, 0.76)).unwrap();
+        assert_eq!(w.holding(ArmName::Right), None);
+        assert_eq!(w.object("a").unwrap().position[0], 0.5);
+        assert_eq!(w.object("b").unwrap().position[0], 0.76);
+        // An unstamped frame (an executor's republish) is taken as it is, and leaves the
+        // steps' stamps for a camera frame that comes late.
+        w.attach("a", ArmName::Left).unwrap();
+        w.record_effect("a", 102.0);
+        w.replace(scene(vec![cyl("b", 0.7)])).unwrap();
+        assert_eq!(w.holding(ArmName::Left), Some("a"), "the republish shows the table only");
+        w.replace(frame(101.8, 0.7)).unwrap();
+        assert_eq!(w.holding(ArmName::Left), Some("a"), "the late camera frame does not undo the grasp");
+        w.replace(scene(vec![cyl("a", 0.5)])).unwrap();
+        assert_eq!(w.holding(ArmName::Left), None);
     }
 }

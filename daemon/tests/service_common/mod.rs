@@ -54,14 +54,14 @@ fn waypoint(name: WaypointName, x: f64, y: f64) -> WaypointMsg {
 impl PlanningBackend for ScriptedBackend {
     fn validate_scene(&self, scene: &SceneMsg) -> Result<(), ErrorMsg> {
         let table = scene.table.clone().unwrap_or_else(service::world_model::default_table);
-        scene.objects.iter().try_for_each(|o| self.validate_object(o, &table))
+        scene.objects.iter().try_for_each(|o| self.validate_object(o, &table, &mut std::iter::empty()))
     }
 
     fn validate_world(&self, _world: &WorldMsg) -> Result<(), ErrorMsg> {
         Ok(())
     }
 
-    fn validate_object(&self, object: &ObjectMsg, _table: &TableMsg) -> Result<(), ErrorMsg> {
+    fn validate_object(&self, object: &ObjectMsg, _table: &TableMsg, _others: &mut dyn Iterator<Item = &ObjectMsg>) -> Result<(), ErrorMsg> {
         let height = match object.shape {
             ShapeMsg::Cylinder { height, .. } => height,
             ShapeMsg::Box { size, .. } => size[2],

@@ -1,0 +1,77 @@
+"""Camera frames that arrive late, against the real daemon: a scene captured before an
+executed step but delivered after it (stamps on one clock: the ExecutorSim stamps its feedback
+with the wall clock) does not undo the step; a late frame whose objects collide with a step's
+effect is taken as perceived, so the world never holds two objects in one place."""
+
+from __future__ import annotations
+
+import copy
+import time
+from typing import Any
+
+from conftest import DaemonClients, load_fixture, publish_and_wait, wait_until
+
+from clearway import ExecutorSim
+
+
+def _positions(world: dict[str, Any]) -> dict[str, list[float]]:
+    return {o["id"]: o["position"] for o in world["objects"]}
+
+
+def _executed_paper_exp1(clients: DaemonClients) -> tuple[dict[str, Any], dict[str, Any], dict[str, Any]]:
+    """paper-exp1 published as a frame stamped 2 s ago, its plan executed: (the frame, the
+    plan, the world after it)."""
+    frame = copy.deepcopy(load_fixture("paper-exp1")["scene"])
+    frame["stamp"] = time.time() - 2.0
+    publish_and_wait(clients.perception, clients.commander, frame)
+    with ExecutorSim(clients.session) as executor:
+        plan = clients.commander.command("grasp the green bottle with the right hand", checks="heuristic")
+        assert plan["status"] == "ok" and len(plan["steps"]) == 3, plan
+        records = executor.wait_for(1, timeout=60)
+    assert records[0].outcome == "done", records
+    wait_until(lambda: bool(clients.commander.world().get("held")), 10, "the bottle in the hand")
+    return frame, plan, clients.commander.world()
+
+
+def test_a_late_frame_does_not_undo_executed_steps(fresh_daemon: DaemonClients) -> None:
+    frame, plan, done = _executed_paper_exp1(fresh_daemon)
+    placed = _positions(done)
+    removed = [s["object"] for s in plan["steps"] if s["action"] == "remove"]
+    assert removed == ["1", "2"], plan["steps"]
+    # The camera's frame of 1 s ago, captured before every step, arrives now; it also shows
+    # that "0" was taken away meanwhile.
+    late = copy.deepcopy(frame)
+    late["stamp"] = frame["stamp"] + 1.0
+    late["objects"] = [o for o in late["objects"] if o["id"] != "0"]
+    fresh_daemon.perception.publish_scene(late)
+    wait_until(lambda: "0" not in _positions(fresh_daemon.commander.world()), 10, "the late frame taken")
+    world = fresh_daemon.commander.world()
+    for object_id in removed:
+        assert _positions(world)[object_id] == placed[object_id], (object_id, world["objects"])
+    assert [(h["arm"], h["object"]["id"]) for h in world["held"]] == [("right", "T")], world["held"]
+    # A frame captured now is perception's word: the bottle stands on the table again.
+    now = copy.deepcopy(frame)
+    now["stamp"] = time.time()
+    fresh_daemon.perception.publish_scene(now)
+    wait_until(lambda: not fresh_daemon.commander.world().get("held"), 10, "the fresh frame taken")
+    assert _positions(fresh_daemon.commander.world())["1"] == next(o for o in frame["objects"] if o["id"] == "1")["position"]
+
+
+def test_a_late_frame_that_collides_with_a_step_is_taken_as_perceived(fresh_daemon: DaemonClients) -> None:
+    frame, plan, done = _executed_paper_exp1(fresh_daemon)
+    place = plan["steps"][0]["place"]
+    # The late frame shows a cup where the first removal put "1": keeping "1" there would put
+    # two objects in one place, so the frame is taken as it is.
+    late = copy.deepcopy(frame)
+    late["stamp"] = frame["stamp"] + 1.0
+    late["objects"].append({"id": "cup_9", "label": "cup", "movable": True, "position": [place[0], place[1], 0.0],
+                            "shape": {"type": "cylinder", "radius": 0.03, "height": 0.1}})
+    fresh_daemon.perception.publish_scene(late)
+    wait_until(lambda: "cup_9" in _positions(fresh_daemon.commander.world()), 10, "the late frame taken")
+    world = fresh_daemon.commander.world()
+    original = {o["id"]: o["position"] for o in frame["objects"]}
+    assert _positions(world)["1"] == original["1"], world["objects"]
+    assert not world.get("held"), "taken as perceived: the bottle is on the table"
+    # The world stays one the planner takes.
+    again = fresh_daemon.commander.command("grasp the green bottle with the right hand", checks="heuristic")
+    assert again["status"] in ("ok", "infeasible"), again
