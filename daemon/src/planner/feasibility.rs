@@ -434,7 +434,12 @@ impl<'a> Evaluator<'a> {
     /// Whether the hand opens wide enough for object `k` grasped from sector `sector`
     /// (`max_grasp_width`; a nanometre of slack so that a width equal to it passes).
     pub fn hand_spans(&self, k: usize, arm: Arm, sector: usize) -> bool {
-        self.width_across(k, arm, sector) <= self.params.max_grasp_width + 1e-9
+        let width = match self.world.objects()[k].shape {
+            // The same from every side: no approach direction needed (this runs per sector tried).
+            super::world::Shape::Cylinder { radius, .. } => 2.0 * radius,
+            super::world::Shape::Box { .. } => self.width_across(k, arm, sector),
+        };
+        width <= self.params.max_grasp_width + 1e-9
     }
 
     /// Whether object `k` is tall enough for a side grasp: method.md's grasp height
