@@ -74,6 +74,11 @@ fn withdrawal(old_id: &str, state: PlanState) -> String {
     }
 }
 
+/// Why the replan of plan `old_id`'s failed step is withdrawn: that plan was cancelled.
+fn withdrawal_for_cancel(old_id: &str) -> String {
+    format!("withdrawn: plan {old_id}, whose failed step it was to replan, was cancelled")
+}
+
 /// What a plan being made replaces, for [`Shared::make_plan_replacing`].
 #[derive(Debug, Clone, Copy)]
 enum Replacing<'a> {
@@ -259,9 +264,7 @@ impl Shared {
                     Some(r) if r.state == PlanState::Ready => Ok(r.waiting_since()),
                     r => Err((old.to_owned(), withdrawal(old, r.map_or(PlanState::Superseded, |r| r.state)), revision)),
                 },
-                Replacing::FailedStep(old) if st.plans.is_cancelled(old) => {
-                    Err((old.to_owned(), format!("withdrawn: plan {old}, whose failed step it was to replan, was cancelled"), revision))
-                }
+                Replacing::FailedStep(old) if st.plans.is_cancelled(old) => Err((old.to_owned(), withdrawal_for_cancel(old), revision)),
                 Replacing::FailedStep(_) => Ok(std::time::Instant::now()),
             };
             waiting_since.map(|since| {
@@ -368,7 +371,7 @@ impl Shared {
                         st.plans.supersede(new_id, Some(&old_id), &withdrawal(&old_id, old_state), revision)
                     } else if cancelled {
                         // Cancelled just after the replan was published: withdraw that.
-                        let why = format!("withdrawn: plan {old_id}, whose failed step it was to replan, was cancelled");
+                        let why = withdrawal_for_cancel(&old_id);
                         warn!(plan = %old_id, replacement = %new_id, "{why}");
                         st.plans.supersede(new_id, Some(&old_id), &why, revision)
                     } else {
