@@ -1,7 +1,8 @@
 """Camera frames that arrive late, against the real daemon: a scene captured before an
 executed step but delivered after it (stamps on one clock: the ExecutorSim stamps its feedback
-with the wall clock) does not undo the step; a late frame whose objects collide with a step's
-effect is taken as perceived, so the world never holds two objects in one place."""
+with the wall clock) does not undo the step; where a late frame shows an object at a step's
+placement, the frame's word is taken for the placed object (the world never holds two objects
+in one place), while the other steps' effects stay."""
 
 from __future__ import annotations
 
@@ -57,11 +58,11 @@ def test_a_late_frame_does_not_undo_executed_steps(fresh_daemon: DaemonClients) 
     assert _positions(fresh_daemon.commander.world())["1"] == next(o for o in frame["objects"] if o["id"] == "1")["position"]
 
 
-def test_a_late_frame_that_collides_with_a_step_is_taken_as_perceived(fresh_daemon: DaemonClients) -> None:
+def test_a_late_frame_that_collides_with_a_step_is_believed_for_that_object(fresh_daemon: DaemonClients) -> None:
     frame, plan, done = _executed_paper_exp1(fresh_daemon)
     place = plan["steps"][0]["place"]
     # The late frame shows a cup where the first removal put "1": keeping "1" there would put
-    # two objects in one place, so the frame is taken as it is.
+    # two objects in one place, so the frame's word is taken for "1" alone.
     late = copy.deepcopy(frame)
     late["stamp"] = frame["stamp"] + 1.0
     late["objects"].append({"id": "cup_9", "label": "cup", "movable": True, "position": [place[0], place[1], 0.0],
@@ -71,7 +72,8 @@ def test_a_late_frame_that_collides_with_a_step_is_taken_as_perceived(fresh_daem
     world = fresh_daemon.commander.world()
     original = {o["id"]: o["position"] for o in frame["objects"]}
     assert _positions(world)["1"] == original["1"], world["objects"]
-    assert not world.get("held"), "taken as perceived: the bottle is on the table"
+    assert _positions(world)["2"] == _positions(done)["2"], "the second removal stays"
+    assert [(h["arm"], h["object"]["id"]) for h in world["held"]] == [("right", "T")], "the bottle stays in the hand"
     # The world stays one the planner takes.
-    again = fresh_daemon.commander.command("grasp the green bottle with the right hand", checks="heuristic")
-    assert again["status"] in ("ok", "infeasible"), again
+    again = fresh_daemon.commander.command("grasp the red jar with the left hand", checks="heuristic")
+    assert again["status"] in ("ok", "infeasible") and again["target"] == "1", again

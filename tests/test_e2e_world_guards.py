@@ -64,13 +64,19 @@ def test_a_placement_off_a_remeasured_table_leaves_the_object_where_perception_s
     moved, place = first["object"], first["place"]
     ys = [o["position"][1] for o in fixture["scene"]["objects"]]
     assert place[1] < min(ys) - 0.05, "the test needs a placement in front of every object"
+    rejections = Rejections(session, "justin")
     session.put(KEYS.feedback, json.dumps({"plan_id": plan["plan_id"], "step": 0, "event": "started"}))
     # Perception measures the table again while the step runs: the placement is now off it.
     narrower = _scene([0.3, 1.1], [(place[1] + min(ys)) / 2, 0.8], [])
     world = publish_and_wait(perception, commander, narrower)
     session.put(KEYS.feedback, json.dumps({"plan_id": plan["plan_id"], "step": 0, "event": "succeeded"}))
     perceived = next(o["position"] for o in narrower["objects"] if o["id"] == moved)
-    # The feedback is taken (the plan goes on) but the move is not applied.
+    # The feedback is taken (the plan goes on) but the move is not applied, and the executor
+    # is told so.
+    told = rejections.wait_new(0)
+    rejections.close()
+    assert told["key"] == KEYS.feedback and "the step counts, but its effect is not applied" in told["error"]["message"], told
+    assert "off the table" in told["error"]["message"], told
     wait_until(lambda: commander.world()["revision"] == world["revision"], 5, "the world unchanged")
     after = commander.world()
     assert next(o["position"] for o in after["objects"] if o["id"] == moved) == perceived

@@ -162,12 +162,17 @@ pub struct ParsedCommand {
     pub several: Option<ParseError>,
 }
 
+/// Words that go with a conjunction and name nothing ("either the jar or ...", "and then").
+const CONJUNCTION_FILLERS: &[&str] = &["either", "then", "also"];
+
 /// The soft hyphen only marks where a word may break, so it is dropped: "bot\u{ad}tle" is "bottle".
 const SOFT_HYPHEN: char = '\u{AD}';
 
 fn tokenize(text: &str) -> Vec<String> {
     let text: String = text.chars().filter(|&c| c != SOFT_HYPHEN).collect();
     text.split(|c: char| c.is_whitespace() || is_invisible(c) || c == ',' || c == ';')
+        // A lone "&" or "+" joins objects as "and" does ("the cup & the can").
+        .map(|t| if t == "&" || t == "+" { "and" } else { t })
         .map(|t| t.trim_matches(|c: char| !(c.is_alphanumeric() || c == '_' || c == '-')))
         .filter(|t| !t.is_empty())
         .map(str::to_owned)
@@ -384,7 +389,8 @@ pub fn parse_command(text: &str) -> Result<ParsedCommand, ParseError> {
             phrase.pop();
         }
     }
-    let empty = |phrase: &[String]| phrase.iter().all(|t| is(t, ARTICLES));
+    // "and then" at the end is cut off too: fillers name no object.
+    let empty = |phrase: &[String]| phrase.iter().all(|t| is(t, ARTICLES) || is(t, CONJUNCTION_FILLERS));
     if let (Some(first), Some(last)) = (joiners.first(), joiners.last()) {
         if empty(&phrases[0]) {
             return Err(ParseError::DanglingConjunction { conjunction: first.clone(), side: "before" });
@@ -405,7 +411,7 @@ pub fn parse_command(text: &str) -> Result<ParsedCommand, ParseError> {
     let written: Vec<String> = kept
         .iter()
         .map(|(p, _)| {
-            let skip = p.iter().take_while(|t| is(t, &["either", "then", "also"])).count();
+            let skip = p.iter().take_while(|t| is(t, CONJUNCTION_FILLERS)).count();
             p[skip..].join(" ")
         })
         .collect();
@@ -681,6 +687,10 @@ mod tests {
             assert!(err.to_string().contains("it looks cut off"), "{err}");
         }
         assert_eq!(target("grasp the cup and and the can"), phrase("can", &[], &["cup", "and"]));
+        assert!(matches!(parse_command("grasp the cup and then"), Err(ParseError::DanglingConjunction { .. })));
+        assert!(matches!(parse_command("grasp the cup &"), Err(ParseError::DanglingConjunction { .. })));
+        assert!(matches!(several("grasp the cup & the can"), Some(ParseError::SeveralTargets { .. })));
+        assert_eq!(target("grasp box&co"), phrase("box&co", &[], &[]), "an id with & in it stays one word");
         assert_eq!(several("grasp the green bottle"), None);
         // A label with "and" in it keeps its words.
         assert_eq!(target("grasp the salt and pepper shaker"), phrase("shaker", &[], &["salt", "and", "pepper"]));

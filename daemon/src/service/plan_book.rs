@@ -92,7 +92,8 @@ pub struct FeedbackOutcome {
     pub world_changed: bool,
     /// A failed step: replan this request and supersede this plan id.
     pub replan: Option<(String, PlanRequest)>,
-    /// An effect that could not be applied (the object had left the world), for the log.
+    /// An effect that could not be applied (the object had left the world), for the log and
+    /// the executor.
     pub warning: Option<String>,
 }
 
@@ -291,8 +292,12 @@ impl PlanBook {
             None => "cancelled on request".to_owned(),
         };
         if let Some(cancel) = self.being_made.get_mut(plan_id) {
-            let status = cancel.get_or_insert_with(|| failed(plan_id, world_revision, format!("{why}, while it was being made: it will not be published")));
-            return Ok(status.clone());
+            if cancel.is_some() {
+                return Err(invalid(format!("plan {plan_id:?} is cancelled already, while it is being made; there is nothing to cancel")));
+            }
+            let status = failed(plan_id, world_revision, format!("{why}, while it was being made: it will not be published"));
+            *cancel = Some(status.clone());
+            return Ok(status);
         }
         let record = self.plans.get_mut(plan_id).ok_or_else(|| {
             invalid(format!("there is no plan {plan_id:?} to cancel: this daemon did not make it or no longer keeps it (it keeps the newest {MAX_KEPT_PLANS})"))
@@ -803,7 +808,8 @@ mod tests {
         let coming = book.next_id();
         let status = book.cancel(&coming, Some("wrong bottle"), 5).unwrap();
         assert_eq!(status.message.as_deref(), Some("cancelled: wrong bottle, while it was being made: it will not be published"));
-        assert_eq!(book.cancel(&coming, None, 5).unwrap(), status, "a second cancel while it is made changes nothing");
+        let again = book.cancel(&coming, None, 5).unwrap_err();
+        assert!(again.message.contains("is cancelled already, while it is being made"), "{}", again.message);
         assert_eq!(book.made(&coming), Some(status));
         assert!(book.cancel(&coming, None, 5).is_err());
         let plain = book.next_id();

@@ -481,12 +481,25 @@ impl Shared {
         match (parsed, sample.kind()) {
             (ParsedKey::Scene, SampleKind::Put) => {
                 let scene = self.valid_scene(sample)?;
-                // A late frame keeps what executed steps did since it was captured, unless the
-                // kept objects then collide with what the frame shows (perception saw an
-                // object where a step put one): the frame is then taken as it is.
+                // A late frame keeps what executed steps did since it was captured. A placed
+                // object that would then collide with what the frame shows (perception saw an
+                // object where a step put one), or stand off the frame's table, takes the
+                // frame's word instead; the others, and what the hands hold, keep theirs.
                 let replace = |w: &mut WorldModel| {
-                    if w.kept_by_effects(&scene).is_empty() {
+                    let kept = w.kept_by_effects(&scene);
+                    if kept.is_empty() {
                         return w.replace(scene.clone());
+                    }
+                    let table = scene.table.clone().unwrap_or_else(super::world_model::default_table);
+                    for id in kept.keys() {
+                        let clashes = w.object(id).is_some_and(|placed| {
+                            let mut others = scene.objects.iter().filter(|o| !kept.contains_key(&o.id));
+                            self.backend.validate_object(placed, &table, &mut others).is_err()
+                        });
+                        if clashes {
+                            warn!(object = %id, "the late scene shows something where a step put this object: the scene's word is taken for it");
+                            w.forget_effect(id);
+                        }
                     }
                     let before = w.clone();
                     let revision = w.replace(scene.clone())?;
@@ -562,8 +575,10 @@ impl Shared {
             Err(e) => return self.reject(&key, e).await,
         };
         info!(plan = %feedback.plan_id, step = feedback.step, event = ?feedback.event, "executor feedback");
-        if let Some(w) = &outcome.warning {
-            warn!("{w}");
+        // The step counts, but its effect was refused: the executor is told on `rejected`,
+        // as for feedback refused as a whole.
+        if let Some(w) = outcome.warning.clone() {
+            self.reject(&key, ErrorMsg { code: ErrorCode::InvalidValue, message: format!("the step counts, but its effect is not applied: {w}") }).await;
         }
         for message in &outcome.statuses {
             self.publish_status(message).await;

@@ -174,6 +174,12 @@ impl WorldModel {
         }
     }
 
+    /// Drops the stamp of the step that last changed object `id`: the next scene's word on
+    /// it is taken, however late.
+    pub fn forget_effect(&mut self, id: &str) {
+        self.effects.remove(id);
+    }
+
     /// Notes that an executed step changed object `id` at `stamp` (seconds, the clock of the
     /// scenes' stamps): a stamped scene captured earlier (by at most [`MAX_FRAME_DELAY_S`])
     /// keeps the step's effect on it.
