@@ -490,6 +490,8 @@ impl Shared {
                     if kept.is_empty() {
                         return w.replace(scene.clone());
                     }
+                    // Refused (out of order), or taken as perceived: from the world as it was.
+                    let before = w.clone();
                     let table = scene.table.clone().unwrap_or_else(super::world_model::default_table);
                     for id in kept.keys() {
                         let clashes = w.object(id).is_some_and(|placed| {
@@ -501,8 +503,13 @@ impl Shared {
                             w.forget_effect(id);
                         }
                     }
-                    let before = w.clone();
-                    let revision = w.replace(scene.clone())?;
+                    let revision = match w.replace(scene.clone()) {
+                        Ok(revision) => revision,
+                        Err(e) => {
+                            w.roll_back_to(before);
+                            return Err(e);
+                        }
+                    };
                     match self.backend.validate_world(&w.snapshot()) {
                         Ok(()) => Ok(revision),
                         Err(e) => {
