@@ -662,12 +662,22 @@ impl<'a> Evaluator<'a> {
     /// stay none). An object too flat for a side grasp ([`Evaluator::stands_tall_enough`]) has
     /// no feasible sector in either mode: its grasp pose would be in the table.
     fn feasible(&mut self, state: &State, k: usize, arm: Arm, i: usize) -> (bool, Option<bool>, Option<bool>) {
-        if !self.stands_tall_enough(k) {
+        if !self.hand_can_take(k, arm, i) {
             return (false, None, None);
         }
+        self.checked(state, k, arm, i)
+    }
+
+    /// Whether the hand can take object `k` from sector `i` at all, whatever the scene: the
+    /// object stands tall enough, and (full checks) the hand spans it there.
+    fn hand_can_take(&self, k: usize, arm: Arm, i: usize) -> bool {
+        self.stands_tall_enough(k) && (self.checks == Checks::Heuristic || self.hand_spans(k, arm, i))
+    }
+
+    /// [`Evaluator::feasible`] for a sector the hand can take.
+    fn checked(&mut self, state: &State, k: usize, arm: Arm, i: usize) -> (bool, Option<bool>, Option<bool>) {
         match self.checks {
             Checks::Heuristic => (true, None, None),
-            Checks::Full if !self.hand_spans(k, arm, i) => (false, None, None),
             Checks::Full => {
                 let (found, free) = self.sector_verdict(state, k, arm, i);
                 (found && free == Some(true), Some(found), free)
@@ -678,13 +688,13 @@ impl<'a> Evaluator<'a> {
     /// [`Evaluator::feasible`]'s answer, without IK for a sector not checked yet whose hand
     /// alone proves it blocked in `state` (see [`Evaluator::hand_blocks`]).
     fn feasible_in(&mut self, state: &State, k: usize, arm: Arm, i: usize) -> bool {
-        if !self.stands_tall_enough(k) || (self.checks == Checks::Full && !self.hand_spans(k, arm, i)) {
+        if !self.hand_can_take(k, arm, i) {
             return false;
         }
         if self.checks == Checks::Full && !self.sector_known(k, arm, i) && self.hand_blocks(state, k, arm, i) {
             return false;
         }
-        self.feasible(state, k, arm, i).0
+        self.checked(state, k, arm, i).0
     }
 
     /// Object `k`'s histogram and chosen sector for `arm` in `state`. Open sectors are tried

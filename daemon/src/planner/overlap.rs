@@ -14,21 +14,11 @@
 
 use nalgebra::{Rotation2, Vector2};
 
-use super::collision::{EnvObject, ObjectShape};
 use super::world::{Object, Shape};
 
 /// The deepest interpenetration of two objects' solids accepted, metres: the noise of two
 /// bounding shapes that touch.
 pub const MAX_OVERLAP: f64 = 0.01;
-
-/// An object as the collision checker sees it.
-pub fn env_object(o: &Object) -> EnvObject {
-    let shape = match o.shape {
-        Shape::Cylinder { radius, height } => ObjectShape::Cylinder { radius, height },
-        Shape::Box { size, yaw } => ObjectShape::Box { size, yaw },
-    };
-    EnvObject { id: o.id.clone(), shape, position: o.position }
-}
 
 /// An object's footprint on the table.
 #[derive(Debug, Clone, Copy)]
