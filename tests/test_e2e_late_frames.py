@@ -2,7 +2,8 @@
 executed step but delivered after it (stamps on one clock: the ExecutorSim stamps its feedback
 with the wall clock) does not undo the step; where a late frame shows an object at a step's
 placement, the frame's word is taken for the placed object (the world never holds two objects
-in one place), while the other steps' effects stay."""
+in one place), while the other steps' effects stay. Per-object updates keep the same order by
+their own stamps."""
 
 from __future__ import annotations
 
@@ -10,7 +11,7 @@ import copy
 import time
 from typing import Any
 
-from conftest import DaemonClients, load_fixture, publish_and_wait, wait_until
+from conftest import DaemonClients, Rejections, load_fixture, publish_and_wait, wait_until
 
 from clearway import ExecutorSim
 
@@ -77,3 +78,30 @@ def test_a_late_frame_that_collides_with_a_step_is_believed_for_that_object(fres
     # The world stays one the planner takes.
     again = fresh_daemon.commander.command("grasp the red jar with the left hand", checks="heuristic")
     assert again["status"] in ("ok", "infeasible") and again["target"] == "1", again
+
+
+def test_a_late_object_update_does_not_undo_executed_steps(fresh_daemon: DaemonClients) -> None:
+    frame, plan, done = _executed_paper_exp1(fresh_daemon)
+    seen_before = {o["id"]: o for o in frame["objects"]}
+    rejections = Rejections(fresh_daemon.session, "justin")
+    try:
+        # The tracker's updates of "1" (removed) and of "T" (grasped), captured before the
+        # steps, arrive after them: both are refused, and the world keeps the steps.
+        for object_id, change in (("1", "moved it"), ("T", "put it in the right hand")):
+            seen = rejections.count()
+            fresh_daemon.perception.upsert({**seen_before[object_id], "stamp": frame["stamp"] + 0.5})
+            rejection = rejections.wait_new(seen)
+            assert rejection["key"].endswith(f"perception/objects/{object_id}"), rejection
+            assert f"that {change}: the step's effect stands" in rejection["error"]["message"], rejection
+        world = fresh_daemon.commander.world()
+        assert _positions(world)["1"] == _positions(done)["1"], world["objects"]
+        assert [(h["arm"], h["object"]["id"]) for h in world["held"]] == [("right", "T")], world["held"]
+        assert world["revision"] == done["revision"], "nothing changed"
+        # Seen after the steps, the object is perception's again: "1" stands where the
+        # tracker saw it now, and the world answers it without the stamp.
+        moved = {**seen_before["1"], "position": [0.95, -0.55, 0.0], "stamp": time.time()}
+        fresh_daemon.perception.upsert(moved)
+        wait_until(lambda: _positions(fresh_daemon.commander.world())["1"] == [0.95, -0.55, 0.0], 10, "the fresh update taken")
+        assert all("stamp" not in o for o in fresh_daemon.commander.world()["objects"])
+    finally:
+        rejections.close()

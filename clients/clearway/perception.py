@@ -53,7 +53,11 @@ class PerceptionPublisher:
         self.session.put(self.keys.scene, payload, encoding=JSON)
 
     def upsert(self, obj: Mapping[str, Any]) -> None:
-        """Puts one object on `perception/objects/{id}` (added, or replacing the one with its id)."""
+        """Puts one object on `perception/objects/{id}` (added, or replacing the one with its id).
+
+        A `stamp` in `obj` (when it was seen, seconds, the scenes' clock) lets the daemon refuse
+        an update that arrives out of order or was captured before an executed step moved the
+        object."""
         doc = copy.deepcopy(dict(obj))
         object_id = str(doc["id"])
         with self._lock:

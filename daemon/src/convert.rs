@@ -90,6 +90,7 @@ pub fn object_to_msg(object: &Object) -> ObjectMsg {
         movable: object.movable,
         position: object.position,
         shape,
+        stamp: None,
     }
 }
 

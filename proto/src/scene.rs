@@ -42,6 +42,14 @@ pub struct ObjectMsg {
     pub position: [f64; 3],
     /// The upright bounding shape.
     pub shape: ShapeMsg,
+    /// When perception saw the object (the capture time), seconds, on the clock of the scenes'
+    /// `stamp`. It orders the updates of one object: an update on `perception/objects/{id}`
+    /// stamped earlier than the last report of that object taken, or captured before an
+    /// executed step changed the object, is refused, so that a late message cannot undo a
+    /// newer one. In a scene it stands for the object in place of the scene's `stamp`.
+    /// Unstamped reports count as now. The world answers objects without it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub stamp: Option<f64>,
 }
 
 fn default_true() -> bool {

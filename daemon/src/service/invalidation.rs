@@ -129,6 +129,7 @@ mod tests {
             movable: true,
             position: [x, y, 0.0],
             shape: ShapeMsg::Cylinder { radius: 0.03, height: 0.1 },
+            stamp: None,
         }
     }
 

@@ -250,6 +250,7 @@ mod tests {
             movable: true,
             position: [0.6, 0.0, 0.0],
             shape: ShapeMsg::Cylinder { radius: 0.03, height: 0.1 },
+            stamp: None,
         }
     }
 

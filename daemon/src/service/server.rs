@@ -533,8 +533,10 @@ impl Shared {
                         message: format!("the object's id {:?} differs from the key's {id:?}", object.id),
                     });
                 }
-                // Checked against the world's table, under the lock that the upsert takes.
+                // Checked for its order and against the world's table, under the lock that the
+                // upsert takes.
                 let upsert = |w: &mut WorldModel| {
+                    w.check_update_order(&object)?;
                     self.backend.validate_object(&object, w.table(), &mut w.objects())?;
                     w.upsert(object.clone())
                 };

@@ -85,6 +85,9 @@ pub fn validate_object(object: &ObjectMsg) -> Result<(), ErrorMsg> {
     }
     let what = format!("object {:?}", object.id);
     finite(&format!("{what} position"), &object.position)?;
+    if let Some(stamp) = object.stamp {
+        finite(&format!("{what} stamp"), &[stamp])?;
+    }
     match &object.shape {
         ShapeMsg::Cylinder { radius, height } => {
             finite(&format!("{what} shape"), &[*radius, *height])?;
@@ -150,6 +153,7 @@ mod tests {
             movable: true,
             position: [0.6, 0.0, 0.0],
             shape: ShapeMsg::Cylinder { radius: 0.03, height: 0.1 },
+            stamp: None,
         }
     }
 
@@ -172,6 +176,8 @@ mod tests {
         let mut o = cyl("a");
         o.label = " ".into();
         assert!(validate_object(&o).is_err());
+        let o = ObjectMsg { stamp: Some(f64::NAN), ..cyl("a") };
+        assert!(validate_object(&o).unwrap_err().message.contains("object \"a\" stamp has a non-finite number"));
     }
 
     #[test]

@@ -21,6 +21,12 @@ pub fn default_table() -> TableMsg {
 /// scene, means the two clocks disagree rather than a slow frame.
 pub const MAX_FRAME_DELAY_S: f64 = 10.0;
 
+/// Whether a report stamped `stamp` was captured before something that happened at `at`,
+/// by at most [`MAX_FRAME_DELAY_S`]: farther back, the two clocks disagree.
+fn captured_before(stamp: f64, at: f64) -> bool {
+    stamp < at && at - stamp <= MAX_FRAME_DELAY_S
+}
+
 /// Objects on the table and in the hands, with a revision.
 #[derive(Debug, Clone)]
 pub struct WorldModel {
@@ -36,6 +42,9 @@ pub struct WorldModel {
     /// while no stamped scene as new has come: a scene captured before the step, delivered
     /// after it, must not undo it.
     effects: BTreeMap<String, f64>,
+    /// Per object on the table, the stamp of the last stamped report of it taken (its own
+    /// stamp, or its scene's): a per-object update stamped earlier is out of order.
+    seen: BTreeMap<String, f64>,
 }
 
 impl WorldModel {
@@ -50,6 +59,7 @@ impl WorldModel {
             max_objects,
             last_stamp: None,
             effects: BTreeMap::new(),
+            seen: BTreeMap::new(),
         }
     }
 
@@ -119,6 +129,7 @@ impl WorldModel {
                 warn!(stamp, last, "a scene stamped far earlier than the last one: perception's clock was reset; its stamps start again");
                 self.last_stamp = None;
                 self.effects.clear();
+                self.seen.clear();
             } else if stamp < last {
                 return Err(ErrorMsg {
                     code: ErrorCode::InvalidValue,
@@ -131,13 +142,22 @@ impl WorldModel {
         self.last_stamp = scene.stamp.or(self.last_stamp);
         let newer = if keep_effects { self.kept_by_effects(&scene) } else { BTreeMap::new() };
         self.table = scene.table.unwrap_or_else(default_table);
-        let mut objects: BTreeMap<String, ObjectMsg> =
-            scene.objects.into_iter().filter(|o| !newer.contains_key(&o.id)).map(|o| (o.id.clone(), o)).collect();
+        // What perception reported of each object, and when; the kept objects keep theirs.
+        let mut seen: BTreeMap<String, f64> = self.seen.iter().filter(|(id, _)| newer.contains_key(*id)).map(|(id, &at)| (id.clone(), at)).collect();
+        let mut objects = BTreeMap::new();
+        for object in scene.objects.into_iter().filter(|o| !newer.contains_key(&o.id)) {
+            if let Some(stamp) = object.stamp.or(scene.stamp) {
+                seen.insert(object.id.clone(), stamp);
+            }
+            objects.insert(object.id.clone(), ObjectMsg { stamp: None, ..object });
+        }
         for id in newer.keys() {
             if let Some(placed) = self.objects.get(id) {
                 objects.insert(id.clone(), placed.clone());
             }
         }
+        seen.retain(|id, _| objects.contains_key(id));
+        self.seen = seen;
         if !newer.is_empty() {
             info!(
                 objects = ?newer.keys().collect::<Vec<_>>(),
@@ -150,28 +170,61 @@ impl WorldModel {
         self.held.retain(|h| !objects.contains_key(&h.object.id));
         // A step's stamp is kept until a stamped scene captured after it (or one whose clock
         // disagrees with the executor's) takes the word on its object, and only while the
-        // object is in the world. An unstamped scene (an executor's republish) leaves them:
-        // a camera's late frame may still come.
+        // object is in the world. An unstamped scene (an executor's republish) leaves them,
+        // but for objects it reports with their own stamp: a camera's late frame may still
+        // come.
         let held = &self.held;
         let present = |id: &String| objects.contains_key(id) || held.iter().any(|h| &h.object.id == id);
+        let seen = &self.seen;
         match scene.stamp {
             Some(_) if keep_effects => self.effects = newer.into_iter().filter(|(id, _)| present(id)).collect(),
             Some(_) => self.effects.clear(),
-            None => self.effects.retain(|id, _| present(id)),
+            None if keep_effects => self.effects.retain(|id, _| present(id) && (newer.contains_key(id) || !seen.contains_key(id))),
+            None => self.effects.retain(|id, _| present(id) && !seen.contains_key(id)),
         }
         Ok(self.bump())
     }
 
     /// The objects (with their steps' stamps) that keep the world's version against `scene`:
-    /// those an executed step changed after the scene was captured, by at most
-    /// [`MAX_FRAME_DELAY_S`] (a later step means the clocks of perception and executor
-    /// disagree, and perception's word wins). None for an unstamped scene, which counts as
-    /// now.
+    /// those an executed step changed after the scene saw them (an object's own stamp, else
+    /// the scene's), by at most [`MAX_FRAME_DELAY_S`] (a later step means the clocks of
+    /// perception and executor disagree, and perception's word wins). Unstamped reports count
+    /// as now and keep nothing.
     pub fn kept_by_effects(&self, scene: &SceneMsg) -> BTreeMap<String, f64> {
-        match scene.stamp {
-            Some(stamp) => self.effects.iter().filter(|(_, &at)| at > stamp && at - stamp <= MAX_FRAME_DELAY_S).map(|(id, &at)| (id.clone(), at)).collect(),
-            None => BTreeMap::new(),
+        let seen_at = |id: &str| scene.objects.iter().find(|o| o.id == id).and_then(|o| o.stamp).or(scene.stamp);
+        self.effects
+            .iter()
+            .filter(|(id, &at)| seen_at(id).is_some_and(|stamp| captured_before(stamp, at)))
+            .map(|(id, &at)| (id.clone(), at))
+            .collect()
+    }
+
+    /// Refuses an update of one object that comes out of order: stamped earlier than the last
+    /// stamped report of the object taken, or captured before an executed step changed the
+    /// object (the step's effect stands), each by at most [`MAX_FRAME_DELAY_S`]. Farther back
+    /// is a reset of perception's clock, and the update is taken. Unstamped updates count as
+    /// now.
+    pub fn check_update_order(&self, object: &ObjectMsg) -> Result<(), ErrorMsg> {
+        let (Some(stamp), id) = (object.stamp, &object.id) else { return Ok(()) };
+        if let Some(&last) = self.seen.get(id).filter(|&&last| captured_before(stamp, last)) {
+            return Err(ErrorMsg {
+                code: ErrorCode::InvalidValue,
+                message: format!("the update of {id:?} is stamped {stamp} s, earlier than the last report of it taken ({last} s): an out-of-order update is dropped"),
+            });
         }
+        if let Some(&at) = self.effects.get(id).filter(|&&at| captured_before(stamp, at)) {
+            let change = match self.hand_holding(id) {
+                Some(arm) => format!("put it in the {} hand", arm.as_str()),
+                None => "moved it".to_owned(),
+            };
+            return Err(ErrorMsg {
+                code: ErrorCode::InvalidValue,
+                message: format!(
+                    "the update of {id:?} was captured at {stamp} s, before the executed step at {at} s that {change}: the step's effect stands, and a report captured after the step is taken"
+                ),
+            });
+        }
+        Ok(())
     }
 
     /// Drops the stamp of the step that last changed object `id`: the next scene's word on
@@ -190,6 +243,7 @@ impl WorldModel {
     /// Adds or replaces one object; returns the new revision.
     pub fn upsert(&mut self, object: ObjectMsg) -> Result<u64, ErrorMsg> {
         validate_object(&object)?;
+        self.check_update_order(&object)?;
         if !self.objects.contains_key(&object.id) && self.objects.len() >= self.max_objects {
             return Err(ErrorMsg {
                 code: ErrorCode::PayloadTooLarge,
@@ -197,7 +251,19 @@ impl WorldModel {
             });
         }
         self.held.retain(|h| h.object.id != object.id);
-        self.objects.insert(object.id.clone(), object);
+        match object.stamp {
+            Some(stamp) => {
+                if self.seen.get(&object.id).is_some_and(|&last| stamp < last) {
+                    warn!(object = %object.id, stamp, "an update stamped far earlier than the last report of the object: perception's clock was reset");
+                }
+                self.seen.insert(object.id.clone(), stamp);
+                self.effects.remove(&object.id);
+            }
+            None => {
+                self.seen.remove(&object.id);
+            }
+        }
+        self.objects.insert(object.id.clone(), ObjectMsg { stamp: None, ..object });
         Ok(self.bump())
     }
 
@@ -207,6 +273,7 @@ impl WorldModel {
     /// over, after "bring me"), and perception is the one to tell. Without it the hand would
     /// stay full until the object was reported back on the table.
     pub fn delete(&mut self, id: &str) -> Result<u64, ErrorMsg> {
+        self.seen.remove(id);
         if self.objects.remove(id).is_none() {
             let held = self.held.len();
             self.held.retain(|h| h.object.id != id);
@@ -217,6 +284,7 @@ impl WorldModel {
                 });
             }
         }
+        self.effects.remove(id);
         Ok(self.bump())
     }
 
@@ -301,6 +369,7 @@ mod tests {
             movable: true,
             position: [x, 0.0, 0.0],
             shape: ShapeMsg::Cylinder { radius: 0.03, height: 0.1 },
+            stamp: None,
         }
     }
 
@@ -460,5 +529,79 @@ mod tests {
         assert_eq!(w.holding(ArmName::Left), Some("a"), "the late camera frame does not undo the grasp");
         w.replace(scene(vec![cyl("a", 0.5)])).unwrap();
         assert_eq!(w.holding(ArmName::Left), None);
+    }
+
+    fn seen_at(id: &str, x: f64, stamp: f64) -> ObjectMsg {
+        ObjectMsg { stamp: Some(stamp), ..cyl(id, x) }
+    }
+
+    #[test]
+    fn per_object_updates_are_taken_in_the_order_perception_saw_them() {
+        let mut w = WorldModel::new("justin", 10);
+        w.replace(SceneMsg { stamp: Some(100.0), ..scene(vec![cyl("a", 0.5), cyl("b", 0.7)]) }).unwrap();
+        let late = w.upsert(seen_at("a", 0.6, 99.5)).unwrap_err();
+        assert_eq!(late.code, ErrorCode::InvalidValue);
+        assert!(late.message.contains("earlier than the last report of it taken (100 s)"), "{}", late.message);
+        assert_eq!((w.object("a").unwrap().position[0], w.revision()), (0.5, 1));
+        w.upsert(seen_at("a", 0.61, 100.2)).unwrap();
+        assert!(w.upsert(seen_at("a", 0.62, 100.1)).is_err(), "earlier than the update taken");
+        // Each object has its own order: "b" was last seen in the scene, at 100 s.
+        w.upsert(seen_at("b", 0.72, 100.1)).unwrap();
+        // Far earlier is perception's clock reset, taken; unstamped updates count as now.
+        w.upsert(seen_at("a", 0.63, 50.0)).unwrap();
+        w.upsert(cyl("a", 0.64)).unwrap();
+        w.upsert(seen_at("a", 0.65, 10.0)).unwrap();
+        assert_eq!((w.object("a").unwrap().position[0], w.object("b").unwrap().position[0]), (0.65, 0.72));
+        // The world answers what it knows, not when perception saw it.
+        assert!(w.snapshot().objects.iter().all(|o| o.stamp.is_none()));
+        // An object's own stamp in a scene stands for it in place of the scene's.
+        w.replace(SceneMsg { stamp: Some(200.0), ..scene(vec![seen_at("a", 0.5, 198.0), cyl("b", 0.7)]) }).unwrap();
+        w.upsert(seen_at("a", 0.51, 199.0)).unwrap();
+        assert!(w.upsert(seen_at("b", 0.71, 199.0)).is_err());
+        // A delete forgets the object's reports: one put back later starts afresh.
+        w.delete("a").unwrap();
+        w.upsert(seen_at("a", 0.52, 190.0)).unwrap();
+    }
+
+    #[test]
+    fn an_update_captured_before_an_executed_step_does_not_undo_it() {
+        let mut w = WorldModel::new("justin", 10);
+        w.replace(SceneMsg { stamp: Some(100.0), ..scene(vec![cyl("a", 0.5), cyl("b", 0.7)]) }).unwrap();
+        // At 101 s the executor moved "b" and grasped "a".
+        w.move_object("b", [0.75, -0.4]).unwrap();
+        w.record_effect("b", 101.0);
+        w.attach("a", ArmName::Right).unwrap();
+        w.record_effect("a", 101.0);
+        let moved = w.upsert(seen_at("b", 0.7, 100.5)).unwrap_err();
+        assert!(moved.message.contains("before the executed step at 101 s that moved it: the step's effect stands"), "{}", moved.message);
+        let grasped = w.upsert(seen_at("a", 0.5, 100.5)).unwrap_err();
+        assert!(grasped.message.contains("that put it in the right hand"), "{}", grasped.message);
+        assert_eq!((w.holding(ArmName::Right), w.object("b").unwrap().position[1]), (Some("a"), -0.4));
+        // Seen after the step, the object is perception's again: "a" was put back, and a late
+        // frame no longer keeps it in the hand.
+        w.upsert(seen_at("a", 0.55, 101.5)).unwrap();
+        assert_eq!(w.holding(ArmName::Right), None);
+        assert!(w.kept_by_effects(&SceneMsg { stamp: Some(100.8), ..scene(vec![]) }).keys().eq(["b"]));
+        // A step stamped far after the update means clocks that disagree: the update is taken.
+        w.record_effect("b", 200.0);
+        w.upsert(seen_at("b", 0.7, 101.6)).unwrap();
+        assert_eq!(w.object("b").unwrap().position[..2], [0.7, 0.0]);
+    }
+
+    #[test]
+    fn a_scene_object_seen_before_a_step_keeps_the_step_even_in_a_later_scene() {
+        let mut w = WorldModel::new("justin", 10);
+        w.replace(SceneMsg { stamp: Some(100.0), ..scene(vec![cyl("b", 0.7)]) }).unwrap();
+        w.move_object("b", [0.75, -0.4]).unwrap();
+        w.record_effect("b", 101.0);
+        // The scene is stamped after the step, but its camera saw "b" before it.
+        w.replace(SceneMsg { stamp: Some(102.0), ..scene(vec![seen_at("b", 0.7, 100.5), cyl("c", 0.9)]) }).unwrap();
+        assert_eq!(w.object("b").unwrap().position[..2], [0.75, -0.4]);
+        assert!(w.object("c").is_some());
+        // An unstamped scene (an executor's republish) with an object seen after the step
+        // gives "b" back to perception: a later frame is no longer kept from it.
+        w.replace(scene(vec![seen_at("b", 0.71, 101.5)])).unwrap();
+        assert_eq!(w.object("b").unwrap().position[..2], [0.71, 0.0]);
+        assert!(w.kept_by_effects(&SceneMsg { stamp: Some(100.9), ..scene(vec![]) }).is_empty());
     }
 }
