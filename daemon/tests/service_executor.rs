@@ -510,6 +510,13 @@ async fn cancels_reach_plans_being_made_and_replans_of_failed_steps() {
     assert_eq!(published, reply);
     assert!(nothing_within(&plans, Duration::from_millis(300)).await, "a plan cancelled while made is never published");
     assert!(nothing_within(&statuses, Duration::from_millis(100)).await, "nor does it become ready");
+    // Asked again, the daemon tells what became of the plan.
+    let again = get::<PlanStatusMsg>(&session, &cancel, "").await.unwrap_err();
+    assert!(
+        again.message.contains(&format!("plan {:?} was never published: it is failed (cancelled: wrong bottle, while it was being made", planning.plan_id)),
+        "{}",
+        again.message
+    );
 
     // A failed step is replanned; cancelling the failed plan withdraws the replan.
     let first: PlanMsg = get(&session, &k.command(), command).await.unwrap();
@@ -529,5 +536,7 @@ async fn cancels_reach_plans_being_made_and_replans_of_failed_steps() {
     assert_eq!(withdrawn.superseded_by.as_deref(), Some(first.plan_id.as_str()));
     assert!(withdrawn.message.as_deref().unwrap().contains("was cancelled"), "{withdrawn:?}");
     assert!(nothing_within(&plans, Duration::from_millis(300)).await, "the withdrawn replan is never published");
+    let again = get::<PlanStatusMsg>(&session, &k.plan_cancel(&replanning.plan_id).unwrap(), "").await.unwrap_err();
+    assert!(again.message.contains("was never published: it is superseded (withdrawn: plan"), "{}", again.message);
     daemon.stop().await.unwrap();
 }

@@ -109,6 +109,11 @@ pub struct PlanBook {
     /// Ids given out for plans still being made, each with the status of its cancel when one
     /// came meanwhile.
     being_made: BTreeMap<String, Option<PlanStatusMsg>>,
+    /// Ids given out for plans that were never published (planning failed, the plan was
+    /// cancelled while made, or withdrawn), with their last status, the newest
+    /// [`MAX_KEPT_PLANS`] in the order they ended: a cancel or feedback naming one is told
+    /// what became of it, not that the daemon never made it.
+    unpublished: std::collections::VecDeque<PlanStatusMsg>,
 }
 
 fn invalid(message: String) -> ErrorMsg {
@@ -128,7 +133,7 @@ pub fn failed(plan_id: &str, world_revision: u64, why: String) -> PlanStatusMsg 
 impl PlanBook {
     /// An empty book whose ids are `{prefix}-{n}`; the prefix keeps ids unique across restarts.
     pub fn new(prefix: &str) -> Self {
-        Self { prefix: prefix.to_owned(), next_seq: 1, plans: BTreeMap::new(), inserted: 0, replanning: Default::default(), being_made: BTreeMap::new() }
+        Self { prefix: prefix.to_owned(), next_seq: 1, plans: BTreeMap::new(), inserted: 0, replanning: Default::default(), being_made: BTreeMap::new(), unpublished: Default::default() }
     }
 
     /// Notes that waiting plan `plan_id` is being replanned for a world change; false when it
@@ -159,6 +164,28 @@ impl PlanBook {
     /// it was made, if one did, in which case it must not be recorded or published.
     pub fn made(&mut self, plan_id: &str) -> Option<PlanStatusMsg> {
         self.being_made.remove(plan_id).flatten()
+    }
+
+    /// Notes that the plan of `last` (its final status, already published) ended without
+    /// being published.
+    pub fn never_published(&mut self, last: PlanStatusMsg) {
+        if self.unpublished.len() == MAX_KEPT_PLANS {
+            self.unpublished.pop_front();
+        }
+        self.unpublished.push_back(last);
+    }
+
+    /// What no plan book record stands for: why plan `plan_id` was never published, or that
+    /// this daemon did not make it or no longer keeps it.
+    fn unknown_plan(&self, plan_id: &str) -> String {
+        match self.unpublished.iter().rev().find(|s| s.plan_id == plan_id) {
+            Some(last) => format!(
+                "plan {plan_id:?} was never published: it is {} ({})",
+                last.state.as_str(),
+                last.message.as_deref().unwrap_or("no reason given")
+            ),
+            None => format!("this daemon did not make plan {plan_id:?} or no longer keeps it (it keeps the newest {MAX_KEPT_PLANS})"),
+        }
     }
 
     /// Whether plan `plan_id` (a failed one whose step is being replanned) was cancelled, so
@@ -299,9 +326,9 @@ impl PlanBook {
             *cancel = Some(status.clone());
             return Ok(status);
         }
-        let record = self.plans.get_mut(plan_id).ok_or_else(|| {
-            invalid(format!("there is no plan {plan_id:?} to cancel: this daemon did not make it or no longer keeps it (it keeps the newest {MAX_KEPT_PLANS})"))
-        })?;
+        let Some(record) = self.plans.get_mut(plan_id) else {
+            return Err(invalid(format!("there is no plan {plan_id:?} to cancel: {}", self.unknown_plan(plan_id))));
+        };
         let why = match record.state {
             PlanState::Ready => format!("{why}; it had not started"),
             PlanState::Executing => format!(
@@ -364,15 +391,9 @@ impl PlanBook {
     /// Applies one executor event to the plan and its effect to the world. Refused feedback
     /// (unknown plan, wrong step, finished plan) changes nothing.
     pub fn apply_feedback(&mut self, world: &mut WorldModel, feedback: &FeedbackMsg) -> Result<FeedbackOutcome, ErrorMsg> {
-        let record = self
-            .plans
-            .get(&feedback.plan_id)
-            .ok_or_else(|| {
-                invalid(format!(
-                    "feedback names plan {:?}, which this daemon did not make or no longer keeps (it keeps the newest {MAX_KEPT_PLANS})",
-                    feedback.plan_id
-                ))
-            })?;
+        let Some(record) = self.plans.get(&feedback.plan_id) else {
+            return Err(invalid(format!("feedback names no plan to follow: {}", self.unknown_plan(&feedback.plan_id))));
+        };
         if !matches!(record.state, PlanState::Ready | PlanState::Executing) {
             return Err(invalid(format!(
                 "plan {:?} is {}, not ready or executing; its feedback is refused",
@@ -878,5 +899,31 @@ mod tests {
         let outcome = book.apply_feedback(&mut w, &fb("left", 0, StepEvent::Succeeded)).unwrap();
         assert!(outcome.warning.as_deref().unwrap().contains("is in the right hand already"), "{:?}", outcome.warning);
         assert_eq!((w.hand_holding("T"), w.holding(ArmName::Left)), (Some(ArmName::Right), None));
+    }
+
+    #[test]
+    fn plans_never_published_are_told_as_such() {
+        let mut book = PlanBook::new("w");
+        let id = book.next_id();
+        let cancel = book.cancel(&id, Some("wrong cup"), 3).unwrap();
+        let last = book.made(&id).unwrap();
+        book.never_published(last);
+        assert_eq!(cancel.state, PlanState::Failed);
+        let again = book.cancel(&id, None, 3).unwrap_err();
+        assert_eq!(
+            again.message,
+            "there is no plan \"w-1\" to cancel: plan \"w-1\" was never published: it is failed (cancelled: wrong cup, while it was being made: it will not be published)"
+        );
+        let mut w = WorldModel::new("justin", 10);
+        let refused = book.apply_feedback(&mut w, &fb("w-1", 0, StepEvent::Started)).unwrap_err();
+        assert!(refused.message.starts_with("feedback names no plan to follow: plan \"w-1\" was never published"), "{}", refused.message);
+        let unknown = book.cancel("w-9", None, 3).unwrap_err();
+        assert!(unknown.message.ends_with("this daemon did not make plan \"w-9\" or no longer keeps it (it keeps the newest 256)"), "{}", unknown.message);
+        // The book remembers the newest ones only.
+        for n in 0..MAX_KEPT_PLANS {
+            book.never_published(failed(&format!("x-{n}"), 3, "no plan".into()));
+        }
+        assert!(book.cancel("w-1", None, 3).unwrap_err().message.contains("did not make plan"));
+        assert!(book.cancel("x-0", None, 3).unwrap_err().message.contains("was never published"));
     }
 }

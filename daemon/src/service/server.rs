@@ -236,8 +236,15 @@ impl Shared {
         let (mut plan, request) = match result {
             Ok(planned) => planned,
             Err(e) => {
-                if self.lock().plans.made(&plan_id).is_none() {
-                    self.publish_status(&failed(&plan_id, world.revision, e.message.clone())).await;
+                let fails = {
+                    let mut st = self.lock();
+                    let cancel = st.plans.made(&plan_id);
+                    let last = cancel.clone().unwrap_or_else(|| failed(&plan_id, world.revision, e.message.clone()));
+                    st.plans.never_published(last.clone());
+                    cancel.is_none().then_some(last)
+                };
+                if let Some(fails) = fails {
+                    self.publish_status(&fails).await;
                 }
                 return Err(e);
             }
@@ -250,6 +257,7 @@ impl Shared {
         let recorded = {
             let mut st = self.lock();
             if let Some(cancel) = st.plans.made(&plan_id) {
+                st.plans.never_published(cancel.clone());
                 drop(st);
                 info!(plan = %plan_id, "cancelled while it was made: not published");
                 return Err(ErrorMsg { code: ErrorCode::Cancelled, message: format!("plan {plan_id}: {}", cancel.message.unwrap_or_default()) });
@@ -267,6 +275,15 @@ impl Shared {
                 Replacing::FailedStep(old) if st.plans.is_cancelled(old) => Err((old.to_owned(), withdrawal_for_cancel(old), revision)),
                 Replacing::FailedStep(_) => Ok(std::time::Instant::now()),
             };
+            // A withdrawn plan's status says superseded by the plan it was to replace.
+            let waiting_since = waiting_since.map_err(|(old_id, why, revision)| {
+                warn!(plan = %old_id, replacement = %plan_id, "{why}");
+                let mut message = status(&plan_id, PlanState::Superseded, revision);
+                message.superseded_by = Some(old_id);
+                message.message = Some(why);
+                st.plans.never_published(message.clone());
+                message
+            });
             waiting_since.map(|since| {
                 let recorded = st.plans.insert_waiting_since(plan.clone(), request, Arc::clone(&world), since);
                 let current = st.world.snapshot();
@@ -277,12 +294,8 @@ impl Shared {
         };
         let (recorded, stale, revision) = match recorded {
             Ok(recorded) => recorded,
-            Err((old_id, why, revision)) => {
-                warn!(plan = %old_id, replacement = %plan_id, "{why}");
-                let mut message = status(&plan_id, PlanState::Superseded, revision);
-                message.superseded_by = Some(old_id.clone());
-                message.message = Some(why);
-                self.publish_status(&message).await;
+            Err(withdrawn) => {
+                self.publish_status(&withdrawn).await;
                 return Ok(None);
             }
         };
