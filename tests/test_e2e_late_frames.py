@@ -105,3 +105,25 @@ def test_a_late_object_update_does_not_undo_executed_steps(fresh_daemon: DaemonC
         assert all("stamp" not in o for o in fresh_daemon.commander.world()["objects"])
     finally:
         rejections.close()
+
+
+def test_a_late_frame_whose_clashes_chain_keeps_the_grasp(fresh_daemon: DaemonClients) -> None:
+    frame, plan, done = _executed_paper_exp1(fresh_daemon)
+    first, second = (s["place"] for s in plan["steps"][:2])
+    # The late frame shows "0" where the first removal put "1", and "1" where the second put
+    # "2": "1" takes the frame's word, which lands it on "2", so "2" takes the frame's word
+    # too. The grasp stays, and the world changes once.
+    late = copy.deepcopy(frame)
+    late["stamp"] = frame["stamp"] + 1.0
+    for o in late["objects"]:
+        if o["id"] == "0":
+            o["position"] = [first[0], first[1], 0.0]
+        if o["id"] == "1":
+            o["position"] = [second[0], second[1], 0.0]
+    fresh_daemon.perception.publish_scene(late)
+    wait_until(lambda: _positions(fresh_daemon.commander.world())["0"][:2] == first, 10, "the late frame taken")
+    world = fresh_daemon.commander.world()
+    original = {o["id"]: o["position"] for o in frame["objects"]}
+    assert _positions(world)["1"][:2] == second and _positions(world)["2"] == original["2"], world["objects"]
+    assert [(h["arm"], h["object"]["id"]) for h in world["held"]] == [("right", "T")], "the bottle stays in the hand"
+    assert world["revision"] == done["revision"] + 1, (world["revision"], done["revision"])

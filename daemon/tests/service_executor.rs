@@ -513,7 +513,7 @@ async fn cancels_reach_plans_being_made_and_replans_of_failed_steps() {
     // Asked again, the daemon tells what became of the plan.
     let again = get::<PlanStatusMsg>(&session, &cancel, "").await.unwrap_err();
     assert!(
-        again.message.contains(&format!("plan {:?} was never published: it is failed (cancelled: wrong bottle, while it was being made", planning.plan_id)),
+        again.message.contains(&format!("plan {:?} was never published; its last status was failed: \"cancelled: wrong bottle, while it was being made", planning.plan_id)),
         "{}",
         again.message
     );
@@ -537,6 +537,6 @@ async fn cancels_reach_plans_being_made_and_replans_of_failed_steps() {
     assert!(withdrawn.message.as_deref().unwrap().contains("was cancelled"), "{withdrawn:?}");
     assert!(nothing_within(&plans, Duration::from_millis(300)).await, "the withdrawn replan is never published");
     let again = get::<PlanStatusMsg>(&session, &k.plan_cancel(&replanning.plan_id).unwrap(), "").await.unwrap_err();
-    assert!(again.message.contains("was never published: it is superseded (withdrawn: plan"), "{}", again.message);
+    assert!(again.message.contains("was never published; its last status was superseded: \"withdrawn: plan"), "{}", again.message);
     daemon.stop().await.unwrap();
 }

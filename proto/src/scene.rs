@@ -45,8 +45,9 @@ pub struct ObjectMsg {
     /// When perception saw the object (the capture time), seconds, on the clock of the scenes'
     /// `stamp`. It orders the updates of one object: an update on `perception/objects/{id}`
     /// stamped earlier than the last report of that object taken, or captured before an
-    /// executed step changed the object, is refused, so that a late message cannot undo a
-    /// newer one. In a scene it stands for the object in place of the scene's `stamp`.
+    /// executed step changed the object, is refused, and a scene that saw the object before
+    /// its last update keeps the update's version, so that a late message cannot undo a newer
+    /// one. In a scene it stands for the object in place of the scene's `stamp`.
     /// Unstamped reports count as now. The world answers objects without it.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub stamp: Option<f64>,

@@ -175,17 +175,16 @@ impl PlanBook {
         self.unpublished.push_back(last);
     }
 
-    /// What no plan book record stands for: why plan `plan_id` was never published, or that
-    /// this daemon did not make it or no longer keeps it.
-    fn unknown_plan(&self, plan_id: &str) -> String {
-        match self.unpublished.iter().rev().find(|s| s.plan_id == plan_id) {
-            Some(last) => format!(
-                "plan {plan_id:?} was never published: it is {} ({})",
+    /// Why plan `plan_id`, which the book has no record of, was never published: "plan ...
+    /// was never published; its last status was ...", when it is one of those.
+    fn never_published_reason(&self, plan_id: &str) -> Option<String> {
+        self.unpublished.iter().rev().find(|s| s.plan_id == plan_id).map(|last| {
+            format!(
+                "plan {plan_id:?} was never published; its last status was {}: {:?}",
                 last.state.as_str(),
                 last.message.as_deref().unwrap_or("no reason given")
-            ),
-            None => format!("this daemon did not make plan {plan_id:?} or no longer keeps it (it keeps the newest {MAX_KEPT_PLANS})"),
-        }
+            )
+        })
     }
 
     /// Whether plan `plan_id` (a failed one whose step is being replanned) was cancelled, so
@@ -327,7 +326,10 @@ impl PlanBook {
             return Ok(status);
         }
         let Some(record) = self.plans.get_mut(plan_id) else {
-            return Err(invalid(format!("there is no plan {plan_id:?} to cancel: {}", self.unknown_plan(plan_id))));
+            return Err(invalid(match self.never_published_reason(plan_id) {
+                Some(reason) => format!("there is nothing to cancel: {reason}"),
+                None => format!("there is no plan {plan_id:?} to cancel: this daemon did not make it or no longer keeps it (it keeps the newest {MAX_KEPT_PLANS})"),
+            }));
         };
         let why = match record.state {
             PlanState::Ready => format!("{why}; it had not started"),
@@ -391,8 +393,15 @@ impl PlanBook {
     /// Applies one executor event to the plan and its effect to the world. Refused feedback
     /// (unknown plan, wrong step, finished plan) changes nothing.
     pub fn apply_feedback(&mut self, world: &mut WorldModel, feedback: &FeedbackMsg) -> Result<FeedbackOutcome, ErrorMsg> {
-        let Some(record) = self.plans.get(&feedback.plan_id) else {
-            return Err(invalid(format!("feedback names no plan to follow: {}", self.unknown_plan(&feedback.plan_id))));
+        let id = &feedback.plan_id;
+        let Some(record) = self.plans.get(id) else {
+            return Err(invalid(if self.being_made.contains_key(id) {
+                format!("feedback names plan {id:?}, which is still being made: an executor gets a plan when it is published, and reports on it after that")
+            } else if let Some(reason) = self.never_published_reason(id) {
+                format!("feedback names a plan that is not to be executed: {reason}")
+            } else {
+                format!("feedback names plan {id:?}, which this daemon did not make or no longer keeps (it keeps the newest {MAX_KEPT_PLANS})")
+            }));
         };
         if !matches!(record.state, PlanState::Ready | PlanState::Executing) {
             return Err(invalid(format!(
@@ -912,18 +921,22 @@ mod tests {
         let again = book.cancel(&id, None, 3).unwrap_err();
         assert_eq!(
             again.message,
-            "there is no plan \"w-1\" to cancel: plan \"w-1\" was never published: it is failed (cancelled: wrong cup, while it was being made: it will not be published)"
+            "there is nothing to cancel: plan \"w-1\" was never published; its last status was failed: \"cancelled: wrong cup, while it was being made: it will not be published\""
         );
         let mut w = WorldModel::new("justin", 10);
         let refused = book.apply_feedback(&mut w, &fb("w-1", 0, StepEvent::Started)).unwrap_err();
-        assert!(refused.message.starts_with("feedback names no plan to follow: plan \"w-1\" was never published"), "{}", refused.message);
+        assert!(refused.message.starts_with("feedback names a plan that is not to be executed: plan \"w-1\" was never published"), "{}", refused.message);
         let unknown = book.cancel("w-9", None, 3).unwrap_err();
-        assert!(unknown.message.ends_with("this daemon did not make plan \"w-9\" or no longer keeps it (it keeps the newest 256)"), "{}", unknown.message);
+        assert!(unknown.message.ends_with("this daemon did not make it or no longer keeps it (it keeps the newest 256)"), "{}", unknown.message);
+        // Feedback for a plan still being made is told so.
+        let making = book.next_id();
+        let early = book.apply_feedback(&mut w, &fb(&making, 0, StepEvent::Started)).unwrap_err();
+        assert!(early.message.contains("which is still being made"), "{}", early.message);
         // The book remembers the newest ones only.
         for n in 0..MAX_KEPT_PLANS {
             book.never_published(failed(&format!("x-{n}"), 3, "no plan".into()));
         }
-        assert!(book.cancel("w-1", None, 3).unwrap_err().message.contains("did not make plan"));
+        assert!(book.cancel("w-1", None, 3).unwrap_err().message.contains("did not make it"));
         assert!(book.cancel("x-0", None, 3).unwrap_err().message.contains("was never published"));
     }
 }

@@ -494,26 +494,38 @@ impl Shared {
         match (parsed, sample.kind()) {
             (ParsedKey::Scene, SampleKind::Put) => {
                 let scene = self.valid_scene(sample)?;
-                // A late frame keeps what executed steps did since it was captured. A placed
-                // object that would then collide with what the frame shows (perception saw an
-                // object where a step put one), or stand off the frame's table, takes the
-                // frame's word instead; the others, and what the hands hold, keep theirs.
+                // A late frame keeps what executed steps did, and what per-object updates told,
+                // since it was captured. A kept object that would then collide with what the
+                // frame shows (perception saw an object where a step put one), or stand off the
+                // frame's table, takes the frame's word instead, and so on until none does (an
+                // object taking the frame's word may land on another kept one); the others,
+                // and what the hands hold, keep theirs.
                 let replace = |w: &mut WorldModel| {
-                    let kept = w.kept_by_effects(&scene);
+                    let mut kept = w.kept_against(&scene);
                     if kept.is_empty() {
                         return w.replace(scene.clone());
                     }
                     // Refused (out of order), or taken as perceived: from the world as it was.
                     let before = w.clone();
                     let table = scene.table.clone().unwrap_or_else(super::world_model::default_table);
-                    for id in kept.keys() {
-                        let clashes = w.object(id).is_some_and(|placed| {
-                            let mut others = scene.objects.iter().filter(|o| !kept.contains_key(&o.id));
-                            self.backend.validate_object(placed, &table, &mut others).is_err()
-                        });
-                        if clashes {
-                            warn!(object = %id, "the late scene shows something where a step put this object: the scene's word is taken for it");
-                            w.forget_effect(id);
+                    loop {
+                        let clashing: Vec<String> = kept
+                            .keys()
+                            .filter(|id| {
+                                w.object(id).is_some_and(|placed| {
+                                    let mut others = scene.objects.iter().filter(|o| !kept.contains_key(&o.id));
+                                    self.backend.validate_object(placed, &table, &mut others).is_err()
+                                })
+                            })
+                            .cloned()
+                            .collect();
+                        if clashing.is_empty() {
+                            break;
+                        }
+                        for id in clashing {
+                            warn!(object = %id, "the late scene shows something where the world has this object now: the scene's word is taken for it");
+                            w.forget_newer(&id);
+                            kept.remove(&id);
                         }
                     }
                     let revision = match w.replace(scene.clone()) {
@@ -526,7 +538,7 @@ impl Shared {
                     match self.backend.validate_world(&w.snapshot()) {
                         Ok(()) => Ok(revision),
                         Err(e) => {
-                            warn!("the late scene is taken as perceived, without the effects of later steps: {}", bounded(&e.message));
+                            warn!("the late scene is taken as perceived, without the later steps and updates of the objects it lists: {}", bounded(&e.message));
                             w.roll_back_to(before);
                             w.replace_as_perceived(scene.clone())
                         }

@@ -109,20 +109,24 @@ impl WorldModel {
     /// restarted simulation, a replayed log, a clock step): it is taken, and the stamps seen
     /// so far are forgotten, so that one bad stamp cannot shut perception out for good.
     ///
-    /// Objects that an executed step changed after the scene was captured, by at most
-    /// [`MAX_FRAME_DELAY_S`], keep the world's version (in the hand, or at the placement);
-    /// see [`Self::kept_by_effects`].
+    /// Objects that an executed step changed, or a per-object update reported, after the
+    /// scene saw them, by at most [`MAX_FRAME_DELAY_S`], keep the world's version (in the hand,
+    /// at the placement, where the update put them); see [`Self::kept_against`]. Held objects
+    /// the scene does not list stay in the hand (a camera sees the table), with what is known
+    /// of them. Objects a stamped scene no longer shows are gone as of its stamp: a late
+    /// update of one is out of order.
     pub fn replace(&mut self, scene: SceneMsg) -> Result<u64, ErrorMsg> {
         self.replace_with(scene, true)
     }
 
-    /// [`Self::replace`] taking every object as the scene has it, executed steps or not: for
-    /// a late scene whose objects the steps' effects would run into.
+    /// [`Self::replace`] taking every object the scene lists as it has it, executed steps and
+    /// newer updates or not: for a late scene whose objects the world's newer ones would run
+    /// into.
     pub fn replace_as_perceived(&mut self, scene: SceneMsg) -> Result<u64, ErrorMsg> {
         self.replace_with(scene, false)
     }
 
-    fn replace_with(&mut self, scene: SceneMsg, keep_effects: bool) -> Result<u64, ErrorMsg> {
+    fn replace_with(&mut self, scene: SceneMsg, keep_newer: bool) -> Result<u64, ErrorMsg> {
         validate_scene(&scene, self.max_objects)?;
         if let (Some(stamp), Some(last)) = (scene.stamp, self.last_stamp) {
             if stamp < last - MAX_FRAME_DELAY_S {
@@ -140,63 +144,105 @@ impl WorldModel {
             }
         }
         self.last_stamp = scene.stamp.or(self.last_stamp);
-        let newer = if keep_effects { self.kept_by_effects(&scene) } else { BTreeMap::new() };
+        let newer = if keep_newer { self.kept_against(&scene) } else { BTreeMap::new() };
+        // When the scene saw each object it lists: its own stamp, or the scene's.
+        let views: BTreeMap<String, Option<f64>> = scene.objects.iter().map(|o| (o.id.clone(), o.stamp.or(scene.stamp))).collect();
         self.table = scene.table.unwrap_or_else(default_table);
-        // What perception reported of each object, and when; the kept objects keep theirs.
-        let mut seen: BTreeMap<String, f64> = self.seen.iter().filter(|(id, _)| newer.contains_key(*id)).map(|(id, &at)| (id.clone(), at)).collect();
         let mut objects = BTreeMap::new();
         for object in scene.objects.into_iter().filter(|o| !newer.contains_key(&o.id)) {
-            if let Some(stamp) = object.stamp.or(scene.stamp) {
-                seen.insert(object.id.clone(), stamp);
-            }
             objects.insert(object.id.clone(), ObjectMsg { stamp: None, ..object });
         }
         for id in newer.keys() {
-            if let Some(placed) = self.objects.get(id) {
-                objects.insert(id.clone(), placed.clone());
+            if let Some(kept) = self.objects.get(id) {
+                objects.insert(id.clone(), kept.clone());
             }
         }
-        seen.retain(|id, _| objects.contains_key(id));
-        self.seen = seen;
         if !newer.is_empty() {
             info!(
                 objects = ?newer.keys().collect::<Vec<_>>(),
                 stamp = scene.stamp,
-                "the scene was captured before executed steps that changed these objects: they keep the world's version"
+                "the scene saw these objects before executed steps or updates changed them: they keep the world's version"
             );
         }
-        self.objects = objects;
+        let before = std::mem::replace(&mut self.objects, objects);
         let objects = &self.objects;
         self.held.retain(|h| !objects.contains_key(&h.object.id));
-        // A step's stamp is kept until a stamped scene captured after it (or one whose clock
-        // disagrees with the executor's) takes the word on its object, and only while the
-        // object is in the world. An unstamped scene (an executor's republish) leaves them,
-        // but for objects it reports with their own stamp: a camera's late frame may still
-        // come.
         let held = &self.held;
-        let present = |id: &String| objects.contains_key(id) || held.iter().any(|h| &h.object.id == id);
-        let seen = &self.seen;
-        match scene.stamp {
-            Some(_) if keep_effects => self.effects = newer.into_iter().filter(|(id, _)| present(id)).collect(),
-            Some(_) => self.effects.clear(),
-            None if keep_effects => self.effects.retain(|id, _| present(id) && (newer.contains_key(id) || !seen.contains_key(id))),
-            None => self.effects.retain(|id, _| present(id) && !seen.contains_key(id)),
+        let in_hand = |id: &str| held.iter().any(|h| h.object.id == id);
+        // What is known of when perception saw each object: the kept objects and those in a
+        // hand keep theirs, the others take the scene's; those it no longer shows are gone as
+        // of its stamp, and such marks last while a late update could still come.
+        let mut seen = BTreeMap::new();
+        for (id, &at) in &self.seen {
+            let keep = if objects.contains_key(id) || in_hand(id) {
+                newer.contains_key(id) || in_hand(id)
+            } else if before.contains_key(id) {
+                scene.stamp.is_none() // gone now: marked with the scene's stamp below, if it has one
+            } else {
+                scene.stamp.is_none_or(|now| now - at <= MAX_FRAME_DELAY_S)
+            };
+            if keep {
+                seen.insert(id.clone(), at);
+            }
         }
+        for (id, view) in &views {
+            if let (Some(at), false) = (view, newer.contains_key(id)) {
+                seen.insert(id.clone(), *at);
+            }
+        }
+        if let Some(now) = scene.stamp {
+            for id in before.keys().filter(|id| !objects.contains_key(*id) && !in_hand(id)) {
+                seen.insert(id.clone(), now);
+            }
+        }
+        self.seen = seen;
+        // A step's stamp is kept while its object is in the world and no stamped report seen
+        // after the step took the word on it: held objects the scene does not list, and the
+        // kept ones, keep theirs. An unstamped report (an executor's republish) counts as now
+        // but leaves them: a camera's late frame may still come.
+        self.effects.retain(|id, _| {
+            let listed = views.get(id);
+            (objects.contains_key(id) || in_hand(id)) && (newer.contains_key(id) || listed.is_none_or(|view| view.is_none()))
+        });
+        self.forget_oldest_marks();
         Ok(self.bump())
     }
 
-    /// The objects (with their steps' stamps) that keep the world's version against `scene`:
-    /// those an executed step changed after the scene saw them (an object's own stamp, else
-    /// the scene's), by at most [`MAX_FRAME_DELAY_S`] (a later step means the clocks of
-    /// perception and executor disagree, and perception's word wins). Unstamped reports count
-    /// as now and keep nothing.
-    pub fn kept_by_effects(&self, scene: &SceneMsg) -> BTreeMap<String, f64> {
-        let seen_at = |id: &str| scene.objects.iter().find(|o| o.id == id).and_then(|o| o.stamp).or(scene.stamp);
-        self.effects
+    /// Bounds the marks of objects gone: at most the object limit of them, the newest kept.
+    fn forget_oldest_marks(&mut self) {
+        let mut gone: Vec<(f64, String)> = self
+            .seen
             .iter()
-            .filter(|(id, &at)| seen_at(id).is_some_and(|stamp| captured_before(stamp, at)))
-            .map(|(id, &at)| (id.clone(), at))
-            .collect()
+            .filter(|(id, _)| !self.objects.contains_key(*id) && self.hand_holding(id).is_none())
+            .map(|(id, &at)| (at, id.clone()))
+            .collect();
+        if gone.len() > self.max_objects {
+            gone.sort_by(|a, b| a.0.total_cmp(&b.0));
+            let excess = gone.len() - self.max_objects;
+            for (_, id) in gone.into_iter().take(excess) {
+                self.seen.remove(&id);
+            }
+        }
+    }
+
+    /// The objects (with the newer stamps) that keep the world's version against `scene`:
+    /// those an executed step changed, or a per-object update reported, after the scene saw
+    /// them (an object's own stamp, else the scene's), by at most [`MAX_FRAME_DELAY_S`] (a
+    /// later step or update means clocks that disagree, and the scene's word wins). Unstamped
+    /// reports count as now and keep nothing. Held objects the scene does not list need no
+    /// keeping: they stay in the hand.
+    pub fn kept_against(&self, scene: &SceneMsg) -> BTreeMap<String, f64> {
+        let seen_at = |id: &str| scene.objects.iter().find(|o| o.id == id).and_then(|o| o.stamp).or(scene.stamp);
+        let effects = self.effects.iter().map(|(id, &at)| (id, at));
+        let updates = self.seen.iter().filter(|(id, _)| self.objects.contains_key(*id)).map(|(id, &at)| (id, at));
+        let mut kept = BTreeMap::new();
+        for (id, at) in effects.chain(updates) {
+            if seen_at(id).is_some_and(|stamp| captured_before(stamp, at)) {
+                let newest = kept.entry(id.clone()).or_insert(at);
+                *newest = newest.max(at);
+            }
+        }
+        kept
     }
 
     /// Refuses an update of one object that comes out of order: stamped earlier than the last
@@ -207,9 +253,14 @@ impl WorldModel {
     pub fn check_update_order(&self, object: &ObjectMsg) -> Result<(), ErrorMsg> {
         let (Some(stamp), id) = (object.stamp, &object.id) else { return Ok(()) };
         if let Some(&last) = self.seen.get(id).filter(|&&last| captured_before(stamp, last)) {
+            let last_report = if self.objects.contains_key(id) || self.hand_holding(id).is_some() {
+                format!("the last report of it taken ({last} s)")
+            } else {
+                format!("the scene of {last} s, which no longer showed it")
+            };
             return Err(ErrorMsg {
                 code: ErrorCode::InvalidValue,
-                message: format!("the update of {id:?} is stamped {stamp} s, earlier than the last report of it taken ({last} s): an out-of-order update is dropped"),
+                message: format!("the update of {id:?} is stamped {stamp} s, earlier than {last_report}: an out-of-order update is dropped"),
             });
         }
         if let Some(&at) = self.effects.get(id).filter(|&&at| captured_before(stamp, at)) {
@@ -227,10 +278,12 @@ impl WorldModel {
         Ok(())
     }
 
-    /// Drops the stamp of the step that last changed object `id`: the next scene's word on
-    /// it is taken, however late.
-    pub fn forget_effect(&mut self, id: &str) {
+    /// Drops what is known of object `id` newer than a scene (the stamp of the step that last
+    /// changed it, and of its last update): the next scene's word on it is taken, however
+    /// late.
+    pub fn forget_newer(&mut self, id: &str) {
         self.effects.remove(id);
+        self.seen.remove(id);
     }
 
     /// Notes that an executed step changed object `id` at `stamp` (seconds, the clock of the
@@ -486,13 +539,13 @@ mod tests {
         // The executor's clock is 100 s ahead of the camera's: its step cannot be newer than
         // a frame by that much, so the frame is taken.
         w.record_effect("a", 205.0);
-        assert!(w.kept_by_effects(&frame(104.0, 0.55)).is_empty());
+        assert!(w.kept_against(&frame(104.0, 0.55)).is_empty());
         w.replace(frame(104.0, 0.55)).unwrap();
         assert_eq!(w.object("a").unwrap().position[..2], [0.55, 0.0]);
         // Within the delay it is kept, unless taken as perceived.
         w.move_object("a", [0.7, 0.3]).unwrap();
         w.record_effect("a", 106.0);
-        assert_eq!(w.kept_by_effects(&frame(105.0, 0.55)).len(), 1);
+        assert_eq!(w.kept_against(&frame(105.0, 0.55)).len(), 1);
         w.replace_as_perceived(frame(105.0, 0.56)).unwrap();
         assert_eq!(w.object("a").unwrap().position[..2], [0.56, 0.0]);
     }
@@ -578,10 +631,11 @@ mod tests {
         assert!(grasped.message.contains("that put it in the right hand"), "{}", grasped.message);
         assert_eq!((w.holding(ArmName::Right), w.object("b").unwrap().position[1]), (Some("a"), -0.4));
         // Seen after the step, the object is perception's again: "a" was put back, and a late
-        // frame no longer keeps it in the hand.
+        // frame keeps it where that update put it, not in the hand.
         w.upsert(seen_at("a", 0.55, 101.5)).unwrap();
         assert_eq!(w.holding(ArmName::Right), None);
-        assert!(w.kept_by_effects(&SceneMsg { stamp: Some(100.8), ..scene(vec![]) }).keys().eq(["b"]));
+        let kept = w.kept_against(&SceneMsg { stamp: Some(100.8), ..scene(vec![]) });
+        assert_eq!(kept, BTreeMap::from([("a".to_owned(), 101.5), ("b".to_owned(), 101.0)]));
         // A step stamped far after the update means clocks that disagree: the update is taken.
         w.record_effect("b", 200.0);
         w.upsert(seen_at("b", 0.7, 101.6)).unwrap();
@@ -599,9 +653,78 @@ mod tests {
         assert_eq!(w.object("b").unwrap().position[..2], [0.75, -0.4]);
         assert!(w.object("c").is_some());
         // An unstamped scene (an executor's republish) with an object seen after the step
-        // gives "b" back to perception: a later frame is no longer kept from it.
+        // gives "b" back to perception: a late frame is kept from it by that report, no
+        // longer by the step.
         w.replace(scene(vec![seen_at("b", 0.71, 101.5)])).unwrap();
         assert_eq!(w.object("b").unwrap().position[..2], [0.71, 0.0]);
-        assert!(w.kept_by_effects(&SceneMsg { stamp: Some(100.9), ..scene(vec![]) }).is_empty());
+        let kept = w.kept_against(&SceneMsg { stamp: Some(100.9), ..scene(vec![]) });
+        assert_eq!(kept, BTreeMap::from([("b".to_owned(), 101.5)]));
+    }
+
+    #[test]
+    fn a_fresh_scene_leaves_a_held_object_its_protection() {
+        let mut w = WorldModel::new("justin", 10);
+        w.replace(SceneMsg { stamp: Some(1000.0), ..scene(vec![cyl("T", 0.5), cyl("b", 0.7)]) }).unwrap();
+        w.attach("T", ArmName::Right).unwrap();
+        w.record_effect("T", 1003.2);
+        // The camera sees the table after the grasp; the bottle is in the hand, not listed.
+        w.replace(SceneMsg { stamp: Some(1004.0), ..scene(vec![cyl("b", 0.7)]) }).unwrap();
+        assert_eq!(w.holding(ArmName::Right), Some("T"));
+        // The tracker's update from before the grasp still comes too late.
+        let late = w.upsert(seen_at("T", 0.5, 1002.7)).unwrap_err();
+        assert!(late.message.contains("that put it in the right hand"), "{}", late.message);
+        assert_eq!(w.holding(ArmName::Right), Some("T"));
+    }
+
+    #[test]
+    fn a_late_scene_does_not_undo_a_newer_object_update() {
+        let mut w = WorldModel::new("justin", 10);
+        w.replace(SceneMsg { stamp: Some(100.0), ..scene(vec![cyl("a", 0.5), cyl("b", 0.7)]) }).unwrap();
+        w.upsert(seen_at("a", 0.55, 105.0)).unwrap();
+        // A scene of 102 is newer than the last scene, but older than the update of "a".
+        w.replace(SceneMsg { stamp: Some(102.0), ..scene(vec![cyl("a", 0.5), cyl("b", 0.72)]) }).unwrap();
+        assert_eq!((w.object("a").unwrap().position[0], w.object("b").unwrap().position[0]), (0.55, 0.72));
+        assert!(w.upsert(seen_at("a", 0.56, 103.0)).is_err(), "the update of 105 s is still the last report");
+        // An object's own stamp in a scene counts the same way.
+        w.replace(SceneMsg { stamp: Some(106.0), ..scene(vec![seen_at("a", 0.5, 104.0), cyl("b", 0.72)]) }).unwrap();
+        assert_eq!(w.object("a").unwrap().position[0], 0.55);
+        // A scene that saw it later takes the word.
+        w.replace(SceneMsg { stamp: Some(107.0), ..scene(vec![cyl("a", 0.57), cyl("b", 0.72)]) }).unwrap();
+        assert_eq!(w.object("a").unwrap().position[0], 0.57);
+        // An object the world kept from a late scene is still there when that scene omits it.
+        w.upsert(seen_at("a", 0.58, 110.0)).unwrap();
+        w.replace(SceneMsg { stamp: Some(108.0), ..scene(vec![cyl("b", 0.72)]) }).unwrap();
+        assert_eq!(w.object("a").unwrap().position[0], 0.58);
+    }
+
+    #[test]
+    fn an_object_a_stamped_scene_no_longer_shows_is_gone_as_of_its_stamp() {
+        let mut w = WorldModel::new("justin", 10);
+        w.replace(SceneMsg { stamp: Some(100.0), ..scene(vec![cyl("a", 0.5), cyl("b", 0.7)]) }).unwrap();
+        w.replace(SceneMsg { stamp: Some(102.0), ..scene(vec![cyl("b", 0.7)]) }).unwrap();
+        let late = w.upsert(seen_at("a", 0.5, 101.0)).unwrap_err();
+        assert!(late.message.contains("earlier than the scene of 102 s, which no longer showed it"), "{}", late.message);
+        assert!(w.object("a").is_none());
+        // The mark lasts through later scenes while a late update could still come.
+        w.replace(SceneMsg { stamp: Some(103.0), ..scene(vec![cyl("b", 0.7)]) }).unwrap();
+        assert!(w.upsert(seen_at("a", 0.5, 101.5)).is_err());
+        w.replace(SceneMsg { stamp: Some(115.0), ..scene(vec![cyl("b", 0.7)]) }).unwrap();
+        w.upsert(seen_at("a", 0.5, 101.5)).unwrap();
+        // Seen again after the scene, it is back.
+        w.upsert(seen_at("a", 0.52, 116.0)).unwrap();
+        assert_eq!(w.object("a").unwrap().position[0], 0.52);
+    }
+
+    #[test]
+    fn marks_of_objects_gone_are_bounded_by_the_object_limit() {
+        let mut w = WorldModel::new("justin", 3);
+        for n in 0..20 {
+            let ids: Vec<String> = (0..3).map(|k| format!("o{n}_{k}")).collect();
+            let objects = ids.iter().enumerate().map(|(k, id)| cyl(id, 0.4 + 0.1 * k as f64)).collect();
+            w.replace(SceneMsg { stamp: Some(100.0 + 0.1 * n as f64), ..scene(objects) }).unwrap();
+        }
+        assert!(w.seen.len() <= 3 + 3, "{} marks", w.seen.len());
+        // The newest marks are the ones kept.
+        assert!(w.upsert(seen_at("o18_0", 0.4, 101.0)).is_err());
     }
 }
