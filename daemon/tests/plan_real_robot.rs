@@ -5,6 +5,7 @@
 mod plan_validator;
 
 use std::collections::BTreeSet;
+use std::sync::atomic::{AtomicUsize, Ordering as AtomicOrdering};
 
 use clearway::convert::{plan_to_msg, world_from_scene};
 use clearway::defaults::JUSTIN_URDF;
@@ -14,8 +15,12 @@ use clearway::planner::feasibility::{Evaluator, State, Whereabouts};
 use clearway::planner::kinematics::IkParams;
 use clearway::planner::params::PlannerParams;
 use clearway::planner::plan::{Checks, InfeasibleCode, PlanRequest};
-use clearway::planner::planning::{plan, plan_with_threads};
-use clearway::planner::robot_oracle::{Obstacle, ObstacleScene, RobotOracle};
+use clearway::planner::plan::PlanError;
+use clearway::planner::planning::{plan, plan_watching, plan_with_threads};
+use clearway::planner::robot_oracle::{Contact, Obstacle, ObstacleScene, PreparedConfig, PreparedScene, RobotOracle};
+use clearway::planner::stop_flag::StopFlag;
+use clearway::planner::world::Object;
+use nalgebra::Isometry3;
 use clearway::planner::robot_spec::RobotSpec;
 use clearway::planner::urdf_robot::UrdfRobot;
 use clearway::planner::world::{Table, World};
@@ -375,5 +380,92 @@ fn an_object_too_flat_to_grasp_gets_no_plan() {
         assert_eq!(reason.code, InfeasibleCode::UnreachableTarget);
         assert!(reason.message.contains("\"coaster\" is 0.005 m tall: too flat for a side grasp"), "{checks:?}: {}", reason.message);
         assert!(answer.steps.is_empty());
+    }
+}
+
+/// Justin, counting its IK questions and setting `flag` at the `after`-th: a cancel that
+/// comes while the search runs.
+struct StoppingJustin<'a> {
+    inner: &'a UrdfRobot,
+    flag: &'a StopFlag,
+    after: usize,
+    asked: AtomicUsize,
+}
+
+impl RobotOracle for StoppingJustin<'_> {
+    fn variable_names(&self) -> &[String] {
+        self.inner.variable_names()
+    }
+    fn rest_configuration(&self) -> Vec<f64> {
+        self.inner.rest_configuration()
+    }
+    fn solve_ik(&self, arm: Arm, tcp: &Isometry3<f64>, seed: &[f64]) -> Option<Vec<f64>> {
+        if self.asked.fetch_add(1, AtomicOrdering::Relaxed) + 1 == self.after {
+            self.flag.stop();
+        }
+        self.inner.solve_ik(arm, tcp, seed)
+    }
+    fn tcp_pose(&self, arm: Arm, q: &[f64]) -> Isometry3<f64> {
+        self.inner.tcp_pose(arm, q)
+    }
+    fn within_limits(&self, q: &[f64]) -> bool {
+        self.inner.within_limits(q)
+    }
+    fn collisions(&self, q: &[f64], scene: &ObstacleScene, margin: f64) -> Vec<Contact> {
+        self.inner.collisions(q, scene, margin)
+    }
+    fn is_free(&self, q: &[f64], scene: &ObstacleScene, margin: f64, allow: Option<(Arm, &str)>) -> bool {
+        self.inner.is_free(q, scene, margin, allow)
+    }
+    fn touches_scene(&self, q: &[f64], scene: &PreparedScene, margin: f64) -> bool {
+        self.inner.touches_scene(q, scene, margin)
+    }
+    fn prepare(&self, scene: &ObstacleScene) -> PreparedScene {
+        self.inner.prepare(scene)
+    }
+    fn prepare_replacing(&self, scene: &PreparedScene, index: usize, object: &Object) -> PreparedScene {
+        self.inner.prepare_replacing(scene, index, object)
+    }
+    fn collisions_in(&self, q: &[f64], scene: &PreparedScene, margin: f64, allow: Option<(Arm, &str)>) -> Vec<Contact> {
+        self.inner.collisions_in(q, scene, margin, allow)
+    }
+    fn collisions_prepared_except(&self, config: &PreparedConfig, scene: &PreparedScene, margin: f64, allow: Option<(Arm, &str)>, known: &[usize]) -> Vec<Contact> {
+        self.inner.collisions_prepared_except(config, scene, margin, allow, known)
+    }
+    fn touches_scene_prepared(&self, config: &PreparedConfig, scene: &PreparedScene, margin: f64) -> bool {
+        self.inner.touches_scene_prepared(config, scene, margin)
+    }
+    fn hand_contacts_at(&self, arm: Arm, tcp: &Isometry3<f64>, scene: &PreparedScene, margin: f64, allow: Option<&str>) -> Option<Vec<Contact>> {
+        self.inner.hand_contacts_at(arm, tcp, scene, margin, allow)
+    }
+    fn is_free_in(&self, q: &[f64], scene: &PreparedScene, margin: f64, allow: Option<(Arm, &str)>) -> bool {
+        self.inner.is_free_in(q, scene, margin, allow)
+    }
+}
+
+/// A search whose stop flag is set gives up within a few candidates: clutter-20 in full mode
+/// asks well over a hundred IK questions, and stopped at the 40th it asks few more. Unstopped,
+/// the watched search gives the same plan.
+#[test]
+fn a_stopped_search_gives_up_early() {
+    let (world, f) = fixture("clutter-20");
+    let justin = justin();
+    let params = PlannerParams::default();
+    let req = PlanRequest { checks: Checks::Full, ..request(&f) };
+    for threads in [1, 2] {
+        let never = StopFlag::default();
+        let counted = StoppingJustin { inner: &justin, flag: &never, after: usize::MAX, asked: AtomicUsize::new(0) };
+        let whole = plan_watching(&world, &counted, &params, &req, threads, &never).unwrap();
+        assert_eq!(whole, plan_with_threads(&world, &justin, &params, &req, threads).unwrap());
+        let total = counted.asked.into_inner();
+        assert!(total > 150, "{total} IK questions");
+
+        let flag = StopFlag::default();
+        let stopping = StoppingJustin { inner: &justin, flag: &flag, after: 40, asked: AtomicUsize::new(0) };
+        let stopped = plan_watching(&world, &stopping, &params, &req, threads, &flag);
+        assert!(matches!(stopped, Err(PlanError::Stopped)), "{stopped:?}");
+        let asked = stopping.asked.into_inner();
+        eprintln!("{threads} threads: {asked} of {total} IK questions asked with a stop at the 40th");
+        assert!(asked <= total / 4, "{threads} threads: {asked} of {total} IK questions asked after a stop at the 40th");
     }
 }

@@ -486,7 +486,8 @@ async fn a_late_frame_does_not_undo_executed_steps() {
 /// whose failed step is being replanned withdraws that replan.
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn cancels_reach_plans_being_made_and_replans_of_failed_steps() {
-    let (daemon, session) = started(ScriptedBackend::new(Duration::from_millis(600)), |_| {}).await;
+    let backend = ScriptedBackend::new(Duration::from_millis(600));
+    let (daemon, session) = started(backend.clone(), |_| {}).await;
     let k = keys();
     let plans = session.declare_subscriber(k.plans_wildcard()).await.unwrap();
     let statuses = session.declare_subscriber(k.plan_status_wildcard()).await.unwrap();
@@ -506,6 +507,7 @@ async fn cancels_reach_plans_being_made_and_replans_of_failed_steps() {
     let answer = asking.await.unwrap().unwrap_err();
     assert_eq!(answer.code, ErrorCode::Cancelled, "{}", answer.message);
     assert!(answer.message.contains("wrong bottle"), "{}", answer.message);
+    assert_eq!(backend.plans.load(Ordering::SeqCst), 0, "the cancel stopped the search before it finished");
     let published: PlanStatusMsg = next(&statuses).await;
     assert_eq!(published, reply);
     assert!(nothing_within(&plans, Duration::from_millis(300)).await, "a plan cancelled while made is never published");

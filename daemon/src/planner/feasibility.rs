@@ -29,6 +29,7 @@ use super::grasp_poses::{grasp_height, grasp_poses, GraspPoses};
 use super::params::PlannerParams;
 use super::plan::Checks;
 use super::robot_oracle::{Contact, Obstacle, ObstacleScene, PreparedConfig, PreparedScene, RobotOracle};
+use super::stop_flag::StopFlag;
 use super::world::{Object, World};
 
 /// The poses a hand is checked at before IK, in order: pre-grasp, grasp and lift for a
@@ -229,6 +230,8 @@ pub struct Evaluator<'a> {
     pub(crate) moved_blocks_place: HashMap<(usize, Arm, usize, Spot, usize, Spot), bool>,
     /// Per (target, object): the table's spots nearest first.
     pub(crate) spot_orders: HashMap<(usize, usize), Arc<Vec<SpotCandidate>>>,
+    /// Set when the search this evaluator serves is to stop.
+    stop: Option<&'a StopFlag>,
 }
 
 /// `f64::round` (half away from zero), bit for bit, for |x| < 2^62, without its library
@@ -289,7 +292,18 @@ impl<'a> Evaluator<'a> {
             place_hand_checks: HashMap::default(),
             moved_blocks_place: HashMap::default(),
             spot_orders: HashMap::default(),
+            stop: None,
         }
+    }
+
+    /// This evaluator for a search that stops when `flag` is set.
+    pub fn watching(self, flag: &'a StopFlag) -> Self {
+        Self { stop: Some(flag), ..self }
+    }
+
+    /// Whether the search this evaluator serves was asked to stop.
+    pub(crate) fn stopped(&self) -> bool {
+        self.stop.is_some_and(StopFlag::is_set)
     }
 
     /// The robot's contacts with the perceived world at its rest posture (none in heuristic

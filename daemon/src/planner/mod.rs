@@ -24,5 +24,6 @@ pub mod reach_sphere_robot;
 pub mod reachability;
 pub mod removal_tree;
 pub mod robot_oracle;
+pub mod stop_flag;
 pub mod urdf_robot;
 pub mod world;

@@ -52,6 +52,9 @@ pub enum PlanError {
         /// Values in the rest configuration.
         got: usize,
     },
+    /// The search was asked to stop ([`super::stop_flag::StopFlag`]) before it finished.
+    #[error("the search was stopped before it finished")]
+    Stopped,
 }
 
 /// Waypoint names, in the order they occur.

@@ -12,6 +12,7 @@ use super::plan::{
 };
 use super::removal_tree::{search, search_with_threads, SearchResult};
 use super::robot_oracle::{Contact, Obstacle, RobotOracle};
+use super::stop_flag::StopFlag;
 use super::world::World;
 
 fn check_inputs(world: &World, robot: &dyn RobotOracle, params: &PlannerParams, object: &str, arms: &[Arm], checks: Checks) -> Result<usize, PlanError> {
@@ -48,11 +49,27 @@ pub const MAX_SEARCH_THREADS: usize = 64;
 /// [`MAX_SEARCH_THREADS`]): the plan is the same for every thread count, only its latency
 /// changes.
 pub fn plan_with_threads(world: &World, robot: &dyn RobotOracle, params: &PlannerParams, request: &PlanRequest, threads: usize) -> Result<Plan, PlanError> {
+    plan_watching(world, robot, params, request, threads, &StopFlag::default())
+}
+
+/// [`plan_with_threads`] that gives up with [`PlanError::Stopped`] once `stop` is set (a
+/// cancelled command); until then the plan is the same.
+pub fn plan_watching(
+    world: &World,
+    robot: &dyn RobotOracle,
+    params: &PlannerParams,
+    request: &PlanRequest,
+    threads: usize,
+    stop: &StopFlag,
+) -> Result<Plan, PlanError> {
     let threads = threads.clamp(1, MAX_SEARCH_THREADS);
     let target = check_inputs(world, robot, params, &request.target, &request.arms, request.checks)?;
     let arms = normalised_arms(&request.arms);
-    let mut ev = Evaluator::new(world, params, robot, request.checks);
+    let mut ev = Evaluator::new(world, params, robot, request.checks).watching(stop);
     let result = search_with_threads(&mut ev, target, &arms, threads);
+    if stop.is_set() {
+        return Err(PlanError::Stopped);
+    }
     let tree = tree_report(&ev, &result);
     let variable_names = if request.checks == Checks::Full { robot.variable_names().to_vec() } else { Vec::new() };
     let mut plan = Plan {

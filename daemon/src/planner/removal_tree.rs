@@ -134,7 +134,9 @@ impl Round {
         let mut out = Vec::new();
         while let Some(at) = self.take(from_back) {
             let (state, object) = &self.line[at];
-            out.push((at, expand(ev, state, target, *object, arms)));
+            // Once stopped, the jobs left are taken unanswered; the search gives up after.
+            let expansion = if ev.stopped() { None } else { expand(ev, state, target, *object, arms) };
+            out.push((at, expansion));
         }
         out
     }
@@ -284,7 +286,10 @@ fn search_layers<'a>(ev: &mut Evaluator<'a>, target: usize, arms: &[Arm], helper
                 break;
             }
             let expansions: Vec<Option<Expansion>> = match helpers {
-                None => jobs.iter().map(|&c| expand(ev, &nodes[candidates[c].parent].state, target, candidates[c].object, arms)).collect(),
+                None => jobs
+                    .iter()
+                    .map(|&c| if ev.stopped() { None } else { expand(ev, &nodes[candidates[c].parent].state, target, candidates[c].object, arms) })
+                    .collect(),
                 Some(helpers) => {
                     jobs.sort_by_key(|&c| candidates[c].object);
                     let line = jobs.iter().map(|&c| (nodes[candidates[c].parent].state.clone(), candidates[c].object)).collect();
@@ -293,6 +298,10 @@ fn search_layers<'a>(ev: &mut Evaluator<'a>, target: usize, arms: &[Arm], helper
             };
             for (&job, expansion) in jobs.iter().zip(expansions) {
                 found[job] = Some(expansion);
+            }
+            if ev.stopped() {
+                // The answers since the stop are not answers: no layer is made of them.
+                return SearchResult { nodes, leaves: Vec::new(), chosen: None, budget_spent: true };
             }
         }
         let mut made = vec![false; by_set.len()];

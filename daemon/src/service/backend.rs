@@ -4,6 +4,7 @@
 use clearway_proto::{ArmName, ChecksMode, ErrorMsg, ExplainReply, ExplainRequest, ObjectMsg, PlanMsg, SceneMsg, TableMsg, WorldMsg};
 
 use super::resolve::TargetQuery;
+pub use crate::planner::stop_flag::StopFlag;
 
 /// What the service asks the planner for, once the command is parsed and the target resolved.
 #[derive(Debug, Clone, PartialEq)]
@@ -33,8 +34,9 @@ pub trait PlanningBackend: Send + Sync + 'static {
     fn validate_object(&self, object: &ObjectMsg, table: &TableMsg, others: &mut dyn Iterator<Item = &ObjectMsg>) -> Result<(), ErrorMsg>;
     /// A plan for `request` in `world`, computed on up to `threads` threads (the plan is the
     /// same for any count); an infeasible plan is `Ok` with status `infeasible`, `Err` means
-    /// the planner could not answer. The service sets `plan_id`.
-    fn plan(&self, world: &WorldMsg, request: &PlanRequest, threads: usize) -> Result<PlanMsg, ErrorMsg>;
+    /// the planner could not answer. The service sets `plan_id`. Once `stop` is set (the plan
+    /// was cancelled) the planner may give up early with [`clearway_proto::ErrorCode::Cancelled`].
+    fn plan(&self, world: &WorldMsg, request: &PlanRequest, threads: usize, stop: &StopFlag) -> Result<PlanMsg, ErrorMsg>;
     /// One score per candidate id, lower = more accessible; picks among ambiguous targets.
     fn rank_candidates(&self, world: &WorldMsg, candidates: &[String], arms: &[ArmName]) -> Vec<f64>;
     /// Histograms, reachability and the removal tree of one object, without planning.

@@ -9,6 +9,7 @@
 use clearway_proto::{ErrorMsg, PlanMsg, PlanOutcome, WorldMsg};
 
 use super::backend::{PlanRequest, PlanningBackend};
+use crate::planner::stop_flag::StopFlag;
 
 /// How many other matches are tried after the first: each costs a plan.
 pub const MAX_FALLBACK_TARGETS: usize = 3;
@@ -22,8 +23,9 @@ pub fn plan_first_feasible(
     world: &WorldMsg,
     request: PlanRequest,
     threads: usize,
+    stop: &StopFlag,
 ) -> Result<(PlanMsg, PlanRequest), ErrorMsg> {
-    let first = backend.plan(world, &request, threads)?;
+    let first = backend.plan(world, &request, threads, stop)?;
     if first.status == PlanOutcome::Ok {
         return Ok((first, request));
     }
@@ -31,7 +33,7 @@ pub fn plan_first_feasible(
         let mut others = vec![request.target.clone()];
         others.extend(request.alternatives.iter().filter(|id| *id != alternative).cloned());
         let tried = PlanRequest { target: alternative.clone(), alternatives: others, ..request.clone() };
-        let plan = backend.plan(world, &tried, threads)?;
+        let plan = backend.plan(world, &tried, threads, stop)?;
         if plan.status == PlanOutcome::Ok {
             tracing::info!(
                 passed_over = %request.target,

@@ -21,7 +21,7 @@ pub mod validate;
 pub mod world_model;
 pub mod zenoh_config;
 
-pub use backend::{PlanRequest, PlanningBackend};
+pub use backend::{PlanRequest, PlanningBackend, StopFlag};
 pub use config::{Config, ConfigError, Overrides, ZenohMode};
 pub use planner_backend::default_backend;
 pub use error::ServiceError;

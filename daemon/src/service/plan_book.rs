@@ -11,7 +11,7 @@ use clearway_proto::{
     WorldMsg,
 };
 
-use super::backend::PlanRequest;
+use super::backend::{PlanRequest, StopFlag};
 use super::command::BusyArms;
 use super::invalidation::{is_invalidated, touched_objects, Staleness};
 use super::world_model::WorldModel;
@@ -107,8 +107,8 @@ pub struct PlanBook {
     /// Waiting plans whose replacement is being planned because the world changed.
     replanning: std::collections::BTreeSet<String>,
     /// Ids given out for plans still being made, each with the status of its cancel when one
-    /// came meanwhile.
-    being_made: BTreeMap<String, Option<PlanStatusMsg>>,
+    /// came meanwhile, and the flag that stops its search.
+    being_made: BTreeMap<String, (Option<PlanStatusMsg>, Arc<StopFlag>)>,
     /// Ids given out for plans that were never published (planning failed, the plan was
     /// cancelled while made, or withdrawn), with their last status, the newest
     /// [`MAX_KEPT_PLANS`] in the order they ended: a cancel or feedback naming one is told
@@ -156,14 +156,14 @@ impl PlanBook {
     pub fn next_id(&mut self) -> String {
         let id = format!("{}-{}", self.prefix, self.next_seq);
         self.next_seq += 1;
-        self.being_made.insert(id.clone(), None);
+        self.being_made.insert(id.clone(), (None, Arc::default()));
         id
     }
 
     /// The plan `plan_id` is made (or could not be): the status of the cancel that came while
     /// it was made, if one did, in which case it must not be recorded or published.
     pub fn made(&mut self, plan_id: &str) -> Option<PlanStatusMsg> {
-        self.being_made.remove(plan_id).flatten()
+        self.being_made.remove(plan_id).and_then(|(cancel, _)| cancel)
     }
 
     /// Notes that the plan of `last` (its final status, already published) ended without
@@ -185,6 +185,11 @@ impl PlanBook {
                 last.message.as_deref().unwrap_or("no reason given")
             )
         })
+    }
+
+    /// The flag a cancel sets to stop the search for plan `plan_id`, while it is being made.
+    pub fn stop_flag(&self, plan_id: &str) -> Option<Arc<StopFlag>> {
+        self.being_made.get(plan_id).map(|(_, stop)| Arc::clone(stop))
     }
 
     /// Whether plan `plan_id` (a failed one whose step is being replanned) was cancelled, so
@@ -317,12 +322,13 @@ impl PlanBook {
             Some(reason) => format!("cancelled: {reason}"),
             None => "cancelled on request".to_owned(),
         };
-        if let Some(cancel) = self.being_made.get_mut(plan_id) {
+        if let Some((cancel, stop)) = self.being_made.get_mut(plan_id) {
             if cancel.is_some() {
                 return Err(invalid(format!("plan {plan_id:?} is cancelled already, while it is being made; there is nothing to cancel")));
             }
             let status = failed(plan_id, world_revision, format!("{why}, while it was being made: it will not be published"));
             *cancel = Some(status.clone());
+            stop.stop();
             return Ok(status);
         }
         let Some(record) = self.plans.get_mut(plan_id) else {

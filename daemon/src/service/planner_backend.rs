@@ -8,7 +8,7 @@ use std::sync::Arc;
 use clearway_proto::{ArmName, ErrorCode, ErrorMsg, ExplainReply, ExplainRequest, ObjectMsg, PlanMsg, SceneMsg, TableMsg, WorldMsg};
 use thiserror::Error;
 
-use super::backend::{PlanRequest, PlanningBackend};
+use super::backend::{PlanRequest, PlanningBackend, StopFlag};
 use super::config::Config;
 use crate::convert;
 use crate::defaults::JUSTIN_URDF;
@@ -79,6 +79,7 @@ fn plan_error(e: PlanError) -> ErrorMsg {
     let code = match e {
         PlanError::UnknownObject { .. } => ErrorCode::UnknownObject,
         PlanError::NoArms | PlanError::Params(_) => ErrorCode::InvalidValue,
+        PlanError::Stopped => ErrorCode::Cancelled,
         _ => ErrorCode::Internal,
     };
     ErrorMsg { code, message: e.to_string() }
@@ -112,14 +113,14 @@ impl PlanningBackend for PlannerBackend {
         }
     }
 
-    fn plan(&self, world: &WorldMsg, request: &PlanRequest, threads: usize) -> Result<PlanMsg, ErrorMsg> {
+    fn plan(&self, world: &WorldMsg, request: &PlanRequest, threads: usize, stop: &StopFlag) -> Result<PlanMsg, ErrorMsg> {
         let core_world = self.world(world)?;
         let core_request = CorePlanRequest {
             target: request.target.clone(),
             arms: arms(&request.arms),
             checks: convert::checks_from_msg(request.checks),
         };
-        let plan = planning::plan_with_threads(&core_world, &self.robot, &self.params, &core_request, threads).map_err(plan_error)?;
+        let plan = planning::plan_watching(&core_world, &self.robot, &self.params, &core_request, threads, stop).map_err(plan_error)?;
         let mut msg = convert::plan_to_msg(&plan, "", world.revision);
         msg.alternatives = request.alternatives.clone();
         Ok(msg)

@@ -79,6 +79,11 @@ fn withdrawal_for_cancel(old_id: &str) -> String {
     format!("withdrawn: plan {old_id}, whose failed step it was to replan, was cancelled")
 }
 
+/// The answer to the command of plan `plan_id`, cancelled (by `cancel`) while it was made.
+fn cancelled_while_made(plan_id: &str, cancel: PlanStatusMsg) -> ErrorMsg {
+    ErrorMsg { code: ErrorCode::Cancelled, message: format!("plan {plan_id}: {}", cancel.message.unwrap_or_default()) }
+}
+
 /// What a plan being made replaces, for [`Shared::make_plan_replacing`].
 #[derive(Debug, Clone, Copy)]
 enum Replacing<'a> {
@@ -226,27 +231,40 @@ impl Shared {
         snapshot: WorldMsg,
         replacing: Replacing<'_>,
     ) -> Result<Option<(PlanMsg, ZBytes)>, ErrorMsg> {
-        let plan_id = self.lock().plans.next_id();
+        let (plan_id, stop) = {
+            let mut st = self.lock();
+            let plan_id = st.plans.next_id();
+            let stop = st.plans.stop_flag(&plan_id).expect("a fresh id is being made");
+            (plan_id, stop)
+        };
         self.publish_status(&status(&plan_id, PlanState::Planning, snapshot.revision)).await;
         let world = Arc::new(snapshot);
         let result = {
             let world = Arc::clone(&world);
-            self.blocking_threaded(true, move |backend, threads| plan_first_feasible(backend, &world, request, threads)).await
+            // A cancel stops the search: the permits go to the next command at once.
+            self.blocking_threaded(true, move |backend, threads| plan_first_feasible(backend, &world, request, threads, &stop)).await
         };
         let (mut plan, request) = match result {
             Ok(planned) => planned,
             Err(e) => {
-                let fails = {
+                let cancel = {
                     let mut st = self.lock();
                     let cancel = st.plans.made(&plan_id);
                     let last = cancel.clone().unwrap_or_else(|| failed(&plan_id, world.revision, e.message.clone()));
-                    st.plans.never_published(last.clone());
-                    cancel.is_none().then_some(last)
+                    st.plans.never_published(last);
+                    cancel
                 };
-                if let Some(fails) = fails {
-                    self.publish_status(&fails).await;
-                }
-                return Err(e);
+                return Err(match cancel {
+                    // Its status is out already (the cancel's own answer).
+                    Some(cancel) => {
+                        info!(plan = %plan_id, "cancelled while it was made: its search stopped, not published");
+                        cancelled_while_made(&plan_id, cancel)
+                    }
+                    None => {
+                        self.publish_status(&failed(&plan_id, world.revision, e.message.clone())).await;
+                        e
+                    }
+                });
             }
         };
         plan.plan_id = plan_id.clone();
@@ -260,7 +278,7 @@ impl Shared {
                 st.plans.never_published(cancel.clone());
                 drop(st);
                 info!(plan = %plan_id, "cancelled while it was made: not published");
-                return Err(ErrorMsg { code: ErrorCode::Cancelled, message: format!("plan {plan_id}: {}", cancel.message.unwrap_or_default()) });
+                return Err(cancelled_while_made(&plan_id, cancel));
             }
             // A replacement for a world change waits since its predecessor's command; it is
             // withdrawn when the predecessor left `ready` (a forgotten one counts as superseded).

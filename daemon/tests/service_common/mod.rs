@@ -8,7 +8,7 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Arc;
 use std::time::Duration;
 
-use clearway::service::{self, Config, PlanRequest, PlanningBackend};
+use clearway::service::{self, Config, PlanRequest, PlanningBackend, StopFlag};
 use clearway_proto::*;
 use serde::de::DeserializeOwned;
 use tokio::sync::oneshot;
@@ -72,9 +72,17 @@ impl PlanningBackend for ScriptedBackend {
         Ok(())
     }
 
-    fn plan(&self, world: &WorldMsg, request: &PlanRequest, threads: usize) -> Result<PlanMsg, ErrorMsg> {
+    fn plan(&self, world: &WorldMsg, request: &PlanRequest, threads: usize, stop: &StopFlag) -> Result<PlanMsg, ErrorMsg> {
         self.threads.lock().unwrap().push(threads);
-        std::thread::sleep(self.delay);
+        // The delay stands for a search: it ends early when the plan is cancelled, as the
+        // planner's does.
+        let until = std::time::Instant::now() + self.delay;
+        while std::time::Instant::now() < until {
+            if stop.is_set() {
+                return Err(ErrorMsg { code: ErrorCode::Cancelled, message: "the search was stopped before it finished".into() });
+            }
+            std::thread::sleep(Duration::from_millis(5).min(until.saturating_duration_since(std::time::Instant::now())));
+        }
         self.plans.fetch_add(1, Ordering::SeqCst);
         let target = world.objects.iter().find(|o| o.id == request.target).ok_or_else(|| ErrorMsg {
             code: ErrorCode::UnknownObject,
