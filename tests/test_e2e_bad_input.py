@@ -157,6 +157,8 @@ BAD_COMMANDS: dict[str, tuple[Any, str]] = {
     "a hand the robot lacks": ("grasp the green bottle with the middle hand", "invalid_value"),
     "two hands that disagree": ("grasp the green bottle with the left hand with the right arm", "invalid_value"),
     "no particular object": ("grasp that one", "empty_command"),
+    "an action after the grasp": ("grasp the green bottle and put it on the shelf", "unknown_verb"),
+    "a quoted id no object has": ('grasp "the"', "unknown_target"),
 }
 
 

@@ -154,3 +154,47 @@ async fn an_ambiguous_target_falls_back_to_a_match_that_can_be_planned() {
     assert_eq!((plan.status, plan.target.as_str()), (PlanOutcome::Infeasible, "A"));
     daemon.stop().await.unwrap();
 }
+
+async fn target_of(session: &zenoh::Session, text: &str) -> Result<String, ErrorMsg> {
+    get::<PlanMsg>(session, &keys().command(), text).await.map(|plan| plan.target)
+}
+
+/// Commands are read against the world's labels and ids: a label of several words is said in
+/// order and together, "and lift it" is part of the grasp, an object may be called "arm", and
+/// a quoted id names an object whose id is a word the parser would drop.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn commands_name_objects_by_their_labels_in_order_and_by_quoted_ids() {
+    let (daemon, session) = started(ScriptedBackend::new(Duration::ZERO), |_| {}).await;
+    let k = keys();
+    let template = fixture_scene("paper-exp1").objects[1].clone();
+    let added =
+        [("s", "salt shaker", 0.70, 0.30), ("p", "pepper shaker", 0.80, 0.30), ("sp", "salt and pepper shaker", 0.90, 0.30), ("arm_1", "arm", 0.80, 0.55), ("the", "cup", 0.95, 0.55)];
+    for (id, label, x, y) in added {
+        let object = ObjectMsg { id: id.into(), label: label.into(), position: [x, y, 0.0], ..template.clone() };
+        put_json(&session, &k.object(id).unwrap(), &object).await;
+    }
+    world_until(&session, |w| w.revision == 1 + added.len() as u64).await;
+
+    assert_eq!(target_of(&session, "grasp the salt and pepper shaker").await, Ok("sp".to_owned()));
+    assert_eq!(target_of(&session, "grasp the salt shaker").await, Ok("s".to_owned()));
+    let two = target_of(&session, "grasp the salt shaker and the pepper shaker").await.unwrap_err();
+    assert_eq!(two.code, ErrorCode::InvalidValue);
+    assert!(two.message.contains("send one command for each: \"grasp the salt shaker\" and \"grasp the pepper shaker\""), "{}", two.message);
+
+    let plain: PlanMsg = get(&session, &k.command(), "grasp the jar").await.unwrap();
+    let lifted: PlanMsg = get(&session, &k.command(), "grasp the jar and then lift it up").await.unwrap();
+    assert_eq!((lifted.target.as_str(), &lifted.steps, &lifted.arms), (plain.target.as_str(), &plain.steps, &plain.arms));
+    let put = target_of(&session, "grasp the jar and put it on the shelf").await.unwrap_err();
+    assert_eq!(put.code, ErrorCode::UnknownVerb);
+    assert!(put.message.contains("\"put it on the shelf\"") && put.message.contains("plans grasps only"), "{}", put.message);
+
+    assert_eq!(target_of(&session, "grasp the arm").await, Ok("arm_1".to_owned()));
+    let by_left: PlanMsg = get(&session, &k.command(), "grasp the arm with the left arm").await.unwrap();
+    assert_eq!((by_left.target.as_str(), by_left.arms.clone()), ("arm_1", vec![ArmName::Left]));
+
+    assert_eq!(target_of(&session, "grasp \"the\"").await, Ok("the".to_owned()));
+    let wrong_case = target_of(&session, "grasp 'The'").await.unwrap_err();
+    assert_eq!(wrong_case.code, ErrorCode::UnknownTarget);
+    assert!(wrong_case.message.contains("has the id \"The\"") && wrong_case.message.contains("the (red cup)"), "{}", wrong_case.message);
+    daemon.stop().await.unwrap();
+}

@@ -11,6 +11,7 @@ pub mod planner_backend;
 pub mod demo;
 pub mod error;
 pub mod first_feasible;
+pub mod follow_up;
 pub mod invalidation;
 pub mod parser;
 pub mod payload;

@@ -3,9 +3,22 @@
 //! a hand phrase, and the rest is the target (its last word names the object by label or id,
 //! the words before it are colours and other attributes). No grammar library covers this
 //! closed, tiny command language better than a few lines of token matching.
+//!
+//! A hand phrase is a preposition and a hand ("with the left arm", "using both hands"); a
+//! side and a limb without one ("grasp the bottle left hand") is a hand only where it stands
+//! apart from the object, so "grasp the left arm" and "grasp the one arm bandit" name objects.
+//! "and lift it" (or "then lift it up") after the object is part of the grasp, which ends with
+//! the object lifted; any other action after it ("and put it on the shelf") is refused
+//! (see [`follow_up`](super::follow_up)).
+//!
+//! A target given in quotes (`grasp "the"`, `grasp 'cup 3' with the left hand`) is an object
+//! id, matched exactly, case and all: the way to name an object whose id is a word the parser
+//! drops or reads otherwise (`the`, `a`, `me`, `please`, `it`). Quotes around some words of a
+//! longer target (`grasp the "green" bottle`) are ignored.
 
 use clearway_proto::{ArmName, ErrorCode, Task};
 
+use super::follow_up::{take_follow_up, FollowUp};
 use super::validate::is_invisible;
 use thiserror::Error;
 
@@ -19,7 +32,8 @@ pub const COLOURS: &[&str] = &[
     "gray", "cyan", "magenta", "silver", "gold", "beige", "transparent",
 ];
 
-const ARTICLES: &[&str] = &["the", "a", "an", "this", "that", "my", "your", "some"];
+/// Words before a noun that name nothing, dropped from the target.
+pub(crate) const ARTICLES: &[&str] = &["the", "a", "an", "this", "that", "my", "your", "some"];
 const POLITE: &[&str] = &["please", "kindly", "pls", "now"];
 const MODALS: &[&str] = &["could", "can", "would", "will"];
 const PREPOSITIONS: &[&str] = &["with", "using", "by", "in"];
@@ -107,6 +121,21 @@ pub enum ParseError {
         /// The object phrases as written, in order.
         phrases: Vec<String>,
     },
+    /// "grasp the jar and put it on the shelf": an action after the grasp that this daemon
+    /// does not plan. Planning the grasp alone would leave the person waiting for the rest,
+    /// so the command is refused; "and lift it" is accepted, as every grasp ends lifted.
+    #[error(
+        "the command goes on to {clause:?} after the grasp, but this daemon plans grasps only, and {action:?} is not one \
+         (a grasp ends with the object lifted, so \"and lift it\" may follow it); send {grasp:?} or \"{grasp} and lift it\""
+    )]
+    UnsupportedAction {
+        /// The action's verb as written.
+        action: String,
+        /// The action as written, to the end of the command.
+        clause: String,
+        /// The command without the action, as the suggestion to send.
+        grasp: String,
+    },
 }
 
 impl ParseError {
@@ -114,7 +143,7 @@ impl ParseError {
     pub fn code(&self) -> ErrorCode {
         match self {
             ParseError::Empty | ParseError::NoTarget { .. } => ErrorCode::EmptyCommand,
-            ParseError::UnknownVerb { .. } => ErrorCode::UnknownVerb,
+            ParseError::UnknownVerb { .. } | ParseError::UnsupportedAction { .. } => ErrorCode::UnknownVerb,
             ParseError::UnknownHand { .. }
             | ParseError::ConflictingHands { .. }
             | ParseError::SeveralTargets { .. }
@@ -144,6 +173,9 @@ pub struct TargetPhrase {
     pub colours: Vec<String>,
     /// Other words before it (lower case): attribute values or words of a label.
     pub modifiers: Vec<String>,
+    /// Whether the noun was quoted as the whole target (`grasp "the"`): then it is an object
+    /// id, to be matched exactly, and no label or attribute.
+    pub exact_id: bool,
 }
 
 /// A parsed sentence.
@@ -157,8 +189,8 @@ pub struct ParsedCommand {
     pub arms: Option<Vec<ArmName>>,
     /// When the target words join phrases with "and" or "or" ("the red can and the green
     /// bottle", "the jar or the mug"): the error to answer with unless the whole phrase,
-    /// conjunctions included, names one object
-    /// ("the salt and pepper shaker"), which only the world can tell.
+    /// conjunctions included, names one object ("the salt and pepper shaker": a label with
+    /// these words in this order), which only the world can tell.
     pub several: Option<ParseError>,
 }
 
@@ -242,10 +274,34 @@ struct HandPhrase {
     arms: Option<Vec<ArmName>>,
 }
 
+/// Whether the lower-case `words` before `end` name an object besides the verb: "grasp the"
+/// does not, "grasp the bottle" does, and so do no words at all (a hand phrase before the
+/// verb: "left hand, grasp the bottle").
+fn names_an_object_before(words: &[String], end: usize) -> bool {
+    let word = |i: usize| words.get(i).map(String::as_str).unwrap_or("");
+    if end == 0 {
+        return true;
+    }
+    let two = format!("{} {}", word(0), word(1));
+    let mut k = if KNOWN_VERBS.contains(&two.as_str()) {
+        2
+    } else if KNOWN_VERBS.contains(&word(0)) {
+        1
+    } else {
+        0
+    };
+    if word(k) == "me" || word(k) == "us" {
+        k += 1;
+    }
+    words.get(k..end).is_some_and(|before| before.iter().any(|w| !ARTICLES.contains(&w.as_str())))
+}
+
 /// Finds the first hand phrase in the lower-case `words`: a preposition and a hand ("with the
 /// left hand", "using your right arm", "with right", "with the middle hand"), or a side or
-/// quantifier and a limb ("left hand", "both hands"); then more hands joined by "and", "or"
-/// or another preposition ("with the left hand and the right hand").
+/// quantifier and a limb that stand apart from the object ("grasp the bottle left hand",
+/// "both hands, grasp the bottle", but not "grasp the left arm" or "the one arm bandit",
+/// which are objects); then more hands joined by "and", "or" or another preposition ("with
+/// the left hand and the right hand").
 fn find_hand_phrase(words: &[String]) -> Option<HandPhrase> {
     let word = |i: usize| words.get(i).map(String::as_str).unwrap_or("");
     // A bare side in a later hand must end the phrase: "and the left cup" is a second object.
@@ -266,6 +322,12 @@ fn find_hand_phrase(words: &[String]) -> Option<HandPhrase> {
             }
             if start > 0 && PREPOSITIONS.contains(&word(start - 1)) {
                 start -= 1;
+            }
+            // Without a preposition, a side and a limb are a hand only apart from the object:
+            // after it, with nothing of it following ("the one arm bandit"), or before the verb.
+            let bare = start == i || (start + 1 == i && !PREPOSITIONS.contains(&word(start)));
+            if bare && !(ends_a_phrase(i + 2) && names_an_object_before(words, start)) {
+                continue;
             }
             (start, HandGroup { arms: Some(arms), end: i + 2 })
         } else {
@@ -292,10 +354,18 @@ fn find_hand_phrase(words: &[String]) -> Option<HandPhrase> {
 /// all are removed) when one names a hand the robot lacks, or when two name different arms.
 fn take_hand_phrases(tokens: &mut Vec<String>) -> Result<Option<Vec<ArmName>>, ParseError> {
     // "with a free hand", "with any spare arm": whichever hand is free, which the daemon
-    // knows; the word says nothing more than the limb.
+    // knows; the word says nothing more than the limb. Without a preposition (or a
+    // conjunction joining hands) before it, it is a word of the object: "the spare arm".
     let mut i = 0;
     while i + 1 < tokens.len() {
-        if FREE_WORDS.contains(&tokens[i].to_lowercase().as_str()) && is_limb(&tokens[i + 1].to_lowercase()) {
+        let word = |k: usize| tokens[k].to_lowercase();
+        let mut before = i;
+        while before > 0 && [ARTICLES, POSSESSIVES, ANY_ARM].iter().any(|set| set.contains(&word(before - 1).as_str())) {
+            before -= 1;
+        }
+        let in_a_hand_phrase =
+            before > 0 && (PREPOSITIONS.contains(&word(before - 1).as_str()) || HAND_CONJUNCTIONS.contains(&word(before - 1).as_str()));
+        if FREE_WORDS.contains(&word(i).as_str()) && is_limb(&word(i + 1)) && in_a_hand_phrase {
             tokens.remove(i);
         } else {
             i += 1;
@@ -328,9 +398,60 @@ fn take_hand_phrases(tokens: &mut Vec<String>) -> Result<Option<Vec<ArmName>>, P
     }
 }
 
-/// Parses one sentence; case-insensitive, punctuation and politeness ignored.
+/// The quotes a target id may be given in, opening and closing: `"the"`, `'a'`, `“the”`, `‘a’`.
+const QUOTES: &[(char, char)] = &[('"', '"'), ('\'', '\''), ('\u{201C}', '\u{201D}'), ('\u{2018}', '\u{2019}')];
+
+/// The tokens of `text` with each quoted span as one token in straight single quotes
+/// (`'cup 3'`), which [`tokenize`] never makes and no word list holds; `None` when nothing
+/// is quoted. A quote opens at the start of a word and closes at the end of one, so the
+/// apostrophes of "the kids' cup" and "Anna's mug" quote nothing.
+fn tokenize_quoted(text: &str) -> Option<Vec<String>> {
+    let chars: Vec<(usize, char)> = text.char_indices().collect();
+    let starts_a_word = |k: usize| k == 0 || chars[k - 1].1.is_whitespace() || is_invisible(chars[k - 1].1) || matches!(chars[k - 1].1, ',' | ';' | '(');
+    let ends_a_word = |k: usize| chars.get(k + 1).is_none_or(|&(_, next)| !next.is_alphanumeric());
+    let mut tokens = Vec::new();
+    let (mut unread, mut k, mut quoted) = (0, 0, false);
+    while k < chars.len() {
+        let (at, c) = chars[k];
+        let close = QUOTES.iter().find(|(open, _)| *open == c).map(|&(_, close)| close).filter(|_| starts_a_word(k));
+        let end = close.and_then(|close| (k + 1..chars.len()).find(|&m| chars[m].1 == close && ends_a_word(m)));
+        let inner = end.map(|m| text[at + c.len_utf8()..chars[m].0].trim()).filter(|inner| !inner.is_empty());
+        match (end, inner) {
+            (Some(m), Some(inner)) => {
+                tokens.extend(tokenize(&text[unread..at]));
+                tokens.push(format!("'{inner}'"));
+                unread = chars.get(m + 1).map_or(text.len(), |&(b, _)| b);
+                quoted = true;
+                k = m + 1;
+            }
+            _ => k += 1,
+        }
+    }
+    tokens.extend(tokenize(&text[unread..]));
+    quoted.then_some(tokens)
+}
+
+/// Parses one sentence; case-insensitive, punctuation and politeness ignored. A target that
+/// is one quoted span is an object id ([`TargetPhrase::exact_id`]); other quotes are ignored.
 pub fn parse_command(text: &str) -> Result<ParsedCommand, ParseError> {
-    let mut tokens = tokenize(text);
+    let Some(Ok(mut quoted)) = tokenize_quoted(text).map(parse_tokens) else {
+        return parse_tokens(tokenize(text));
+    };
+    let target = &quoted.target;
+    let id = target.noun.strip_prefix('\'').and_then(|n| n.strip_suffix('\''));
+    if let (Some(id), true) = (id, target.colours.is_empty() && target.modifiers.is_empty() && quoted.several.is_none()) {
+        quoted.target = TargetPhrase { noun: id.to_owned(), colours: Vec::new(), modifiers: Vec::new(), exact_id: true };
+        return Ok(quoted);
+    }
+    // Read without its quotes, `grasp "the" and "a"` would look cut off: it names two objects.
+    match parse_tokens(tokenize(text)) {
+        Err(_) if quoted.several.is_some() => Ok(quoted),
+        unquoted => unquoted,
+    }
+}
+
+/// Parses the tokens of one sentence.
+fn parse_tokens(mut tokens: Vec<String>) -> Result<ParsedCommand, ParseError> {
     let is = |t: &String, set: &[&str]| set.contains(&t.to_lowercase().as_str());
     // Politeness anywhere; "could you" / "can you" at the front; "for me" at the end.
     tokens.retain(|t| !is(t, POLITE));
@@ -343,6 +464,8 @@ pub fn parse_command(text: &str) -> Result<ParsedCommand, ParseError> {
     {
         tokens.truncate(tokens.len() - 2);
     }
+    // "and lift it" is dropped, "and put it on the shelf" refused once the verb is known.
+    let follow_up = take_follow_up(&mut tokens);
     if tokens.is_empty() {
         return Err(ParseError::Empty);
     }
@@ -360,6 +483,13 @@ pub fn parse_command(text: &str) -> Result<ParsedCommand, ParseError> {
     } else {
         return Err(ParseError::UnknownVerb { verb: first });
     };
+    if let Some(FollowUp { action, clause }) = follow_up {
+        // Without an object, "grasp and put it down" is told that it needs one.
+        if tokens[used..].iter().any(|t| !is(t, ARTICLES)) {
+            let grasp = format!("{verb} {}", tokens[used..].join(" "));
+            return Err(ParseError::UnsupportedAction { action, clause, grasp });
+        }
+    }
     let arms = arms?;
     tokens.drain(0..used);
     // "get me the cup".
@@ -436,7 +566,7 @@ pub fn parse_command(text: &str) -> Result<ParsedCommand, ParseError> {
     };
     let (colours, modifiers): (Vec<String>, Vec<String>) =
         tokens.into_iter().map(|t| t.to_lowercase()).partition(|t| COLOURS.contains(&t.as_str()));
-    Ok(ParsedCommand { task: Task::Grasp, target: TargetPhrase { noun, colours, modifiers }, arms, several })
+    Ok(ParsedCommand { task: Task::Grasp, target: TargetPhrase { noun, colours, modifiers, exact_id: false }, arms, several })
 }
 
 #[cfg(test)]
@@ -452,6 +582,7 @@ mod tests {
             noun: noun.into(),
             colours: colours.iter().map(|s| s.to_string()).collect(),
             modifiers: modifiers.iter().map(|s| s.to_string()).collect(),
+            exact_id: false,
         }
     }
 
@@ -728,6 +859,100 @@ mod tests {
         // The soft hyphen marks a break inside a word.
         assert_eq!(target("grasp the gr\u{AD}een bot\u{AD}tle"), phrase("bottle", &["green"], &[]));
         assert_eq!(parse_command("\u{200B}\u{AD}\u{FEFF}").unwrap_err(), ParseError::Empty);
+    }
+
+    #[test]
+    fn lifting_it_after_the_grasp_is_the_grasp() {
+        for (text, plain) in [
+            ("grasp the jar and lift it", "grasp the jar"),
+            ("grasp the jar and lift it up", "grasp the jar"),
+            ("grasp the jar, then lift it", "grasp the jar"),
+            ("Grasp the red jar and then lift it up, please!", "grasp the red jar"),
+            ("pick up the jar and lift it with the left hand", "pick up the jar with the left hand"),
+            ("grasp the jar with the right hand and lift it", "grasp the jar with the right hand"),
+            ("pick the jar up and pick it up", "pick the jar up"),
+        ] {
+            assert_eq!(parse_command(text), parse_command(plain), "{text}");
+        }
+        assert_eq!(parse_command("grasp the jar and lift it").unwrap().several, None);
+    }
+
+    #[test]
+    fn other_actions_after_the_grasp_are_refused() {
+        for (text, action, clause, grasp) in [
+            ("grasp the jar and put it on the shelf", "put", "put it on the shelf", "grasp the jar"),
+            ("grasp the jar and hand it to me", "hand", "hand it to me", "grasp the jar"),
+            ("take the red jar then place it down with the left hand", "place", "place it down with the left hand", "take the red jar"),
+            ("grasp the jar and lift it and drop it", "drop", "drop it", "grasp the jar"),
+        ] {
+            let err = parse_command(text).unwrap_err();
+            let expected = ParseError::UnsupportedAction { action: action.into(), clause: clause.into(), grasp: grasp.into() };
+            assert_eq!(err, expected, "{text}");
+            assert_eq!(err.code(), ErrorCode::UnknownVerb);
+            let message = err.to_string();
+            for part in [
+                format!("{clause:?}"),
+                "plans grasps only".to_owned(),
+                format!("{action:?} is not one"),
+                "a grasp ends with the object lifted".to_owned(),
+                format!("send {grasp:?} or \"{grasp} and lift it\""),
+            ] {
+                assert!(message.contains(&part), "{message} lacks {part}");
+            }
+        }
+        // The verb is judged first, and an action needs an object to act on.
+        assert_eq!(parse_command("throw the jar and put it down").unwrap_err(), ParseError::UnknownVerb { verb: "throw".into() });
+        assert_eq!(parse_command("grasp and put it down").unwrap_err(), ParseError::NoTarget { verb: "grasp".into() });
+    }
+
+    #[test]
+    fn a_side_and_a_limb_without_a_preposition_next_to_the_object_are_the_object() {
+        let parsed = |text: &str| {
+            let parsed = parse_command(text).unwrap_or_else(|e| panic!("{text}: {e}"));
+            (parsed.target, parsed.arms)
+        };
+        let left = Some(vec![ArmName::Left]);
+        assert_eq!(parsed("grasp the left arm"), (phrase("arm", &[], &["left"]), None));
+        assert_eq!(parsed("get me the right hand"), (phrase("hand", &[], &["right"]), None));
+        assert_eq!(parsed("grasp the one arm bandit"), (phrase("bandit", &[], &["one", "arm"]), None));
+        assert_eq!(parsed("grasp the left hand cream with the right hand"), (phrase("cream", &[], &["left", "hand"]), Some(vec![ArmName::Right])));
+        assert_eq!(parsed("grasp the left arm with the left arm"), (phrase("arm", &[], &["left"]), left.clone()));
+        assert_eq!(parsed("grasp the spare arm"), (phrase("arm", &[], &["spare"]), None));
+        assert_eq!(parsed("grasp the arm"), (phrase("arm", &[], &[]), None));
+        assert_eq!(parsed("grasp the robot arm toy"), (phrase("toy", &[], &["robot", "arm"]), None));
+        assert_eq!(parsed("grasp the arm using the left hand"), (phrase("arm", &[], &[]), left.clone()));
+        // Apart from the object, they are still a hand.
+        assert_eq!(parsed("grasp the cup with the left arm"), (phrase("cup", &[], &[]), left.clone()));
+        assert_eq!(parsed("grasp the cup left arm"), (phrase("cup", &[], &[]), left.clone()));
+        assert_eq!(parsed("left arm, grasp the cup"), (phrase("cup", &[], &[]), left.clone()));
+        assert_eq!(parsed("grasp the cup both hands"), (phrase("cup", &[], &[]), Some(vec![ArmName::Right, ArmName::Left])));
+        assert_eq!(parsed("grasp the cup with a spare arm"), (phrase("cup", &[], &[]), Some(vec![ArmName::Right, ArmName::Left])));
+    }
+
+    #[test]
+    fn a_quoted_target_is_an_exact_id() {
+        let id = |noun: &str| TargetPhrase { noun: noun.into(), colours: vec![], modifiers: vec![], exact_id: true };
+        for (text, noun) in [
+            ("grasp \"the\"", "the"),
+            ("grasp 'a'", "a"),
+            ("grasp the \u{201C}me\u{201D}", "me"),
+            ("please grasp \u{2018}please\u{2019}!", "please"),
+            ("pick up \"it\" up", "it"),
+            ("grasp \"T\"", "T"),
+            ("grasp \"cup 3\", please", "cup 3"),
+            ("grasp ' the '", "the"),
+        ] {
+            assert_eq!(target(text), id(noun), "{text}");
+        }
+        let parsed = parse_command("grasp \"the\" with the left hand and lift it").unwrap();
+        assert_eq!((parsed.target, parsed.arms), (id("the"), Some(vec![ArmName::Left])));
+        // Quotes around some words of a target, or apostrophes, are no id.
+        assert_eq!(target("grasp the 'green' bottle"), phrase("bottle", &["green"], &[]));
+        assert_eq!(target("grasp the kids' cup"), phrase("cup", &[], &["kids"]));
+        assert_eq!(target("grasp Anna's 'cup'"), phrase("cup", &[], &["anna's"]));
+        let several = parse_command("grasp \"the\" and \"a\"").unwrap().several;
+        assert_eq!(several, Some(ParseError::SeveralTargets { verb: "grasp".into(), phrases: vec!["'the'".into(), "'a'".into()] }));
+        assert_eq!(parse_command("grasp \"\"").unwrap_err(), ParseError::NoTarget { verb: "grasp".into() });
     }
 
     #[test]

@@ -6,7 +6,7 @@ use std::fmt;
 
 use clearway_proto::{ErrorCode, ErrorMsg, ObjectMsg, TargetSpec, WorldMsg};
 
-use super::parser::TargetPhrase;
+use super::parser::{TargetPhrase, ARTICLES, COLOURS};
 
 /// Nouns that name no label: "the red object" matches every red object.
 const GENERIC_NOUNS: &[&str] = &["object", "objects", "thing", "item", "one"];
@@ -22,13 +22,19 @@ pub struct TargetQuery {
     pub attributes: BTreeMap<String, String>,
     /// A word that is the object's id or label (case-insensitive; sentences).
     pub noun: Option<String>,
-    /// Words that must each be an attribute value or a word of the label (sentences).
+    /// The words before the noun, in the order said (sentences): attribute values or words
+    /// of one, then the label's words before the noun, said in order and together ("salt
+    /// and pepper" of "salt and pepper shaker"). Colour words may stand anywhere among them.
     pub modifiers: Vec<String>,
 }
 
 impl TargetQuery {
-    /// From a parsed sentence: colours become the `color` attribute.
+    /// From a parsed sentence: colours become the `color` attribute, and a quoted id is an
+    /// exact id, as in a structured command.
     pub fn from_phrase(phrase: &TargetPhrase) -> Self {
+        if phrase.exact_id {
+            return TargetQuery { id: Some(phrase.noun.clone()), ..Self::default() };
+        }
         let mut query = TargetQuery { noun: Some(phrase.noun.clone()), modifiers: phrase.modifiers.clone(), ..Self::default() };
         if let [only] = phrase.colours.as_slice() {
             query.attributes.insert("color".into(), only.clone());
@@ -54,6 +60,11 @@ impl TargetQuery {
             && self.noun.as_deref().is_some_and(|n| GENERIC_NOUNS.contains(&n.to_lowercase().as_str()))
     }
 
+    /// Whether the query is an id and nothing else (`grasp "the"`, `{"id": "the"}`).
+    pub fn names_an_id_alone(&self) -> bool {
+        self.id.is_some() && self.label.is_none() && self.attributes.is_empty() && self.noun.is_none() && self.modifiers.is_empty()
+    }
+
     /// Whether the query says anything at all.
     pub fn is_empty(&self) -> bool {
         self.id.is_none() && self.label.is_none() && self.attributes.is_empty() && self.noun.is_none() && self.modifiers.is_empty()
@@ -76,30 +87,71 @@ impl TargetQuery {
             return false;
         }
         let label_words: Vec<String> = object.label.to_lowercase().split_whitespace().map(str::to_owned).collect();
-        if let Some(noun) = &self.noun {
-            let lower = noun.to_lowercase();
-            let last_label_word_is = |word: &str| label_words.last().is_some_and(|w| w == word);
-            let as_written = || {
-                GENERIC_NOUNS.contains(&lower.as_str())
-                    || same_text(&object.id, noun)
-                    || last_label_word_is(&lower)
-                    || same_text(&object.label, noun)
-            };
-            let fits = match reading {
-                NounReading::ExactId => *noun == object.id,
-                NounReading::AsWritten => as_written(),
-                NounReading::Singular => as_written() || singular_forms(&lower).iter().any(|s| last_label_word_is(s)),
-            };
-            if !fits {
-                return false;
+        let Some(noun) = &self.noun else {
+            return self.modifiers_fit(object, &label_words, NounPlace::Elsewhere);
+        };
+        let lower = noun.to_lowercase();
+        let last_label_word_is = |word: &str| label_words.last().is_some_and(|w| w == word);
+        let ends_label = match reading {
+            NounReading::ExactId => false,
+            NounReading::AsWritten => last_label_word_is(&lower) || same_text(&object.label, noun),
+            NounReading::Singular => {
+                last_label_word_is(&lower) || same_text(&object.label, noun) || singular_forms(&lower).iter().any(|s| last_label_word_is(s))
             }
-        }
-        // A modifier is an attribute value, a word of one ("black" of "black and white"), or
-        // a word of the label.
-        self.modifiers.iter().all(|m| {
+        };
+        let names_otherwise = match reading {
+            NounReading::ExactId => *noun == object.id,
+            NounReading::AsWritten | NounReading::Singular => GENERIC_NOUNS.contains(&lower.as_str()) || same_text(&object.id, noun),
+        };
+        (ends_label && self.modifiers_fit(object, &label_words, NounPlace::LabelEnd))
+            || (names_otherwise && self.modifiers_fit(object, &label_words, NounPlace::Elsewhere))
+    }
+
+    /// Whether the modifiers fit `object`, whose lower-case label is `label_words`: each
+    /// colour word is an attribute value, a word of one, or a word of the label; the other
+    /// words are attribute words followed by label words that [`label_words_fit`].
+    fn modifiers_fit(&self, object: &ObjectMsg, label_words: &[String], noun: NounPlace) -> bool {
+        let attribute_word = |m: &str| {
             object.attributes.values().any(|v| same_text(v, m) || v.to_lowercase().split_whitespace().any(|w| w == m))
-                || label_words.iter().any(|w| w == m)
-        })
+        };
+        let is_colour = |w: &str| COLOURS.contains(&w);
+        let (colours, others): (Vec<&str>, Vec<&str>) = self.modifiers.iter().map(String::as_str).partition(|m| is_colour(m));
+        if !colours.iter().all(|c| attribute_word(c) || label_words.iter().any(|w| w == c)) {
+            return false;
+        }
+        (0..=others.len())
+            .any(|split| others[..split].iter().all(|m| attribute_word(m)) && label_words_fit(&others[split..], label_words, noun))
+    }
+}
+
+/// Where the noun of a sentence stands in an object's label.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum NounPlace {
+    /// The noun is the label's last word ("shaker" of "salt and pepper shaker").
+    LabelEnd,
+    /// The noun is the object's id or a generic noun ("T", "object"): no part of the label.
+    Elsewhere,
+}
+
+/// Whether `said`, the label words said before the noun, are words of `label` in its order
+/// and together: right before its last word when the noun is that word ("pepper shaker" fits
+/// "salt and pepper shaker", "salt shaker" does not), anywhere otherwise. Colour words are
+/// left out on both sides, as colours may be said in any order, and so are the articles,
+/// which a sentence's target drops ("the cup of the day" fits "cup of the day"). Word order
+/// and contiguity are what tell "the salt shaker and the pepper shaker" (two objects) from
+/// "the salt and pepper shaker" (one).
+fn label_words_fit(said: &[&str], label: &[String], noun: NounPlace) -> bool {
+    if said.is_empty() {
+        return true;
+    }
+    let before_noun = match noun {
+        NounPlace::LabelEnd => &label[..label.len().saturating_sub(1)],
+        NounPlace::Elsewhere => label,
+    };
+    let words: Vec<&str> = before_noun.iter().map(String::as_str).filter(|w| !COLOURS.contains(w) && !ARTICLES.contains(w)).collect();
+    match noun {
+        NounPlace::LabelEnd => words.ends_with(said),
+        NounPlace::Elsewhere => words.windows(said.len()).any(|window| window == said),
     }
 }
 
@@ -210,6 +262,14 @@ pub fn resolve_target(
     }
     let candidates = matching_objects(world, query);
     match candidates.len() {
+        0 if query.names_an_id_alone() => Err(ErrorMsg {
+            code: ErrorCode::UnknownTarget,
+            message: format!(
+                "no object on the table has the id {:?} (an id is matched exactly, case and all); the table has: {}",
+                query.id.as_deref().unwrap_or_default(),
+                describe_objects(world)
+            ),
+        }),
         0 => Err(ErrorMsg {
             code: ErrorCode::UnknownTarget,
             message: format!("no object on the table matches \"{query}\"; the table has: {}", describe_objects(world)),
@@ -239,7 +299,7 @@ pub fn resolve_target(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::service::parser::parse_command;
+    use crate::service::parser::{parse_command, ParseError};
     use clearway_proto::{ShapeMsg, TableMsg};
 
     fn obj(id: &str, label: &str, color: &str) -> ObjectMsg {
@@ -358,6 +418,81 @@ mod tests {
         w.objects.push(shaker);
         for text in ["grasp the salt and pepper shaker", "grasp the shaker", "grasp the black and white shaker"] {
             assert_eq!(resolve_target(&w, &query(text), no_rank).map(|r| r.target), Ok("s".to_owned()), "{text}");
+        }
+    }
+
+    #[test]
+    fn a_label_of_several_words_is_said_in_order_and_together() {
+        let mut w = world();
+        w.objects = vec![obj("s", "salt shaker", "white"), obj("p", "pepper shaker", "black"), obj("sp", "salt and pepper shaker", "silver")];
+        let found = |w: &WorldMsg, text: &str| matching_objects(w, &query(text));
+        assert_eq!(found(&w, "grasp the salt and pepper shaker"), vec!["sp"]);
+        assert_eq!(found(&w, "grasp the salt shaker"), vec!["s"]);
+        assert_eq!(found(&w, "grasp the pepper shaker"), vec!["p", "sp"]);
+        assert_eq!(found(&w, "grasp the silver salt and pepper shaker"), vec!["sp"]);
+        // Two objects whose words a bag of words would find in the third label.
+        let parsed = parse_command("grasp the salt shaker and the pepper shaker").unwrap();
+        assert_eq!(matching_objects(&w, &TargetQuery::from_phrase(&parsed.target)), Vec::<String>::new());
+        let phrases = vec!["the salt shaker".to_owned(), "the pepper shaker".to_owned()];
+        assert_eq!(parsed.several, Some(ParseError::SeveralTargets { verb: "grasp".into(), phrases }));
+        for text in ["grasp the pepper and salt shaker", "grasp the salt pepper shaker", "grasp the shaker salt", "grasp the salt and shaker"] {
+            assert_eq!(found(&w, text), Vec::<String>::new(), "{text}");
+        }
+        // Attribute words come first; colours may stand anywhere; an id takes label words before it.
+        let mut glass = obj("g", "salt shaker", "clear");
+        glass.attributes.insert("material".into(), "glass".into());
+        w.objects.push(glass);
+        assert_eq!(found(&w, "grasp the glass salt shaker"), vec!["g"]);
+        assert_eq!(found(&w, "grasp the salt glass shaker"), Vec::<String>::new());
+        assert_eq!(found(&w, "grasp the salt shaker g"), vec!["g"]);
+        assert_eq!(found(&w, "grasp the shaker salt g"), Vec::<String>::new());
+        w.objects.push(obj("bw", "black and white cup", "grey"));
+        assert_eq!(found(&w, "grasp the black and white cup"), vec!["bw"]);
+        assert_eq!(found(&w, "grasp the white and black cup"), vec!["bw"]);
+        w.objects.push(obj("d", "cup of the day", "white"));
+        assert_eq!(found(&w, "grasp the cup of the day"), vec!["d"]);
+        assert_eq!(found(&w, "grasp the salt and the pepper shaker"), vec!["sp"]);
+    }
+
+    #[test]
+    fn objects_called_arm_or_hand_are_named_like_any_other() {
+        let mut w = world();
+        let mut left = obj("la", "arm", "grey");
+        left.attributes.insert("side".into(), "left".into());
+        w.objects.extend([left, obj("toy", "robot arm toy", "yellow"), obj("h", "hand", "beige")]);
+        for (text, id) in [
+            ("grasp the arm", "la"),
+            ("grasp the left arm", "la"),
+            ("grasp the arm with the right hand", "la"),
+            ("grasp the robot arm toy", "toy"),
+            ("grasp the yellow toy with the left arm", "toy"),
+            ("grasp the hand", "h"),
+            ("grasp the cup with the left arm", "cup_1"),
+        ] {
+            let parsed = parse_command(text).unwrap_or_else(|e| panic!("{text}: {e}"));
+            let r = resolve_target(&w, &TargetQuery::from_phrase(&parsed.target), |c| (0..c.len()).map(|i| i as f64).collect());
+            assert_eq!(r.map(|r| r.target), Ok(id.to_owned()), "{text}");
+        }
+    }
+
+    #[test]
+    fn a_quoted_id_names_that_object_exactly() {
+        let mut w = world();
+        for id in ["the", "a", "me", "please", "it"] {
+            w.objects.push(obj(id, "cup", "red"));
+        }
+        for (text, id) in
+            [("grasp \"the\"", "the"), ("grasp 'a'", "a"), ("grasp \"me\"", "me"), ("grasp \"please\"", "please"), ("grasp \"it\"", "it"), ("grasp \"T\"", "T")]
+        {
+            assert_eq!(resolve_target(&w, &query(text), no_rank).map(|r| r.target), Ok(id.to_owned()), "{text}");
+        }
+        for text in ["grasp \"The\"", "grasp \"t\"", "grasp \"cup\"", "grasp \"bottle\""] {
+            let err = resolve_target(&w, &query(text), no_rank).unwrap_err();
+            assert_eq!(err.code, ErrorCode::UnknownTarget, "{text}");
+            let quoted = text.split('"').nth(1).unwrap();
+            for part in [format!("no object on the table has the id {quoted:?}"), "case and all".into(), "the (red cup)".into(), "T (green bottle)".into()] {
+                assert!(err.message.contains(&part), "{text}: {} lacks {part}", err.message);
+            }
         }
     }
 
