@@ -481,9 +481,9 @@ async fn a_late_frame_does_not_undo_executed_steps() {
     daemon.stop().await.unwrap();
 }
 
-/// A plan can be cancelled while it is being made (its `planning` status is out): it is then
-/// never published, and the command's get is answered with `cancelled`. A cancel of a plan
-/// whose failed step is being replanned withdraws that replan.
+/// A plan can be cancelled while it is being made (its `planning` status is out): its search
+/// stops, it is never published, and the command's get is answered with `cancelled`. A
+/// cancel of a plan whose failed step is being replanned stops and withdraws that replan.
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn cancels_reach_plans_being_made_and_replans_of_failed_steps() {
     let backend = ScriptedBackend::new(Duration::from_millis(600));
@@ -538,6 +538,7 @@ async fn cancels_reach_plans_being_made_and_replans_of_failed_steps() {
     assert_eq!(withdrawn.superseded_by.as_deref(), Some(first.plan_id.as_str()));
     assert!(withdrawn.message.as_deref().unwrap().contains("was cancelled"), "{withdrawn:?}");
     assert!(nothing_within(&plans, Duration::from_millis(300)).await, "the withdrawn replan is never published");
+    assert_eq!(backend.plans.load(Ordering::SeqCst), 1, "the cancel stopped the replan's search before it finished");
     let again = get::<PlanStatusMsg>(&session, &k.plan_cancel(&replanning.plan_id).unwrap(), "").await.unwrap_err();
     assert!(again.message.contains("was never published; its last status was superseded: \"withdrawn: plan"), "{}", again.message);
     daemon.stop().await.unwrap();

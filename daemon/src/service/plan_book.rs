@@ -109,6 +109,9 @@ pub struct PlanBook {
     /// Ids given out for plans still being made, each with the status of its cancel when one
     /// came meanwhile, and the flag that stops its search.
     being_made: BTreeMap<String, (Option<PlanStatusMsg>, Arc<StopFlag>)>,
+    /// Per failed plan whose step is being replanned, the id of that replan while it is
+    /// being made: a cancel of the failed plan stops its search.
+    replans_made: BTreeMap<String, String>,
     /// Ids given out for plans that were never published (planning failed, the plan was
     /// cancelled while made, or withdrawn), with their last status, the newest
     /// [`MAX_KEPT_PLANS`] in the order they ended: a cancel or feedback naming one is told
@@ -133,7 +136,7 @@ pub fn failed(plan_id: &str, world_revision: u64, why: String) -> PlanStatusMsg 
 impl PlanBook {
     /// An empty book whose ids are `{prefix}-{n}`; the prefix keeps ids unique across restarts.
     pub fn new(prefix: &str) -> Self {
-        Self { prefix: prefix.to_owned(), next_seq: 1, plans: BTreeMap::new(), inserted: 0, replanning: Default::default(), being_made: BTreeMap::new(), unpublished: Default::default() }
+        Self { prefix: prefix.to_owned(), next_seq: 1, plans: BTreeMap::new(), inserted: 0, replanning: Default::default(), being_made: BTreeMap::new(), replans_made: BTreeMap::new(), unpublished: Default::default() }
     }
 
     /// Notes that waiting plan `plan_id` is being replanned for a world change; false when it
@@ -163,7 +166,13 @@ impl PlanBook {
     /// The plan `plan_id` is made (or could not be): the status of the cancel that came while
     /// it was made, if one did, in which case it must not be recorded or published.
     pub fn made(&mut self, plan_id: &str) -> Option<PlanStatusMsg> {
+        self.replans_made.retain(|_, replan| replan != plan_id);
         self.being_made.remove(plan_id).and_then(|(cancel, _)| cancel)
+    }
+
+    /// Notes that plan `replan_id`, being made, replans the failed step of plan `failed_id`.
+    pub fn replanning_failed_step(&mut self, failed_id: &str, replan_id: &str) {
+        self.replans_made.insert(failed_id.to_owned(), replan_id.to_owned());
     }
 
     /// Notes that the plan of `last` (its final status, already published) ended without
@@ -345,6 +354,9 @@ impl PlanBook {
                 record.plan.steps.len()
             ),
             PlanState::Failed if record.replan_pending && !record.cancelled => {
+                if let Some((_, stop)) = self.replans_made.get(plan_id).and_then(|replan| self.being_made.get(replan)) {
+                    stop.stop();
+                }
                 format!("{why}: a step had failed, and the replan being made for it is withdrawn")
             }
             PlanState::Superseded if record.superseded_by.is_some() => {

@@ -235,6 +235,9 @@ impl Shared {
             let mut st = self.lock();
             let plan_id = st.plans.next_id();
             let stop = st.plans.stop_flag(&plan_id).expect("a fresh id is being made");
+            if let Replacing::FailedStep(old) = replacing {
+                st.plans.replanning_failed_step(old, &plan_id);
+            }
             (plan_id, stop)
         };
         self.publish_status(&status(&plan_id, PlanState::Planning, snapshot.revision)).await;
@@ -247,13 +250,29 @@ impl Shared {
         let (mut plan, request) = match result {
             Ok(planned) => planned,
             Err(e) => {
-                let cancel = {
+                let (cancel, withdrawn) = {
                     let mut st = self.lock();
                     let cancel = st.plans.made(&plan_id);
-                    let last = cancel.clone().unwrap_or_else(|| failed(&plan_id, world.revision, e.message.clone()));
+                    // A failed step's replan whose failed plan was cancelled: its search stopped,
+                    // and it is withdrawn as it would be when made.
+                    let withdrawn = match replacing {
+                        Replacing::FailedStep(old) if cancel.is_none() && st.plans.is_cancelled(old) => {
+                            let mut message = status(&plan_id, PlanState::Superseded, st.world.revision());
+                            message.superseded_by = Some(old.to_owned());
+                            message.message = Some(withdrawal_for_cancel(old));
+                            Some(message)
+                        }
+                        _ => None,
+                    };
+                    let last = withdrawn.clone().or_else(|| cancel.clone()).unwrap_or_else(|| failed(&plan_id, world.revision, e.message.clone()));
                     st.plans.never_published(last);
-                    cancel
+                    (cancel, withdrawn)
                 };
+                if let Some(withdrawn) = withdrawn {
+                    warn!(plan = %plan_id, "{}", withdrawn.message.as_deref().unwrap_or_default());
+                    self.publish_status(&withdrawn).await;
+                    return Ok(None);
+                }
                 return Err(match cancel {
                     // Its status is out already (the cancel's own answer).
                     Some(cancel) => {
