@@ -232,6 +232,16 @@ fn is_any_limb(word: &str) -> bool {
     is_limb(word) || UNKNOWN_LIMBS.contains(&word)
 }
 
+/// How many of a command's first two lower-case words its verb takes: 2 for "pick up", 1
+/// for "grasp", 0 when they start no known verb.
+fn verb_length(first: &str, second: &str) -> usize {
+    if KNOWN_VERBS.contains(&format!("{first} {second}").as_str()) {
+        2
+    } else {
+        usize::from(KNOWN_VERBS.contains(&first))
+    }
+}
+
 fn starts_a_verb(word: &str) -> bool {
     KNOWN_VERBS.iter().any(|verb| verb.split(' ').next() == Some(word))
 }
@@ -282,14 +292,7 @@ fn names_an_object_before(words: &[String], end: usize) -> bool {
     if end == 0 {
         return true;
     }
-    let two = format!("{} {}", word(0), word(1));
-    let mut k = if KNOWN_VERBS.contains(&two.as_str()) {
-        2
-    } else if KNOWN_VERBS.contains(&word(0)) {
-        1
-    } else {
-        0
-    };
+    let mut k = verb_length(word(0), word(1));
     if word(k) == "me" || word(k) == "us" {
         k += 1;
     }
@@ -473,15 +476,12 @@ fn parse_tokens(mut tokens: Vec<String>) -> Result<ParsedCommand, ParseError> {
     let arms = take_hand_phrases(&mut tokens);
     let first = tokens.first().map(|t| t.to_lowercase()).unwrap_or_default();
     let second = tokens.get(1).map(|t| t.to_lowercase()).unwrap_or_default();
-    let two = format!("{first} {second}");
-    let (verb, used) = if KNOWN_VERBS.contains(&two.as_str()) {
-        (two, 2)
-    } else if KNOWN_VERBS.contains(&first.as_str()) {
-        (first, 1)
-    } else if first.is_empty() {
-        return Err(ParseError::Empty);
-    } else {
-        return Err(ParseError::UnknownVerb { verb: first });
+    let used = verb_length(&first, &second);
+    let verb = match used {
+        2 => format!("{first} {second}"),
+        1 => first,
+        _ if first.is_empty() => return Err(ParseError::Empty),
+        _ => return Err(ParseError::UnknownVerb { verb: first }),
     };
     if let Some(FollowUp { action, clause }) = follow_up {
         // Without an object, "grasp and put it down" is told that it needs one.

@@ -106,17 +106,24 @@ pub struct PlanBook {
     inserted: u64,
     /// Waiting plans whose replacement is being planned because the world changed.
     replanning: std::collections::BTreeSet<String>,
-    /// Ids given out for plans still being made, each with the status of its cancel when one
-    /// came meanwhile, and the flag that stops its search.
-    being_made: BTreeMap<String, (Option<PlanStatusMsg>, Arc<StopFlag>)>,
-    /// Per failed plan whose step is being replanned, the id of that replan while it is
-    /// being made: a cancel of the failed plan stops its search.
-    replans_made: BTreeMap<String, String>,
+    /// Ids given out for plans still being made.
+    being_made: BTreeMap<String, BeingMade>,
     /// Ids given out for plans that were never published (planning failed, the plan was
     /// cancelled while made, or withdrawn), with their last status, the newest
     /// [`MAX_KEPT_PLANS`] in the order they ended: a cancel or feedback naming one is told
     /// what became of it, not that the daemon never made it.
     unpublished: std::collections::VecDeque<PlanStatusMsg>,
+}
+
+/// A plan being made, as far as the book knows it.
+#[derive(Debug, Clone, Default)]
+struct BeingMade {
+    /// The status of its cancel, when one came meanwhile.
+    cancel: Option<PlanStatusMsg>,
+    /// Set to stop its search: by its cancel, or by the cancel of the failed plan it replans.
+    stop: Arc<StopFlag>,
+    /// The failed plan whose failed step it replans.
+    replans: Option<String>,
 }
 
 fn invalid(message: String) -> ErrorMsg {
@@ -136,7 +143,7 @@ pub fn failed(plan_id: &str, world_revision: u64, why: String) -> PlanStatusMsg 
 impl PlanBook {
     /// An empty book whose ids are `{prefix}-{n}`; the prefix keeps ids unique across restarts.
     pub fn new(prefix: &str) -> Self {
-        Self { prefix: prefix.to_owned(), next_seq: 1, plans: BTreeMap::new(), inserted: 0, replanning: Default::default(), being_made: BTreeMap::new(), replans_made: BTreeMap::new(), unpublished: Default::default() }
+        Self { prefix: prefix.to_owned(), next_seq: 1, plans: BTreeMap::new(), inserted: 0, replanning: Default::default(), being_made: BTreeMap::new(), unpublished: Default::default() }
     }
 
     /// Notes that waiting plan `plan_id` is being replanned for a world change; false when it
@@ -157,22 +164,25 @@ impl PlanBook {
     /// The id counts as being made until [`Self::made`] says the plan is done (recorded or
     /// not), so that a cancel can reach a plan whose `planning` status is out already.
     pub fn next_id(&mut self) -> String {
+        self.start_plan(None).0
+    }
+
+    /// [`Self::next_id`] for a plan about to be made, with the flag a cancel sets to stop its
+    /// search; `replans` names the failed plan whose failed step it replans, whose cancel
+    /// stops it too.
+    pub fn start_plan(&mut self, replans: Option<&str>) -> (String, Arc<StopFlag>) {
         let id = format!("{}-{}", self.prefix, self.next_seq);
         self.next_seq += 1;
-        self.being_made.insert(id.clone(), (None, Arc::default()));
-        id
+        let made = BeingMade { replans: replans.map(str::to_owned), ..BeingMade::default() };
+        let stop = Arc::clone(&made.stop);
+        self.being_made.insert(id.clone(), made);
+        (id, stop)
     }
 
     /// The plan `plan_id` is made (or could not be): the status of the cancel that came while
     /// it was made, if one did, in which case it must not be recorded or published.
     pub fn made(&mut self, plan_id: &str) -> Option<PlanStatusMsg> {
-        self.replans_made.retain(|_, replan| replan != plan_id);
-        self.being_made.remove(plan_id).and_then(|(cancel, _)| cancel)
-    }
-
-    /// Notes that plan `replan_id`, being made, replans the failed step of plan `failed_id`.
-    pub fn replanning_failed_step(&mut self, failed_id: &str, replan_id: &str) {
-        self.replans_made.insert(failed_id.to_owned(), replan_id.to_owned());
+        self.being_made.remove(plan_id).and_then(|made| made.cancel)
     }
 
     /// Notes that the plan of `last` (its final status, already published) ended without
@@ -194,11 +204,6 @@ impl PlanBook {
                 last.message.as_deref().unwrap_or("no reason given")
             )
         })
-    }
-
-    /// The flag a cancel sets to stop the search for plan `plan_id`, while it is being made.
-    pub fn stop_flag(&self, plan_id: &str) -> Option<Arc<StopFlag>> {
-        self.being_made.get(plan_id).map(|(_, stop)| Arc::clone(stop))
     }
 
     /// Whether plan `plan_id` (a failed one whose step is being replanned) was cancelled, so
@@ -331,13 +336,13 @@ impl PlanBook {
             Some(reason) => format!("cancelled: {reason}"),
             None => "cancelled on request".to_owned(),
         };
-        if let Some((cancel, stop)) = self.being_made.get_mut(plan_id) {
-            if cancel.is_some() {
+        if let Some(made) = self.being_made.get_mut(plan_id) {
+            if made.cancel.is_some() {
                 return Err(invalid(format!("plan {plan_id:?} is cancelled already, while it is being made; there is nothing to cancel")));
             }
             let status = failed(plan_id, world_revision, format!("{why}, while it was being made: it will not be published"));
-            *cancel = Some(status.clone());
-            stop.stop();
+            made.cancel = Some(status.clone());
+            made.stop.stop();
             return Ok(status);
         }
         let Some(record) = self.plans.get_mut(plan_id) else {
@@ -354,8 +359,8 @@ impl PlanBook {
                 record.plan.steps.len()
             ),
             PlanState::Failed if record.replan_pending && !record.cancelled => {
-                if let Some((_, stop)) = self.replans_made.get(plan_id).and_then(|replan| self.being_made.get(replan)) {
-                    stop.stop();
+                for replan in self.being_made.values().filter(|made| made.replans.as_deref() == Some(plan_id)) {
+                    replan.stop.stop();
                 }
                 format!("{why}: a step had failed, and the replan being made for it is withdrawn")
             }

@@ -79,6 +79,12 @@ fn withdrawal_for_cancel(old_id: &str) -> String {
     format!("withdrawn: plan {old_id}, whose failed step it was to replan, was cancelled")
 }
 
+/// The status of plan `plan_id`, withdrawn (for `why`) before it was published: superseded
+/// by plan `old_id`, which it was to replace.
+fn withdrawn_status(plan_id: &str, old_id: &str, why: String, revision: u64) -> PlanStatusMsg {
+    PlanStatusMsg { superseded_by: Some(old_id.to_owned()), message: Some(why), ..status(plan_id, PlanState::Superseded, revision) }
+}
+
 /// The answer to the command of plan `plan_id`, cancelled (by `cancel`) while it was made.
 fn cancelled_while_made(plan_id: &str, cancel: PlanStatusMsg) -> ErrorMsg {
     ErrorMsg { code: ErrorCode::Cancelled, message: format!("plan {plan_id}: {}", cancel.message.unwrap_or_default()) }
@@ -231,15 +237,11 @@ impl Shared {
         snapshot: WorldMsg,
         replacing: Replacing<'_>,
     ) -> Result<Option<(PlanMsg, ZBytes)>, ErrorMsg> {
-        let (plan_id, stop) = {
-            let mut st = self.lock();
-            let plan_id = st.plans.next_id();
-            let stop = st.plans.stop_flag(&plan_id).expect("a fresh id is being made");
-            if let Replacing::FailedStep(old) = replacing {
-                st.plans.replanning_failed_step(old, &plan_id);
-            }
-            (plan_id, stop)
+        let replans = match replacing {
+            Replacing::FailedStep(old) => Some(old),
+            Replacing::Nothing | Replacing::Waiting(_) => None,
         };
+        let (plan_id, stop) = self.lock().plans.start_plan(replans);
         self.publish_status(&status(&plan_id, PlanState::Planning, snapshot.revision)).await;
         let world = Arc::new(snapshot);
         let result = {
@@ -257,10 +259,7 @@ impl Shared {
                     // and it is withdrawn as it would be when made.
                     let withdrawn = match replacing {
                         Replacing::FailedStep(old) if cancel.is_none() && st.plans.is_cancelled(old) => {
-                            let mut message = status(&plan_id, PlanState::Superseded, st.world.revision());
-                            message.superseded_by = Some(old.to_owned());
-                            message.message = Some(withdrawal_for_cancel(old));
-                            Some(message)
+                            Some(withdrawn_status(&plan_id, old, withdrawal_for_cancel(old), st.world.revision()))
                         }
                         _ => None,
                     };
@@ -312,12 +311,9 @@ impl Shared {
                 Replacing::FailedStep(old) if st.plans.is_cancelled(old) => Err((old.to_owned(), withdrawal_for_cancel(old), revision)),
                 Replacing::FailedStep(_) => Ok(std::time::Instant::now()),
             };
-            // A withdrawn plan's status says superseded by the plan it was to replace.
             let waiting_since = waiting_since.map_err(|(old_id, why, revision)| {
                 warn!(plan = %old_id, replacement = %plan_id, "{why}");
-                let mut message = status(&plan_id, PlanState::Superseded, revision);
-                message.superseded_by = Some(old_id);
-                message.message = Some(why);
+                let message = withdrawn_status(&plan_id, &old_id, why, revision);
                 st.plans.never_published(message.clone());
                 message
             });

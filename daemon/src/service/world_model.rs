@@ -27,6 +27,11 @@ fn captured_before(stamp: f64, at: f64) -> bool {
     stamp < at && at - stamp <= MAX_FRAME_DELAY_S
 }
 
+/// When `scene` saw each object it lists: the object's own stamp, or the scene's.
+fn views(scene: &SceneMsg) -> BTreeMap<&str, Option<f64>> {
+    scene.objects.iter().map(|o| (o.id.as_str(), o.stamp.or(scene.stamp))).collect()
+}
+
 /// Objects on the table and in the hands, with a revision.
 #[derive(Debug, Clone)]
 pub struct WorldModel {
@@ -145,8 +150,7 @@ impl WorldModel {
         }
         self.last_stamp = scene.stamp.or(self.last_stamp);
         let newer = if keep_newer { self.kept_against(&scene) } else { BTreeMap::new() };
-        // When the scene saw each object it lists: its own stamp, or the scene's.
-        let views: BTreeMap<String, Option<f64>> = scene.objects.iter().map(|o| (o.id.clone(), o.stamp.or(scene.stamp))).collect();
+        let views: BTreeMap<String, Option<f64>> = views(&scene).into_iter().map(|(id, view)| (id.to_owned(), view)).collect();
         self.table = scene.table.unwrap_or_else(default_table);
         let mut objects = BTreeMap::new();
         for object in scene.objects.into_iter().filter(|o| !newer.contains_key(&o.id)) {
@@ -232,7 +236,8 @@ impl WorldModel {
     /// reports count as now and keep nothing. Held objects the scene does not list need no
     /// keeping: they stay in the hand.
     pub fn kept_against(&self, scene: &SceneMsg) -> BTreeMap<String, f64> {
-        let seen_at = |id: &str| scene.objects.iter().find(|o| o.id == id).and_then(|o| o.stamp).or(scene.stamp);
+        let views = views(scene);
+        let seen_at = |id: &str| views.get(id).copied().unwrap_or(scene.stamp);
         let effects = self.effects.iter().map(|(id, &at)| (id, at));
         let updates = self.seen.iter().filter(|(id, _)| self.objects.contains_key(*id)).map(|(id, &at)| (id, at));
         let mut kept = BTreeMap::new();
