@@ -543,3 +543,51 @@ async fn cancels_reach_plans_being_made_and_replans_of_failed_steps() {
     assert!(again.message.contains("was never published; its last status was superseded: \"withdrawn: plan"), "{}", again.message);
     daemon.stop().await.unwrap();
 }
+
+/// A waiting plan's replacement for a world change is withdrawn when an executor starts the
+/// waiting plan while it is being made, and its search stops at once: a replacement that
+/// will not be published holds no planning thread to its end.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_replacement_stops_when_its_waiting_plan_starts() {
+    let backend = ScriptedBackend::new(Duration::from_millis(600));
+    let (daemon, session) = started(backend.clone(), |_| {}).await;
+    let k = keys();
+    let plans = session.declare_subscriber(k.plans_wildcard()).await.unwrap();
+    let statuses = session.declare_subscriber(k.plan_status_wildcard()).await.unwrap();
+    tokio::time::sleep(Duration::from_millis(200)).await;
+    let first: PlanMsg = get(&session, &k.command(), "grasp T with the right hand").await.unwrap();
+    let _: PlanMsg = next(&plans).await;
+    let _: PlanStatusMsg = next(&statuses).await; // planning
+    let _: PlanStatusMsg = next(&statuses).await; // ready
+    assert_eq!(backend.plans.load(Ordering::SeqCst), 1);
+
+    // Next to the target: a replacement is searched for.
+    let mut near = fixture_scene("paper-exp1").objects[0].clone();
+    near.id = "near".into();
+    near.position = [0.70, -0.15, 0.0];
+    put_json(&session, &k.object("near").unwrap(), &near).await;
+    let replacing: PlanStatusMsg = next(&statuses).await;
+    assert_eq!(replacing.state, PlanState::Planning);
+    assert_ne!(replacing.plan_id, first.plan_id);
+
+    // The executor starts the waiting plan meanwhile: it stays, and the replacement goes.
+    put_json(&session, &k.feedback(), &feedback(&first.plan_id, 0, StepEvent::Started)).await;
+    let mut seen = Vec::new();
+    for _ in 0..2 {
+        let s: PlanStatusMsg = next(&statuses).await;
+        seen.push((s.plan_id.clone(), s.state, s.superseded_by.clone(), s.message.clone()));
+    }
+    assert!(seen.contains(&(first.plan_id.clone(), PlanState::Executing, None, None)), "{seen:?}");
+    let withdrawn = seen.iter().find(|s| s.0 == replacing.plan_id).expect("the replacement's status");
+    assert_eq!((withdrawn.1, withdrawn.2.as_deref()), (PlanState::Superseded, Some(first.plan_id.as_str())), "{seen:?}");
+    assert!(withdrawn.3.as_deref().unwrap().contains("started executing"), "{seen:?}");
+    assert!(nothing_within(&plans, Duration::from_millis(300)).await, "the withdrawn replacement is never published");
+    assert_eq!(backend.plans.load(Ordering::SeqCst), 1, "the replacement's search stopped before it finished");
+    // Asked about, the daemon tells what became of it.
+    let again = get::<PlanStatusMsg>(&session, &k.plan_cancel(&replacing.plan_id).unwrap(), "").await.unwrap_err();
+    assert!(again.message.contains("was never published; its last status was superseded: \"withdrawn: plan"), "{}", again.message);
+    // The waiting plan runs on.
+    put_json(&session, &k.feedback(), &feedback(&first.plan_id, 0, StepEvent::Succeeded)).await;
+    world_until(&session, |w| w.objects.iter().any(|o| o.id == first.steps[0].object && o.position[..2] == first.steps[0].place.unwrap()[..2])).await;
+    daemon.stop().await.unwrap();
+}

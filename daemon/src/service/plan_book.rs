@@ -115,15 +115,36 @@ pub struct PlanBook {
     unpublished: std::collections::VecDeque<PlanStatusMsg>,
 }
 
+/// The published plan that a plan being made is to replace.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum Replaces {
+    /// A waiting plan that a world change made stale: the replacement is withdrawn when that
+    /// plan leaves `ready` first (an executor started it, or it was cancelled or expired).
+    Waiting(String),
+    /// A plan whose step failed: the replan is withdrawn when that plan is cancelled.
+    FailedStep(String),
+}
+
 /// A plan being made, as far as the book knows it.
 #[derive(Debug, Clone, Default)]
 struct BeingMade {
     /// The status of its cancel, when one came meanwhile.
     cancel: Option<PlanStatusMsg>,
-    /// Set to stop its search: by its cancel, or by the cancel of the failed plan it replans.
+    /// Set to stop its search: by its cancel, or when what it replaces makes it moot (see
+    /// [`Replaces`]): a withdrawn plan's search is wasted work that holds planning threads.
     stop: Arc<StopFlag>,
-    /// The failed plan whose failed step it replans.
-    replans: Option<String>,
+    /// The plan it replaces, if any.
+    replaces: Option<Replaces>,
+}
+
+/// Stops the searches of the plans being made to replace waiting plan `plan_id`, which has
+/// just left `ready`: each would be withdrawn when done.
+fn stop_replacements_of(being_made: &BTreeMap<String, BeingMade>, plan_id: &str) {
+    for made in being_made.values() {
+        if matches!(&made.replaces, Some(Replaces::Waiting(old)) if old == plan_id) {
+            made.stop.stop();
+        }
+    }
 }
 
 fn invalid(message: String) -> ErrorMsg {
@@ -167,13 +188,12 @@ impl PlanBook {
         self.start_plan(None).0
     }
 
-    /// [`Self::next_id`] for a plan about to be made, with the flag a cancel sets to stop its
-    /// search; `replans` names the failed plan whose failed step it replans, whose cancel
-    /// stops it too.
-    pub fn start_plan(&mut self, replans: Option<&str>) -> (String, Arc<StopFlag>) {
+    /// [`Self::next_id`] for a plan about to be made, with the flag that stops its search:
+    /// set by its cancel, and by what happens to the plan it `replaces` (see [`Replaces`]).
+    pub fn start_plan(&mut self, replaces: Option<Replaces>) -> (String, Arc<StopFlag>) {
         let id = format!("{}-{}", self.prefix, self.next_seq);
         self.next_seq += 1;
-        let made = BeingMade { replans: replans.map(str::to_owned), ..BeingMade::default() };
+        let made = BeingMade { replaces, ..BeingMade::default() };
         let stop = Arc::clone(&made.stop);
         self.being_made.insert(id.clone(), made);
         (id, stop)
@@ -314,6 +334,9 @@ impl PlanBook {
                 ),
                 _ => continue,
             };
+            if record.state == PlanState::Ready {
+                stop_replacements_of(&self.being_made, &record.plan.plan_id);
+            }
             record.enter(PlanState::Failed);
             statuses.push(failed(&record.plan.plan_id, world_revision, why));
         }
@@ -359,8 +382,10 @@ impl PlanBook {
                 record.plan.steps.len()
             ),
             PlanState::Failed if record.replan_pending && !record.cancelled => {
-                for replan in self.being_made.values().filter(|made| made.replans.as_deref() == Some(plan_id)) {
-                    replan.stop.stop();
+                for made in self.being_made.values() {
+                    if matches!(&made.replaces, Some(Replaces::FailedStep(old)) if old == plan_id) {
+                        made.stop.stop();
+                    }
                 }
                 format!("{why}: a step had failed, and the replan being made for it is withdrawn")
             }
@@ -373,6 +398,9 @@ impl PlanBook {
                 return Err(invalid(format!("plan {plan_id:?} is {} already; there is nothing to cancel", state.as_str())));
             }
         };
+        if record.state == PlanState::Ready {
+            stop_replacements_of(&self.being_made, plan_id);
+        }
         record.enter(PlanState::Failed);
         record.cancelled = true;
         Ok(failed(plan_id, world_revision, why))
@@ -403,6 +431,9 @@ impl PlanBook {
         let record = self.plans.get_mut(plan_id)?;
         if record.state == PlanState::Superseded {
             return None;
+        }
+        if record.state == PlanState::Ready {
+            stop_replacements_of(&self.being_made, plan_id);
         }
         record.enter(PlanState::Superseded);
         record.superseded_by = by.map(str::to_owned);
@@ -453,6 +484,10 @@ impl PlanBook {
         record.waiting_since = Instant::now();
         let mut outcome = FeedbackOutcome::default();
         let id = feedback.plan_id.clone();
+        if record.state == PlanState::Ready {
+            // Started, or failed at its first step: it is no longer waiting to be replaced.
+            stop_replacements_of(&self.being_made, &id);
+        }
         if record.state == PlanState::Ready && feedback.event != StepEvent::Failed {
             record.enter(PlanState::Executing);
             outcome.statuses.push(status(&id, PlanState::Executing, world.revision()));
@@ -832,6 +867,39 @@ mod tests {
         book.insert(plan("p-1"), request(), made_on());
         let out = book.apply_feedback(&mut w, &fb("p-1", 0, StepEvent::Failed)).unwrap();
         assert_eq!(out.statuses[0].message.as_deref(), Some("step 0 (remove 1) failed: no reason given"));
+    }
+
+    /// Every way a waiting plan leaves `ready` stops the search of its replacement being
+    /// made, and nothing else does: not a refused feedback, not another plan's events, and
+    /// not the failed-step kind of replacement.
+    #[test]
+    fn a_waiting_plan_leaving_ready_stops_its_replacements_search() {
+        let mut w = world();
+        let mut book = PlanBook::new("t");
+        let leave: [(&str, &dyn Fn(&mut PlanBook, &mut WorldModel)); 5] = [
+            ("started", &|b, w| drop(b.apply_feedback(w, &fb("old", 0, StepEvent::Started)).unwrap())),
+            ("failed first step", &|b, w| drop(b.apply_feedback(w, &fb("old", 0, StepEvent::Failed)).unwrap())),
+            ("cancelled", &|b, _| drop(b.cancel("old", None, 1).unwrap())),
+            ("superseded", &|b, _| drop(b.supersede("old", None, "target deleted", 1).unwrap())),
+            ("expired", &|b, _| {
+                let later = Instant::now() + Duration::from_secs(60);
+                assert_eq!(b.expire(Duration::from_secs(30), Duration::ZERO, later, 1).len(), 1);
+            }),
+        ];
+        for (how, leave) in leave {
+            book.plans.clear();
+            book.insert(plan("old"), request(), made_on());
+            // Waiting since later: the expiry takes only "old".
+            book.insert_waiting_since(plan("other"), request(), made_on(), Instant::now() + Duration::from_secs(60));
+            let (_, replacement) = book.start_plan(Some(Replaces::Waiting("old".into())));
+            let (_, replan) = book.start_plan(Some(Replaces::FailedStep("old".into())));
+            let (_, unrelated) = book.start_plan(Some(Replaces::Waiting("other".into())));
+            assert!(book.apply_feedback(&mut w, &fb("old", 5, StepEvent::Started)).is_err());
+            assert!(!replacement.is_set(), "{how}: a refused feedback leaves it");
+            leave(&mut book, &mut w);
+            assert!(replacement.is_set(), "{how}");
+            assert!(!replan.is_set() && !unrelated.is_set(), "{how}");
+        }
     }
 
     #[test]

@@ -36,7 +36,7 @@ use super::error::ServiceError;
 use super::first_feasible::plan_first_feasible;
 use super::invalidation::is_invalidated;
 use super::payload::{bounded, bounded_error, decode_json, encode_json};
-use super::plan_book::{failed, status, PlanBook};
+use super::plan_book::{failed, status, PlanBook, Replaces};
 use super::resolve::describe_objects;
 use super::world_model::WorldModel;
 use super::zenoh_config::zenoh_config;
@@ -237,29 +237,38 @@ impl Shared {
         snapshot: WorldMsg,
         replacing: Replacing<'_>,
     ) -> Result<Option<(PlanMsg, ZBytes)>, ErrorMsg> {
-        let replans = match replacing {
-            Replacing::FailedStep(old) => Some(old),
-            Replacing::Nothing | Replacing::Waiting(_) => None,
+        let replaces = match replacing {
+            Replacing::Nothing => None,
+            Replacing::Waiting(old) => Some(Replaces::Waiting(old.to_owned())),
+            Replacing::FailedStep(old) => Some(Replaces::FailedStep(old.to_owned())),
         };
-        let (plan_id, stop) = self.lock().plans.start_plan(replans);
+        let (plan_id, stop) = self.lock().plans.start_plan(replaces);
         self.publish_status(&status(&plan_id, PlanState::Planning, snapshot.revision)).await;
         let world = Arc::new(snapshot);
+        let started = std::time::Instant::now();
         let result = {
             let world = Arc::clone(&world);
             // A cancel stops the search: the permits go to the next command at once.
             self.blocking_threaded(true, move |backend, threads| plan_first_feasible(backend, &world, request, threads, &stop)).await
         };
+        let planning_ms = started.elapsed().as_secs_f64() * 1e3;
         let (mut plan, request) = match result {
             Ok(planned) => planned,
             Err(e) => {
                 let (cancel, withdrawn) = {
                     let mut st = self.lock();
                     let cancel = st.plans.made(&plan_id);
-                    // A failed step's replan whose failed plan was cancelled: its search stopped,
-                    // and it is withdrawn as it would be when made.
+                    // A failed step's replan whose failed plan was cancelled, or a waiting plan's
+                    // replacement when that plan left `ready`: its search stopped, and it is
+                    // withdrawn as it would be when made.
                     let withdrawn = match replacing {
-                        Replacing::FailedStep(old) if cancel.is_none() && st.plans.is_cancelled(old) => {
+                        _ if cancel.is_some() => None,
+                        Replacing::FailedStep(old) if st.plans.is_cancelled(old) => {
                             Some(withdrawn_status(&plan_id, old, withdrawal_for_cancel(old), st.world.revision()))
+                        }
+                        Replacing::Waiting(old) if !st.plans.is_ready(old) => {
+                            let state = st.plans.get(old).map_or(PlanState::Superseded, |r| r.state);
+                            Some(withdrawn_status(&plan_id, old, withdrawal(old, state), st.world.revision()))
                         }
                         _ => None,
                     };
@@ -348,7 +357,7 @@ impl Shared {
             Ok(key) => self.publish_payload(&key, payload.clone()).await,
             Err(e) => error!("{e}"),
         }
-        info!(plan = %plan_id, target = %plan.target, steps = plan.steps.len(), state = ?state, revision = world.revision, "plan published");
+        info!(plan = %plan_id, target = %plan.target, steps = plan.steps.len(), state = ?state, revision = world.revision, planning_ms = format_args!("{planning_ms:.2}"), "plan published");
         if stale {
             self.spawn_replace(plan_id, "the world changed while it was planned".into(), true);
         }
