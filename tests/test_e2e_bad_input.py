@@ -159,6 +159,7 @@ BAD_COMMANDS: dict[str, tuple[Any, str]] = {
     "no particular object": ("grasp that one", "empty_command"),
     "an action after the grasp": ("grasp the green bottle and put it on the shelf", "unknown_verb"),
     "a quoted id no object has": ('grasp "the"', "unknown_target"),
+    "a text longer than a command": ("grasp the green bottle" + " with the right hand" * 6000, "payload_too_large"),
 }
 
 

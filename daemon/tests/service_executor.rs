@@ -591,3 +591,50 @@ async fn a_replacement_stops_when_its_waiting_plan_starts() {
     world_until(&session, |w| w.objects.iter().any(|o| o.id == first.steps[0].object && o.position[..2] == first.steps[0].place.unwrap()[..2])).await;
     daemon.stop().await.unwrap();
 }
+
+/// A waiting plan whose world-change replan fails after the plan left `ready` (here: an
+/// executor started it while the replan waited for the planner) keeps its state: it is not
+/// superseded mid-execution, and its feedback is still taken.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_failed_replan_leaves_a_plan_that_started_meanwhile_alone() {
+    let backend = ScriptedBackend::new(Duration::from_millis(400));
+    let (daemon, session) = started(backend.clone(), |c| c.limits.planning_concurrency = 1).await;
+    let k = keys();
+    let plans = session.declare_subscriber(k.plans_wildcard()).await.unwrap();
+    let statuses = session.declare_subscriber(k.plan_status_wildcard()).await.unwrap();
+    tokio::time::sleep(Duration::from_millis(200)).await;
+    let command = "grasp the green bottle with the right hand";
+    let first: PlanMsg = get(&session, &k.command(), command).await.unwrap();
+    let _: PlanMsg = next(&plans).await;
+    let _: PlanStatusMsg = next(&statuses).await; // planning
+    let _: PlanStatusMsg = next(&statuses).await; // ready
+
+    // Another command holds the one planning permit...
+    let busy = {
+        let session = session.clone();
+        let key = k.command();
+        tokio::spawn(async move { get::<PlanMsg>(&session, &key, command).await })
+    };
+    let other: PlanStatusMsg = next(&statuses).await;
+    assert_eq!(other.state, PlanState::Planning);
+    // ... while the target turns red, so the replan of the first plan can only fail, and
+    // waits for the permit; and an executor starts the first plan meanwhile.
+    let mut target = fixture_scene("paper-exp1").objects.iter().find(|o| o.id == "T").unwrap().clone();
+    target.attributes.insert("color".into(), "red".into());
+    put_json(&session, &k.object("T").unwrap(), &target).await;
+    world_until(&session, |w| w.revision == 2).await;
+    put_json(&session, &k.feedback(), &feedback(&first.plan_id, 0, StepEvent::Started)).await;
+    let executing = status_of(&statuses, &first.plan_id, PlanState::Executing).await;
+    assert_eq!(executing.message, None);
+    busy.await.unwrap().unwrap();
+
+    // The replan found nothing and changed nothing: no superseded status, feedback taken.
+    let deadline = tokio::time::Instant::now() + Duration::from_millis(1200);
+    while let Ok(Ok(sample)) = tokio::time::timeout_at(deadline, statuses.recv_async()).await {
+        let s: PlanStatusMsg = serde_json::from_slice(&sample.payload().to_bytes()).unwrap();
+        assert!(s.plan_id != first.plan_id, "the started plan's status changed: {s:?}");
+    }
+    put_json(&session, &k.feedback(), &feedback(&first.plan_id, 0, StepEvent::Succeeded)).await;
+    world_until(&session, |w| w.objects.iter().any(|o| o.id == first.steps[0].object && o.position[..2] == first.steps[0].place.unwrap()[..2])).await;
+    daemon.stop().await.unwrap();
+}

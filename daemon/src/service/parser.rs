@@ -121,6 +121,19 @@ pub enum ParseError {
         /// The object phrases as written, in order.
         phrases: Vec<String>,
     },
+    /// A text longer than any command: [`MAX_COMMAND_WORDS`] words or [`MAX_COMMAND_CHARS`]
+    /// characters. It is refused before it is read, so that a pasted document or a runaway
+    /// transcript costs nothing, and the message says how long it was.
+    #[error(
+        "the command has {words} words and {chars} characters; a command has at most {MAX_COMMAND_WORDS} words and \
+         {MAX_COMMAND_CHARS} characters: say the verb, the object and the hand, e.g. \"grasp the green bottle with the left hand\""
+    )]
+    TooLong {
+        /// Its words, as the parser splits them.
+        words: usize,
+        /// Its characters.
+        chars: usize,
+    },
     /// "grasp the jar and put it on the shelf": an action after the grasp that this daemon
     /// does not plan. Planning the grasp alone would leave the person waiting for the rest,
     /// so the command is refused; "and lift it" is accepted, as every grasp ends lifted.
@@ -151,6 +164,7 @@ impl ParseError {
             | ParseError::DanglingConjunction { .. } => {
                 ErrorCode::InvalidValue
             }
+            ParseError::TooLong { .. } => ErrorCode::PayloadTooLarge,
         }
     }
 }
@@ -401,6 +415,16 @@ fn take_hand_phrases(tokens: &mut Vec<String>) -> Result<Option<Vec<ArmName>>, P
     }
 }
 
+/// The most words a command may have. The longest commands people say ("could you please
+/// pick up the small red salt and pepper shaker with your left hand for me") have about 15;
+/// the parser's hand-phrase and quote passes grow with the square of the length, which stays
+/// far below a millisecond here.
+pub const MAX_COMMAND_WORDS: usize = 100;
+
+/// The most characters a command may have: 100 words of ten letters, or a few object ids of
+/// the most characters an id may have.
+pub const MAX_COMMAND_CHARS: usize = 1000;
+
 /// The quotes a target id may be given in, opening and closing: `"the"`, `'a'`, `“the”`, `‘a’`.
 const QUOTES: &[(char, char)] = &[('"', '"'), ('\'', '\''), ('\u{201C}', '\u{201D}'), ('\u{2018}', '\u{2019}')];
 
@@ -437,8 +461,13 @@ fn tokenize_quoted(text: &str) -> Option<Vec<String>> {
 /// Parses one sentence; case-insensitive, punctuation and politeness ignored. A target that
 /// is one quoted span is an object id ([`TargetPhrase::exact_id`]); other quotes are ignored.
 pub fn parse_command(text: &str) -> Result<ParsedCommand, ParseError> {
+    let tokens = tokenize(text);
+    let chars = text.chars().count();
+    if tokens.len() > MAX_COMMAND_WORDS || chars > MAX_COMMAND_CHARS {
+        return Err(ParseError::TooLong { words: tokens.len(), chars });
+    }
     let Some(Ok(mut quoted)) = tokenize_quoted(text).map(parse_tokens) else {
-        return parse_tokens(tokenize(text));
+        return parse_tokens(tokens);
     };
     let target = &quoted.target;
     let id = target.noun.strip_prefix('\'').and_then(|n| n.strip_suffix('\''));
@@ -447,7 +476,7 @@ pub fn parse_command(text: &str) -> Result<ParsedCommand, ParseError> {
         return Ok(quoted);
     }
     // Read without its quotes, `grasp "the" and "a"` would look cut off: it names two objects.
-    match parse_tokens(tokenize(text)) {
+    match parse_tokens(tokens) {
         Err(_) if quoted.several.is_some() => Ok(quoted),
         unquoted => unquoted,
     }
@@ -961,5 +990,27 @@ mod tests {
         let parsed = parse_command("pick up the bottle up with the left hand").unwrap();
         assert_eq!((parsed.target, parsed.arms), (phrase("bottle", &[], &[]), Some(vec![ArmName::Left])));
         assert_eq!(parse_command("pick up the").unwrap_err(), ParseError::NoTarget { verb: "pick up".into() });
+    }
+
+    /// A text longer than a command is refused before it is read, with its length; one at
+    /// the limits is read as usual.
+    #[test]
+    fn texts_longer_than_a_command_are_refused_unread() {
+        let articles = |n: usize| format!("grasp {}bottle", "the ".repeat(n));
+        assert_eq!(parse_command(&articles(MAX_COMMAND_WORDS - 2)).unwrap().target, phrase("bottle", &[], &[]));
+        let long = articles(MAX_COMMAND_WORDS - 1);
+        assert_eq!(parse_command(&long).unwrap_err(), ParseError::TooLong { words: MAX_COMMAND_WORDS + 1, chars: long.len() });
+        // Words joined by commas count as words; a runaway of hand phrases is refused too.
+        let commas = format!("grasp {}bottle", "the,".repeat(200));
+        assert!(matches!(parse_command(&commas), Err(ParseError::TooLong { words: 202, .. })));
+        let hands = format!("grasp the bottle{}", " with the left hand".repeat(8000));
+        let err = parse_command(&hands).unwrap_err();
+        assert_eq!(err.code(), ErrorCode::PayloadTooLarge);
+        assert!(err.to_string().starts_with("the command has 32003 words and 152016 characters; a command has at most 100 words"), "{err}");
+        // Characters count apart from words: one 2000-letter word.
+        let id = format!("grasp {}", "x".repeat(2000));
+        assert_eq!(parse_command(&id).unwrap_err(), ParseError::TooLong { words: 2, chars: 2006 });
+        let at_limit = format!("grasp {}", "x".repeat(MAX_COMMAND_CHARS - 6));
+        assert!(parse_command(&at_limit).is_ok());
     }
 }

@@ -433,7 +433,20 @@ impl Shared {
                         st.plans.supersede(&old_id, Some(new_id), &reason, revision)
                     }
                 }
-                Err(e) if invalidated => st.plans.supersede(&old_id, None, &format!("{reason}; no new plan: {}", e.message), revision),
+                Err(e) if invalidated => match st.plans.get(&old_id).map(|r| r.state) {
+                    Some(PlanState::Ready) => st.plans.supersede(&old_id, None, &format!("{reason}; no new plan: {}", e.message), revision),
+                    // It left `ready` meanwhile (started, finished, cancelled, expired): it
+                    // needs no replacement, and what it is now stands.
+                    state => {
+                        info!(
+                            plan = %old_id,
+                            "no replacement after the world change ({}), and none is needed: the plan is {} now",
+                            bounded(&e.message),
+                            state.map_or("forgotten", PlanState::as_str)
+                        );
+                        None
+                    }
+                },
                 Err(e) if cancelled => {
                     info!(plan = %old_id, "no replan after the failure, which the cancel withdrew anyway: {}", bounded(&e.message));
                     None
