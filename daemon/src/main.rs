@@ -83,12 +83,7 @@ fn read_scene(path: &PathBuf) -> anyhow::Result<SceneMsg> {
 
 /// A scene, or a fixture object whose `scene` field is one.
 fn parse_scene(text: &str) -> anyhow::Result<SceneMsg> {
-    let value: serde_json::Value = serde_json::from_str(text)?;
-    let scene = match value.get("scene") {
-        Some(inner) => inner.clone(),
-        None => value,
-    };
-    Ok(serde_json::from_value(scene)?)
+    clearway::service::payload::decode_scene_file(text).map_err(anyhow::Error::msg)
 }
 
 fn run_daemon(args: DaemonArgs) -> anyhow::Result<()> {

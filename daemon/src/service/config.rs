@@ -27,12 +27,14 @@ pub enum ConfigError {
         /// The I/O error.
         source: std::io::Error,
     },
-    /// The text is not valid JSON5 or has an unknown key or a wrong type.
+    /// The text is not valid JSON5 or not an object, or has an unknown key, a key given
+    /// twice, or a value of the wrong type or out of its type's range (a fraction or a
+    /// negative number for a count, NaN).
     #[error("invalid config {origin}: {message}")]
     Parse {
         /// The file, or `embedded defaults`.
         origin: String,
-        /// What json5/serde said, naming the key.
+        /// What was wrong, naming the key.
         message: String,
     },
     /// A value is well-formed but unusable.
@@ -267,8 +269,8 @@ pub struct Overrides {
 impl Config {
     /// Parses JSON5 text; `origin` names it in errors.
     pub fn from_json5(text: &str, origin: &str) -> Result<Self, ConfigError> {
-        let config: Config = json5::from_str(text)
-            .map_err(|e| ConfigError::Parse { origin: origin.to_owned(), message: e.to_string() })?;
+        let config: Config = super::json5_value::from_object_text(text, "sections (robot, planner, limits, ...)")
+            .map_err(|message| ConfigError::Parse { origin: origin.to_owned(), message })?;
         config.validate()?;
         Ok(config)
     }
@@ -506,6 +508,29 @@ mod tests {
         assert_eq!(config.robot.spec.left.hand_links, justin.left.hand_links);
         let err = Config::from_json5("{robot: {spec: {right: {tip_lnk: 'x'}}}}", "t").unwrap_err();
         assert!(err.to_string().contains("tip_lnk"), "{err}");
+    }
+
+    /// Counts and durations are whole numbers as written: a fraction, a negative number, a
+    /// word or NaN is refused with its key, and so is a config that is not an object.
+    #[test]
+    fn values_of_the_wrong_type_are_refused_with_their_key() {
+        for (text, says) in [
+            ("{replan: {ready_timeout_s: 1.9}}", "replan.ready_timeout_s: invalid type: floating point `1.9`, expected u64"),
+            ("{replan: {executor_silence_s: -300}}", "replan.executor_silence_s: invalid value: integer `-300`, expected u64"),
+            ("{limits: {max_objects: 1.5}}", "limits.max_objects: invalid type: floating point `1.5`"),
+            ("{limits: {max_objects: 'many'}}", "limits.max_objects: invalid type: string \"many\""),
+            ("{collision: {matrix_samples: 10.7}}", "collision.matrix_samples: invalid type: floating point `10.7`"),
+            ("{planner: {threshold: NaN}}", "planner.threshold is NaN"),
+            ("{limits: {scene_refill_ms: 18446744073709551616}}", "too large for any option"),
+            ("[{name: 'rollin'}]", "it must be an object ({...}) of sections"),
+            ("{robot: {name: 'a'}, robot: {name: 'b'}}", "robot is given twice"),
+        ] {
+            let err = Config::from_json5(text, "t").unwrap_err().to_string();
+            assert!(err.contains(says), "{text}: {err}");
+        }
+        // Whole numbers still fill float options, and hex counts are counts.
+        let config = Config::from_json5("{replan: {position_tolerance: 0}, limits: {max_objects: 0x20}}", "t").unwrap();
+        assert_eq!((config.replan.position_tolerance, config.limits.max_objects), (0.0, 32));
     }
 
     #[test]

@@ -13,6 +13,7 @@ pub mod error;
 pub mod first_feasible;
 pub mod follow_up;
 pub mod invalidation;
+pub mod json5_value;
 pub mod parser;
 pub mod payload;
 pub mod plan_book;

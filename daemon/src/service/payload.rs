@@ -36,6 +36,21 @@ pub fn decode_json<T: DeserializeOwned>(bytes: &[u8], max_bytes: usize, what: &s
     })
 }
 
+/// Reads a scene file: a scene object, or a fixture whose `scene` field is one. Anything
+/// but an object is refused for the reason [`decode_json`] gives (serde would read a scene
+/// from an array of its fields in order).
+pub fn decode_scene_file(text: &str) -> Result<clearway_proto::SceneMsg, String> {
+    let doc: serde_json::Value = serde_json::from_str(text).map_err(|e| e.to_string())?;
+    let scene = match doc.get("scene") {
+        Some(inner) => inner.clone(),
+        None => doc,
+    };
+    if !scene.is_object() {
+        return Err("a scene file holds a scene object {\"objects\": [...]}, or a fixture whose \"scene\" is one".to_owned());
+    }
+    serde_json::from_value(scene).map_err(|e| format!("not a scene: {e}"))
+}
+
 /// The longest message of an error reply, a rejection or a plan status, in characters.
 /// Messages quote the input they refuse (a verb, an id, a key), and input can be as long as
 /// the payload limit: a reply must not echo a megabyte back, nor a log line hold it.
@@ -70,6 +85,19 @@ pub fn encode_json<T: serde::Serialize>(message: &T) -> Vec<u8> {
 mod tests {
     use super::*;
     use clearway_proto::SceneMsg;
+
+    /// A scene file is a scene object or a fixture with one; arrays, read by position, are
+    /// refused at either level.
+    #[test]
+    fn scene_files_are_objects() {
+        let fixture = include_str!("../../../tests/fixtures/scenes/paper-exp1.json");
+        assert_eq!(decode_scene_file(fixture).unwrap().objects.len(), 4);
+        assert!(decode_scene_file(r#"{"objects": []}"#).unwrap().objects.is_empty());
+        for text in ["[]", "[[], null, null, null]", r#"{"scene": [[], null, null, null]}"#, "7"] {
+            assert!(decode_scene_file(text).unwrap_err().starts_with("a scene file holds a scene object"), "{text}");
+        }
+        assert!(decode_scene_file(r#"{"objects": [], "colour": 1}"#).unwrap_err().starts_with("not a scene: unknown field `colour`"));
+    }
 
     #[test]
     fn malformed_too_large_and_overflowing_payloads_are_refused() {

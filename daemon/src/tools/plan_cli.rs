@@ -131,9 +131,8 @@ fn read(path: &PathBuf) -> Result<String, PlanCliError> {
 pub fn run(args: &PlanArgs) -> Result<(), PlanCliError> {
     let text = read(&args.scene)?;
     let parse_err = |message: String| PlanCliError::Parse { path: args.scene.clone(), message };
+    let scene: SceneMsg = crate::service::payload::decode_scene_file(&text).map_err(parse_err)?;
     let doc: serde_json::Value = serde_json::from_str(&text).map_err(|e| parse_err(e.to_string()))?;
-    let scene_value = doc.get("scene").cloned().unwrap_or_else(|| doc.clone());
-    let scene: SceneMsg = serde_json::from_value(scene_value).map_err(|e| parse_err(format!("not a scene: {e}")))?;
     let target = match &args.target {
         Some(t) => t.clone(),
         None => doc
@@ -145,8 +144,8 @@ pub fn run(args: &PlanArgs) -> Result<(), PlanCliError> {
     let params = match &args.params {
         None => PlannerParams::default(),
         Some(path) => {
-            let params: PlannerParams =
-                json5::from_str(&read(path)?).map_err(|e| PlanCliError::Parse { path: path.clone(), message: e.to_string() })?;
+            let params: PlannerParams = crate::service::json5_value::from_object_text(&read(path)?, "planner parameters")
+                .map_err(|message| PlanCliError::Parse { path: path.clone(), message })?;
             params.validate().map_err(|e| PlanCliError::Parse { path: path.clone(), message: e.to_string() })?;
             params
         }
