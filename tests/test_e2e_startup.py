@@ -82,6 +82,9 @@ def test_configurations_that_would_break_every_command_are_refused_at_start(tmp_
         "{planner: {sector_width: 1e-9}}": "planner.sector_width",
         "{planner: {approach_samples: 100000000000}}": "planner.approach_samples",
         "{zenoh: {config_file: 'z.json5', listen: ['tcp/127.0.0.1:1']}}": "zenoh.listen",
+        "{replan: {ready_timeout_s: 1.9}}": "replan.ready_timeout_s: invalid type: floating point",
+        "{replan: {executor_silence_s: -300}}": "replan.executor_silence_s: invalid value: integer `-300`",
+        "[{name: 'rollin'}]": "it must be an object",
     }
     for text, key in cases.items():
         path = tmp_path / "c.json5"
