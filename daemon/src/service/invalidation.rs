@@ -14,14 +14,17 @@
 //! Changes further away leave the plan waiting. The radius is `replan.invalidation_radius`
 //! (default 0.25 m, about a hand's width beyond the objects near a grasp); a radius larger than
 //! the table makes every change invalidate. An object counts as changed only when it moved by
-//! more than `replan.position_tolerance` (default 5 mm) or turned by more than
-//! `replan.yaw_tolerance` (default 0.02 rad), or changed in anything else: a camera's noise
-//! must not replan a waiting plan at every frame, and a grasp tolerates millimetres. An
+//! more than `replan.position_tolerance` (default 5 mm), turned by more than
+//! `replan.yaw_tolerance` (default 0.02 rad), grew or shrank in a dimension by more than the
+//! position tolerance, or changed in anything else (label, attributes, movable, shape kind); the
+//! table counts as changed when an edge or its thickness moved by more than the position
+//! tolerance. A camera's noise, in positions and in the sizes it measures, must not replan a
+//! waiting plan at every frame, and a grasp tolerates millimetres. An
 //! invalidated plan is replanned on the new world under a new id and superseded.
 
 use std::collections::{BTreeMap, BTreeSet};
 
-use clearway_proto::{ObjectMsg, PlanMsg, ShapeMsg, WorldMsg};
+use clearway_proto::{ObjectMsg, PlanMsg, ShapeMsg, TableMsg, WorldMsg};
 
 /// What makes a difference between two worlds count, from `replan` of the config.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -53,11 +56,28 @@ impl Staleness {
             (ShapeMsg::Box { size: s, yaw: y }, ShapeMsg::Box { size: t, yaw: z }) => {
                 // Yaw wrapped to (-pi, pi]: a box turned by 2 pi is the same box.
                 let turn = (y - z).sin().atan2((y - z).cos()).abs();
-                s != t || turn > self.yaw_tolerance
+                s.iter().zip(t).any(|(s, t)| self.lengths_differ(*s, *t)) || turn > self.yaw_tolerance
             }
-            (p, q) => p != q,
+            (ShapeMsg::Cylinder { radius: r, height: h }, ShapeMsg::Cylinder { radius: q, height: g }) => {
+                self.lengths_differ(*r, *q) || self.lengths_differ(*h, *g)
+            }
+            _ => true,
         };
         moved > self.position_tolerance || shape_differs || a.label != b.label || a.attributes != b.attributes || a.movable != b.movable
+    }
+
+    /// Whether two measurements of one length (a size, a table edge) differ by more than the
+    /// position tolerance: perception measures sizes and the table with the noise it measures
+    /// positions with.
+    fn lengths_differ(&self, a: f64, b: f64) -> bool {
+        (a - b).abs() > self.position_tolerance
+    }
+
+    /// Whether two versions of the table differ beyond the tolerance in an edge or the
+    /// thickness.
+    fn tables_differ(&self, a: &TableMsg, b: &TableMsg) -> bool {
+        a.x.iter().chain(&a.y).zip(b.x.iter().chain(&b.y)).any(|(p, q)| self.lengths_differ(*p, *q))
+            || self.lengths_differ(a.thickness, b.thickness)
     }
 }
 
@@ -92,7 +112,7 @@ fn by_id(world: &WorldMsg) -> BTreeMap<&str, &ObjectMsg> {
 
 /// Whether `now` invalidates `plan`, made on `made_on` (see the module doc).
 pub fn is_invalidated(plan: &PlanMsg, made_on: &WorldMsg, now: &WorldMsg, rules: &Staleness) -> bool {
-    if made_on.table != now.table {
+    if rules.tables_differ(&made_on.table, &now.table) {
         return true;
     }
     let newly_full = |arm| now.held.iter().any(|h| h.arm == arm) && !made_on.held.iter().any(|h| h.arm == arm);
@@ -254,5 +274,36 @@ mod tests {
         assert!(!is_invalidated(&plan(), &made_on, &turned(0.01), &rules));
         assert!(is_invalidated(&plan(), &made_on, &turned(0.1), &rules));
         assert!(!is_invalidated(&plan(), &made_on, &turned(2.0 * std::f64::consts::PI), &rules));
+    }
+
+    /// Sizes and the table are measured with the noise of positions: changes within the
+    /// position tolerance are no change, larger ones and a change of shape kind count.
+    #[test]
+    fn size_and_table_noise_within_the_tolerance_is_no_change() {
+        let rules = Staleness { radius: 0.25, position_tolerance: 0.005, yaw_tolerance: 0.02 };
+        let made_on = world(base());
+        let resized = |radius: f64, height: f64| {
+            let mut w = base();
+            w[0].shape = ShapeMsg::Cylinder { radius, height };
+            world(w)
+        };
+        assert!(!is_invalidated(&plan(), &made_on, &resized(0.0301, 0.1001), &rules));
+        assert!(!is_invalidated(&plan(), &made_on, &resized(0.034, 0.096), &rules));
+        assert!(is_invalidated(&plan(), &made_on, &resized(0.036, 0.1), &rules));
+        assert!(is_invalidated(&plan(), &made_on, &resized(0.03, 0.11), &rules));
+        let mut boxed = base();
+        boxed[0].shape = ShapeMsg::Box { size: [0.06, 0.06, 0.1], yaw: 0.0 };
+        assert!(is_invalidated(&plan(), &made_on, &world(boxed), &rules), "a cylinder seen as a box is another object");
+        let table = |x1: f64, thickness: f64| {
+            let mut w = world(base());
+            w.table = TableMsg { x: [0.3, x1], y: [-0.8, 0.8], thickness };
+            w
+        };
+        assert!(!is_invalidated(&plan(), &made_on, &table(1.1001, 0.0501), &rules));
+        assert!(is_invalidated(&plan(), &made_on, &table(1.09, 0.05), &rules));
+        assert!(is_invalidated(&plan(), &made_on, &table(1.1, 0.06), &rules));
+        // Exact rules count every difference, as before.
+        assert!(is_invalidated(&plan(), &made_on, &resized(0.0301, 0.1), &Staleness::exact(0.25)));
+        assert!(is_invalidated(&plan(), &made_on, &table(1.1001, 0.05), &Staleness::exact(0.25)));
     }
 }

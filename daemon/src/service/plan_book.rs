@@ -327,10 +327,11 @@ impl PlanBook {
                     ready_timeout.as_secs()
                 ),
                 PlanState::Executing if !silence_timeout.is_zero() && waited > silence_timeout => format!(
-                    "the executor went silent: no feedback for {} s (replan.executor_silence_s) after step {}; \
-                     the world keeps the effects reported so far",
+                    "the executor went silent: no feedback for {} s (replan.executor_silence_s), with {} of its {} steps \
+                     reported done; the world keeps the effects reported so far",
                     silence_timeout.as_secs(),
-                    record.next_step
+                    record.next_step,
+                    record.plan.steps.len()
                 ),
                 _ => continue,
             };
@@ -390,8 +391,8 @@ impl PlanBook {
                 format!("{why}: a step had failed, and the replan being made for it is withdrawn")
             }
             PlanState::Superseded if record.superseded_by.is_some() => {
-                let by = record.superseded_by.as_deref().unwrap_or_default();
-                return Err(invalid(format!("plan {plan_id:?} is superseded already, by plan {by:?}: cancel that one")));
+                let by = record.superseded_by.clone().unwrap_or_default();
+                return Err(invalid(format!("plan {plan_id:?} is superseded already, by plan {by:?}{}", self.successor_note(&by, "cancel"))));
             }
             _ if record.cancelled => return Err(invalid(format!("plan {plan_id:?} is cancelled already; there is nothing to cancel"))),
             state => {
@@ -404,6 +405,28 @@ impl PlanBook {
         record.enter(PlanState::Failed);
         record.cancelled = true;
         Ok(failed(plan_id, world_revision, why))
+    }
+
+    /// What became of plan `by`, which superseded another, for a message about that other
+    /// plan: ": {action} that one" while it is ready or executing, else its state (following
+    /// the plans that superseded it in turn, so that the message names the live one).
+    fn successor_note(&self, by: &str, action: &str) -> String {
+        let mut at = by;
+        // Each plan supersedes an older one, so the chain ends; the bound is for safety.
+        for _ in 0..=MAX_KEPT_PLANS {
+            match self.plans.get(at) {
+                Some(r) if r.state == PlanState::Superseded && r.superseded_by.is_some() => at = r.superseded_by.as_deref().unwrap_or_default(),
+                found => {
+                    let then = if at == by { String::new() } else { format!(", itself superseded by plan {at:?}") };
+                    return match found {
+                        Some(r) if matches!(r.state, PlanState::Ready | PlanState::Executing) => format!("{then}: {action} that one"),
+                        Some(r) => format!("{then}, which is {}: there is nothing to {action}", r.state.as_str()),
+                        None => format!("{then}, which this daemon no longer keeps: there is nothing to {action}"),
+                    };
+                }
+            }
+        }
+        String::new()
     }
 
     /// The arms that executing plans still need for their remaining steps, each with one such
@@ -458,8 +481,12 @@ impl PlanBook {
             }));
         };
         if !matches!(record.state, PlanState::Ready | PlanState::Executing) {
+            let successor = match (record.state, &record.superseded_by) {
+                (PlanState::Superseded, Some(by)) => format!(" (it is superseded by plan {by:?}{})", self.successor_note(by, "execute")),
+                _ => String::new(),
+            };
             return Err(invalid(format!(
-                "plan {:?} is {}, not ready or executing; its feedback is refused",
+                "plan {:?} is {}, not ready or executing; its feedback is refused{successor}",
                 feedback.plan_id,
                 record.state.as_str()
             )));
@@ -869,6 +896,30 @@ mod tests {
         assert_eq!(out.statuses[0].message.as_deref(), Some("step 0 (remove 1) failed: no reason given"));
     }
 
+    /// A cancel or feedback naming a superseded plan points to the plan that replaced it
+    /// while that one can still be cancelled or executed, following replacements of
+    /// replacements, and says so when none can.
+    #[test]
+    fn refusals_for_superseded_plans_name_the_live_successor() {
+        let mut w = world();
+        let mut book = PlanBook::new("t");
+        for id in ["p", "q", "r"] {
+            book.insert(plan(id), request(), made_on());
+        }
+        book.supersede("p", Some("q"), "moved", 1).unwrap();
+        let cancel = |book: &mut PlanBook| book.cancel("p", None, 1).unwrap_err().message;
+        assert_eq!(cancel(&mut book), "plan \"p\" is superseded already, by plan \"q\": cancel that one");
+        let feedback = book.apply_feedback(&mut w, &fb("p", 0, StepEvent::Started)).unwrap_err().message;
+        assert!(feedback.ends_with("its feedback is refused (it is superseded by plan \"q\": execute that one)"), "{feedback}");
+        book.supersede("q", Some("r"), "moved again", 1).unwrap();
+        assert_eq!(cancel(&mut book), "plan \"p\" is superseded already, by plan \"q\", itself superseded by plan \"r\": cancel that one");
+        book.cancel("r", None, 1).unwrap();
+        assert_eq!(
+            cancel(&mut book),
+            "plan \"p\" is superseded already, by plan \"q\", itself superseded by plan \"r\", which is failed: there is nothing to cancel"
+        );
+    }
+
     /// Every way a waiting plan leaves `ready` stops the search of its replacement being
     /// made, and nothing else does: not a refused feedback, not another plan's events, and
     /// not the failed-step kind of replacement.
@@ -975,6 +1026,7 @@ mod tests {
         let expired = book.expire(timeout, Duration::from_secs(300), later, 7);
         assert_eq!((expired[0].plan_id.as_str(), expired[0].state), ("running", PlanState::Failed));
         assert!(expired[0].message.as_deref().unwrap().starts_with("the executor went silent: no feedback for 300 s"));
+        assert!(expired[0].message.as_deref().unwrap().contains(", with 0 of its 2 steps reported done;"), "{:?}", expired[0].message);
         let refused = book.apply_feedback(&mut w, &fb("waiting", 0, StepEvent::Started)).unwrap_err();
         assert!(refused.message.contains("is failed"), "{}", refused.message);
     }

@@ -500,7 +500,10 @@ impl Shared {
             _ => {
                 return Err(ErrorMsg {
                     code: ErrorCode::InvalidValue,
-                    message: format!("a cancel names one plan: send it to {:?}, not to {key:?}", self.keys.plan_cancel("{plan_id}").unwrap_or_default()),
+                    message: format!(
+                        "a cancel names one plan of one robot, without wildcards: send it to {:?}, not to {key:?}",
+                        self.keys.plan_cancel("{plan_id}").unwrap_or_default()
+                    ),
                 })
             }
         };
