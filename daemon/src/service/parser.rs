@@ -461,6 +461,15 @@ fn tokenize_quoted(text: &str) -> Option<Vec<String>> {
 /// Parses one sentence; case-insensitive, punctuation and politeness ignored. A target that
 /// is one quoted span is an object id ([`TargetPhrase::exact_id`]); other quotes are ignored.
 pub fn parse_command(text: &str) -> Result<ParsedCommand, ParseError> {
+    // Composed, as world names are (see `validate`): "café" typed with a combining accent is
+    // the café on the table.
+    let composed: String;
+    let text = if unicode_normalization::is_nfc_quick(text.chars()) == unicode_normalization::IsNormalized::Yes {
+        text
+    } else {
+        composed = unicode_normalization::UnicodeNormalization::nfc(text).collect();
+        &composed
+    };
     let tokens = tokenize(text);
     let chars = text.chars().count();
     if tokens.len() > MAX_COMMAND_WORDS || chars > MAX_COMMAND_CHARS {
@@ -1012,5 +1021,12 @@ mod tests {
         assert_eq!(parse_command(&id).unwrap_err(), ParseError::TooLong { words: 2, chars: 2006 });
         let at_limit = format!("grasp {}", "x".repeat(MAX_COMMAND_CHARS - 6));
         assert!(parse_command(&at_limit).is_ok());
+    }
+
+    /// Text typed with combining accents reads as the composed words world names use.
+    #[test]
+    fn decomposed_text_is_read_composed() {
+        assert_eq!(target("grasp the gru\u{308}n tasse"), phrase("tasse", &[], &["grün"]));
+        assert_eq!(target("grasp \"cafe\u{301}\""), TargetPhrase { noun: "café".into(), colours: vec![], modifiers: vec![], exact_id: true });
     }
 }

@@ -47,7 +47,14 @@ impl TargetQuery {
 
     /// From a structured command's target.
     pub fn from_spec(spec: &TargetSpec) -> Self {
-        TargetQuery { id: spec.id.clone(), label: spec.label.clone(), attributes: spec.attributes.clone(), ..Self::default() }
+        // Composed, as world names are (see `validate`).
+        let composed = |s: &String| -> String { unicode_normalization::UnicodeNormalization::nfc(s.as_str()).collect() };
+        TargetQuery {
+            id: spec.id.as_ref().map(composed),
+            label: spec.label.as_ref().map(composed),
+            attributes: spec.attributes.iter().map(|(k, v)| (composed(k), composed(v))).collect(),
+            ..Self::default()
+        }
     }
 
     /// Whether the query is a generic noun alone ("the object", "that one", "the thing"),
@@ -537,5 +544,18 @@ mod tests {
         assert_eq!(matching_objects(&w, &structured), vec!["tasse_à_thé".to_owned()]);
         let colour = TargetQuery { attributes: [("color".to_owned(), "écru".to_owned())].into_iter().collect(), ..TargetQuery::default() };
         assert_eq!(matching_objects(&w, &colour), vec!["tasse_à_thé".to_owned()]);
+    }
+
+    /// A structured target is read composed, as world names are.
+    #[test]
+    fn structured_targets_are_composed() {
+        let spec = TargetSpec {
+            id: Some("cafe\u{301}".into()),
+            label: Some("tasse".into()),
+            attributes: [("colo\u{302}r".to_owned(), "gru\u{308}n".to_owned())].into_iter().collect(),
+        };
+        let query = TargetQuery::from_spec(&spec);
+        assert_eq!(query.id.as_deref(), Some("café"));
+        assert_eq!(query.attributes.get("colôr").map(String::as_str), Some("grün"));
     }
 }

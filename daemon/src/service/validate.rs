@@ -58,6 +58,15 @@ fn printable_name(what: &str, name: &str) -> Result<(), ErrorMsg> {
     if let Some(c) = name.chars().find(|&c| is_invisible(c)) {
         return Err(invalid(format!("{what} {name:?} contains the invisible character U+{:04X}", c as u32)));
     }
+    // "café" written with a combining accent looks like the composed "café" in every log and
+    // message, yet would be another name: names are taken composed only (commands are
+    // composed before they are read), so that names that look alike are one name.
+    if !unicode_normalization::is_nfc(name) {
+        let composed: String = unicode_normalization::UnicodeNormalization::nfc(name).collect();
+        return Err(invalid(format!(
+            "{what} {name:?} is not in Unicode normal form C (composed characters): send it as {composed:?}, which looks the same"
+        )));
+    }
     Ok(())
 }
 
@@ -195,6 +204,13 @@ mod tests {
         o.attributes.insert("color".into(), "gre\u{200D}en".into());
         assert!(validate_object(&o).unwrap_err().message.contains("attribute \"color\""));
         assert!(validate_object(&cyl("tasse_à_thé")).is_ok(), "non-ASCII letters are fine");
+        // Decomposed names look like composed ones: refused, with the composed spelling.
+        let e = validate_object(&cyl("cafe\u{301}")).unwrap_err();
+        assert!(e.message.contains("is not in Unicode normal form C") && e.message.contains("send it as \"café\""), "{}", e.message);
+        let mut o = cyl("a");
+        o.attributes.insert("color".into(), "gru\u{308}n".into());
+        assert!(validate_object(&o).unwrap_err().message.contains("normal form C"));
+        assert!(validate_object(&cyl("ﬁ_cup")).is_ok(), "a ligature is composed already");
         let mut o = cyl("a");
         o.attributes.insert("color".into(), " ".into());
         assert!(validate_object(&o).unwrap_err().message.contains("needs a name and a value"));
