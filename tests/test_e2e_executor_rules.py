@@ -11,7 +11,7 @@ from typing import Any
 
 from conftest import DaemonClients, StatusLog, load_fixture, publish_and_wait, wait_until
 
-from clearway import DaemonError, ExecutorSim
+from clearway import DaemonError, ExecutorSim, open_session
 from clearway.keys import Keys
 
 KEYS = Keys("justin")
@@ -146,3 +146,34 @@ def test_a_hand_emptied_by_perception_between_plans_grasps_again(fresh_daemon: D
     world = commander.world()
     assert _held(world) == [("right", second["target"])]
     assert "T" not in _on_table(world)
+
+
+def test_two_executors_that_take_one_plan_run_it_once(fresh_daemon: DaemonClients) -> None:
+    # Each executor on its own session, as two executor processes would be.
+    session, perception, commander = fresh_daemon.session, fresh_daemon.perception, fresh_daemon.commander
+    fixture = load_fixture("paper-exp1")
+    publish_and_wait(perception, commander, fixture)
+    log = StatusLog(session)
+    second_session = open_session(connect=fresh_daemon.daemon.listen)
+    try:
+        with ExecutorSim(session, name="left-station") as one, ExecutorSim(second_session, name="right-station") as two:
+            plan = commander.command("grasp the green bottle with the right hand", checks="heuristic")
+            records = one.wait_for(1, timeout=60) + two.wait_for(1, timeout=60)
+        outcomes = sorted(r.outcome for r in records)
+        assert outcomes == ["done", "refused"], records
+        loser = next(r for r in records if r.outcome == "refused")
+        assert loser.steps_done == 0 and "is executed by executor" in (loser.message or ""), loser
+        wait_until(lambda: log.states(plan["plan_id"])[-1:] == ["done"], 30, "the plan done")
+        executing = [s for s in log.statuses if s["plan_id"] == plan["plan_id"] and s["state"] == "executing"]
+        assert len(executing) == 1 and executing[0]["executor"] in ("left-station", "right-station"), executing
+        # The loser applied and republished nothing: the target is in the hand, the removed
+        # objects at their spots.
+        world = commander.world()
+        assert _held(world) == [("right", "T")], world.get("held")
+        removed = {s["object"]: s["place"] for s in plan["steps"] if s["action"] == "remove"}
+        positions = {o["id"]: o["position"][:2] for o in world["objects"]}
+        for object_id, place in removed.items():
+            assert positions[object_id] == place, (object_id, positions[object_id], place)
+    finally:
+        log.sub.undeclare()
+        second_session.close()

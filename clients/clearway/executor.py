@@ -7,6 +7,7 @@ import json
 import queue
 import threading
 import time
+import uuid
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
 from typing import Any
@@ -132,7 +133,9 @@ class ExecutorSim:
     or a rejection names the plan, and stops with `refused` on a rejection or when neither
     came within `confirm_timeout`, without applying or republishing anything. With no daemon
     answering (a stand-in that publishes no statuses) nobody could refuse it, and it executes
-    unconfirmed. A failed plan stops; the daemon replans and the new
+    unconfirmed. Its feedback names it (`name`): when another executor started the plan first
+    (the `executing` status names that one), the daemon refuses this one's feedback, and it
+    stops with `refused`. A failed plan stops; the daemon replans and the new
     plan arrives like any other. A plan the daemon itself publishes as `failed` (cancelled on
     request, or expired) is stopped before its next step, or as soon as the status arrives
     during a step's delay, without applying or reporting that step; it is recorded as
@@ -150,10 +153,13 @@ class ExecutorSim:
         step_delay: float = 0.0,
         republish_scene: bool = True,
         confirm_timeout: float | None = 5.0,
+        name: str | None = None,
     ) -> None:
         """`confirm_timeout`: seconds to wait for the daemon to accept a plan's start (and, at
         a plan's end, for its final status, so that the next plan's world has its effects);
-        None never waits."""
+        None never waits. `name`: how its feedback names this executor (default: unique per
+        instance), so that of two executors that took one plan only the first runs it."""
+        self.name = name if name is not None else f"executor-{uuid.uuid4().hex[:12]}"
         self.session = session
         self.keys = Keys(robot)
         self.world = SimWorld.from_scene(scene) if scene is not None else None
@@ -166,6 +172,8 @@ class ExecutorSim:
         self._superseded: set[str] = set()
         self._states: dict[str, set[str]] = {}
         """Every state the daemon published, by plan id."""
+        self._claimed_by: dict[str, str | None] = {}
+        """The executor each `executing` status named, by plan id."""
         self._failed_messages: dict[str, str | None] = {}
         """The message of each `failed` status the daemon published, by plan id."""
         self._reported_failed: set[str] = set()
@@ -205,6 +213,9 @@ class ExecutorSim:
         plan_id = str(status.get("plan_id"))
         with self._lock:
             self._states.setdefault(plan_id, set()).add(status["state"])
+            if status["state"] == "executing":
+                executor = status.get("executor")
+                self._claimed_by[plan_id] = executor if isinstance(executor, str) else None
             if status["state"] == "superseded":
                 self._superseded.add(plan_id)
             elif status["state"] == "failed":
@@ -260,7 +271,7 @@ class ExecutorSim:
     def _feedback(self, plan_id: str, step: int, event: str, message: str | None = None) -> None:
         # Stamped on the wall clock that perception's scene stamps use, so that a camera
         # frame captured before this event but delivered after it does not undo the step.
-        body: dict[str, Any] = {"plan_id": plan_id, "step": step, "event": event, "stamp": time.time()}
+        body: dict[str, Any] = {"plan_id": plan_id, "step": step, "event": event, "stamp": time.time(), "executor": self.name}
         if message is not None:
             body["message"] = message
         self.session.put(self.keys.feedback, json.dumps(body), encoding=JSON)
@@ -316,6 +327,10 @@ class ExecutorSim:
                     if plan_id in self._refusals:
                         return self._refusals.pop(plan_id)
                     states = self._states.get(plan_id, set())
+                    claimed = self._claimed_by.get(plan_id)
+                    if "executing" in states and claimed not in (None, self.name):
+                        # Another executor started it first: the daemon refuses this one's feedback.
+                        return f"plan {plan_id} is executed by executor {claimed!r}"
                     if states & {"executing", "done"}:
                         return None
                     if plan_id in self._superseded:

@@ -11,7 +11,7 @@ use clearway_proto::*;
 use service_common::*;
 
 fn feedback(plan_id: &str, step: usize, event: StepEvent) -> FeedbackMsg {
-    FeedbackMsg { plan_id: plan_id.into(), step, event, message: None, stamp: None }
+    FeedbackMsg { plan_id: plan_id.into(), step, event, message: None, stamp: None, executor: None }
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]

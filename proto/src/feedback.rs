@@ -21,6 +21,12 @@ pub struct FeedbackMsg {
     /// after it, does not undo the step's effect on its object.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub stamp: Option<f64>,
+    /// Who executes the plan: any name unique among the executors (a Zenoh session id, a
+    /// host name), at most 128 characters. The first accepted feedback that names one claims
+    /// the plan for it, and feedback naming another is then refused, so that two executors
+    /// that both took a plan never run it twice. Feedback without it is taken from anyone.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub executor: Option<String>,
 }
 
 /// What an executor reports about one step.
@@ -83,4 +89,8 @@ pub struct PlanStatusMsg {
     /// For `failed` and `superseded`: why, for a person.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub message: Option<String>,
+    /// For `executing`: the executor that claimed the plan, when its feedback named one. An
+    /// executor that sent `started` knows from it whether the plan is its own to run.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub executor: Option<String>,
 }

@@ -46,6 +46,8 @@ pub struct PlanRecord {
     replan_pending: bool,
     /// Cancelled on request ([`PlanBook::cancel`]).
     cancelled: bool,
+    /// The executor that claimed the plan with its first feedback naming one.
+    executor: Option<String>,
 }
 
 impl PlanRecord {
@@ -153,7 +155,7 @@ fn invalid(message: String) -> ErrorMsg {
 
 /// The status message of plan `plan_id` entering `state`.
 pub fn status(plan_id: &str, state: PlanState, world_revision: u64) -> PlanStatusMsg {
-    PlanStatusMsg { plan_id: plan_id.to_owned(), state, world_revision, superseded_by: None, message: None }
+    PlanStatusMsg { plan_id: plan_id.to_owned(), state, world_revision, superseded_by: None, message: None, executor: None }
 }
 
 /// The status message of plan `plan_id` failing, and why.
@@ -255,7 +257,7 @@ impl PlanBook {
         self.inserted += 1;
         let target_object = made_on.objects.iter().find(|o| o.id == plan.target).cloned();
         let made_on = (state == PlanState::Ready).then_some(made_on);
-        let record = PlanRecord { plan, request, state, next_step: 0, target_object, made_on, waiting_since, seq: self.inserted, superseded_by: None, replan_pending: false, cancelled: false };
+        let record = PlanRecord { plan, request, state, next_step: 0, target_object, made_on, waiting_since, seq: self.inserted, superseded_by: None, replan_pending: false, cancelled: false, executor: None };
         self.plans.insert(record.plan.plan_id.clone(), record);
         let forgotten = self.evict_finished();
         Recorded { state, forgotten }
@@ -494,6 +496,22 @@ impl PlanBook {
         if let Some(stamp) = feedback.stamp.filter(|s| !s.is_finite()) {
             return Err(invalid(format!("feedback for plan {:?} has a non-finite stamp ({stamp})", feedback.plan_id)));
         }
+        if let Some(by) = &feedback.executor {
+            let chars = by.chars().count();
+            if by.trim().is_empty() || chars > super::validate::MAX_NAME_CHARS {
+                return Err(invalid(format!(
+                    "feedback for plan {:?} names an executor of {chars} characters; give a name of 1 to {} characters, or none",
+                    feedback.plan_id,
+                    super::validate::MAX_NAME_CHARS
+                )));
+            }
+            if let Some(claimed) = record.executor.as_ref().filter(|claimed| *claimed != by) {
+                return Err(invalid(format!(
+                    "plan {:?} is executed by executor {claimed:?}; feedback from executor {by:?} is refused: one executor runs a plan",
+                    feedback.plan_id
+                )));
+            }
+        }
         let steps = record.plan.steps.len();
         if feedback.step >= steps {
             return Err(invalid(format!("plan {:?} has {steps} steps; step {} does not exist", feedback.plan_id, feedback.step)));
@@ -509,6 +527,9 @@ impl PlanBook {
         }
         let record = self.plans.get_mut(&feedback.plan_id).expect("looked up above");
         record.waiting_since = Instant::now();
+        if record.executor.is_none() {
+            record.executor = feedback.executor.clone();
+        }
         let mut outcome = FeedbackOutcome::default();
         let id = feedback.plan_id.clone();
         if record.state == PlanState::Ready {
@@ -517,7 +538,7 @@ impl PlanBook {
         }
         if record.state == PlanState::Ready && feedback.event != StepEvent::Failed {
             record.enter(PlanState::Executing);
-            outcome.statuses.push(status(&id, PlanState::Executing, world.revision()));
+            outcome.statuses.push(PlanStatusMsg { executor: record.executor.clone(), ..status(&id, PlanState::Executing, world.revision()) });
         }
         match feedback.event {
             StepEvent::Started => {}
@@ -695,7 +716,7 @@ mod tests {
     }
 
     fn fb(plan_id: &str, step: usize, event: StepEvent) -> FeedbackMsg {
-        FeedbackMsg { plan_id: plan_id.into(), step, event, message: None, stamp: None }
+        FeedbackMsg { plan_id: plan_id.into(), step, event, message: None, stamp: None, executor: None }
     }
 
     #[test]
@@ -894,6 +915,28 @@ mod tests {
         book.insert(plan("p-1"), request(), made_on());
         let out = book.apply_feedback(&mut w, &fb("p-1", 0, StepEvent::Failed)).unwrap();
         assert_eq!(out.statuses[0].message.as_deref(), Some("step 0 (remove 1) failed: no reason given"));
+    }
+
+    /// The first executor to report on a plan claims it: its `executing` status names it,
+    /// and another executor's feedback is refused, while unnamed feedback is taken.
+    #[test]
+    fn the_first_executor_claims_the_plan() {
+        let mut w = world();
+        let mut book = PlanBook::new("t");
+        book.insert(plan("p"), request(), made_on());
+        let by = |who: &str, step: usize, event: StepEvent| FeedbackMsg { executor: Some(who.into()), ..fb("p", step, event) };
+        let out = book.apply_feedback(&mut w, &by("a", 0, StepEvent::Started)).unwrap();
+        assert_eq!((out.statuses[0].state, out.statuses[0].executor.as_deref()), (PlanState::Executing, Some("a")));
+        let refused = book.apply_feedback(&mut w, &by("b", 0, StepEvent::Started)).unwrap_err();
+        assert_eq!(refused.message, "plan \"p\" is executed by executor \"a\"; feedback from executor \"b\" is refused: one executor runs a plan");
+        assert!(book.apply_feedback(&mut w, &by("b", 0, StepEvent::Failed)).is_err(), "nor may another fail it");
+        book.apply_feedback(&mut w, &by("a", 0, StepEvent::Started)).unwrap();
+        book.apply_feedback(&mut w, &fb("p", 0, StepEvent::Succeeded)).unwrap();
+        assert_eq!(book.get("p").unwrap().next_step, 1);
+        for name in ["", "  ", &"x".repeat(129)] {
+            let err = book.apply_feedback(&mut w, &by(name, 1, StepEvent::Started)).unwrap_err();
+            assert!(err.message.contains("names an executor of"), "{}", err.message);
+        }
     }
 
     /// A cancel or feedback naming a superseded plan points to the plan that replaced it
