@@ -234,6 +234,10 @@ class ExecutorSim:
         error = doc.get("error") if isinstance(doc.get("error"), dict) else {}
         message = str(error.get("message", ""))
         code = str(error.get("code", "rejected"))
+        # Every executor hears every rejection: one that refuses another executor's feedback
+        # (it names that executor) is not about this one's.
+        if "feedback from executor " in message and f"feedback from executor {json.dumps(self.name)} " not in message:
+            return
         with self._lock:
             if self._awaiting is not None and _names_plan(message, self._awaiting):
                 self._refusals[self._awaiting] = f"{code}: {message}"
