@@ -14,6 +14,24 @@ fn feedback(plan_id: &str, step: usize, event: StepEvent) -> FeedbackMsg {
     FeedbackMsg { plan_id: plan_id.into(), step, event, message: None, stamp: None, executor: None }
 }
 
+/// A subscriber's samples, in order.
+type Samples = zenoh::pubsub::Subscriber<zenoh::handlers::FifoChannelHandler<zenoh::sample::Sample>>;
+
+/// A daemon started with `backend` and `config`, and a session that sees every plan and plan
+/// status it publishes from then on.
+async fn watched(
+    backend: std::sync::Arc<ScriptedBackend>,
+    config: impl FnOnce(&mut clearway::service::Config),
+) -> (Daemon, zenoh::Session, clearway_proto::Keys, Samples, Samples) {
+    let (daemon, session) = started(backend, config).await;
+    let k = keys();
+    let plans = session.declare_subscriber(k.plans_wildcard()).await.unwrap();
+    let statuses = session.declare_subscriber(k.plan_status_wildcard()).await.unwrap();
+    // The subscriptions reach the daemon before anything is published.
+    tokio::time::sleep(Duration::from_millis(200)).await;
+    (daemon, session, k, plans, statuses)
+}
+
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn executed_steps_change_the_world_and_finish_the_plan() {
     let (daemon, session) = started(ScriptedBackend::new(Duration::ZERO), |_| {}).await;
@@ -299,11 +317,7 @@ async fn a_failed_step_without_a_replan_says_why_on_its_status() {
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn camera_noise_leaves_a_waiting_plan_and_drift_replans_it_on_the_commands_clock() {
     let backend = ScriptedBackend::new(Duration::ZERO);
-    let (daemon, session) = started(backend.clone(), |c| c.replan.ready_timeout_s = 3).await;
-    let k = keys();
-    let plans = session.declare_subscriber(k.plans_wildcard()).await.unwrap();
-    let statuses = session.declare_subscriber(k.plan_status_wildcard()).await.unwrap();
-    tokio::time::sleep(Duration::from_millis(200)).await;
+    let (daemon, session, k, plans, statuses) = watched(backend.clone(), |c| c.replan.ready_timeout_s = 3).await;
     let asked = std::time::Instant::now();
     let first: PlanMsg = get(&session, &k.command(), "grasp T with the right hand").await.unwrap();
     let _: PlanMsg = next(&plans).await;
@@ -487,11 +501,7 @@ async fn a_late_frame_does_not_undo_executed_steps() {
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn cancels_reach_plans_being_made_and_replans_of_failed_steps() {
     let backend = ScriptedBackend::new(Duration::from_millis(600));
-    let (daemon, session) = started(backend.clone(), |_| {}).await;
-    let k = keys();
-    let plans = session.declare_subscriber(k.plans_wildcard()).await.unwrap();
-    let statuses = session.declare_subscriber(k.plan_status_wildcard()).await.unwrap();
-    tokio::time::sleep(Duration::from_millis(200)).await;
+    let (daemon, session, k, plans, statuses) = watched(backend.clone(), |_| {}).await;
     let command = "grasp the green bottle with the right hand";
 
     let asking = {
@@ -550,11 +560,7 @@ async fn cancels_reach_plans_being_made_and_replans_of_failed_steps() {
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn a_replacement_stops_when_its_waiting_plan_starts() {
     let backend = ScriptedBackend::new(Duration::from_millis(600));
-    let (daemon, session) = started(backend.clone(), |_| {}).await;
-    let k = keys();
-    let plans = session.declare_subscriber(k.plans_wildcard()).await.unwrap();
-    let statuses = session.declare_subscriber(k.plan_status_wildcard()).await.unwrap();
-    tokio::time::sleep(Duration::from_millis(200)).await;
+    let (daemon, session, k, plans, statuses) = watched(backend.clone(), |_| {}).await;
     let first: PlanMsg = get(&session, &k.command(), "grasp T with the right hand").await.unwrap();
     let _: PlanMsg = next(&plans).await;
     let _: PlanStatusMsg = next(&statuses).await; // planning
@@ -598,11 +604,7 @@ async fn a_replacement_stops_when_its_waiting_plan_starts() {
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn a_failed_replan_leaves_a_plan_that_started_meanwhile_alone() {
     let backend = ScriptedBackend::new(Duration::from_millis(400));
-    let (daemon, session) = started(backend.clone(), |c| c.limits.planning_concurrency = 1).await;
-    let k = keys();
-    let plans = session.declare_subscriber(k.plans_wildcard()).await.unwrap();
-    let statuses = session.declare_subscriber(k.plan_status_wildcard()).await.unwrap();
-    tokio::time::sleep(Duration::from_millis(200)).await;
+    let (daemon, session, k, plans, statuses) = watched(backend.clone(), |c| c.limits.planning_concurrency = 1).await;
     let command = "grasp the green bottle with the right hand";
     let first: PlanMsg = get(&session, &k.command(), command).await.unwrap();
     let _: PlanMsg = next(&plans).await;
