@@ -275,7 +275,7 @@ def test_executor_stops_a_plan_whose_start_is_refused(pair: Any) -> None:
     def refuse() -> None:
         # As the daemon does for a hand another plan is executing with (from a thread, not the callback).
         while (plan_id := refusals.get()) is not None:
-            server.put(keys.rejected, json.dumps({"key": keys.feedback, "error": {
+            server.put(keys.rejected, json.dumps({"key": keys.feedback, "plan_id": plan_id, "error": {
                 "code": "hand_occupied",
                 "message": f'plan "{plan_id}" uses the right arm, which plan "other" is executing; its start is refused'}}))
 

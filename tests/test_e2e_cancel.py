@@ -139,6 +139,7 @@ def test_a_ready_plan_is_withdrawn_and_takes_no_feedback_afterwards(
     rejection = _rejection_of(own_rejections, seen, KEYS.feedback)
     validate("rejection", rejection)
     assert rejection["error"]["code"] == "invalid_value" and plan_id in rejection["error"]["message"], rejection
+    assert rejection["plan_id"] == plan_id and "executor" not in rejection, rejection
     assert "executing" not in statuses.states(plan_id), statuses.states(plan_id)
     after = commander.world()
     assert after["revision"] == world["revision"] and after["objects"] == world["objects"]
@@ -256,6 +257,8 @@ def test_puts_bad_payloads_and_unknown_plans(
         rejection = _rejection_of(own_rejections, seen, bad_key)
         validate("rejection", rejection)
         assert rejection["error"]["code"] == code, (bad_key, payload, rejection)
+        # The refused cancel's plan is named, as its key names it.
+        assert rejection["plan_id"] == bad_key.split("/")[-2], rejection
     assert statuses.states(plan_id)[-1] == "ready", statuses.states(plan_id)
 
     # A put cancels as a get does, without a reply.

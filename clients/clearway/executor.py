@@ -234,12 +234,12 @@ class ExecutorSim:
         error = doc.get("error") if isinstance(doc.get("error"), dict) else {}
         message = str(error.get("message", ""))
         code = str(error.get("code", "rejected"))
-        # Every executor hears every rejection: one that refuses another executor's feedback
-        # (it names that executor) is not about this one's.
-        if "feedback from executor " in message and f"feedback from executor {json.dumps(self.name)} " not in message:
+        # Every executor hears every rejection: the refused feedback's plan and executor, which
+        # the rejection names, say whether it is this one's.
+        if doc.get("executor") not in (None, self.name):
             return
         with self._lock:
-            if self._awaiting is not None and _names_plan(message, self._awaiting):
+            if self._awaiting is not None and doc.get("plan_id") == self._awaiting:
                 self._refusals[self._awaiting] = f"{code}: {message}"
                 self._news.notify_all()
 
@@ -445,9 +445,3 @@ class ExecutorSim:
             self._settle(plan_id, "done")
         return ExecutionRecord(plan_id, "done", len(steps))
 
-
-def _names_plan(message: str, plan_id: str) -> bool:
-    """Whether a daemon message is about plan `plan_id`: the first plan it names (`plan "id"`,
-    as the daemon quotes ids) is this one, not a plan it merely mentions as the arm's user."""
-    at = message.find('plan "')
-    return at >= 0 and message.startswith(json.dumps(plan_id), at + len("plan "))

@@ -100,9 +100,12 @@ async fn a_failed_step_replans_under_a_new_id_and_supersedes_the_old_plan() {
     // The old plan takes no more feedback.
     let rejected = session.declare_subscriber(k.rejected()).await.unwrap();
     tokio::time::sleep(Duration::from_millis(200)).await;
-    put_json(&session, &k.feedback(), &feedback(&first.plan_id, 1, StepEvent::Succeeded)).await;
+    let named = FeedbackMsg { executor: Some("arm_controller".into()), ..feedback(&first.plan_id, 1, StepEvent::Succeeded) };
+    put_json(&session, &k.feedback(), &named).await;
     let r: RejectionMsg = next(&rejected).await;
     assert!(r.error.message.contains("is superseded"), "{}", r.error.message);
+    // The rejection names what was refused, so each executor can tell its own refusals apart.
+    assert_eq!((r.plan_id.as_deref(), r.executor.as_deref()), (Some(first.plan_id.as_str()), Some("arm_controller")));
     daemon.stop().await.unwrap();
 }
 
@@ -394,6 +397,7 @@ async fn cancelled_plans_stop_and_free_their_arm() {
     put_json(&session, &k.feedback(), &feedback(&waiting.plan_id, 0, StepEvent::Started)).await;
     let refused: RejectionMsg = next(&rejections).await;
     assert!(refused.error.message.contains("is failed, not ready or executing"), "{}", refused.error.message);
+    assert_eq!((refused.plan_id.as_deref(), refused.executor.as_deref()), (Some(waiting.plan_id.as_str()), None));
     let again = get::<PlanStatusMsg>(&session, &cancel, "").await.unwrap_err();
     assert_eq!(again.code, ErrorCode::InvalidValue);
     assert!(again.message.contains("nothing to cancel"), "{}", again.message);

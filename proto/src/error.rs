@@ -50,4 +50,12 @@ pub struct RejectionMsg {
     pub key: String,
     /// Why it was refused.
     pub error: ErrorMsg,
+    /// The plan the refused put was about (feedback and cancels), when it could be read: every
+    /// executor hears every rejection, and this tells it whether the refusal is of its plan.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub plan_id: Option<String>,
+    /// The executor the refused feedback named, when it named one: of two executors on one
+    /// plan, the one whose feedback was refused is told apart from the other by this.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub executor: Option<String>,
 }

@@ -114,6 +114,13 @@ fn plan_id_prefix() -> String {
     format!("p{millis:x}{:x}", std::process::id())
 }
 
+/// What a refused put was about, for its rejection: the plan and the executor it named.
+#[derive(Debug, Default, Clone, Copy)]
+struct Refused<'a> {
+    plan_id: Option<&'a str>,
+    executor: Option<&'a str>,
+}
+
 impl Shared {
     fn lock(&self) -> MutexGuard<'_, State> {
         // A panic while holding the lock cannot leave the world half-changed (every mutation
@@ -178,9 +185,16 @@ impl Shared {
     }
 
     async fn reject(&self, key: &str, error: ErrorMsg) {
+        self.reject_about(key, error, &Refused::default()).await;
+    }
+
+    /// [`Self::reject`] for a put about a plan (feedback, a cancel): the rejection names the
+    /// plan and the executor, so that each executor can tell its refusals from the others'.
+    async fn reject_about(&self, key: &str, error: ErrorMsg, about: &Refused<'_>) {
         let (key, error) = (bounded(key), bounded_error(error));
-        warn!(key, code = ?error.code, "refused: {}", error.message);
-        self.publish(&self.keys.rejected(), &RejectionMsg { key, error }).await;
+        warn!(key, plan = about.plan_id, executor = about.executor, code = ?error.code, "refused: {}", error.message);
+        let (plan_id, executor) = (about.plan_id.map(bounded), about.executor.map(bounded));
+        self.publish(&self.keys.rejected(), &RejectionMsg { key, error, plan_id, executor }).await;
     }
 
     /// Runs `work` on the blocking pool under a planning permit.
@@ -662,15 +676,17 @@ impl Shared {
                 (outcome, invalidated)
             })
         };
+        let about = Refused { plan_id: Some(&feedback.plan_id), executor: feedback.executor.as_deref() };
         let (outcome, invalidated) = match result {
             Ok(r) => r,
-            Err(e) => return self.reject(&key, e).await,
+            Err(e) => return self.reject_about(&key, e, &about).await,
         };
         info!(plan = %feedback.plan_id, step = feedback.step, event = ?feedback.event, "executor feedback");
         // The step counts, but its effect was refused: the executor is told on `rejected`,
         // as for feedback refused as a whole.
         if let Some(w) = outcome.warning.clone() {
-            self.reject(&key, ErrorMsg { code: ErrorCode::InvalidValue, message: format!("the step counts, but its effect is not applied: {w}") }).await;
+            let error = ErrorMsg { code: ErrorCode::InvalidValue, message: format!("the step counts, but its effect is not applied: {w}") };
+            self.reject_about(&key, error, &about).await;
         }
         for message in &outcome.statuses {
             self.publish_status(message).await;
@@ -954,7 +970,11 @@ pub async fn run(
                     shared.handle_cancel(&key, &sample.payload().to_bytes()).await.map(|_| ())
                 };
                 if let Err(e) = result {
-                    shared.reject(&key, e).await;
+                    let plan_id = match shared.keys.parse(&key) {
+                        Ok(ParsedKey::PlanCancel(plan_id)) => Some(plan_id),
+                        _ => None,
+                    };
+                    shared.reject_about(&key, e, &Refused { plan_id: plan_id.as_deref(), executor: None }).await;
                 }
             }
             query = world_q.recv_async() => {
