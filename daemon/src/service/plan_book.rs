@@ -497,14 +497,12 @@ impl PlanBook {
             return Err(invalid(format!("feedback for plan {:?} has a non-finite stamp ({stamp})", feedback.plan_id)));
         }
         if let Some(by) = &feedback.executor {
-            let chars = by.chars().count();
-            if by.trim().is_empty() || chars > super::validate::MAX_NAME_CHARS {
-                return Err(invalid(format!(
-                    "feedback for plan {:?} names an executor of {chars} characters; give a name of 1 to {} characters, or none",
-                    feedback.plan_id,
-                    super::validate::MAX_NAME_CHARS
-                )));
+            if by.trim().is_empty() {
+                return Err(invalid(format!("feedback for plan {:?} names a blank executor; give it a name, or none", feedback.plan_id)));
             }
+            // An executor's name is shown in statuses and refusals beside object ids: the
+            // same rules keep two names that look alike from being two executors.
+            super::validate::printable_name(&format!("feedback for plan {:?}: executor", feedback.plan_id), by)?;
             if let Some(claimed) = record.executor.as_ref().filter(|claimed| *claimed != by) {
                 return Err(invalid(format!(
                     "plan {:?} is executed by executor {claimed:?}; feedback from executor {by:?} is refused: one executor runs a plan",
@@ -933,9 +931,15 @@ mod tests {
         book.apply_feedback(&mut w, &by("a", 0, StepEvent::Started)).unwrap();
         book.apply_feedback(&mut w, &fb("p", 0, StepEvent::Succeeded)).unwrap();
         assert_eq!(book.get("p").unwrap().next_step, 1);
-        for name in ["", "  ", &"x".repeat(129)] {
+        for (name, says) in [
+            ("", "names a blank executor"),
+            ("  ", "names a blank executor"),
+            (&"x".repeat(129), "has 129 characters; the limit is 128"),
+            ("arm\u{200B}1", "contains the invisible character U+200B"),
+            ("ca\u{0301}fe", "is not in Unicode normal form C"),
+        ] {
             let err = book.apply_feedback(&mut w, &by(name, 1, StepEvent::Started)).unwrap_err();
-            assert!(err.message.contains("names an executor of"), "{}", err.message);
+            assert!(err.message.contains(says) && err.message.contains("executor"), "{name:?}: {}", err.message);
         }
     }
 

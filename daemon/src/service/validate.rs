@@ -48,8 +48,9 @@ pub(crate) fn is_invisible(c: char) -> bool {
         )
 }
 
-/// Checks a name (`what` says which) for length and invisible characters.
-fn printable_name(what: &str, name: &str) -> Result<(), ErrorMsg> {
+/// Checks a name (`what` says which) for length, invisible characters and composition: ids,
+/// labels, attributes and executor names all follow these rules.
+pub(crate) fn printable_name(what: &str, name: &str) -> Result<(), ErrorMsg> {
     let chars = name.chars().count();
     if chars > MAX_NAME_CHARS {
         let head: String = name.chars().take(24).collect();
