@@ -151,6 +151,31 @@ impl RobotBodies {
         best
     }
 
+    /// The box around every body of slot `a` (the union of their AABBs).
+    ///
+    /// A pass over the environment tests it against each body's box before the slot's bodies
+    /// one by one: its gap to a box is at most every body's (each body's box lies inside it,
+    /// and min, max, subtraction, squares and sqrt all round monotonically), so a gap at or
+    /// above the margin skips exactly the pairs the per-body tests would, at the cost of one
+    /// test instead of one or two per body.
+    pub fn slot_aabb(&self, posed: &PosedBodies, a: usize) -> Aabb {
+        Self::union_of(&posed.aabbs[self.slot_bodies[a].clone()])
+    }
+
+    /// [`RobotBodies::slot_aabb`] for one slot posed alone.
+    pub fn posed_slot_aabb(&self, posed: &PosedSlot) -> Aabb {
+        Self::union_of(&posed.bodies.aabbs)
+    }
+
+    fn union_of(aabbs: &[Aabb]) -> Aabb {
+        let mut union = aabbs[0];
+        for b in &aabbs[1..] {
+            union.mins = union.mins.inf(&b.mins);
+            union.maxs = union.maxs.sup(&b.maxs);
+        }
+        union
+    }
+
     /// Whether some body of slot `a` may come within `margin` of the box `aabb` (false proves
     /// every body inside the box farther than the margin).
     pub fn slot_near_box(&self, posed: &PosedBodies, a: usize, aabb: &Aabb, margin: f64) -> bool {

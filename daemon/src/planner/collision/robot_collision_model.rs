@@ -8,6 +8,7 @@ use rand_chacha::ChaCha8Rng;
 
 use super::allowed_contacts::AllowedContacts;
 use super::allowed_matrix::AllowedMatrix;
+use super::broad_phase::aabb_aabb_gap;
 use super::check_scope::{links_moved_by, CheckScope};
 use super::environment::{EnvBodyId, Environment};
 use super::error::CollisionError;
@@ -289,9 +290,17 @@ impl RobotCollisionModel {
         let Some(slot) = self.bodies.link_slots.get(link).copied().flatten() else { return Vec::new() };
         let posed = self.bodies.slot_posed_at(slot, link_pose);
         let near_objects = env.objects_aabb().is_some_and(|b| self.bodies.posed_slot_near_box(&posed, b, margin));
+        // As in `visit`: the slot's box rejects far bodies before its bodies one by one.
+        let bounds = self.bodies.posed_slot_aabb(&posed);
         env.bodies_to_check(near_objects)
             .filter(|&e| Some(e) != skip)
-            .filter_map(|e| self.bodies.posed_slot_env_within(&posed, &env.bodies[e], margin).map(|d| self.pair(env, link, BodyRef::Env(e), d)))
+            .filter_map(|e| {
+                let body = &env.bodies[e];
+                if aabb_aabb_gap(&bounds, &body.aabb) >= margin {
+                    return None;
+                }
+                self.bodies.posed_slot_env_within(&posed, body, margin).map(|d| self.pair(env, link, BodyRef::Env(e), d))
+            })
             .collect()
     }
 
@@ -356,6 +365,9 @@ impl RobotCollisionModel {
             // skip the objects one by one.
             let near_objects = pass == Pass::AllDistances
                 || env.objects_aabb().is_some_and(|b| self.bodies.slot_near_box(posed, slot, b, margin));
+            // One box around the slot's bodies rejects most environment bodies with one test
+            // (the same pairs the per-body tests would reject; see `RobotBodies::slot_aabb`).
+            let bounds = self.bodies.slot_aabb(posed, slot);
             for e in env.bodies_to_check(near_objects) {
                 let body = &env.bodies[e];
                 if allowed.allows_env(link, e) {
@@ -363,6 +375,8 @@ impl RobotCollisionModel {
                 }
                 let d = if pass == Pass::AllDistances {
                     Some(self.bodies.slot_env_distance(posed, slot, body))
+                } else if aabb_aabb_gap(&bounds, &body.aabb) >= margin {
+                    None
                 } else {
                     self.bodies.slot_env_within(posed, slot, body, margin, first)
                 };
