@@ -25,6 +25,9 @@ struct ChainJoint {
     /// Constant transform from the previous movable joint's frame (after its motion) to this
     /// joint's frame (before its motion): the fixed joints in between and this joint's origin.
     pre: Isometry3<f64>,
+    /// Whether `pre` moves the origin: most joints of an arm sit where the previous one's
+    /// frame is, and composing with them needs no rotated shift (see [`Chain::frame_of`]).
+    shifts: bool,
     /// Unit axis in the joint frame.
     axis: Vector3<f64>,
     motion: Motion,
@@ -64,6 +67,9 @@ pub struct Chain {
     joint_names: Vec<String>,
     variable_count: usize,
     joints: Vec<ChainJoint>,
+    /// Whether every chain variable drives exactly one joint (no mimic joint shares one):
+    /// then each Jacobian column is written once instead of summed from zero.
+    one_joint_per_column: bool,
     tail: Isometry3<f64>,
     variables: Vec<usize>,
     variable_names: Vec<String>,
@@ -135,8 +141,10 @@ impl Chain {
                 variables.push(variable);
                 Some(variables.len() - 1)
             };
+            let pre = pending * joint.origin;
             joints.push(ChainJoint {
-                pre: pending * joint.origin,
+                pre,
+                shifts: pre.translation.vector != Vector3::zeros(),
                 axis: joint.axis.into_inner(),
                 motion,
                 variable,
@@ -150,6 +158,8 @@ impl Chain {
         if variables.is_empty() {
             return Err(KinematicsError::NoVariables { base: base.to_owned(), tip: tip.to_owned() });
         }
+        let one_joint_per_column =
+            (0..variables.len()).all(|c| joints.iter().filter(|j: &&ChainJoint| j.column == Some(c)).count() == 1);
         let variable_names = variables.iter().map(|&v| model.variables[v].name.clone()).collect();
         let lower = variables.iter().map(|&v| model.variables[v].limits[0]).collect();
         let upper = variables.iter().map(|&v| model.variables[v].limits[1]).collect();
@@ -159,6 +169,7 @@ impl Chain {
             joint_names,
             variable_count: model.variables.len(),
             joints,
+            one_joint_per_column,
             tail: pending,
             variables,
             variable_names,
@@ -249,7 +260,19 @@ impl Chain {
     /// this one way, so tip poses agree bit for bit whichever function computes them.
     #[inline(always)]
     fn advance(pose: &Isometry3<f64>, joint: &ChainJoint, q_full: &[f64]) -> Isometry3<f64> {
-        Self::move_frame(&(pose * joint.pre), joint, q_full)
+        Self::move_frame(&Self::frame_of(pose, joint), joint, q_full)
+    }
+
+    /// `pose * joint.pre`, the joint's frame before its motion. When `pre` does not move the
+    /// origin the rotated shift is a zero vector and adding it changes no value, so it is
+    /// left out (only the sign of a zero coordinate could differ).
+    #[inline(always)]
+    fn frame_of(pose: &Isometry3<f64>, joint: &ChainJoint) -> Isometry3<f64> {
+        if joint.shifts {
+            pose * joint.pre
+        } else {
+            Isometry3::from_parts(pose.translation, pose.rotation * joint.pre.rotation)
+        }
     }
 
     /// The joint's motion applied to its frame (the pose before it times its fixed `pre`):
@@ -281,7 +304,7 @@ impl Chain {
         let mut pose = Isometry3::identity();
         let mut axes = Vec::with_capacity(self.joints.len());
         for joint in &self.joints {
-            let frame = pose * joint.pre;
+            let frame = Self::frame_of(&pose, joint);
             axes.push(JointAxis {
                 point: frame.translation.vector,
                 direction: rotated_axis(&frame.rotation, &joint.axis),
@@ -311,17 +334,30 @@ impl Chain {
     /// multiplier * (axis, 0) for a prismatic one.
     pub fn pose_and_jacobian_into(&self, q_full: &[f64], scratch: &mut ChainScratch) -> Isometry3<f64> {
         let columns = &mut scratch.columns;
-        for c in columns.iter_mut() {
-            *c = Vector6::zeros();
+        let single = self.one_joint_per_column;
+        if !single {
+            for c in columns.iter_mut() {
+                *c = Vector6::zeros();
+            }
         }
         let mut pose = scratch.prefix;
         for joint in &self.joints[scratch.start..] {
             // The joint frame before its motion: the axis and origin do not depend on the value.
-            let frame = pose * joint.pre;
+            let frame = Self::frame_of(&pose, joint);
             if let Some(col) = joint.column {
-                let axis = rotated_axis(&frame.rotation, &joint.axis) * joint.multiplier;
+                let mut axis = rotated_axis(&frame.rotation, &joint.axis);
+                // Most joints are driven 1:1; multiplying by 1 changes nothing.
+                if joint.multiplier != 1.0 {
+                    axis *= joint.multiplier;
+                }
                 let column = &mut columns[col];
                 match joint.motion {
+                    // Written, not added to zero: the same values (up to the sign of a zero).
+                    Motion::Revolute if single => {
+                        let lin = -axis.cross(&frame.translation.vector);
+                        *column = Vector6::new(lin.x, lin.y, lin.z, axis.x, axis.y, axis.z);
+                    }
+                    Motion::Prismatic if single => *column = Vector6::new(axis.x, axis.y, axis.z, 0.0, 0.0, 0.0),
                     Motion::Revolute => {
                         // Linear part finished below: axis x p_tip - axis x p_joint.
                         let lin = -axis.cross(&frame.translation.vector);

@@ -152,7 +152,12 @@ impl IkSolver {
             chain.check_configuration(p)?;
         }
         let n = chain.variables().len();
-        let scratch = chain.scratch_at(seed_full);
+        // The geometry was built with the seed's locked variables, so its scratch has the
+        // prefix this seed would give.
+        let scratch = match geometry {
+            Some(g) if g.scratch().columns.len() == n => g.scratch().clone(),
+            _ => chain.scratch_at(seed_full),
+        };
         let mut work = Work {
             trial_scratch: scratch.clone(),
             scratch,

@@ -24,7 +24,7 @@
 
 use nalgebra::{Isometry3, Point3, Rotation3, Unit, UnitQuaternion, Vector3};
 
-use super::Chain;
+use super::{Chain, ChainScratch};
 
 /// Axes closer than this (metres) to a common point count as meeting there.
 const MEET_TOLERANCE: f64 = 1e-9;
@@ -70,6 +70,10 @@ pub struct SphericalArm {
     upper: [f64; 7],
     /// Per joint: the admissible arc, when narrower than a turn.
     arcs: [Option<Arc>; 7],
+    /// The chain's scratch with the locked joints before the arm folded in at this position
+    /// ([`Chain::scratch_at`]): a solve given this geometry starts from it instead of
+    /// evaluating the torso again.
+    scratch: ChainScratch,
 }
 
 /// The point where two lines meet, when they do (within [`MEET_TOLERANCE`]) and are not
@@ -317,7 +321,12 @@ impl SphericalArm {
         lower.copy_from_slice(chain.lower_limits());
         upper.copy_from_slice(chain.upper_limits());
         let arcs = std::array::from_fn(|c| Arc::of(lower[c], upper[c], NEAR_MISS_SLACK));
-        Some(Self { axes, shoulder, wrist, home: chain.tip_pose(&zero), lower, upper, arcs })
+        Some(Self { axes, shoulder, wrist, home: chain.tip_pose(&zero), lower, upper, arcs, scratch: chain.scratch_at(q_full) })
+    }
+
+    /// [`Chain::scratch_at`] of the chain at the configuration the geometry was built at.
+    pub fn scratch(&self) -> &ChainScratch {
+        &self.scratch
     }
 
     /// Whether some elbow angle (within its limits plus the near-miss slack) puts the wrist
