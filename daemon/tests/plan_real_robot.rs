@@ -46,10 +46,13 @@ fn request(f: &serde_json::Value) -> PlanRequest {
     }
 }
 
+/// One open sector's answer in [`why_not`]: arm, sector, and the contacts that block it.
+type WhyNot = (Arm, usize, Option<BTreeSet<(String, Obstacle)>>);
+
 /// Why object `id` is not accessible for `arms` once the objects `gone` are off the table:
 /// per open sector, `None` when IK fails, else the contacts (other than the hand touching
 /// `id`) of its first colliding configuration (pre-grasp, grasp or lift), as (link, obstacle).
-fn why_not(world: &World, robot: &UrdfRobot, id: &str, gone: &[&str], arms: &[Arm]) -> Vec<(Arm, usize, Option<BTreeSet<(String, Obstacle)>>)> {
+fn why_not(world: &World, robot: &UrdfRobot, id: &str, gone: &[&str], arms: &[Arm]) -> Vec<WhyNot> {
     let params = PlannerParams::default();
     let mut ev = Evaluator::new(world, &params, robot, Checks::Full);
     let k = world.index_of(id).unwrap();
@@ -158,7 +161,7 @@ fn clutter_20_with_justin_needs_removals() {
     let hanging = UrdfRobot::new(JUSTIN_URDF, &hanging, IkParams::default(), &CollisionParams::default()).unwrap();
     let why = why_not(&world, &hanging, "cup_16", &["jar_7"], &req.arms);
     println!("cup_16 with the elbow hanging: {why:?}");
-    assert!(!why.is_empty() && why.iter().all(|(_, _, c)| c.as_ref().map_or(true, |c| !c.is_empty())), "{why:?}");
+    assert!(!why.is_empty() && why.iter().all(|(_, _, c)| c.as_ref().is_none_or(|c| !c.is_empty())), "{why:?}");
     let forearm_in_table = why
         .iter()
         .filter(|(_, _, c)| c.as_ref().is_some_and(|c| c.contains(&("right_arm_link5".to_string(), Obstacle::Table))))

@@ -194,6 +194,9 @@ impl std::ops::Deref for SolvedSector {
     }
 }
 
+/// The sector checks of an evaluator and its clones, each made once (see [`Evaluator`]).
+type SectorCache = Arc<Mutex<HashMap<(usize, Arm, usize), Arc<OnceLock<SectorCheck>>>>>;
+
 /// The evaluator of one planning problem: the world as perceived, the robot, the parameters,
 /// and every cache. A pure value: its answers depend on its inputs only, never on what its
 /// caches hold. So a clone can answer questions on another thread, and [`Evaluator::absorb`]
@@ -218,7 +221,7 @@ pub struct Evaluator<'a> {
     /// Per (object, arm, sector): its IK and contact summary, shared with the evaluator's
     /// clones, so that threads of one search never solve a sector twice: the first to ask
     /// solves it, and one that asks meanwhile waits for that answer.
-    sectors: Arc<Mutex<HashMap<(usize, Arm, usize), Arc<OnceLock<SectorCheck>>>>>,
+    sectors: SectorCache,
     /// Per (object, arm, sector): what the hand alone proves before IK, pose by pose, as far
     /// as it was asked.
     hand_checks: HashMap<(usize, Arm, usize), Arc<Vec<ContactSummary>>>,

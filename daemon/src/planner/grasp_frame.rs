@@ -24,7 +24,7 @@ impl ObjectFrame {
     /// (the direction from the base is then undefined).
     pub fn at(centre: Vector2<f64>) -> Option<Self> {
         let norm = centre.norm();
-        if !(norm > 1e-9) {
+        if norm.is_nan() || norm <= 1e-9 {
             return None;
         }
         let y_hat = centre / norm;

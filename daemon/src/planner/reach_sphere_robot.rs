@@ -69,6 +69,9 @@ fn slot(arm: Arm) -> usize {
     }
 }
 
+/// A link of the simple arm: (name, is hand, pose, shape).
+type Link = (String, bool, Isometry3<f64>, Box<dyn ParryShape>);
+
 impl ReachSphereRobot {
     fn write_pose(q: &mut [f64], arm: Arm, pose: &Isometry3<f64>) {
         let o = 6 * slot(arm);
@@ -86,7 +89,7 @@ impl ReachSphereRobot {
     }
 
     /// The arm's links at `q`: (name, is hand, pose, shape).
-    fn links(&self, q: &[f64], arm: Arm) -> [(String, bool, Isometry3<f64>, Box<dyn ParryShape>); 2] {
+    fn links(&self, q: &[f64], arm: Arm) -> [Link; 2] {
         let tcp = Self::read_pose(q, arm);
         let wrist = tcp.translation.vector - tcp.rotation * Vector3::z() * self.wrist_offset;
         let shoulder = self.shoulders[slot(arm)];

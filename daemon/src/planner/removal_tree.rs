@@ -148,12 +148,15 @@ const JOBS_PER_THREAD: usize = 4;
 /// A fork of the evaluator and the round it is to work on, from the front or from the back.
 type Assignment<'a> = (Evaluator<'a>, Arc<Round>, bool);
 
+/// A helper's fork back, with its answers: (position in the round's line, what it found).
+type Answers<'a> = (Evaluator<'a>, Vec<(usize, Option<Expansion>)>);
+
 /// The threads that help one search, alive for the whole of it (starting a thread per round
 /// cost more than some rounds). Each gets a fork of the evaluator per round and sends it back
 /// with its answers.
 struct Helpers<'a> {
     assign: Vec<mpsc::Sender<Assignment<'a>>>,
-    done: mpsc::Receiver<(Evaluator<'a>, Vec<(usize, Option<Expansion>)>)>,
+    done: mpsc::Receiver<Answers<'a>>,
 }
 
 impl<'a> Helpers<'a> {

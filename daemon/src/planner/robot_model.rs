@@ -339,7 +339,7 @@ fn geometry_from_urdf(g: &urdf_rs::Geometry, element: &str) -> Result<GeometryMo
             GeometryModel::Cylinder { radius: *radius, length: *length }
         }
         urdf_rs::Geometry::Capsule { radius, length } => {
-            if !positive(*radius) || !(length.is_finite() && *length >= 0.0) {
+            if !positive(*radius) || !length.is_finite() || *length < 0.0 {
                 return Err(bad(format!("capsule radius {radius} length {length}")));
             }
             GeometryModel::Capsule { radius: *radius, length: *length }

@@ -141,7 +141,9 @@ pub fn decode_command(bytes: &[u8], max_bytes: usize) -> Result<CommandInput, Er
 fn check_field_types(fields: &serde_json::Map<String, serde_json::Value>) -> Result<(), String> {
     use serde_json::Value;
     let strings = |v: &Value| v.as_array().is_some_and(|a| a.iter().all(Value::is_string));
-    let rules: [(&str, &str, &dyn Fn(&Value) -> bool); 5] = [
+    // (field, the type it must have, the test of that type)
+    type Rule<'a> = (&'a str, &'a str, &'a dyn Fn(&Value) -> bool);
+    let rules: [Rule; 5] = [
         ("text", "a string", &Value::is_string),
         ("task", "a string (\"grasp\")", &Value::is_string),
         ("target", "an object ({\"id\": ...} or {\"label\": ..., \"attributes\": {...}})", &Value::is_object),

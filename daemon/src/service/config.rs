@@ -48,7 +48,7 @@ pub enum ConfigError {
 }
 
 /// The whole configuration file.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct Config {
     /// The robot: its name (the `{robot}` of every key), URDF and posture spec.
@@ -69,22 +69,6 @@ pub struct Config {
     pub demo: DemoSection,
     /// Log output.
     pub logging: LoggingSection,
-}
-
-impl Default for Config {
-    fn default() -> Self {
-        Self {
-            robot: RobotSection::default(),
-            planner: PlannerParams::default(),
-            ik: IkParams::default(),
-            collision: CollisionParams::default(),
-            zenoh: ZenohSection::default(),
-            limits: LimitsSection::default(),
-            replan: ReplanSection::default(),
-            demo: DemoSection::default(),
-            logging: LoggingSection::default(),
-        }
-    }
 }
 
 /// `robot`: which robot the daemon plans for.

@@ -974,7 +974,9 @@ mod tests {
     fn a_waiting_plan_leaving_ready_stops_its_replacements_search() {
         let mut w = world();
         let mut book = PlanBook::new("t");
-        let leave: [(&str, &dyn Fn(&mut PlanBook, &mut WorldModel)); 5] = [
+        // (how the plan leaves `ready`, doing it)
+        type Leave<'a> = (&'a str, &'a dyn Fn(&mut PlanBook, &mut WorldModel));
+        let leave: [Leave; 5] = [
             ("started", &|b, w| drop(b.apply_feedback(w, &fb("old", 0, StepEvent::Started)).unwrap())),
             ("failed first step", &|b, w| drop(b.apply_feedback(w, &fb("old", 0, StepEvent::Failed)).unwrap())),
             ("cancelled", &|b, _| drop(b.cancel("old", None, 1).unwrap())),
