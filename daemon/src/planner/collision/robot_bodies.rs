@@ -7,7 +7,7 @@ use nalgebra::{Isometry3, Point3};
 use parry3d_f64::query::{self, ClosestPoints};
 use parry3d_f64::shape::SharedShape;
 
-use parry3d_f64::bounding_volume::Aabb;
+use parry3d_f64::bounding_volume::{Aabb, BoundingVolume};
 
 use super::broad_phase::{aabb_aabb_gap, aabb_of, sphere_aabb_gap, sphere_sphere_gap, BoundingSphere};
 use super::environment::EnvBody;
@@ -168,12 +168,7 @@ impl RobotBodies {
     }
 
     fn union_of(aabbs: &[Aabb]) -> Aabb {
-        let mut union = aabbs[0];
-        for b in &aabbs[1..] {
-            union.mins = union.mins.inf(&b.mins);
-            union.maxs = union.maxs.sup(&b.maxs);
-        }
-        union
+        aabbs.iter().copied().reduce(|a, b| a.merged(&b)).expect("a slot has bodies")
     }
 
     /// Whether some body of slot `a` may come within `margin` of the box `aabb` (false proves

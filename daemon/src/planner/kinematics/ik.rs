@@ -154,10 +154,7 @@ impl IkSolver {
         let n = chain.variables().len();
         // The geometry was built with the seed's locked variables, so its scratch has the
         // prefix this seed would give.
-        let scratch = match geometry {
-            Some(g) if g.scratch().columns.len() == n => g.scratch().clone(),
-            _ => chain.scratch_at(seed_full),
-        };
+        let scratch = geometry.map_or_else(|| chain.scratch_at(seed_full), |g| g.scratch().clone());
         let mut work = Work {
             trial_scratch: scratch.clone(),
             scratch,
