@@ -159,14 +159,18 @@ async fn a_burst_of_changes_near_a_waiting_plan_is_replanned_once_at_a_time() {
     let _: PlanMsg = next(&plans).await;
     assert_eq!(backend.plans.load(Ordering::SeqCst), 1);
 
-    // Ten nudges of an object next to the target, faster than one plan takes.
+    // Ten nudges of an object next to the target, faster than one plan takes. Each is wider
+    // than `replan.position_tolerance` (5 mm), so a replan made on any world but the last is
+    // replanned again, and the last replan is made on the last world however the nudges and
+    // the replans interleave.
     let mut near = fixture_scene("paper-exp1").objects[0].clone();
     near.id = "near".into();
+    let last_y = -0.15 + 0.006 * 9.0;
     for i in 0..10 {
-        near.position = [0.70, -0.15 + 0.001 * i as f64, 0.0];
+        near.position = [0.70, -0.15 + 0.006 * i as f64, 0.0];
         put_json(&session, &k.object("near").unwrap(), &near).await;
     }
-    let last_revision = world_until(&session, |w| w.objects.iter().any(|o| o.id == "near" && (o.position[1] + 0.141).abs() < 1e-9)).await.revision;
+    let last_revision = world_until(&session, |w| w.objects.iter().any(|o| o.id == "near" && (o.position[1] - last_y).abs() < 1e-9)).await.revision;
     // Replans follow until one is made on the last world; then all is quiet.
     let mut replans = Vec::new();
     loop {
