@@ -8,7 +8,11 @@
 //! brute-force analysis of the target (72 approach directions per arm, IK and collision each)
 //! against the time of its heuristic histograms, with the reachable directions and open
 //! sectors found.
+//!
+//! Then the largest world the daemon accepts (`limits.max_objects`, 1000): pegs on a 27 mm
+//! grid over the whole table, the target among them; the time of one plan per mode.
 
+use std::collections::BTreeMap;
 use std::time::Instant;
 
 use clearway::defaults::JUSTIN_URDF;
@@ -23,6 +27,7 @@ use clearway::planner::feasibility::{Evaluator, State};
 use clearway::planner::planning::plan;
 use clearway::planner::random_scene::{random_scene, SceneSpec, TARGET_ID};
 use clearway::planner::reach_sphere_robot::ReachSphereRobot;
+use clearway::planner::world::{Object, Shape, Table, World};
 use clearway::planner::robot_oracle::RobotOracle;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -91,6 +96,48 @@ fn table(name: &str, robot: &dyn RobotOracle) {
     }
 }
 
+/// 1000 pegs (radius 8 mm) on a 27 mm grid over the default table, the target near the
+/// middle: the densest world of the daemon's largest size.
+fn peg_grid() -> World {
+    let mut objects = Vec::new();
+    let (mut x, step) = (0.33, 0.027);
+    while x < 1.08 && objects.len() < 1000 {
+        let mut y = -0.77;
+        while y < 0.78 && objects.len() < 1000 {
+            objects.push(Object {
+                id: format!("peg_{}", objects.len()),
+                label: "peg".into(),
+                attributes: BTreeMap::new(),
+                movable: true,
+                position: [x, y, 0.0],
+                shape: Shape::Cylinder { radius: 0.008, height: 0.12 },
+            });
+            y += step;
+        }
+        x += step;
+    }
+    let middle = objects.len() / 2;
+    objects[middle].id = TARGET_ID.into();
+    World::new(Table::default(), objects).unwrap()
+}
+
+fn largest_world(name: &str, robot: &dyn RobotOracle) {
+    let params = PlannerParams::default();
+    let world = peg_grid();
+    for checks in [Checks::Heuristic, Checks::Full] {
+        let request = PlanRequest { target: TARGET_ID.into(), arms: vec![Arm::Right, Arm::Left], checks };
+        let start = Instant::now();
+        let p = plan(&world, robot, &params, &request).unwrap();
+        println!(
+            "robot: {name}; {} objects, {checks:?}: {:.1} ms, {} nodes, {}",
+            world.objects().len(),
+            start.elapsed().as_secs_f64() * 1e3,
+            p.tree.nodes.len(),
+            if p.infeasible.is_none() { "feasible" } else { "infeasible" }
+        );
+    }
+}
+
 fn main() {
     // `cargo bench` passes `--bench`; `cargo test --benches` passes nothing: run small then.
     let quick = !std::env::args().any(|a| a == "--bench");
@@ -101,4 +148,5 @@ fn main() {
     let justin = UrdfRobot::new(JUSTIN_URDF, &RobotSpec::default(), IkParams::default(), &CollisionParams::default()).unwrap();
     table("justin", &justin);
     table("reach-sphere", &ReachSphereRobot::default());
+    largest_world("justin", &justin);
 }

@@ -35,7 +35,21 @@ pub fn obstacle_terms(
     target_radius: f64,
     obstacle: &Footprint,
 ) -> Vec<f64> {
-    let n = params.sector_count();
+    let mut terms = vec![0.0; params.sector_count()];
+    write_obstacle_terms(params, frame, arm, target_radius, obstacle, &mut terms);
+    terms
+}
+
+/// [`obstacle_terms`] written into `out` (one value per sector), for callers that keep many
+/// objects' terms in one block.
+pub fn write_obstacle_terms(
+    params: &PlannerParams,
+    frame: &ObjectFrame,
+    arm: Arm,
+    target_radius: f64,
+    obstacle: &Footprint,
+    out: &mut [f64],
+) {
     let alpha = params.sector_width;
     let v = obstacle.centre - frame.centre;
     let distance = v.norm();
@@ -44,12 +58,10 @@ pub fn obstacle_terms(
     let spread = (2.0 * (obstacle.radius / distance).min(1.0).asin() / alpha).max(1.0);
     let scale = 1.0 / (2.0 * PI * params.sigma_d * spread);
     let radial = (gap / params.sigma_d).powi(2);
-    (0..n)
-        .map(|i| {
-            let s = wrap_angle(params.phi(i) - theta) / alpha;
-            scale * (-(radial + (s / spread).powi(2))).exp()
-        })
-        .collect()
+    for (i, term) in out.iter_mut().enumerate() {
+        let s = wrap_angle(params.phi(i) - theta) / alpha;
+        *term = scale * (-(radial + (s / spread).powi(2))).exp();
+    }
 }
 
 /// Equation 3: the histogram p(i) of the target (footprint `target`) for `arm` among

@@ -3,7 +3,8 @@
 //!
 //! What does not depend on the other objects is computed once per plan and reused in every
 //! tree node:
-//! - each object's histogram terms from every other object at its perceived position;
+//! - each object's histogram terms from every other object at its perceived position, made as
+//!   far as a histogram needs them (one that closes every sector early stops there);
 //! - the IK of an (object, arm, sector): pre-grasp from the rest posture, grasp from
 //!   pre-grasp, lift from grasp, and the joint-space approach samples in between;
 //! - the contacts of those configurations with the *perceived* scene, summarised as "blocked
@@ -22,7 +23,7 @@ use std::collections::BTreeSet;
 use std::hash::BuildHasherDefault;
 use std::sync::{Arc, Mutex, OnceLock, PoisonError};
 
-use super::accessibility::{compare_p, is_open, obstacle_terms, preference_term, Footprint};
+use super::accessibility::{compare_p, is_open, obstacle_terms, preference_term, write_obstacle_terms, Footprint};
 use super::arm::Arm;
 use super::grasp_frame::ObjectFrame;
 use super::grasp_poses::{grasp_height, grasp_poses, GraspPoses};
@@ -216,7 +217,13 @@ pub struct Evaluator<'a> {
     perceived: Arc<PreparedScene>,
     /// The preference term of every sector (equation 3's first part).
     preference: Vec<f64>,
-    terms: Vec<Option<Vec<f64>>>,
+    /// Per (object, arm), by [`Evaluator::row_slot`]: the other objects' histogram terms at
+    /// their perceived positions, one block of `sector_count` values per object in index
+    /// order (the object's own block zero and unused), filled as far as a histogram has
+    /// needed. Contiguous, because adding a row is several times cheaper than looking each
+    /// object's terms up; filled lazily, because a histogram that closes every sector early
+    /// stops there (see [`Evaluator::open_histogram`]).
+    perceived_rows: Vec<Option<Arc<Vec<f64>>>>,
     placed_terms: HashMap<(usize, usize, Spot, Arm), Vec<f64>>,
     /// Per (object, arm, sector): its IK and contact summary, shared with the evaluator's
     /// clones, so that threads of one search never solve a sector twice: the first to ask
@@ -259,6 +266,14 @@ fn round_half_away(x: f64) -> f64 {
     }
 }
 
+/// The footprint centre of lattice spot `spot` (see [`Evaluator::spot_centre`]).
+fn spot_centre(params: &PlannerParams, spot: Spot) -> nalgebra::Vector2<f64> {
+    let g = params.placement_grid;
+    // Rounded to the nanometre so that 7 * 0.05 reads 0.35.
+    let round = |v: f64| round_half_away(v * 1e9) / 1e9;
+    nalgebra::Vector2::new(round(spot.0 as f64 * g), round(spot.1 as f64 * g))
+}
+
 fn arm_slot(arm: Arm) -> usize {
     match arm {
         Arm::Right => 0,
@@ -286,7 +301,7 @@ impl<'a> Evaluator<'a> {
             rest,
             perceived,
             preference: (0..params.sector_count()).map(|i| preference_term(params, params.phi(i))).collect(),
-            terms: vec![None; n * n * 2],
+            perceived_rows: vec![None; n * 2],
             placed_terms: HashMap::default(),
             sectors: Arc::default(),
             hand_checks: HashMap::default(),
@@ -348,8 +363,8 @@ impl<'a> Evaluator<'a> {
                 }
             }
         }
-        for (held, found) in self.terms.iter_mut().zip(fork.terms) {
-            if held.is_none() {
+        for (held, found) in self.perceived_rows.iter_mut().zip(fork.perceived_rows) {
+            if found.as_ref().map_or(0, |row| row.len()) > held.as_ref().map_or(0, |row| row.len()) {
                 *held = found;
             }
         }
@@ -380,10 +395,7 @@ impl<'a> Evaluator<'a> {
 
     /// The lattice spot's footprint centre.
     pub fn spot_centre(&self, spot: Spot) -> nalgebra::Vector2<f64> {
-        let g = self.params.placement_grid;
-        // Rounded to the nanometre so that 7 * 0.05 reads 0.35.
-        let round = |v: f64| round_half_away(v * 1e9) / 1e9;
-        nalgebra::Vector2::new(round(spot.0 as f64 * g), round(spot.1 as f64 * g))
+        spot_centre(self.params, spot)
     }
 
     /// Object `j`'s footprint in `state`, none when absent.
@@ -395,46 +407,90 @@ impl<'a> Evaluator<'a> {
         }
     }
 
-    fn perceived_terms(&mut self, k: usize, j: usize, arm: Arm) -> &[f64] {
-        let n = self.footprints.len();
-        let slot = (k * n + j) * 2 + arm_slot(arm);
-        if self.terms[slot].is_none() {
+    fn row_slot(k: usize, arm: Arm) -> usize {
+        k * 2 + arm_slot(arm)
+    }
+
+    /// Object `k`'s row of perceived terms for `arm` (see `perceived_rows`), filled for the
+    /// objects before index `upto` at least.
+    fn perceived_row(&mut self, k: usize, arm: Arm, upto: usize) -> Arc<Vec<f64>> {
+        let sectors = self.preference.len();
+        let row = self.perceived_rows[Self::row_slot(k, arm)].get_or_insert_with(Default::default);
+        let filled = row.len() / sectors;
+        if filled < upto {
             let frame = self.frames[k].expect("frames of evaluated objects exist");
-            self.terms[slot] = Some(obstacle_terms(self.params, &frame, arm, self.footprints[k].radius, &self.footprints[j]));
+            let radius = self.footprints[k].radius;
+            // A copy only when a fork of the layer search shares the row.
+            let terms = Arc::make_mut(row);
+            terms.resize(upto * sectors, 0.0);
+            for (j, block) in terms.chunks_exact_mut(sectors).enumerate().skip(filled) {
+                if j != k {
+                    write_obstacle_terms(self.params, &frame, arm, radius, &self.footprints[j], block);
+                }
+            }
         }
-        self.terms[slot].as_deref().expect("just filled")
+        Arc::clone(row)
     }
 
     /// Equation 3 for object `k` (at its perceived position) and `arm` in `state`: the
     /// preference plus every other present object's term, in index order.
     pub fn histogram(&mut self, state: &State, k: usize, arm: Arm) -> Vec<f64> {
+        self.histogram_summed(state, k, arm, false).expect("a histogram summed to its end")
+    }
+
+    /// [`Evaluator::histogram`] when some sector may be open; none once the sum so far closes
+    /// every sector. Terms are never negative, and adding one that is not negative never
+    /// makes a float sum smaller, so the rest could not open a sector: the answer is the
+    /// full histogram's, found without the terms of the remaining objects. In clutter most
+    /// objects are closed all round, and most of a large scene's terms are then never made.
+    pub fn open_histogram(&mut self, state: &State, k: usize, arm: Arm) -> Option<Vec<f64>> {
+        self.histogram_summed(state, k, arm, true)
+    }
+
+    /// The objects summed between two looks at whether every sector is closed.
+    const SUM_CHUNK: usize = 8;
+
+    fn histogram_summed(&mut self, state: &State, k: usize, arm: Arm, stop_when_closed: bool) -> Option<Vec<f64>> {
         let params = self.params;
+        let n = self.footprints.len();
+        let sectors = self.preference.len();
         let mut p = self.preference.clone();
-        for j in 0..self.footprints.len() {
-            if j == k {
-                continue;
+        let mut start = 0;
+        while start < n {
+            let end = (start + Self::SUM_CHUNK).min(n);
+            let row = self.perceived_row(k, arm, end);
+            for j in start..end {
+                if j == k {
+                    continue;
+                }
+                match state.whereabouts[j] {
+                    Whereabouts::Absent => {}
+                    Whereabouts::Perceived => {
+                        for (pi, t) in p.iter_mut().zip(&row[j * sectors..(j + 1) * sectors]) {
+                            *pi += t;
+                        }
+                    }
+                    Whereabouts::Placed(spot) => {
+                        let terms = match self.placed_terms.entry((k, j, spot, arm)) {
+                            std::collections::hash_map::Entry::Occupied(held) => held.into_mut(),
+                            std::collections::hash_map::Entry::Vacant(free) => {
+                                let frame = self.frames[k].expect("frames of evaluated objects exist");
+                                let f = Footprint { centre: spot_centre(params, spot), radius: self.footprints[j].radius };
+                                free.insert(obstacle_terms(params, &frame, arm, self.footprints[k].radius, &f))
+                            }
+                        };
+                        for (pi, t) in p.iter_mut().zip(terms.iter()) {
+                            *pi += t;
+                        }
+                    }
+                }
             }
-            match state.whereabouts[j] {
-                Whereabouts::Absent => {}
-                Whereabouts::Perceived => {
-                    for (pi, t) in p.iter_mut().zip(self.perceived_terms(k, j, arm)) {
-                        *pi += t;
-                    }
-                }
-                Whereabouts::Placed(spot) => {
-                    if !self.placed_terms.contains_key(&(k, j, spot, arm)) {
-                        let frame = self.frames[k].expect("frames of evaluated objects exist");
-                        let f = self.footprint_in(state, j).expect("placed objects have a footprint");
-                        let terms = obstacle_terms(params, &frame, arm, self.footprints[k].radius, &f);
-                        self.placed_terms.insert((k, j, spot, arm), terms);
-                    }
-                    for (pi, t) in p.iter_mut().zip(self.placed_terms[&(k, j, spot, arm)].iter()) {
-                        *pi += t;
-                    }
-                }
+            start = end;
+            if stop_when_closed && start < n && !p.iter().any(|&v| is_open(params, v)) {
+                return None;
             }
         }
-        p
+        Some(p)
     }
 
     /// The approach direction of `arm`'s sector `i` for object `k`.
@@ -751,7 +807,8 @@ impl<'a> Evaluator<'a> {
         // Per allowed arm, in `Arm::BOTH` order: its histogram and open sectors in trial order.
         let mut trials: Vec<(usize, Arm, Vec<f64>, Vec<usize>)> = Vec::with_capacity(2);
         for (rank, arm) in Arm::BOTH.into_iter().enumerate().filter(|(_, a)| arms.contains(a)) {
-            let p = self.histogram(state, k, arm);
+            // An arm with no open sector is not tried.
+            let Some(p) = self.open_histogram(state, k, arm) else { continue };
             let order = self.trial_order(&p);
             if !order.is_empty() {
                 trials.push((rank, arm, p, order));
@@ -801,8 +858,79 @@ impl Evaluator<'_> {
 }
 
 #[cfg(test)]
-mod tests {
-    use super::round_half_away;
+pub(crate) mod tests {
+    use super::*;
+    use crate::convert::world_from_scene;
+    use crate::planner::accessibility::histogram as histogram_among;
+    use crate::planner::reach_sphere_robot::ReachSphereRobot;
+    use crate::planner::world::Table;
+
+    /// The clutter-20 fixture's world, for the planner's unit tests.
+    pub(crate) fn clutter_20() -> World {
+        let fixture: serde_json::Value = serde_json::from_str(include_str!("../../../tests/fixtures/scenes/clutter-20.json")).unwrap();
+        let scene: clearway_proto::SceneMsg = serde_json::from_value(fixture["scene"].clone()).unwrap();
+        world_from_scene(&scene, &Table::default()).unwrap()
+    }
+
+    /// The evaluator's histograms are equation 3 summed in index order, bit for bit as the
+    /// free function sums them; and the early stop of `open_histogram` never changes an
+    /// answer. On clutter-20, for every object and arm, in the perceived state and in states
+    /// with objects gone or moved: none exactly when the full histogram has no open sector,
+    /// the full histogram bit for bit otherwise; and some of the closed ones are found
+    /// before their whole row of terms is made.
+    #[test]
+    fn open_histograms_are_the_full_ones_or_closed_all_round() {
+        let world = clutter_20();
+        let params = PlannerParams::default();
+        let robot = ReachSphereRobot::default();
+        let n = world.objects().len();
+        let sectors = params.sector_count();
+        let mut states = vec![State::perceived(n)];
+        let (mut gone, mut moved) = (State::perceived(n), State::perceived(n));
+        for j in 0..n {
+            if j % 3 == 0 {
+                gone.whereabouts[j] = Whereabouts::Absent;
+            }
+            if j % 4 == 1 {
+                let c = world.objects()[j].centre();
+                let g = params.placement_grid;
+                moved.whereabouts[j] = Whereabouts::Placed(((c.x / g).round() as i64 + 2, (c.y / g).round() as i64 - 1));
+            }
+        }
+        states.extend([gone, moved]);
+        let bits = |p: &[f64]| p.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+        let mut full = Evaluator::new(&world, &params, &robot, Checks::Heuristic);
+        let (mut open, mut closed, mut closed_early) = (0, 0, 0);
+        for (s, state) in states.iter().enumerate() {
+            for k in 0..n {
+                for arm in Arm::BOTH {
+                    let p = full.histogram(state, k, arm);
+                    if s == 0 {
+                        let others: Vec<Footprint> = (0..n).filter(|&j| j != k).map(|j| full.footprints[j]).collect();
+                        let reference = histogram_among(&params, arm, &full.footprints[k], &others).unwrap();
+                        assert_eq!(bits(&p), bits(&reference), "object {k}, {arm:?}");
+                    }
+                    // A fresh evaluator, so that its row shows how far the sum went.
+                    let mut lazy = Evaluator::new(&world, &params, &robot, Checks::Heuristic);
+                    match lazy.open_histogram(state, k, arm) {
+                        Some(q) => {
+                            assert_eq!(bits(&q), bits(&p), "state {s}, object {k}, {arm:?}");
+                            open += 1;
+                        }
+                        None => {
+                            assert!(!p.iter().any(|&v| is_open(&params, v)), "state {s}, object {k}, {arm:?} has an open sector");
+                            closed += 1;
+                            let made = lazy.perceived_rows[Evaluator::row_slot(k, arm)].as_ref().map_or(0, |row| row.len());
+                            closed_early += usize::from(made < n * sectors);
+                        }
+                    }
+                }
+            }
+        }
+        assert!(open > 0 && closed > 0, "{open} open, {closed} closed");
+        assert!(closed_early > 0, "none of {closed} closed histograms stopped early");
+        assert_eq!(open + closed, states.len() * n * 2);
+    }
 
     #[test]
     fn round_half_away_is_f64_round() {

@@ -263,20 +263,13 @@ impl Evaluator<'_> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::convert::world_from_scene;
     use crate::defaults::JUSTIN_URDF;
     use crate::planner::collision::CollisionParams;
+    use crate::planner::feasibility::tests::clutter_20;
     use crate::planner::kinematics::IkParams;
     use crate::planner::params::PlannerParams;
     use crate::planner::robot_spec::RobotSpec;
     use crate::planner::urdf_robot::UrdfRobot;
-    use crate::planner::world::{Table, World};
-
-    fn clutter_20() -> World {
-        let fixture: serde_json::Value = serde_json::from_str(include_str!("../../../tests/fixtures/scenes/clutter-20.json")).unwrap();
-        let scene: clearway_proto::SceneMsg = serde_json::from_value(fixture["scene"].clone()).unwrap();
-        world_from_scene(&scene, &Table::default()).unwrap()
-    }
 
     /// The hand's refusals before IK never change rule 3. On clutter-20, in the perceived
     /// state and in states with objects gone or moved, every spot the hand refuses fails the

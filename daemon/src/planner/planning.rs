@@ -292,7 +292,8 @@ struct HandFit {
 fn hand_fit(ev: &mut Evaluator<'_>, state: &State, k: usize, arms: &[Arm]) -> HandFit {
     let mut fit = HandFit { open: 0, too_wide: 0, narrowest: f64::INFINITY };
     for &arm in arms {
-        let p = ev.histogram(state, k, arm);
+        // None: no open sector for this arm.
+        let Some(p) = ev.open_histogram(state, k, arm) else { continue };
         for (sector, &p) in p.iter().enumerate() {
             if is_open(ev.params, p) {
                 fit.open += 1;
