@@ -235,14 +235,18 @@ fn plans_do_not_depend_on_the_thread_count() {
     }
     // The cases do exercise the threads: many of them need removals.
     assert!(removals >= 20, "only {removals} removals in {} plans", cases.len());
-    // A search stopped by max_nodes in the middle of a layer stops at the same node.
-    for max_nodes in [4, 12, 30] {
-        let small = PlannerParams { max_nodes, ..PlannerParams::default() };
-        for checks in [Checks::Full, Checks::Heuristic] {
-            let req = PlanRequest { checks, ..request(&f) };
+    // A search stopped by max_nodes in the middle of a layer stops at the same node, on any
+    // number of threads; and its nodes are the first ones the search without the stop makes
+    // (a layer that may reach the budget is evaluated by its walk, the others in rounds).
+    for checks in [Checks::Full, Checks::Heuristic] {
+        let req = PlanRequest { checks, ..request(&f) };
+        let unbounded = plan(&clutter, &robot, &params, &req).unwrap();
+        for max_nodes in [4, 12, 30] {
+            let small = PlannerParams { max_nodes, ..PlannerParams::default() };
             let one = plan(&clutter, &robot, &small, &req).unwrap();
             assert!(one.tree.budget_spent, "max_nodes {max_nodes} ({checks:?}) did not stop the search");
             assert_eq!(one.tree.nodes.len(), max_nodes);
+            assert_eq!(one.tree.nodes[..], unbounded.tree.nodes[..max_nodes], "max_nodes {max_nodes} ({checks:?})");
             assert_eq!(plan_with_threads(&clutter, &robot, &small, &req, 2).unwrap(), one, "max_nodes {max_nodes} ({checks:?})");
         }
     }

@@ -224,6 +224,9 @@ pub struct Evaluator<'a> {
     /// object's terms up; filled lazily, because a histogram that closes every sector early
     /// stops there (see [`Evaluator::open_histogram`]).
     perceived_rows: Vec<Option<Arc<Vec<f64>>>>,
+    /// Per (object, arm), by [`Evaluator::row_slot`]: its nearest neighbours and their terms
+    /// (see [`Evaluator::closed_by_neighbours`]).
+    nearest: Vec<Option<Arc<NearestTerms>>>,
     placed_terms: HashMap<(usize, usize, Spot, Arm), Vec<f64>>,
     /// Per (object, arm, sector): its IK and contact summary, shared with the evaluator's
     /// clones, so that threads of one search never solve a sector twice: the first to ask
@@ -266,6 +269,24 @@ fn round_half_away(x: f64) -> f64 {
     }
 }
 
+/// An object's nearest neighbours at their perceived positions (by the gap between the
+/// footprints, ties to the smaller index) and their histogram terms, one block of
+/// `sector_count` values per neighbour.
+#[derive(Debug, Clone, PartialEq)]
+struct NearestTerms {
+    objects: Vec<usize>,
+    terms: Vec<f64>,
+}
+
+/// How many nearest neighbours [`Evaluator::closed_by_neighbours`] sums: in clutter these
+/// alone close most objects all round.
+const PROOF_NEIGHBOURS: usize = 8;
+
+/// The relative margin by which a partial sum must pass the threshold to prove a sector
+/// closed whatever the order of the full sum: a float sum of n non-negative terms is within
+/// n * 1.2e-16 of the exact one, relatively, far inside this for any world size.
+const CLOSURE_MARGIN: f64 = 1e-9;
+
 /// The footprint centre of lattice spot `spot` (see [`Evaluator::spot_centre`]).
 fn spot_centre(params: &PlannerParams, spot: Spot) -> nalgebra::Vector2<f64> {
     let g = params.placement_grid;
@@ -302,6 +323,7 @@ impl<'a> Evaluator<'a> {
             perceived,
             preference: (0..params.sector_count()).map(|i| preference_term(params, params.phi(i))).collect(),
             perceived_rows: vec![None; n * 2],
+            nearest: vec![None; n * 2],
             placed_terms: HashMap::default(),
             sectors: Arc::default(),
             hand_checks: HashMap::default(),
@@ -361,6 +383,11 @@ impl<'a> Evaluator<'a> {
                         free.insert(value);
                     }
                 }
+            }
+        }
+        for (held, found) in self.nearest.iter_mut().zip(fork.nearest) {
+            if held.is_none() {
+                *held = found;
             }
         }
         for (held, found) in self.perceived_rows.iter_mut().zip(fork.perceived_rows) {
@@ -438,8 +465,59 @@ impl<'a> Evaluator<'a> {
         self.histogram_summed(state, k, arm, false).expect("a histogram summed to its end")
     }
 
+    /// Object `k`'s nearest neighbours and their terms for `arm` (see [`NearestTerms`]), made
+    /// on first use.
+    fn nearest_terms(&mut self, k: usize, arm: Arm) -> Arc<NearestTerms> {
+        let slot = Self::row_slot(k, arm);
+        if let Some(near) = &self.nearest[slot] {
+            return Arc::clone(near);
+        }
+        let sectors = self.preference.len();
+        let me = self.footprints[k];
+        let mut by_gap: Vec<(f64, usize)> = (0..self.footprints.len())
+            .filter(|&j| j != k)
+            .map(|j| ((self.footprints[j].centre - me.centre).norm() - self.footprints[j].radius, j))
+            .collect();
+        let order = |a: &(f64, usize), b: &(f64, usize)| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1));
+        if by_gap.len() > PROOF_NEIGHBOURS {
+            by_gap.select_nth_unstable_by(PROOF_NEIGHBOURS, order);
+            by_gap.truncate(PROOF_NEIGHBOURS);
+        }
+        by_gap.sort_unstable_by(order);
+        let objects: Vec<usize> = by_gap.into_iter().map(|(_, j)| j).collect();
+        let frame = self.frames[k].expect("frames of evaluated objects exist");
+        let mut terms = vec![0.0; objects.len() * sectors];
+        for (&j, block) in objects.iter().zip(terms.chunks_exact_mut(sectors)) {
+            write_obstacle_terms(self.params, &frame, arm, me.radius, &self.footprints[j], block);
+        }
+        let near = Arc::new(NearestTerms { objects, terms });
+        self.nearest[slot] = Some(Arc::clone(&near));
+        near
+    }
+
+    /// Whether object `k`'s nearest neighbours still where they were perceived in `state`
+    /// close every sector for `arm` by themselves, with [`CLOSURE_MARGIN`] to spare. The full
+    /// histogram adds the same terms and others, none negative, in another order, so it
+    /// closes every sector too: a proof that needs a few terms where the sum in index order
+    /// may need most of a large world's before it closes the last sector.
+    fn closed_by_neighbours(&mut self, state: &State, k: usize, arm: Arm) -> bool {
+        let near = self.nearest_terms(k, arm);
+        let sectors = self.preference.len();
+        let mut q = self.preference.clone();
+        for (&j, block) in near.objects.iter().zip(near.terms.chunks_exact(sectors)) {
+            if state.whereabouts[j] == Whereabouts::Perceived {
+                for (qi, t) in q.iter_mut().zip(block) {
+                    *qi += t;
+                }
+            }
+        }
+        let t = self.params.threshold;
+        let bound = t + t.abs() * CLOSURE_MARGIN;
+        q.iter().all(|&v| v >= bound)
+    }
+
     /// [`Evaluator::histogram`] when some sector may be open; none once the sum so far closes
-    /// every sector. Terms are never negative, and adding one that is not negative never
+    /// every sector, or the nearest neighbours alone do ([`Evaluator::closed_by_neighbours`]). Terms are never negative, and adding one that is not negative never
     /// makes a float sum smaller, so the rest could not open a sector: the answer is the
     /// full histogram's, found without the terms of the remaining objects. In clutter most
     /// objects are closed all round, and most of a large scene's terms are then never made.
@@ -451,6 +529,9 @@ impl<'a> Evaluator<'a> {
     const SUM_CHUNK: usize = 8;
 
     fn histogram_summed(&mut self, state: &State, k: usize, arm: Arm, stop_when_closed: bool) -> Option<Vec<f64>> {
+        if stop_when_closed && self.closed_by_neighbours(state, k, arm) {
+            return None;
+        }
         let params = self.params;
         let n = self.footprints.len();
         let sectors = self.preference.len();
@@ -877,7 +958,8 @@ pub(crate) mod tests {
     /// answer. On clutter-20, for every object and arm, in the perceived state and in states
     /// with objects gone or moved: none exactly when the full histogram has no open sector,
     /// the full histogram bit for bit otherwise; and some of the closed ones are found
-    /// before their whole row of terms is made.
+    /// before their whole row of terms is made, some by their nearest neighbours alone,
+    /// which never close a histogram that has an open sector.
     #[test]
     fn open_histograms_are_the_full_ones_or_closed_all_round() {
         let world = clutter_20();
@@ -900,7 +982,7 @@ pub(crate) mod tests {
         states.extend([gone, moved]);
         let bits = |p: &[f64]| p.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
         let mut full = Evaluator::new(&world, &params, &robot, Checks::Heuristic);
-        let (mut open, mut closed, mut closed_early) = (0, 0, 0);
+        let (mut open, mut closed, mut closed_early, mut by_neighbours) = (0, 0, 0, 0);
         for (s, state) in states.iter().enumerate() {
             for k in 0..n {
                 for arm in Arm::BOTH {
@@ -909,6 +991,10 @@ pub(crate) mod tests {
                         let others: Vec<Footprint> = (0..n).filter(|&j| j != k).map(|j| full.footprints[j]).collect();
                         let reference = histogram_among(&params, arm, &full.footprints[k], &others).unwrap();
                         assert_eq!(bits(&p), bits(&reference), "object {k}, {arm:?}");
+                    }
+                    if full.closed_by_neighbours(state, k, arm) {
+                        assert!(!p.iter().any(|&v| is_open(&params, v)), "state {s}, object {k}, {arm:?}: its neighbours closed an open sector");
+                        by_neighbours += 1;
                     }
                     // A fresh evaluator, so that its row shows how far the sum went.
                     let mut lazy = Evaluator::new(&world, &params, &robot, Checks::Heuristic);
@@ -929,6 +1015,7 @@ pub(crate) mod tests {
         }
         assert!(open > 0 && closed > 0, "{open} open, {closed} closed");
         assert!(closed_early > 0, "none of {closed} closed histograms stopped early");
+        assert!(by_neighbours > 0 && by_neighbours <= closed, "{by_neighbours} closed by their neighbours of {closed} closed");
         assert_eq!(open + closed, states.len() * n * 2);
     }
 

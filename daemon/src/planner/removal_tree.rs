@@ -20,7 +20,9 @@
 //! in the order a one-thread search would, from the same answers: every answer is a pure
 //! function of its inputs, so the tree does not depend on the thread count. Only the
 //! candidates a one-thread search evaluates are evaluated: those of a removed-set no earlier
-//! candidate has claimed. (Past a `max_nodes` stop some more are, and their answers unused.)
+//! candidate has claimed. A layer that may reach `max_nodes` is evaluated by the walk itself, a
+//! batch at a time in its order, so that little past the budget is evaluated (past the stop,
+//! at most the rest of a batch, its answers unused).
 
 use std::cmp::Ordering;
 use std::sync::{mpsc, Arc, Mutex, PoisonError};
@@ -269,42 +271,35 @@ fn search_layers<'a>(ev: &mut Evaluator<'a>, target: usize, arms: &[Arm], helper
             }
         }
         // The walk evaluates a candidate when no earlier one of its set was made into a node:
-        // round after round, each set's first candidate not known to fail.
+        // round after round, each set's first candidate not known to fail. A layer that may
+        // reach `max_nodes` (more sets than nodes left) is evaluated by the walk itself
+        // instead, in its order, a batch at a time: it stops at the budget, and the sets it
+        // never reaches are never evaluated (in a large world they are most of the layer).
         let mut found: Vec<Option<Option<Expansion>>> = vec![None; candidates.len()];
-        loop {
-            let mut jobs: Vec<usize> = by_set
-                .iter()
-                .filter_map(|group| {
-                    for &c in group {
-                        match found[c] {
-                            None => return Some(c),
-                            Some(Some(_)) => return None,
-                            Some(None) => {}
-                        }
-                    }
-                    None
-                })
-                .collect();
-            if jobs.is_empty() {
-                break;
-            }
-            let expansions: Vec<Option<Expansion>> = match helpers {
-                None => jobs
+        let may_spend_budget = nodes.len() + by_set.len() > ev.params.max_nodes;
+        if !may_spend_budget {
+            loop {
+                let mut jobs: Vec<usize> = by_set
                     .iter()
-                    .map(|&c| if ev.stopped() { None } else { expand(ev, &nodes[candidates[c].parent].state, target, candidates[c].object, arms) })
-                    .collect(),
-                Some(helpers) => {
-                    jobs.sort_by_key(|&c| candidates[c].object);
-                    let line = jobs.iter().map(|&c| (nodes[candidates[c].parent].state.clone(), candidates[c].object)).collect();
-                    helpers.expand_all(ev, line, target, arms)
+                    .filter_map(|group| {
+                        for &c in group {
+                            match found[c] {
+                                None => return Some(c),
+                                Some(Some(_)) => return None,
+                                Some(None) => {}
+                            }
+                        }
+                        None
+                    })
+                    .collect();
+                if jobs.is_empty() {
+                    break;
                 }
-            };
-            for (&job, expansion) in jobs.iter().zip(expansions) {
-                found[job] = Some(expansion);
-            }
-            if ev.stopped() {
-                // The answers since the stop are not answers: no layer is made of them.
-                return SearchResult { nodes, leaves: Vec::new(), chosen: None, budget_spent: true };
+                evaluate(ev, helpers, &nodes, &candidates, &mut jobs, &mut found, target, arms);
+                if ev.stopped() {
+                    // The answers since the stop are not answers: no layer is made of them.
+                    return SearchResult { nodes, leaves: Vec::new(), chosen: None, budget_spent: true };
+                }
             }
         }
         let mut made = vec![false; by_set.len()];
@@ -313,7 +308,17 @@ fn search_layers<'a>(ev: &mut Evaluator<'a>, target: usize, arms: &[Arm], helper
             if made[candidate.set] {
                 continue;
             }
-            let Some(expansion) = found[c].take().expect("the rounds evaluate every candidate the walk reaches") else { continue };
+            if found[c].is_none() {
+                // Only in a layer that may reach the budget: this candidate and the next ones
+                // the walk may reach.
+                let mut jobs: Vec<usize> =
+                    (c..candidates.len()).filter(|&d| !made[candidates[d].set] && found[d].is_none()).take(BUDGET_WALK_BATCH).collect();
+                evaluate(ev, helpers, &nodes, &candidates, &mut jobs, &mut found, target, arms);
+                if ev.stopped() {
+                    return SearchResult { nodes, leaves: Vec::new(), chosen: None, budget_spent: true };
+                }
+            }
+            let Some(expansion) = found[c].take().expect("every candidate the walk reaches is evaluated") else { continue };
             if nodes.len() >= ev.params.max_nodes {
                 budget_spent = true;
                 break;
@@ -343,6 +348,39 @@ fn search_layers<'a>(ev: &mut Evaluator<'a>, target: usize, arms: &[Arm], helper
     }
     // The deepest allowed layer holds nodes but no leaf: a deeper search might succeed.
     SearchResult { nodes, leaves: Vec::new(), chosen: None, budget_spent: true }
+}
+
+/// The candidates the walk of a layer that may reach `max_nodes` evaluates at a time: enough
+/// to keep a search's threads busy, few enough that little past the budget is evaluated.
+const BUDGET_WALK_BATCH: usize = 64;
+
+/// Evaluates the candidates `jobs` (indices into `candidates`; reordered) and records what
+/// each found in `found`: on this thread, or with `helpers`, the jobs lined up by object.
+#[allow(clippy::too_many_arguments)]
+fn evaluate<'a>(
+    ev: &mut Evaluator<'a>,
+    helpers: Option<&Helpers<'a>>,
+    nodes: &[SearchNode],
+    candidates: &[Candidate],
+    jobs: &mut [usize],
+    found: &mut [Option<Option<Expansion>>],
+    target: usize,
+    arms: &[Arm],
+) {
+    let expansions: Vec<Option<Expansion>> = match helpers {
+        None => jobs
+            .iter()
+            .map(|&c| if ev.stopped() { None } else { expand(ev, &nodes[candidates[c].parent].state, target, candidates[c].object, arms) })
+            .collect(),
+        Some(helpers) => {
+            jobs.sort_by_key(|&c| candidates[c].object);
+            let line = jobs.iter().map(|&c| (nodes[candidates[c].parent].state.clone(), candidates[c].object)).collect();
+            helpers.expand_all(ev, line, target, arms)
+        }
+    };
+    for (&job, expansion) in jobs.iter().zip(expansions) {
+        found[job] = Some(expansion);
+    }
 }
 
 /// method.md's leaf choice: the smallest target p, then the smaller sum of the removed
