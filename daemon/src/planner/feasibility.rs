@@ -438,9 +438,9 @@ impl<'a> Evaluator<'a> {
         k * 2 + arm_slot(arm)
     }
 
-    /// Object `k`'s row of perceived terms for `arm` (see `perceived_rows`), filled for the
+    /// Fills object `k`'s row of perceived terms for `arm` (see `perceived_rows`) for the
     /// objects before index `upto` at least.
-    fn perceived_row(&mut self, k: usize, arm: Arm, upto: usize) -> Arc<Vec<f64>> {
+    fn fill_perceived_row(&mut self, k: usize, arm: Arm, upto: usize) {
         let sectors = self.preference.len();
         let row = self.perceived_rows[Self::row_slot(k, arm)].get_or_insert_with(Default::default);
         let filled = row.len() / sectors;
@@ -456,7 +456,6 @@ impl<'a> Evaluator<'a> {
                 }
             }
         }
-        Arc::clone(row)
     }
 
     /// Equation 3 for object `k` (at its perceived position) and `arm` in `state`: the
@@ -465,12 +464,12 @@ impl<'a> Evaluator<'a> {
         self.histogram_summed(state, k, arm, false).expect("a histogram summed to its end")
     }
 
-    /// Object `k`'s nearest neighbours and their terms for `arm` (see [`NearestTerms`]), made
-    /// on first use.
-    fn nearest_terms(&mut self, k: usize, arm: Arm) -> Arc<NearestTerms> {
+    /// Makes object `k`'s nearest neighbours and their terms for `arm` (see
+    /// [`NearestTerms`]) on first use.
+    fn fill_nearest(&mut self, k: usize, arm: Arm) {
         let slot = Self::row_slot(k, arm);
-        if let Some(near) = &self.nearest[slot] {
-            return Arc::clone(near);
+        if self.nearest[slot].is_some() {
+            return;
         }
         let sectors = self.preference.len();
         let me = self.footprints[k];
@@ -490,9 +489,7 @@ impl<'a> Evaluator<'a> {
         for (&j, block) in objects.iter().zip(terms.chunks_exact_mut(sectors)) {
             write_obstacle_terms(self.params, &frame, arm, me.radius, &self.footprints[j], block);
         }
-        let near = Arc::new(NearestTerms { objects, terms });
-        self.nearest[slot] = Some(Arc::clone(&near));
-        near
+        self.nearest[slot] = Some(Arc::new(NearestTerms { objects, terms }));
     }
 
     /// Whether object `k`'s nearest neighbours still where they were perceived in `state`
@@ -501,7 +498,8 @@ impl<'a> Evaluator<'a> {
     /// closes every sector too: a proof that needs a few terms where the sum in index order
     /// may need most of a large world's before it closes the last sector.
     fn closed_by_neighbours(&mut self, state: &State, k: usize, arm: Arm) -> bool {
-        let near = self.nearest_terms(k, arm);
+        self.fill_nearest(k, arm);
+        let near = self.nearest[Self::row_slot(k, arm)].as_deref().expect("just made");
         let sectors = self.preference.len();
         let mut q = self.preference.clone();
         for (&j, block) in near.objects.iter().zip(near.terms.chunks_exact(sectors)) {
@@ -517,10 +515,11 @@ impl<'a> Evaluator<'a> {
     }
 
     /// [`Evaluator::histogram`] when some sector may be open; none once the sum so far closes
-    /// every sector, or the nearest neighbours alone do ([`Evaluator::closed_by_neighbours`]). Terms are never negative, and adding one that is not negative never
-    /// makes a float sum smaller, so the rest could not open a sector: the answer is the
-    /// full histogram's, found without the terms of the remaining objects. In clutter most
-    /// objects are closed all round, and most of a large scene's terms are then never made.
+    /// every sector, or the nearest neighbours alone do ([`Evaluator::closed_by_neighbours`]).
+    /// Terms are never negative, and adding one that is not negative never makes a float sum
+    /// smaller, so the rest could not open a sector: the answer is the full histogram's,
+    /// found without the terms of the remaining objects. In clutter most objects are closed
+    /// all round, and most of a large scene's terms are then never made.
     pub fn open_histogram(&mut self, state: &State, k: usize, arm: Arm) -> Option<Vec<f64>> {
         self.histogram_summed(state, k, arm, true)
     }
@@ -539,7 +538,8 @@ impl<'a> Evaluator<'a> {
         let mut start = 0;
         while start < n {
             let end = (start + Self::SUM_CHUNK).min(n);
-            let row = self.perceived_row(k, arm, end);
+            self.fill_perceived_row(k, arm, end);
+            let row = self.perceived_rows[Self::row_slot(k, arm)].as_deref().expect("just filled");
             for j in start..end {
                 if j == k {
                     continue;
