@@ -248,9 +248,9 @@ pub struct Evaluator<'a> {
 }
 
 /// `f64::round` (half away from zero), bit for bit, for |x| < 2^62, without its library
-/// call (the lattice asks for it once per spot and object scanned): the truncation by a cast
-/// and the fraction it leaves are exact.
-fn round_half_away(x: f64) -> f64 {
+/// call (spot centres and the placement scan's order ask for it hundreds of times per
+/// object): the truncation by a cast and the fraction it leaves are exact.
+pub(crate) fn round_half_away(x: f64) -> f64 {
     // Out of line, or the optimiser makes the library call anyway.
     #[cold]
     #[inline(never)]

@@ -21,9 +21,9 @@
 
 use std::collections::BTreeSet;
 
-use super::accessibility::obstacle_terms;
+use super::accessibility::{obstacle_terms, Footprint};
 use super::arm::Arm;
-use super::feasibility::{CheckedConfig, ContactSummary, Evaluator, Spot, State, Whereabouts};
+use super::feasibility::{round_half_away, CheckedConfig, ContactSummary, Evaluator, Spot, State, Whereabouts};
 use super::grasp_poses::place_poses;
 use super::plan::Checks;
 use super::world::off_base_axis;
@@ -61,25 +61,43 @@ impl Evaluator<'_> {
         let origin = self.footprints[k].centre;
         let (a0, a1) = ((table.x[0] / g).floor() as i64 - 1, (table.x[1] / g).ceil() as i64 + 1);
         let (b0, b1) = ((table.y[0] / g).floor() as i64 - 1, (table.y[1] / g).ceil() as i64 + 1);
-        let mut spots = Vec::new();
+        // Each spot's sort key (rounded distance, a, b) packed into one integer, whose order
+        // is the tuple's (a and b as offsets from a0 and b0, which are never negative): one
+        // comparison per pair instead of three, in a sort of hundreds of spots per object.
+        let offset = |v: i64, from: i64| u128::from(u32::try_from(v - from).expect("a table spans fewer than 2^32 lattice points"));
+        // `spot_centre` rounds each coordinate on its own: a column's x and a row's y are
+        // computed once, not once per spot.
+        let xs: Vec<f64> = (a0..=a1).map(|a| self.spot_centre((a, 0)).x).collect();
+        let ys: Vec<f64> = (b0..=b1).map(|b| self.spot_centre((0, b)).y).collect();
+        let centre = |a: i64, b: i64| nalgebra::Vector2::new(xs[(a - a0) as usize], ys[(b - b0) as usize]);
+        let mut keys = Vec::with_capacity(xs.len() * ys.len());
         for a in a0..=a1 {
             for b in b0..=b1 {
-                let c = self.spot_centre((a, b));
+                let c = centre(a, b);
                 // A spot must be a place the world accepts an object at: on the table, off
                 // the robot's base axis.
                 if table.contains_circle(c.x, c.y, r) && off_base_axis(c) {
-                    let d = ((c - origin).norm() * 1e9).round() as i64;
-                    spots.push((d, a, b));
+                    let d = round_half_away((c - origin).norm() * 1e9) as u64;
+                    keys.push(u128::from(d) << 64 | offset(a, a0) << 32 | offset(b, b0));
                 }
             }
         }
-        spots.sort();
-        let order = spots.into_iter().map(|(_, a, b)| ((a, b), self.spot_centre((a, b)), None)).collect();
+        // The keys are distinct (one per lattice point), so an unstable sort gives the one order.
+        keys.sort_unstable();
+        let order = keys
+            .into_iter()
+            .map(|key| {
+                let spot = (a0 + ((key >> 32) as u32) as i64, b0 + (key as u32) as i64);
+                (spot, centre(spot.0, spot.1), None)
+            })
+            .collect();
         self.spot_orders.insert((target, k), std::sync::Arc::new(order));
     }
 
     /// Rule 1: clearance from every other present object in `state`, for `k` at `spot`
-    /// (whose footprint centre is `c`).
+    /// (whose footprint centre is `c`): the rule as stated, which tests hold the scan's
+    /// [`SpotObstacles`] to.
+    #[cfg(test)]
     fn spot_is_clear(&self, state: &State, k: usize, c: nalgebra::Vector2<f64>) -> bool {
         let r = self.footprints[k].radius;
         (0..state.whereabouts.len()).filter(|&j| j != k).all(|j| match self.footprint_in(state, j) {
@@ -201,10 +219,12 @@ impl Evaluator<'_> {
         // Borrow the order out of the cache for the scan (no copy), and put it back after.
         let mut order = self.spot_orders.remove(&(target, k)).expect("just computed");
         let mut found = None;
+        let mut obstacles = SpotObstacles::new(self, state, k);
         // A clone only when another evaluator shares this one (a fork of the layer search).
         for (spot, centre, spares_target) in std::sync::Arc::make_mut(&mut order).iter_mut() {
             let spot = *spot;
-            if !self.spot_is_clear(state, k, *centre) {
+            // Rule 2 once decided is a cached answer, cheaper than rule 1; both must hold.
+            if *spares_target == Some(false) || !obstacles.clear_at(*centre) {
                 continue;
             }
             if !*spares_target.get_or_insert_with(|| self.spot_spares_target(target, k, spot)) {
@@ -257,6 +277,50 @@ impl Evaluator<'_> {
             }
         }
         out.into_iter().collect()
+    }
+}
+
+/// The footprints rule 1 keeps a spot clear of: those of the objects present in a state,
+/// the one being placed aside. Gathered once per scan, so that each spot of the scan costs
+/// one pass over plain data instead of a lookup of every object's whereabouts.
+struct SpotObstacles {
+    footprints: Vec<Footprint>,
+    /// The radius of the object being placed.
+    radius: f64,
+    /// The clearance rule 1 asks for, less the float slack it allows.
+    clearance: f64,
+    /// The footprint that refused the last spot, tried first: the scan's spots run in rings
+    /// around the object, and the next spot is often refused by the same neighbour. The order
+    /// in which footprints are tried cannot change the answer, only how soon it comes.
+    last_refusal: usize,
+}
+
+impl SpotObstacles {
+    fn new(evaluator: &Evaluator<'_>, state: &State, k: usize) -> Self {
+        let mut footprints = Vec::with_capacity(state.whereabouts.len());
+        footprints.extend((0..state.whereabouts.len()).filter(|&j| j != k).filter_map(|j| evaluator.footprint_in(state, j)));
+        Self {
+            footprints,
+            radius: evaluator.footprints[k].radius,
+            clearance: evaluator.params.placement_clearance - 1e-12,
+            last_refusal: 0,
+        }
+    }
+
+    /// Whether the placed object's footprint centred at `c` keeps the clearance from every
+    /// footprint.
+    fn clear_at(&mut self, c: nalgebra::Vector2<f64>) -> bool {
+        let keeps_clear = |f: &Footprint| (f.centre - c).norm() - f.radius - self.radius >= self.clearance;
+        if self.footprints.get(self.last_refusal).is_some_and(|f| !keeps_clear(f)) {
+            return false;
+        }
+        match self.footprints.iter().position(|f| !keeps_clear(f)) {
+            Some(i) => {
+                self.last_refusal = i;
+                false
+            }
+            None => true,
+        }
     }
 }
 
@@ -339,5 +403,71 @@ mod tests {
         // 170 scans, 162 spots found and 1714 refusals by the hand when this was written.
         assert!(scans >= 150 && found >= 120, "{scans} scans, {found} spots found");
         assert!(refused >= 1000, "only {refused} refusals by the hand");
+    }
+
+    /// The scan order is the one the module states (nearest first by the distance rounded
+    /// to 1e-9 m, ties to the smaller x, then the smaller y, each spot with its centre), and
+    /// with rules 1 and 2 alone (heuristic checks) `find_spot` finds the first spot of that
+    /// order that both rules admit, in states with objects gone, moved onto the lattice and
+    /// moved next to the object being placed.
+    #[test]
+    fn the_scan_takes_the_nearest_spot_the_rules_admit() {
+        let robot = crate::planner::reach_sphere_robot::ReachSphereRobot::default();
+        let world = clutter_20();
+        let params = PlannerParams::default();
+        let n = world.objects().len();
+        let target = world.index_of("bottle_1").unwrap();
+        let g = params.placement_grid;
+        let table = *world.table();
+        let movable: Vec<usize> = (0..n).filter(|&j| j != target && world.objects()[j].movable).collect();
+        let mut evaluator = Evaluator::new(&world, &params, &robot, Checks::Heuristic);
+        let mut states = vec![State::perceived(n)];
+        for shift in [1i64, 2, 3] {
+            let mut state = State::perceived(n);
+            for (rank, &j) in movable.iter().enumerate() {
+                let c = world.objects()[j].centre();
+                match rank as i64 % (shift + 1) {
+                    0 => state.whereabouts[j] = Whereabouts::Absent,
+                    1 => state.whereabouts[j] = Whereabouts::Placed(((c.x / g).round() as i64 + shift, (c.y / g).round() as i64 - shift)),
+                    _ => {}
+                }
+            }
+            states.push(state);
+        }
+        let (mut scans, mut skipped) = (0, 0);
+        for &k in &movable {
+            let r = evaluator.footprints[k].radius;
+            let origin = evaluator.footprints[k].centre;
+            let mut expected_order = Vec::new();
+            for a in (table.x[0] / g).floor() as i64 - 1..=(table.x[1] / g).ceil() as i64 + 1 {
+                for b in (table.y[0] / g).floor() as i64 - 1..=(table.y[1] / g).ceil() as i64 + 1 {
+                    let c = evaluator.spot_centre((a, b));
+                    if table.contains_circle(c.x, c.y, r) && off_base_axis(c) {
+                        expected_order.push((((c - origin).norm() * 1e9).round() as i64, a, b));
+                    }
+                }
+            }
+            expected_order.sort();
+            evaluator.spot_order(target, k);
+            let order = evaluator.spot_orders[&(target, k)].to_vec();
+            let spots: Vec<(Spot, nalgebra::Vector2<f64>)> = order.iter().map(|&(spot, centre, _)| (spot, centre)).collect();
+            let expected: Vec<(Spot, nalgebra::Vector2<f64>)> =
+                expected_order.iter().map(|&(_, a, b)| ((a, b), evaluator.spot_centre((a, b)))).collect();
+            assert_eq!(spots, expected, "the scan order of object {k}");
+            for state in &states {
+                if state.whereabouts[k] != Whereabouts::Perceived {
+                    continue;
+                }
+                let first = order.iter().position(|&(spot, centre, _)| {
+                    evaluator.spot_is_clear(state, k, centre) && evaluator.spot_spares_target(target, k, spot)
+                });
+                let found = evaluator.find_spot(state, target, k, Arm::Right, 0);
+                assert_eq!(found, first.map(|i| order[i].0), "object {k} in state {state:?}");
+                skipped += first.unwrap_or(order.len());
+                scans += 1;
+            }
+        }
+        // 34 scans passing over 1657 spots when this was written.
+        assert!(scans >= 30 && skipped >= 1000, "{scans} scans passing over {skipped} spots");
     }
 }

@@ -259,7 +259,9 @@ fn search_layers<'a>(ev: &mut Evaluator<'a>, target: usize, arms: &[Arm], helper
                 if nodes[parent].removed.contains(&k) {
                     continue;
                 }
-                let mut set = nodes[parent].removed.clone();
+                let removed = &nodes[parent].removed;
+                let mut set = Vec::with_capacity(removed.len() + 1);
+                set.extend_from_slice(removed);
                 set.push(k);
                 set.sort_unstable();
                 let group = *group_of.entry(set).or_insert_with(|| {

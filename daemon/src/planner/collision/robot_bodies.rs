@@ -180,7 +180,8 @@ impl RobotBodies {
     /// The bodies of slot `a` posed with its link at `link_pose`: a link placed without a
     /// configuration (a hand posed from a TCP pose).
     pub fn slot_posed_at(&self, a: usize, link_pose: &Isometry3<f64>) -> PosedSlot {
-        let mut bodies = PosedBodies::default();
+        let count = self.slot_bodies[a].len();
+        let mut bodies = PosedBodies { poses: Vec::with_capacity(count), spheres: Vec::with_capacity(count), aabbs: Vec::with_capacity(count) };
         for b in &self.bodies[self.slot_bodies[a].clone()] {
             let pose = link_pose * b.local;
             bodies.spheres.push(BoundingSphere { center: pose * b.sphere_center, radius: b.sphere_radius });
