@@ -1,18 +1,21 @@
 //! The URDF robot's shortcuts for the planner's collision queries give the answers of the
 //! plain full check, contact for contact: the split into moving and fixed links (with the
 //! fixed links' contacts memoised per prepared scene), the hand allowance applied inside the
-//! query, and a prepared scene with one object replaced.
+//! query, a prepared scene with one object replaced, and the contacts read by index.
 
 use clearway::convert::world_from_scene;
 use clearway::defaults::JUSTIN_URDF;
 use clearway::planner::arm::Arm;
 use clearway::planner::collision::CollisionParams;
+use clearway::planner::grasp_poses::grasp_poses;
 use clearway::planner::kinematics::IkParams;
-use clearway::planner::robot_oracle::{Contact, Obstacle, ObstacleScene, RobotOracle};
+use clearway::planner::params::PlannerParams;
+use clearway::planner::robot_oracle::{Contact, ContactIndices, Obstacle, ObstacleScene, PreparedConfig, RobotOracle};
 use clearway::planner::robot_spec::RobotSpec;
 use clearway::planner::urdf_robot::UrdfRobot;
 use clearway::planner::world::{Table, World};
 use clearway_proto::SceneMsg;
+use nalgebra::Vector2;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
@@ -122,4 +125,59 @@ fn a_prepared_scene_with_one_object_replaced_answers_as_that_scene_prepared_afre
     }
     // Some moves change the answer, so the replaced body is really where the object went.
     assert!(differing >= 1, "no move changed a contact");
+}
+
+/// (table or robot touched, the objects touched without repeats, in index order).
+fn normalised(indices: ContactIndices) -> (bool, Vec<usize>) {
+    let mut objects = indices.objects;
+    objects.sort_unstable();
+    objects.dedup();
+    (indices.table_or_robot, objects)
+}
+
+/// The planner's summaries read contacts by index: those queries answer what the named
+/// queries answer, read by index, with and without the hand's allowed touch and objects
+/// already known to block left out; for configurations and for the hand alone at a pose.
+#[test]
+fn contacts_by_index_are_the_named_contacts() {
+    let (robot, world, scene) = setup();
+    let prepared = robot.prepare(&scene);
+    let mut rng = ChaCha8Rng::seed_from_u64(14);
+    let n = world.objects().len();
+    let (mut with_objects, mut with_table, mut hands) = (0, 0, 0);
+    let mut known: Vec<usize> = Vec::new();
+    for trial in 0..600 {
+        let arm = if trial % 2 == 0 { Arm::Right } else { Arm::Left };
+        let config = PreparedConfig::plain(arm_moved(&robot, arm, &mut rng));
+        let margin = if trial % 10 == 9 { 0.5 } else { 0.01 };
+        let k = trial % n;
+        for allow in [None, Some(k)] {
+            let named = robot.collisions_prepared_except(&config, &prepared, margin, allow.map(|j| (arm, world.objects()[j].id.as_str())), &known);
+            let expected = normalised(ContactIndices::of(&named, &scene.objects));
+            let by_index = normalised(robot.contact_indices_prepared_except(&config, &prepared, margin, allow.map(|j| (arm, j)), &known));
+            assert_eq!(by_index, expected, "trial {trial}, allow {allow:?}, known {known:?}");
+            with_objects += usize::from(!expected.1.is_empty());
+            with_table += usize::from(expected.0);
+        }
+        // The next trial leaves out some of the objects this one touched.
+        known = robot.contact_indices_prepared_except(&config, &prepared, margin, None, &[]).objects.into_iter().step_by(2).collect();
+    }
+    let params = PlannerParams::default();
+    for (at, object) in world.objects().iter().enumerate() {
+        for s in 0..24 {
+            let angle = s as f64 * std::f64::consts::TAU / 24.0;
+            let poses = grasp_poses(&params, object, &Vector2::new(angle.cos(), angle.sin()));
+            for (tcp, arm) in [(poses.pregrasp, Arm::Right), (poses.grasp, Arm::Left), (poses.lift, Arm::Right)] {
+                for allow in [None, Some(at)] {
+                    let named = robot.hand_contacts_at(arm, &tcp, &prepared, params.collision_margin, allow.map(|j| world.objects()[j].id.as_str()));
+                    let expected = named.map(|c| normalised(ContactIndices::of(&c, &scene.objects)));
+                    let by_index = robot.hand_contact_indices_at(arm, &tcp, &prepared, params.collision_margin, allow).map(normalised);
+                    assert_eq!(by_index, expected, "{} from {s}, {arm:?}, allow {allow:?}", object.id);
+                    hands += usize::from(expected.is_some_and(|(table, objects)| table || !objects.is_empty()));
+                }
+            }
+        }
+    }
+    // The draws reach the clutter and the table, and hands stand in objects.
+    assert!(with_objects >= 20 && with_table >= 50 && hands >= 100, "objects {with_objects}, table {with_table}, hands {hands}");
 }

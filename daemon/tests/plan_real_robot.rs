@@ -17,7 +17,7 @@ use clearway::planner::params::PlannerParams;
 use clearway::planner::plan::{Checks, InfeasibleCode, PlanRequest};
 use clearway::planner::plan::PlanError;
 use clearway::planner::planning::{plan, plan_watching, plan_with_threads};
-use clearway::planner::robot_oracle::{Contact, Obstacle, ObstacleScene, PreparedConfig, PreparedScene, RobotOracle};
+use clearway::planner::robot_oracle::{Contact, ContactIndices, Obstacle, ObstacleScene, PreparedConfig, PreparedScene, RobotOracle};
 use clearway::planner::stop_flag::StopFlag;
 use clearway::planner::world::Object;
 use nalgebra::Isometry3;
@@ -447,6 +447,12 @@ impl RobotOracle for StoppingJustin<'_> {
     }
     fn is_free_in(&self, q: &[f64], scene: &PreparedScene, margin: f64, allow: Option<(Arm, &str)>) -> bool {
         self.inner.is_free_in(q, scene, margin, allow)
+    }
+    fn contact_indices_prepared_except(&self, config: &PreparedConfig, scene: &PreparedScene, margin: f64, allow: Option<(Arm, usize)>, known: &[usize]) -> ContactIndices {
+        self.inner.contact_indices_prepared_except(config, scene, margin, allow, known)
+    }
+    fn hand_contact_indices_at(&self, arm: Arm, tcp: &Isometry3<f64>, scene: &PreparedScene, margin: f64, allow: Option<usize>) -> Option<ContactIndices> {
+        self.inner.hand_contact_indices_at(arm, tcp, scene, margin, allow)
     }
 }
 

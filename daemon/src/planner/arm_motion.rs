@@ -13,6 +13,7 @@
 //! the memo. Its answer is the full check's, contact for contact; configurations that move
 //! anything else, and margins that reach the fixed pairs' clearance, take the full check.
 
+use std::borrow::Cow;
 use std::sync::OnceLock;
 
 use super::collision::{links_moved_by, CheckScope, CollisionPair, RobotCollisionModel};
@@ -91,18 +92,20 @@ pub struct FixedLinksMemo {
 }
 
 impl FixedLinksMemo {
-    /// The fixed links' pairs within `margin` when arm `slot` moves, from `compute` on first use.
-    pub(crate) fn contacts(&self, slot: usize, margin: f64, compute: impl FnOnce() -> Vec<CollisionPair>) -> Vec<CollisionPair> {
+    /// The fixed links' pairs within `margin` when arm `slot` moves, from `compute` on first
+    /// use; borrowed from the memo when it holds them.
+    pub(crate) fn contacts(&self, slot: usize, margin: f64, compute: impl FnOnce() -> Vec<CollisionPair>) -> Cow<'_, [CollisionPair]> {
         let key = margin.to_bits();
         if let Some((k, pairs)) = self.contacts[slot].get() {
             if *k == key {
-                return pairs.clone();
+                return Cow::Borrowed(pairs);
             }
         }
-        let pairs = compute();
         // Only the first margin is kept; a second one finds the cell taken and is not stored.
-        let _ = self.contacts[slot].set((key, pairs.clone()));
-        pairs
+        match self.contacts[slot].set((key, compute())) {
+            Ok(()) => Cow::Borrowed(&self.contacts[slot].get().expect("just set").1),
+            Err((_, pairs)) => Cow::Owned(pairs),
+        }
     }
 
     /// Whether a fixed link comes within `margin` of the scene when arm `slot` moves.

@@ -29,7 +29,7 @@ use super::grasp_frame::ObjectFrame;
 use super::grasp_poses::{grasp_height, grasp_poses, GraspPoses};
 use super::params::PlannerParams;
 use super::plan::Checks;
-use super::robot_oracle::{Contact, Obstacle, ObstacleScene, PreparedConfig, PreparedScene, RobotOracle};
+use super::robot_oracle::{Contact, ContactIndices, Obstacle, ObstacleScene, PreparedConfig, PreparedScene, RobotOracle};
 use super::stop_flag::StopFlag;
 use super::world::{Object, World};
 
@@ -150,24 +150,19 @@ struct SummaryBuilder {
 
 impl SummaryBuilder {
     /// Adds one configuration's contacts with grasped object `k`, the allowed hand touch
-    /// already left out by the query. False once the summary is "always blocked": nothing
-    /// more can change it.
-    fn add(&mut self, world: &World, contacts: &[super::robot_oracle::Contact], k: usize) -> bool {
-        for contact in contacts {
-            match &contact.obstacle {
-                Obstacle::Table | Obstacle::RobotLink(_) => self.always_blocked = true,
-                Obstacle::Object(id) => {
-                    match world.index_of(id) {
-                        Some(j) if j != k => {
-                            self.blockers.insert(j);
-                        }
-                        _ => self.always_blocked = true,
-                    }
-                }
-            }
-            if self.always_blocked {
+    /// already left out by the query; the scene's objects are the world's, in index order.
+    /// False once the summary is "always blocked": nothing more can change it.
+    fn add(&mut self, world: &World, contacts: &ContactIndices, k: usize) -> bool {
+        if contacts.table_or_robot {
+            self.always_blocked = true;
+            return false;
+        }
+        for &j in &contacts.objects {
+            if j == k || j >= world.objects().len() {
+                self.always_blocked = true;
                 return false;
             }
+            self.blockers.insert(j);
         }
         true
     }
@@ -631,15 +626,14 @@ impl<'a> Evaluator<'a> {
     /// whose object list is the world's, in index order, with object `k` possibly moved.
     pub(crate) fn summarise_contacts(&self, checked: &[CheckedConfig], arm: Arm, k: usize, scene: &PreparedScene) -> ContactSummary {
         let mut summary = SummaryBuilder::default();
-        let id_k = self.world.objects()[k].id.as_str();
         let mut known = Vec::new();
         for c in checked {
-            let allow = c.hand_may_touch.then_some((arm, id_k));
+            let allow = c.hand_may_touch.then_some((arm, k));
             // Blockers found at an earlier configuration stay in the summary: their pairs
             // need no second look.
             known.clear();
             known.extend(summary.blockers.iter().copied());
-            let contacts = self.robot.collisions_prepared_except(&c.config, scene, self.params.collision_margin, allow, &known);
+            let contacts = self.robot.contact_indices_prepared_except(&c.config, scene, self.params.collision_margin, allow, &known);
             if !summary.add(self.world, &contacts, k) {
                 break;
             }
@@ -731,10 +725,9 @@ impl<'a> Evaluator<'a> {
     /// the contacts with object `k` at its perceived position. When the robot cannot tell,
     /// the summary of no contacts, which proves nothing.
     pub(crate) fn hand_summary(&self, arm: Arm, tcp: &nalgebra::Isometry3<f64>, k: usize, skip_object: bool) -> ContactSummary {
-        let id_k = self.world.objects()[k].id.as_str();
-        let contacts = self.robot.hand_contacts_at(arm, tcp, self.perceived(), self.params.collision_margin, skip_object.then_some(id_k));
+        let contacts = self.robot.hand_contact_indices_at(arm, tcp, self.perceived(), self.params.collision_margin, skip_object.then_some(k));
         let mut summary = SummaryBuilder::default();
-        summary.add(self.world, contacts.as_deref().unwrap_or_default(), k);
+        summary.add(self.world, &contacts.unwrap_or_default(), k);
         summary.finish()
     }
 

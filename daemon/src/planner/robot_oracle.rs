@@ -103,6 +103,35 @@ impl Contact {
     }
 }
 
+/// Contacts as the planner's summaries need them, without the names of [`Contact`] (a name is
+/// an allocation, and the summaries are made from thousands of queries per plan): whether
+/// something nothing can move is touched (the table, or another link of the robot), and
+/// which objects of the scene, by index in its object list.
+#[derive(Debug, Clone, Default, PartialEq, Eq)]
+pub struct ContactIndices {
+    /// Some link touches the table or another link (or an object the scene does not hold).
+    pub table_or_robot: bool,
+    /// The objects touched, by index in the scene's objects; one may be listed more than once.
+    pub objects: Vec<usize>,
+}
+
+impl ContactIndices {
+    /// The indices of `contacts`, whose objects are among `objects`.
+    pub fn of(contacts: &[Contact], objects: &[Object]) -> Self {
+        let mut out = Self::default();
+        for contact in contacts {
+            match &contact.obstacle {
+                Obstacle::Object(id) => match objects.iter().position(|o| &o.id == id) {
+                    Some(j) => out.objects.push(j),
+                    None => out.table_or_robot = true,
+                },
+                Obstacle::Table | Obstacle::RobotLink(_) => out.table_or_robot = true,
+            }
+        }
+        out
+    }
+}
+
 /// A robot's kinematics and collision model. Every method is a pure function of its inputs
 /// (an IK solver that samples must seed its generator from its inputs), so plans are
 /// reproducible bit for bit. Shared by the threads of one search, hence `Sync`.
@@ -173,6 +202,14 @@ pub trait RobotOracle: Sync {
         self.collisions_in(&config.q, scene, margin, allow)
     }
 
+    /// [`RobotOracle::collisions_prepared_except`] as [`ContactIndices`], the object the
+    /// hand of `allow`'s arm may touch given by its index in the scene.
+    fn contact_indices_prepared_except(&self, config: &PreparedConfig, scene: &PreparedScene, margin: f64, allow: Option<(Arm, usize)>, known: &[usize]) -> ContactIndices {
+        let objects = &scene.scene().objects;
+        let allow = allow.map(|(arm, j)| (arm, objects[j].id.as_str()));
+        ContactIndices::of(&self.collisions_prepared_except(config, scene, margin, allow, known), objects)
+    }
+
     /// [`RobotOracle::touches_scene`] for a prepared configuration.
     fn touches_scene_prepared(&self, config: &PreparedConfig, scene: &PreparedScene, margin: f64) -> bool {
         self.touches_scene(&config.q, scene, margin)
@@ -190,6 +227,14 @@ pub trait RobotOracle: Sync {
     fn hand_contacts_at(&self, arm: Arm, tcp: &Isometry3<f64>, scene: &PreparedScene, margin: f64, allow: Option<&str>) -> Option<Vec<Contact>> {
         let _ = (arm, tcp, scene, margin, allow);
         None
+    }
+
+    /// [`RobotOracle::hand_contacts_at`] as [`ContactIndices`], the object `allow` given by
+    /// its index in the scene.
+    fn hand_contact_indices_at(&self, arm: Arm, tcp: &Isometry3<f64>, scene: &PreparedScene, margin: f64, allow: Option<usize>) -> Option<ContactIndices> {
+        let allow = allow.map(|j| scene.scene().objects[j].id.as_str());
+        let contacts = self.hand_contacts_at(arm, tcp, scene, margin, allow)?;
+        Some(ContactIndices::of(&contacts, &scene.scene().objects))
     }
 
     /// [`RobotOracle::is_free`] against a prepared scene.

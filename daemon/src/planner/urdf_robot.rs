@@ -13,10 +13,10 @@ use thiserror::Error;
 
 use super::arm::Arm;
 use super::arm_motion::{ArmMotion, FixedLinksMemo};
-use super::collision::{AllowedContacts, BodyRef, CheckScope, PosedBodies, CollisionError, CollisionPair, CollisionParams, EnvObject, Environment, ObjectShape, RobotCollisionModel, TableBox};
+use super::collision::{AllowedContacts, BodyRef, CheckScope, CollisionError, CollisionPair, CollisionParams, EnvBodyId, EnvObject, Environment, ObjectShape, PosedBodies, RobotCollisionModel, TableBox};
 use super::kinematics::{Chain, IkOutcome, IkParams, IkSolver, KinematicsError, SphericalArm};
 use super::robot_model::{LinkId, RobotModel, RobotModelError};
-use super::robot_oracle::{Contact, Obstacle, ObstacleScene, PreparedConfig, PreparedScene, RobotOracle};
+use super::robot_oracle::{Contact, ContactIndices, Obstacle, ObstacleScene, PreparedConfig, PreparedScene, RobotOracle};
 use super::robot_spec::RobotSpec;
 use super::world::{Object, Shape, Table};
 
@@ -234,9 +234,13 @@ impl UrdfRobot {
         self.model.link_poses_near(q, &self.rest, &self.rest_poses)
     }
 
+    /// The arm whose hand `link` belongs to, if any.
+    fn hand_of(&self, link: LinkId) -> Option<Arm> {
+        Arm::BOTH.into_iter().find(|&a| self.hand_links[slot(a)].contains(&link))
+    }
+
     /// The oracle's contacts of the collision model's pairs: sorted, each once.
     fn contacts_of(&self, pairs: Vec<CollisionPair>, env: &Environment) -> Vec<Contact> {
-        let hand_of = |link: LinkId| Arm::BOTH.into_iter().find(|&a| self.hand_links[slot(a)].contains(&link));
         let mut contacts: Vec<Contact> = pairs
             .into_iter()
             .filter_map(|pair| {
@@ -246,7 +250,7 @@ impl UrdfRobot {
                     BodyRef::Env(id) if Some(id) == env.table() => Obstacle::Table,
                     BodyRef::Env(_) => Obstacle::Object(pair.b_name),
                 };
-                let hand = if matches!(obstacle, Obstacle::Object(_)) { hand_of(a) } else { None };
+                let hand = if matches!(obstacle, Obstacle::Object(_)) { self.hand_of(a) } else { None };
                 Some(Contact { link: pair.a_name, hand_of: hand, obstacle })
             })
             .collect();
@@ -343,28 +347,32 @@ impl RobotOracle for UrdfRobot {
     }
 
     fn collisions_prepared_except(&self, config: &PreparedConfig, scene: &PreparedScene, margin: f64, allow: Option<(Arm, &str)>, known: &[usize]) -> Vec<Contact> {
-        let q = &config.q;
         let env = &*Self::environment_of(scene);
-        let mut allowed = self.allowed_hand_touch(env, allow);
-        // Objects are the environment's first bodies, in the scene's order.
-        for &j in known.iter().filter(|&&j| env.is_object(j)) {
-            allowed.allow_body(j);
-        }
-        let Some((a, motion)) = self.moving_arm(q, margin) else {
-            let pairs = self.collision.collisions(&self.link_poses(q), env, margin, &allowed);
-            return self.contacts_of(pairs, env);
-        };
-        let mut pairs = self.collision.collisions_posed(&motion.moving, &self.posed_of(config, a, motion), env, margin, &allowed);
-        // The memo holds every contact of the fixed links; `allow` is applied to it here.
-        let fixed = scene.fixed_links.contacts(a, margin, || {
-            self.collision.collisions_posed(&motion.fixed_env, &self.rest_posed, env, margin, &AllowedContacts::none())
-        });
-        pairs.extend(fixed);
+        let allowed = self.allowed_except(env, allow.and_then(|(arm, id)| Some((arm, env.object(id)?))), known);
+        let mut pairs = Vec::new();
+        self.visit_contacts(config, env, &scene.fixed_links, margin, &allowed, |a, b, d| pairs.push(self.collision.pair(env, a, b, d)));
         let mut contacts = self.contacts_of(pairs, env);
         if let Some((arm, object)) = allow {
             contacts.retain(|c| !c.is_allowed_hand_touch(arm, object));
         }
         contacts
+    }
+
+    fn contact_indices_prepared_except(&self, config: &PreparedConfig, scene: &PreparedScene, margin: f64, allow: Option<(Arm, usize)>, known: &[usize]) -> ContactIndices {
+        let env = &*Self::environment_of(scene);
+        // Objects are the environment's first bodies, in the scene's order.
+        let allow = allow.filter(|&(_, j)| env.is_object(j));
+        let allowed = self.allowed_except(env, allow, known);
+        let mut out = ContactIndices::default();
+        self.visit_contacts(config, env, &scene.fixed_links, margin, &allowed, |link, other, _| match other {
+            BodyRef::Env(e) if env.is_object(e) => {
+                if !allow.is_some_and(|(arm, j)| j == e && self.hand_of(link) == Some(arm)) {
+                    out.objects.push(e);
+                }
+            }
+            BodyRef::Env(_) | BodyRef::Link(_) => out.table_or_robot = true,
+        });
+        out
     }
 
     fn touches_scene(&self, q: &[f64], scene: &PreparedScene, margin: f64) -> bool {
@@ -386,20 +394,26 @@ impl RobotOracle for UrdfRobot {
         self.is_free_with(q, &Self::environment_of(scene), margin, allow)
     }
 
-    /// The hand's bodies posed from `tcp` and checked with `margin` less the hand's slack: a
-    /// contact found there is within `margin` at every configuration IK returns for `tcp`
-    /// (each point of the hand moves by less than the slack, and distances change by no
-    /// more than the points move).
+    /// The hand's bodies posed from `tcp` and checked with `margin` less the hand's slack
+    /// (see [`UrdfRobot::hand_hits`]).
     fn hand_contacts_at(&self, arm: Arm, tcp: &Isometry3<f64>, scene: &PreparedScene, margin: f64, allow: Option<&str>) -> Option<Vec<Contact>> {
-        let hand = self.rigid_hands[slot(arm)].as_ref()?;
-        let narrowed = margin - hand.slack;
-        if narrowed.is_nan() || narrowed <= 0.0 {
-            return Some(Vec::new());
-        }
         let env = &*Self::environment_of(scene);
-        let skip = allow.and_then(|id| env.object(id));
-        let pairs = hand.links.iter().flat_map(|(link, offset)| self.collision.link_env_contacts_at(*link, &(tcp * offset), env, narrowed, skip)).collect();
+        let mut pairs = Vec::new();
+        self.hand_hits(arm, tcp, env, margin, allow.and_then(|id| env.object(id)), |link, e, d| pairs.push(self.collision.pair(env, link, BodyRef::Env(e), d)))?;
         Some(self.contacts_of(pairs, env))
+    }
+
+    fn hand_contact_indices_at(&self, arm: Arm, tcp: &Isometry3<f64>, scene: &PreparedScene, margin: f64, allow: Option<usize>) -> Option<ContactIndices> {
+        let env = &*Self::environment_of(scene);
+        let mut out = ContactIndices::default();
+        self.hand_hits(arm, tcp, env, margin, allow.filter(|&j| env.is_object(j)), |_, e, _| {
+            if env.is_object(e) {
+                out.objects.push(e);
+            } else {
+                out.table_or_robot = true;
+            }
+        })?;
+        Some(out)
     }
 }
 
@@ -429,6 +443,58 @@ impl UrdfRobot {
         self.collision.reposed(&self.rest_posed, &poses, &motion.moved_links)
     }
 
+    /// The pairs of `config` within `margin` of `env` (whose fixed-link memo is `fixed`) and
+    /// of the robot itself, `allowed` aside, to `hit(link, other, distance)`. With one arm
+    /// moving from rest: its links' pairs, then the memo's pairs of the links at rest (which
+    /// hold every contact of theirs: `allowed` does not filter them); otherwise every pair.
+    fn visit_contacts(&self, config: &PreparedConfig, env: &Environment, fixed: &FixedLinksMemo, margin: f64, allowed: &AllowedContacts, mut hit: impl FnMut(LinkId, BodyRef, f64)) {
+        let q = &config.q;
+        let Some((a, motion)) = self.moving_arm(q, margin) else {
+            self.collision.hits(&self.link_poses(q), env, margin, allowed, hit);
+            return;
+        };
+        self.collision.hits_posed(&motion.moving, &self.posed_of(config, a, motion), env, margin, allowed, &mut hit);
+        let pairs = fixed.contacts(a, margin, || {
+            self.collision.collisions_posed(&motion.fixed_env, &self.rest_posed, env, margin, &AllowedContacts::none())
+        });
+        for pair in pairs.iter() {
+            if let BodyRef::Link(link) = pair.a {
+                hit(link, pair.b, pair.distance);
+            }
+        }
+    }
+
+    /// The environment bodies the hand of `arm` comes within `margin` of with its TCP at
+    /// `tcp`, whatever the configuration, `skip` aside, to `hit(link, body, distance)`: found
+    /// with the margin narrowed by the hand's slack (a contact found so is within `margin`
+    /// at every configuration IK returns for `tcp`: each point of the hand moves by less
+    /// than the slack, and distances change by no more than the points move). None when the
+    /// hand does not hang rigidly from the TCP; no hit when the slack leaves no margin.
+    fn hand_hits(&self, arm: Arm, tcp: &Isometry3<f64>, env: &Environment, margin: f64, skip: Option<EnvBodyId>, mut hit: impl FnMut(LinkId, EnvBodyId, f64)) -> Option<()> {
+        let hand = self.rigid_hands[slot(arm)].as_ref()?;
+        let narrowed = margin - hand.slack;
+        if narrowed.is_nan() || narrowed <= 0.0 {
+            return Some(());
+        }
+        for (link, offset) in &hand.links {
+            self.collision.link_env_hits_at(*link, &(tcp * offset), env, narrowed, skip, |e, d| hit(*link, e, d));
+        }
+        Some(())
+    }
+
+    /// The contacts a query leaves out: the hand of `allow`'s arm with its object (by
+    /// body), and every pair with the objects `known` (by index, which is their body's).
+    fn allowed_except(&self, env: &Environment, allow: Option<(Arm, EnvBodyId)>, known: &[usize]) -> AllowedContacts {
+        let mut allowed = AllowedContacts::none();
+        if let Some((arm, body)) = allow {
+            allowed.allow_links_env(&self.hand_links[slot(arm)], body);
+        }
+        for &j in known.iter().filter(|&&j| env.is_object(j)) {
+            allowed.allow_body(j);
+        }
+        allowed
+    }
+
     fn collisions_with(&self, q: &[f64], env: &Environment, margin: f64) -> Vec<Contact> {
         let pairs = self.collision.collisions(&self.link_poses(q), env, margin, &AllowedContacts::none());
         self.contacts_of(pairs, env)
@@ -440,13 +506,7 @@ impl UrdfRobot {
 
     /// The contacts method.md allows: the hand of `allow`'s arm with its object.
     fn allowed_hand_touch(&self, env: &Environment, allow: Option<(Arm, &str)>) -> AllowedContacts {
-        let mut allowed = AllowedContacts::none();
-        if let Some((arm, object)) = allow {
-            if let Some(body) = env.object(object) {
-                allowed.allow_links_env(&self.hand_links[slot(arm)], body);
-            }
-        }
-        allowed
+        self.allowed_except(env, allow.and_then(|(arm, id)| Some((arm, env.object(id)?))), &[])
     }
 }
 

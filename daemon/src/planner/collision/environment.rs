@@ -3,6 +3,8 @@
 //! Built once per world snapshot and reused across every query of a plan. Each body keeps its
 //! world pose and its world-frame AABB, the broad phase's bound.
 
+use std::sync::Arc;
+
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 use parry3d_f64::bounding_volume::{Aabb, BoundingVolume};
 use parry3d_f64::shape::SharedShape;
@@ -54,8 +56,9 @@ pub struct EnvObject {
 /// One body of the environment, posed in the world.
 #[derive(Debug, Clone)]
 pub struct EnvBody {
-    /// The object's id, or [`TABLE_NAME`].
-    pub name: String,
+    /// The object's id, or [`TABLE_NAME`]; shared, since the planner copies a whole
+    /// environment to move one object in it.
+    pub name: Arc<str>,
     /// The parry shape, centred on its own frame.
     pub shape: SharedShape,
     /// The shape's world pose.
@@ -99,7 +102,8 @@ fn positive(what: impl FnOnce() -> String, value: f64) -> Result<f64, CollisionE
     }
 }
 
-fn body(name: String, shape: SharedShape, pose: Isometry3<f64>) -> EnvBody {
+fn body(name: &str, shape: SharedShape, pose: Isometry3<f64>) -> EnvBody {
+    let name = Arc::from(name);
     let aabb = aabb_of(&shape, &pose);
     EnvBody { name, shape, pose, aabb }
 }
@@ -115,7 +119,7 @@ pub fn table_body(table: &TableBox) -> Result<EnvBody, CollisionError> {
     let half = Vector3::new((table.x[1] - table.x[0]) / 2.0, (table.y[1] - table.y[0]) / 2.0, t / 2.0);
     let centre = Translation3::new((table.x[0] + table.x[1]) / 2.0, (table.y[0] + table.y[1]) / 2.0, -t / 2.0);
     Ok(body(
-        TABLE_NAME.to_owned(),
+        TABLE_NAME,
         SharedShape::cuboid(half.x, half.y, half.z),
         Isometry3::from_parts(centre, UnitQuaternion::identity()),
     ))
@@ -136,7 +140,7 @@ pub fn object_body(object: &EnvObject) -> Result<EnvBody, CollisionError> {
             let h = positive(|| format!("object {id} height"), height)?;
             // parry's cylinder runs along y; a quarter turn about x stands it up along z.
             let pose = Isometry3::from_parts(Translation3::new(x, y, z + h / 2.0), y_to_z());
-            body(id.clone(), SharedShape::cylinder(h / 2.0, r), pose)
+            body(id, SharedShape::cylinder(h / 2.0, r), pose)
         }
         ObjectShape::Box { size, yaw } => {
             let sx = positive(|| format!("object {id} size x"), size[0])?;
@@ -149,7 +153,7 @@ pub fn object_body(object: &EnvObject) -> Result<EnvBody, CollisionError> {
                 Translation3::new(x, y, z + sz / 2.0),
                 UnitQuaternion::from_axis_angle(&Vector3::z_axis(), yaw),
             );
-            body(id.clone(), SharedShape::cuboid(sx / 2.0, sy / 2.0, sz / 2.0), pose)
+            body(id, SharedShape::cuboid(sx / 2.0, sy / 2.0, sz / 2.0), pose)
         }
     })
 }
@@ -214,7 +218,7 @@ impl Environment {
     /// The body of the object with id `id` (objects only, never the table).
     pub fn object(&self, id: &str) -> Option<EnvBodyId> {
         let objects = self.table.unwrap_or(self.bodies.len());
-        self.bodies[..objects].iter().position(|b| b.name == id)
+        self.bodies[..objects].iter().position(|b| &*b.name == id)
     }
 
     /// Puts `object` in place of object body `id` (objects keep their order): one body is
@@ -226,7 +230,7 @@ impl Environment {
         if id >= objects {
             return Err(CollisionError::NotAnObject { index: id, objects });
         }
-        if (0..objects).any(|i| i != id && self.bodies[i].name == object.id) {
+        if (0..objects).any(|i| i != id && *self.bodies[i].name == *object.id) {
             return Err(CollisionError::DuplicateObject { id: object.id.clone() });
         }
         self.bodies[id] = object_body(object)?;

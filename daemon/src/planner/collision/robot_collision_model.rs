@@ -256,10 +256,11 @@ impl RobotCollisionModel {
         out
     }
 
-    fn pair(&self, env: &Environment, a: LinkId, b: BodyRef, distance: f64) -> CollisionPair {
+    /// The pair of link `a` and body `b` at `distance`, with their names.
+    pub fn pair(&self, env: &Environment, a: LinkId, b: BodyRef, distance: f64) -> CollisionPair {
         let b_name = match b {
             BodyRef::Link(l) => self.link_names[l].clone(),
-            BodyRef::Env(e) => env.bodies[e].name.clone(),
+            BodyRef::Env(e) => env.bodies[e].name.to_string(),
         };
         CollisionPair { a: BodyRef::Link(a), b, a_name: self.link_names[a].clone(), b_name, distance }
     }
@@ -283,25 +284,24 @@ impl RobotCollisionModel {
         posed
     }
 
-    /// The pairs of `link`, placed at `link_pose` whatever the configuration, with the
-    /// environment bodies (objects and table) it comes within `margin` of, `skip` left out;
-    /// none for a link without geometry.
-    pub fn link_env_contacts_at(&self, link: LinkId, link_pose: &Isometry3<f64>, env: &Environment, margin: f64, skip: Option<EnvBodyId>) -> Vec<CollisionPair> {
-        let Some(slot) = self.bodies.link_slots.get(link).copied().flatten() else { return Vec::new() };
+    /// The environment bodies (objects and table) that `link`, placed at `link_pose`
+    /// whatever the configuration, comes within `margin` of, `skip` left out: `hit(body,
+    /// distance)` for each, in body order; none for a link without geometry.
+    pub fn link_env_hits_at(&self, link: LinkId, link_pose: &Isometry3<f64>, env: &Environment, margin: f64, skip: Option<EnvBodyId>, mut hit: impl FnMut(EnvBodyId, f64)) {
+        let Some(slot) = self.bodies.link_slots.get(link).copied().flatten() else { return };
         let posed = self.bodies.slot_posed_at(slot, link_pose);
         let near_objects = env.objects_aabb().is_some_and(|b| self.bodies.posed_slot_near_box(&posed, b, margin));
         // As in `visit`: the slot's box rejects far bodies before its bodies one by one.
         let bounds = self.bodies.posed_slot_aabb(&posed);
-        env.bodies_to_check(near_objects)
-            .filter(|&e| Some(e) != skip)
-            .filter_map(|e| {
-                let body = &env.bodies[e];
-                if aabb_aabb_gap(&bounds, &body.aabb) >= margin {
-                    return None;
-                }
-                self.bodies.posed_slot_env_within(&posed, body, margin).map(|d| self.pair(env, link, BodyRef::Env(e), d))
-            })
-            .collect()
+        for e in env.bodies_to_check(near_objects).filter(|&e| Some(e) != skip) {
+            let body = &env.bodies[e];
+            if aabb_aabb_gap(&bounds, &body.aabb) >= margin {
+                continue;
+            }
+            if let Some(d) = self.bodies.posed_slot_env_within(&posed, body, margin) {
+                hit(e, d);
+            }
+        }
     }
 
     /// How far the collision bodies of `link` reach from its frame's origin (0 without geometry).
@@ -319,10 +319,20 @@ impl RobotCollisionModel {
         allowed: &AllowedContacts,
     ) -> Vec<CollisionPair> {
         let mut out = Vec::new();
-        self.visit(scope, posed, env, margin, allowed, Pass::AllHits, |a, b, d| {
-            out.push(self.pair(env, a, b, d));
-        });
+        self.hits_posed(scope, posed, env, margin, allowed, |a, b, d| out.push(self.pair(env, a, b, d)));
         out
+    }
+
+    /// [`Self::collisions_posed`] without names: `hit(link, other, distance)` for each pair
+    /// within `margin`, in the same order (a name costs an allocation, and callers that
+    /// only sort contacts by what they touch need none).
+    pub fn hits_posed(&self, scope: &CheckScope, posed: &PosedBodies, env: &Environment, margin: f64, allowed: &AllowedContacts, hit: impl FnMut(LinkId, BodyRef, f64)) {
+        self.visit(scope, posed, env, margin, allowed, Pass::AllHits, hit);
+    }
+
+    /// [`Self::collisions`] without names, as [`Self::hits_posed`].
+    pub fn hits(&self, link_poses: &[Isometry3<f64>], env: &Environment, margin: f64, allowed: &AllowedContacts, hit: impl FnMut(LinkId, BodyRef, f64)) {
+        self.hits_posed(&self.full, &self.posed_bodies(link_poses), env, margin, allowed, hit);
     }
 
     /// [`Self::is_free_in`] with the bodies already posed.
