@@ -42,12 +42,12 @@ fn random_state(world: &World, params: &PlannerParams, rng: &mut ChaCha8Rng) -> 
     for (j, object) in world.objects().iter().enumerate() {
         let roll: f64 = rng.gen();
         if roll < 0.2 {
-            state.whereabouts[j] = Whereabouts::Absent;
+            state.set(j, Whereabouts::Absent);
         } else if roll < 0.35 {
             let c = object.centre();
             let a = (c.x / params.placement_grid).round() as i64 + rng.gen_range(-3..=3);
             let b = (c.y / params.placement_grid).round() as i64 + rng.gen_range(-3..=3);
-            state.whereabouts[j] = Whereabouts::Placed((a, b));
+            state.set(j, Whereabouts::Placed((a, b)));
         }
     }
     state
@@ -68,7 +68,7 @@ fn compare(robot: &dyn RobotOracle, seed: u64, scenes: usize, states: usize) -> 
             for s in 0..states {
                 let state = if s == 0 { State::perceived(world.objects().len()) } else { random_state(&world, &params, &mut rng) };
                 for k in 0..world.objects().len() {
-                    if state.whereabouts[k] != Whereabouts::Perceived {
+                    if !state.is_perceived(k) {
                         continue;
                     }
                     for arms in [&[Arm::Right, Arm::Left][..], &[Arm::Right], &[Arm::Left]] {

@@ -58,7 +58,7 @@ fn why_not(world: &World, robot: &UrdfRobot, id: &str, gone: &[&str], arms: &[Ar
     let k = world.index_of(id).unwrap();
     let mut state = State::perceived(world.objects().len());
     for g in gone {
-        state.whereabouts[world.index_of(g).unwrap()] = Whereabouts::Absent;
+        state.set(world.index_of(g).unwrap(), Whereabouts::Absent);
     }
     let objects = world.objects().iter().filter(|o| !gone.contains(&o.id.as_str())).cloned().collect();
     let scene = ObstacleScene { table: Some(*world.table()), objects };

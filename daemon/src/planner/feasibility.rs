@@ -60,16 +60,85 @@ pub enum Whereabouts {
 }
 
 /// One state of the world: where every object is, by index in [`World::objects`].
+///
+/// Held as what differs from the scene as perceived, sorted by index: a node of the removal
+/// tree has moved a few objects, and a search keeps up to `max_nodes` states of worlds of up
+/// to a thousand objects (a dense state took 24 kB per node).
 #[derive(Debug, Clone, PartialEq, Eq, Hash)]
 pub struct State {
-    /// Per object.
-    pub whereabouts: Vec<Whereabouts>,
+    objects: usize,
+    /// The objects not where they were perceived, by index, ascending; never `Perceived`.
+    changes: Vec<(usize, Whereabouts)>,
 }
 
 impl State {
     /// The scene as perceived.
     pub fn perceived(objects: usize) -> Self {
-        Self { whereabouts: vec![Whereabouts::Perceived; objects] }
+        Self { objects, changes: Vec::new() }
+    }
+
+    /// How many objects the world has.
+    pub fn len(&self) -> usize {
+        self.objects
+    }
+
+    /// Whether the world has no object.
+    pub fn is_empty(&self) -> bool {
+        self.objects == 0
+    }
+
+    /// Where object `j` is.
+    pub fn get(&self, j: usize) -> Whereabouts {
+        debug_assert!(j < self.objects, "object {j} of a world of {}", self.objects);
+        // A node's few changes are read one after the other; only the state with every
+        // movable object gone has many.
+        if self.changes.len() <= 8 {
+            for &(i, w) in &self.changes {
+                if i >= j {
+                    return if i == j { w } else { Whereabouts::Perceived };
+                }
+            }
+            return Whereabouts::Perceived;
+        }
+        match self.changes.binary_search_by_key(&j, |&(i, _)| i) {
+            Ok(at) => self.changes[at].1,
+            Err(_) => Whereabouts::Perceived,
+        }
+    }
+
+    /// Whether object `j` is where it was perceived.
+    pub fn is_perceived(&self, j: usize) -> bool {
+        self.get(j) == Whereabouts::Perceived
+    }
+
+    /// Puts object `j` at `whereabouts`.
+    pub fn set(&mut self, j: usize, whereabouts: Whereabouts) {
+        assert!(j < self.objects, "object {j} of a world of {}", self.objects);
+        match (self.changes.binary_search_by_key(&j, |&(i, _)| i), whereabouts) {
+            (Ok(at), Whereabouts::Perceived) => {
+                self.changes.remove(at);
+            }
+            (Ok(at), w) => self.changes[at].1 = w,
+            (Err(_), Whereabouts::Perceived) => {}
+            (Err(at), w) => self.changes.insert(at, (j, w)),
+        }
+    }
+
+    /// The objects not where they were perceived, with where they are, by index.
+    pub fn changes(&self) -> impl Iterator<Item = (usize, Whereabouts)> + '_ {
+        self.changes.iter().copied()
+    }
+
+    /// Every object's whereabouts, by index.
+    pub fn iter(&self) -> impl Iterator<Item = Whereabouts> + '_ {
+        let mut changes = self.changes.iter().peekable();
+        (0..self.objects).map(move |j| match changes.peek() {
+            Some(&&(i, w)) if i == j => {
+                changes.next();
+                w
+            }
+            _ => Whereabouts::Perceived,
+        })
     }
 }
 
@@ -137,7 +206,7 @@ impl ContactSummary {
     /// Whether the summarised configurations are blocked in `state`: always, or by a blocker
     /// still where it was perceived. (Objects moved to a new spot are checked apart.)
     pub(crate) fn blocks_in(&self, state: &State) -> bool {
-        self.always_blocked || self.blockers.iter().any(|&j| state.whereabouts[j] == Whereabouts::Perceived)
+        self.always_blocked || self.blockers.iter().any(|&j| state.is_perceived(j))
     }
 }
 
@@ -422,7 +491,13 @@ impl<'a> Evaluator<'a> {
 
     /// Object `j`'s footprint in `state`, none when absent.
     pub fn footprint_in(&self, state: &State, j: usize) -> Option<Footprint> {
-        match state.whereabouts[j] {
+        self.footprint_at(state.get(j), j)
+    }
+
+    /// Object `j`'s footprint at `whereabouts`, none when absent.
+    #[inline]
+    pub(crate) fn footprint_at(&self, whereabouts: Whereabouts, j: usize) -> Option<Footprint> {
+        match whereabouts {
             Whereabouts::Perceived => Some(self.footprints[j]),
             Whereabouts::Placed(spot) => Some(Footprint { centre: self.spot_centre(spot), radius: self.footprints[j].radius }),
             Whereabouts::Absent => None,
@@ -498,7 +573,7 @@ impl<'a> Evaluator<'a> {
         let sectors = self.preference.len();
         let mut q = self.preference.clone();
         for (&j, block) in near.objects.iter().zip(near.terms.chunks_exact(sectors)) {
-            if state.whereabouts[j] == Whereabouts::Perceived {
+            if state.is_perceived(j) {
                 for (qi, t) in q.iter_mut().zip(block) {
                     *qi += t;
                 }
@@ -530,34 +605,37 @@ impl<'a> Evaluator<'a> {
         let n = self.footprints.len();
         let sectors = self.preference.len();
         let mut p = self.preference.clone();
+        // The objects are summed in index order: runs of objects where they were perceived
+        // from the row, each object the state moved or took away where the run stops.
+        let mut changes = state.changes.iter().peekable();
         let mut start = 0;
         while start < n {
             let end = (start + Self::SUM_CHUNK).min(n);
             self.fill_perceived_row(k, arm, end);
             let row = self.perceived_rows[Self::row_slot(k, arm)].as_deref().expect("just filled");
-            for j in start..end {
-                if j == k {
-                    continue;
-                }
-                match state.whereabouts[j] {
-                    Whereabouts::Absent => {}
-                    Whereabouts::Perceived => {
-                        for (pi, t) in p.iter_mut().zip(&row[j * sectors..(j + 1) * sectors]) {
-                            *pi += t;
-                        }
+            let mut j = start;
+            while j < end {
+                let change = changes.next_if(|&&(i, _)| i < end).copied();
+                let run_end = change.map_or(end, |(i, _)| i);
+                for perceived in (j..run_end).filter(|&i| i != k) {
+                    for (pi, t) in p.iter_mut().zip(&row[perceived * sectors..(perceived + 1) * sectors]) {
+                        *pi += t;
                     }
-                    Whereabouts::Placed(spot) => {
-                        let terms = match self.placed_terms.entry((k, j, spot, arm)) {
-                            std::collections::hash_map::Entry::Occupied(held) => held.into_mut(),
-                            std::collections::hash_map::Entry::Vacant(free) => {
-                                let frame = self.frames[k].expect("frames of evaluated objects exist");
-                                let f = Footprint { centre: spot_centre(params, spot), radius: self.footprints[j].radius };
-                                free.insert(obstacle_terms(params, &frame, arm, self.footprints[k].radius, &f))
-                            }
-                        };
-                        for (pi, t) in p.iter_mut().zip(terms.iter()) {
-                            *pi += t;
+                }
+                j = run_end;
+                let Some((moved, whereabouts)) = change else { continue };
+                j += 1;
+                if let (Whereabouts::Placed(spot), false) = (whereabouts, moved == k) {
+                    let terms = match self.placed_terms.entry((k, moved, spot, arm)) {
+                        std::collections::hash_map::Entry::Occupied(held) => held.into_mut(),
+                        std::collections::hash_map::Entry::Vacant(free) => {
+                            let frame = self.frames[k].expect("frames of evaluated objects exist");
+                            let f = Footprint { centre: spot_centre(params, spot), radius: self.footprints[moved].radius };
+                            free.insert(obstacle_terms(params, &frame, arm, self.footprints[k].radius, &f))
                         }
+                    };
+                    for (pi, t) in p.iter_mut().zip(terms.iter()) {
+                        *pi += t;
                     }
                 }
             }
@@ -774,8 +852,8 @@ impl<'a> Evaluator<'a> {
         if check.summary.blocks_in(state) {
             return (true, Some(false));
         }
-        for j in 0..state.whereabouts.len() {
-            if let Whereabouts::Placed(spot) = state.whereabouts[j] {
+        for (j, whereabouts) in state.changes() {
+            if let Whereabouts::Placed(spot) = whereabouts {
                 let key = (k, arm, sector, j, spot);
                 let blocked = match self.moved_blocks_sector.get(&key) {
                     Some(&b) => b,
@@ -964,12 +1042,12 @@ pub(crate) mod tests {
         let (mut gone, mut moved) = (State::perceived(n), State::perceived(n));
         for j in 0..n {
             if j % 3 == 0 {
-                gone.whereabouts[j] = Whereabouts::Absent;
+                gone.set(j, Whereabouts::Absent);
             }
             if j % 4 == 1 {
                 let c = world.objects()[j].centre();
                 let g = params.placement_grid;
-                moved.whereabouts[j] = Whereabouts::Placed(((c.x / g).round() as i64 + 2, (c.y / g).round() as i64 - 1));
+                moved.set(j, Whereabouts::Placed(((c.x / g).round() as i64 + 2, (c.y / g).round() as i64 - 1)));
             }
         }
         states.extend([gone, moved]);
@@ -1010,6 +1088,44 @@ pub(crate) mod tests {
         assert!(closed_early > 0, "none of {closed} closed histograms stopped early");
         assert!(by_neighbours > 0 && by_neighbours <= closed, "{by_neighbours} closed by their neighbours of {closed} closed");
         assert_eq!(open + closed, states.len() * n * 2);
+    }
+
+    /// A state reads as the dense list of whereabouts it stands for, whatever the order its
+    /// objects were moved in, and moving an object back where it was perceived leaves the
+    /// state the perceived one again (states are compared and hashed).
+    #[test]
+    fn a_state_holds_its_changes_only() {
+        let n = 30;
+        let mut dense = vec![Whereabouts::Perceived; n];
+        let mut state = State::perceived(n);
+        let moves = [(7, Whereabouts::Placed((3, -2))), (2, Whereabouts::Absent), (29, Whereabouts::Placed((0, 0))), (7, Whereabouts::Absent), (0, Whereabouts::Placed((-1, 5)))];
+        for (j, w) in moves {
+            state.set(j, w);
+            dense[j] = w;
+            assert_eq!(state.iter().collect::<Vec<_>>(), dense);
+            assert!((0..n).all(|i| state.get(i) == dense[i] && state.is_perceived(i) == (dense[i] == Whereabouts::Perceived)));
+            let changed: Vec<(usize, Whereabouts)> = (0..n).filter(|&i| dense[i] != Whereabouts::Perceived).map(|i| (i, dense[i])).collect();
+            assert_eq!(state.changes().collect::<Vec<_>>(), changed);
+        }
+        let mut reordered = State::perceived(n);
+        for (j, w) in moves.iter().rev().filter(|m| m.0 != 7) {
+            reordered.set(*j, *w);
+        }
+        reordered.set(7, Whereabouts::Absent);
+        assert_eq!(reordered, state);
+        // Past eight changes, reads take the other path.
+        let mut many = state.clone();
+        for j in (10..28).step_by(2) {
+            many.set(j, Whereabouts::Absent);
+            dense[j] = Whereabouts::Absent;
+        }
+        assert!(many.changes().count() > 8);
+        assert!((0..n).all(|i| many.get(i) == dense[i]));
+        for (j, _) in moves {
+            state.set(j, Whereabouts::Perceived);
+        }
+        assert_eq!(state, State::perceived(n));
+        assert_eq!(state.changes().count(), 0);
     }
 
     #[test]

@@ -100,7 +100,7 @@ impl Evaluator<'_> {
     #[cfg(test)]
     fn spot_is_clear(&self, state: &State, k: usize, c: nalgebra::Vector2<f64>) -> bool {
         let r = self.footprints[k].radius;
-        (0..state.whereabouts.len()).filter(|&j| j != k).all(|j| match self.footprint_in(state, j) {
+        (0..state.len()).filter(|&j| j != k).all(|j| match self.footprint_in(state, j) {
             None => true,
             Some(f) => (f.centre - c).norm() - f.radius - r >= self.params.placement_clearance - 1e-12,
         })
@@ -185,8 +185,8 @@ impl Evaluator<'_> {
         if check.configs.is_none() || check.summary.blocks_in(state) {
             return false;
         }
-        for j in 0..state.whereabouts.len() {
-            if let Whereabouts::Placed(other) = state.whereabouts[j] {
+        for (j, whereabouts) in state.changes() {
+            if let Whereabouts::Placed(other) = whereabouts {
                 if j == k {
                     continue;
                 }
@@ -297,8 +297,12 @@ struct SpotObstacles {
 
 impl SpotObstacles {
     fn new(evaluator: &Evaluator<'_>, state: &State, k: usize) -> Self {
-        let mut footprints = Vec::with_capacity(state.whereabouts.len());
-        footprints.extend((0..state.whereabouts.len()).filter(|&j| j != k).filter_map(|j| evaluator.footprint_in(state, j)));
+        let mut footprints = Vec::with_capacity(state.len());
+        for (j, whereabouts) in state.iter().enumerate() {
+            if j != k {
+                footprints.extend(evaluator.footprint_at(whereabouts, j));
+            }
+        }
         Self {
             footprints,
             radius: evaluator.footprints[k].radius,
@@ -353,11 +357,11 @@ mod tests {
         let g = params.placement_grid;
         for (rank, &j) in movable.iter().enumerate() {
             if rank % 3 == 0 {
-                gone.whereabouts[j] = Whereabouts::Absent;
+                gone.set(j, Whereabouts::Absent);
             }
             if rank % 4 == 1 {
                 let c = world.objects()[j].centre();
-                moved.whereabouts[j] = Whereabouts::Placed(((c.x / g).round() as i64 + 2, (c.y / g).round() as i64 - 1));
+                moved.set(j, Whereabouts::Placed(((c.x / g).round() as i64 + 2, (c.y / g).round() as i64 - 1)));
             }
         }
         states.extend([gone, moved]);
@@ -367,7 +371,7 @@ mod tests {
         let (mut scans, mut found, mut refused) = (0, 0, 0);
         for state in &states {
             for &k in &movable {
-                if state.whereabouts[k] != Whereabouts::Perceived {
+                if !state.is_perceived(k) {
                     continue;
                 }
                 for arm in Arm::BOTH {
@@ -427,8 +431,8 @@ mod tests {
             for (rank, &j) in movable.iter().enumerate() {
                 let c = world.objects()[j].centre();
                 match rank as i64 % (shift + 1) {
-                    0 => state.whereabouts[j] = Whereabouts::Absent,
-                    1 => state.whereabouts[j] = Whereabouts::Placed(((c.x / g).round() as i64 + shift, (c.y / g).round() as i64 - shift)),
+                    0 => state.set(j, Whereabouts::Absent),
+                    1 => state.set(j, Whereabouts::Placed(((c.x / g).round() as i64 + shift, (c.y / g).round() as i64 - shift))),
                     _ => {}
                 }
             }
@@ -455,7 +459,7 @@ mod tests {
                 expected_order.iter().map(|&(_, a, b)| ((a, b), evaluator.spot_centre((a, b)))).collect();
             assert_eq!(spots, expected, "the scan order of object {k}");
             for state in &states {
-                if state.whereabouts[k] != Whereabouts::Perceived {
+                if !state.is_perceived(k) {
                     continue;
                 }
                 let first = order.iter().position(|&(spot, centre, _)| {

@@ -355,7 +355,7 @@ fn infeasibility(ev: &mut Evaluator<'_>, result: &SearchResult, target: usize, a
     let mut clear = State::perceived(n);
     for (j, o) in ev.world.objects().iter().enumerate() {
         if j != target && o.movable {
-            clear.whereabouts[j] = Whereabouts::Absent;
+            clear.set(j, Whereabouts::Absent);
         }
     }
     let names = |ev: &Evaluator<'_>, ks: &[usize]| -> Vec<String> { ks.iter().map(|&k| ev.world.objects()[k].id.clone()).collect() };

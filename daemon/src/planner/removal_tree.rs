@@ -22,7 +22,8 @@
 //! candidates a one-thread search evaluates are evaluated: those of a removed-set no earlier
 //! candidate has claimed. A layer that may reach `max_nodes` is evaluated by the walk itself, a
 //! batch at a time in its order, so that little past the budget is evaluated (past the stop,
-//! at most the rest of a batch, its answers unused).
+//! at most the rest of a batch, its answers unused); its candidates are made as the walk
+//! comes to them, since in a large world a layer has millions.
 
 use std::cmp::Ordering;
 use std::sync::{mpsc, Arc, Mutex, PoisonError};
@@ -102,7 +103,7 @@ fn expand(ev: &mut Evaluator<'_>, state: &State, target: usize, k: usize, arms: 
     let choice = ev.object_choice(state, k, arms)?;
     let spot = ev.find_spot(state, target, k, choice.arm, choice.sector)?;
     let mut child = state.clone();
-    child.whereabouts[k] = Whereabouts::Placed(spot);
+    child.set(k, Whereabouts::Placed(spot));
     let target_choice = ev.object_choice(&child, target, arms);
     Some(Expansion { choice, spot, state: child, target: target_choice })
 }
@@ -241,103 +242,25 @@ fn search_layers<'a>(ev: &mut Evaluator<'a>, target: usize, arms: &[Arm], helper
     // is removed, and the search would only spend its budget.
     let mut clear = State::perceived(n);
     for &k in &movable {
-        clear.whereabouts[k] = Whereabouts::Absent;
+        clear.set(k, Whereabouts::Absent);
     }
     if !movable.is_empty() && ev.object_choice(&clear, target, arms).is_none() {
         return SearchResult { nodes, leaves: Vec::new(), chosen: None, budget_spent: false };
     }
     let mut layer = vec![0usize];
-    let mut budget_spent = false;
     for _depth in 1..=ev.params.max_depth {
-        // The layer's candidates in the order the walk meets them, and per removed-set its
-        // candidates in that order.
-        let mut candidates = Vec::new();
-        let mut by_set: Vec<Vec<usize>> = Vec::new();
-        let mut group_of: HashMap<Vec<usize>, usize> = HashMap::default();
-        for &parent in &layer {
-            for &k in &movable {
-                if nodes[parent].removed.contains(&k) {
-                    continue;
-                }
-                let removed = &nodes[parent].removed;
-                let mut set = Vec::with_capacity(removed.len() + 1);
-                set.extend_from_slice(removed);
-                set.push(k);
-                set.sort_unstable();
-                let group = *group_of.entry(set).or_insert_with(|| {
-                    by_set.push(Vec::new());
-                    by_set.len() - 1
-                });
-                by_set[group].push(candidates.len());
-                candidates.push(Candidate { parent, object: k, set: group });
-            }
-        }
-        // The walk evaluates a candidate when no earlier one of its set was made into a node:
-        // round after round, each set's first candidate not known to fail. A layer that may
-        // reach `max_nodes` (more sets than nodes left) is evaluated by the walk itself
-        // instead, in its order, a batch at a time: it stops at the budget, and the sets it
-        // never reaches are never evaluated (in a large world they are most of the layer).
-        let mut found: Vec<Option<Option<Expansion>>> = vec![None; candidates.len()];
-        let may_spend_budget = nodes.len() + by_set.len() > ev.params.max_nodes;
-        if !may_spend_budget {
-            loop {
-                let mut jobs: Vec<usize> = by_set
-                    .iter()
-                    .filter_map(|group| {
-                        for &c in group {
-                            match found[c] {
-                                None => return Some(c),
-                                Some(Some(_)) => return None,
-                                Some(None) => {}
-                            }
-                        }
-                        None
-                    })
-                    .collect();
-                if jobs.is_empty() {
-                    break;
-                }
-                evaluate(ev, helpers, &nodes, &candidates, &mut jobs, &mut found, target, arms);
-                if ev.stopped() {
-                    // The answers since the stop are not answers: no layer is made of them.
-                    return SearchResult { nodes, leaves: Vec::new(), chosen: None, budget_spent: true };
-                }
-            }
-        }
-        let mut made = vec![false; by_set.len()];
-        let mut next = Vec::new();
-        for (c, candidate) in candidates.iter().enumerate() {
-            if made[candidate.set] {
-                continue;
-            }
-            if found[c].is_none() {
-                // Only in a layer that may reach the budget: this candidate and the next ones
-                // the walk may reach.
-                let mut jobs: Vec<usize> =
-                    (c..candidates.len()).filter(|&d| !made[candidates[d].set] && found[d].is_none()).take(BUDGET_WALK_BATCH).collect();
-                evaluate(ev, helpers, &nodes, &candidates, &mut jobs, &mut found, target, arms);
-                if ev.stopped() {
-                    return SearchResult { nodes, leaves: Vec::new(), chosen: None, budget_spent: true };
-                }
-            }
-            let Some(expansion) = found[c].take().expect("every candidate the walk reaches is evaluated") else { continue };
-            if nodes.len() >= ev.params.max_nodes {
-                budget_spent = true;
-                break;
-            }
-            made[candidate.set] = true;
-            let parent = candidate.parent;
-            let mut removed = nodes[parent].removed.clone();
-            removed.push(candidate.object);
-            nodes.push(SearchNode {
-                parent: Some(parent),
-                removed,
-                removal: Some((candidate.object, expansion.choice, expansion.spot)),
-                state: expansion.state,
-                target: expansion.target,
-            });
-            next.push(nodes.len() - 1);
-        }
+        // A layer with more removed-sets than nodes left may reach `max_nodes`; its walk makes
+        // its candidates as it goes (in a large world they are millions, and the walk stops
+        // at the budget long before their end).
+        let remaining = ev.params.max_nodes.saturating_sub(nodes.len());
+        let walked = match layer_candidates(&nodes, &layer, &movable, remaining) {
+            Some((candidates, by_set)) => walk_layer(ev, helpers, &mut nodes, &candidates, &by_set, target, arms),
+            None => walk_to_budget(ev, helpers, &mut nodes, &layer, &movable, target, arms),
+        };
+        // Stopped: the answers since the stop are not answers, and no layer is made of them.
+        let Some((next, budget_spent)) = walked else {
+            return SearchResult { nodes, leaves: Vec::new(), chosen: None, budget_spent: true };
+        };
         let leaves: Vec<usize> = next.iter().copied().filter(|&i| nodes[i].target.is_some()).collect();
         if !leaves.is_empty() {
             let chosen = choose_leaf(ev, &nodes, &leaves);
@@ -352,37 +275,206 @@ fn search_layers<'a>(ev: &mut Evaluator<'a>, target: usize, arms: &[Arm], helper
     SearchResult { nodes, leaves: Vec::new(), chosen: None, budget_spent: true }
 }
 
+/// The removed-set a child of a node that removed `removed` would have, removing `k`.
+fn removed_set(removed: &[usize], k: usize) -> Vec<usize> {
+    let mut set = Vec::with_capacity(removed.len() + 1);
+    set.extend_from_slice(removed);
+    set.push(k);
+    set.sort_unstable();
+    set
+}
+
+/// The candidates of the layer of nodes `layer`, in the order the walk meets them (each
+/// parent's in object order), and per removed-set its candidates in that order; none when
+/// the layer has more removed-sets than `remaining` (it may reach `max_nodes`), found as soon
+/// as it has.
+fn layer_candidates(nodes: &[SearchNode], layer: &[usize], movable: &[usize], remaining: usize) -> Option<(Vec<Candidate>, Vec<Vec<usize>>)> {
+    let mut candidates = Vec::new();
+    let mut by_set: Vec<Vec<usize>> = Vec::new();
+    let mut group_of: HashMap<Vec<usize>, usize> = HashMap::default();
+    for &parent in layer {
+        let removed = &nodes[parent].removed;
+        for &k in movable.iter().filter(|k| !removed.contains(k)) {
+            let group = *group_of.entry(removed_set(removed, k)).or_insert_with(|| {
+                by_set.push(Vec::new());
+                by_set.len() - 1
+            });
+            if by_set.len() > remaining {
+                return None;
+            }
+            by_set[group].push(candidates.len());
+            candidates.push(Candidate { parent, object: k, set: group });
+        }
+    }
+    Some((candidates, by_set))
+}
+
+/// The nodes of one layer, made from `candidates` (grouped by removed-set in `by_set`), and
+/// whether the budget was spent (never: the layer has no more sets than nodes left); none
+/// when the search was stopped. The walk makes a node of a candidate when no earlier one of
+/// its set was made: its candidates are evaluated round after round first, each set's first
+/// candidate not known to fail.
+#[allow(clippy::too_many_arguments)]
+fn walk_layer<'a>(
+    ev: &mut Evaluator<'a>,
+    helpers: Option<&Helpers<'a>>,
+    nodes: &mut Vec<SearchNode>,
+    candidates: &[Candidate],
+    by_set: &[Vec<usize>],
+    target: usize,
+    arms: &[Arm],
+) -> Option<(Vec<usize>, bool)> {
+    let mut found: Vec<Option<Option<Expansion>>> = vec![None; candidates.len()];
+    loop {
+        let mut jobs: Vec<(usize, usize, usize)> = by_set
+            .iter()
+            .filter_map(|group| {
+                for &c in group {
+                    match found[c] {
+                        None => return Some((candidates[c].parent, candidates[c].object, c)),
+                        Some(Some(_)) => return None,
+                        Some(None) => {}
+                    }
+                }
+                None
+            })
+            .collect();
+        if jobs.is_empty() {
+            break;
+        }
+        for (c, expansion) in expand_jobs(ev, helpers, nodes, &mut jobs, target, arms) {
+            found[c] = Some(expansion);
+        }
+        if ev.stopped() {
+            return None;
+        }
+    }
+    let mut made = vec![false; by_set.len()];
+    let mut next = Vec::new();
+    for (c, candidate) in candidates.iter().enumerate() {
+        if made[candidate.set] {
+            continue;
+        }
+        let Some(expansion) = found[c].take().expect("the rounds evaluate every candidate the walk reaches") else { continue };
+        made[candidate.set] = true;
+        next.push(make_node(nodes, candidate.parent, candidate.object, expansion));
+    }
+    // With no more sets than nodes left, the layer cannot reach the budget.
+    Some((next, false))
+}
+
+/// A candidate of a layer walked to the budget, made when the walk comes near it, and what
+/// evaluating it found once evaluated.
+struct Pending {
+    parent: usize,
+    object: usize,
+    set: Vec<usize>,
+    found: Option<Option<Expansion>>,
+}
+
+/// [`walk_layer`] for a layer that may reach `max_nodes`: the walk makes the candidates as it
+/// goes and evaluates them in its order, a batch at a time, and stops at the budget. It makes
+/// the same nodes from the same answers as the rounds would; the candidates past the budget
+/// are never made nor evaluated, and besides the nodes it holds only the sets made and the
+/// candidates from the walk's position to the end of its last batch.
+#[allow(clippy::too_many_arguments)]
+fn walk_to_budget<'a>(
+    ev: &mut Evaluator<'a>,
+    helpers: Option<&Helpers<'a>>,
+    nodes: &mut Vec<SearchNode>,
+    layer: &[usize],
+    movable: &[usize],
+    target: usize,
+    arms: &[Arm],
+) -> Option<(Vec<usize>, bool)> {
+    let parents: Vec<(usize, Vec<usize>)> = layer.iter().map(|&p| (p, nodes[p].removed.clone())).collect();
+    let mut walk = parents.iter().flat_map(|(parent, removed)| {
+        movable.iter().filter(move |k| !removed.contains(k)).map(move |&k| Pending { parent: *parent, object: k, set: removed_set(removed, k), found: None })
+    });
+    // The candidates made and not walked yet, in walk order.
+    let mut ahead: std::collections::VecDeque<Pending> = std::collections::VecDeque::new();
+    let mut made: std::collections::HashSet<Vec<usize>, std::hash::BuildHasherDefault<ahash::AHasher>> = Default::default();
+    let mut next = Vec::new();
+    loop {
+        if ahead.is_empty() {
+            match walk.next() {
+                Some(candidate) => ahead.push_back(candidate),
+                None => return Some((next, false)),
+            }
+        }
+        if made.contains(&ahead[0].set) {
+            ahead.pop_front();
+            continue;
+        }
+        if ahead[0].found.is_none() {
+            // This candidate and the next ones the walk may reach: not evaluated, and of a
+            // set not made yet.
+            let mut jobs = Vec::with_capacity(BUDGET_WALK_BATCH);
+            let mut at = 0;
+            while jobs.len() < BUDGET_WALK_BATCH {
+                if at == ahead.len() {
+                    match walk.next() {
+                        Some(candidate) => ahead.push_back(candidate),
+                        None => break,
+                    }
+                }
+                let candidate = &ahead[at];
+                if candidate.found.is_none() && !made.contains(&candidate.set) {
+                    jobs.push((candidate.parent, candidate.object, at));
+                }
+                at += 1;
+            }
+            for (at, expansion) in expand_jobs(ev, helpers, nodes, &mut jobs, target, arms) {
+                ahead[at].found = Some(expansion);
+            }
+            if ev.stopped() {
+                return None;
+            }
+        }
+        let candidate = ahead.pop_front().expect("the walk is at a candidate");
+        let Some(expansion) = candidate.found.expect("the candidate the walk is at is evaluated") else { continue };
+        if nodes.len() >= ev.params.max_nodes {
+            return Some((next, true));
+        }
+        next.push(make_node(nodes, candidate.parent, candidate.object, expansion));
+        made.insert(candidate.set);
+    }
+}
+
+/// Adds the node that removing `object` from node `parent` made, as `expansion` found it;
+/// returns its index.
+fn make_node(nodes: &mut Vec<SearchNode>, parent: usize, object: usize, expansion: Expansion) -> usize {
+    let mut removed = Vec::with_capacity(nodes[parent].removed.len() + 1);
+    removed.extend_from_slice(&nodes[parent].removed);
+    removed.push(object);
+    nodes.push(SearchNode { parent: Some(parent), removed, removal: Some((object, expansion.choice, expansion.spot)), state: expansion.state, target: expansion.target });
+    nodes.len() - 1
+}
+
 /// The candidates the walk of a layer that may reach `max_nodes` evaluates at a time: enough
 /// to keep a search's threads busy, few enough that little past the budget is evaluated.
 const BUDGET_WALK_BATCH: usize = 64;
 
-/// Evaluates the candidates `jobs` (indices into `candidates`; reordered) and records what
-/// each found in `found`: on this thread, or with `helpers`, the jobs lined up by object.
-#[allow(clippy::too_many_arguments)]
-fn evaluate<'a>(
+/// Evaluates the jobs (parent node, object to remove, the caller's tag; reordered): on this
+/// thread, or with `helpers`, the jobs lined up by object. Returns each job's tag with what
+/// it found.
+fn expand_jobs<'a>(
     ev: &mut Evaluator<'a>,
     helpers: Option<&Helpers<'a>>,
     nodes: &[SearchNode],
-    candidates: &[Candidate],
-    jobs: &mut [usize],
-    found: &mut [Option<Option<Expansion>>],
+    jobs: &mut [(usize, usize, usize)],
     target: usize,
     arms: &[Arm],
-) {
+) -> Vec<(usize, Option<Expansion>)> {
     let expansions: Vec<Option<Expansion>> = match helpers {
-        None => jobs
-            .iter()
-            .map(|&c| if ev.stopped() { None } else { expand(ev, &nodes[candidates[c].parent].state, target, candidates[c].object, arms) })
-            .collect(),
+        None => jobs.iter().map(|&(parent, object, _)| if ev.stopped() { None } else { expand(ev, &nodes[parent].state, target, object, arms) }).collect(),
         Some(helpers) => {
-            jobs.sort_by_key(|&c| candidates[c].object);
-            let line = jobs.iter().map(|&c| (nodes[candidates[c].parent].state.clone(), candidates[c].object)).collect();
+            jobs.sort_by_key(|&(_, object, _)| object);
+            let line = jobs.iter().map(|&(parent, object, _)| (nodes[parent].state.clone(), object)).collect();
             helpers.expand_all(ev, line, target, arms)
         }
     };
-    for (&job, expansion) in jobs.iter().zip(expansions) {
-        found[job] = Some(expansion);
-    }
+    jobs.iter().map(|&(_, _, tag)| tag).zip(expansions).collect()
 }
 
 /// method.md's leaf choice: the smallest target p, then the smaller sum of the removed
