@@ -286,7 +286,7 @@ impl RobotCollisionModel {
 
     /// The environment bodies (objects and table) that `link`, placed at `link_pose`
     /// whatever the configuration, comes within `margin` of, `skip` left out: `hit(body,
-    /// distance)` for each, in body order; none for a link without geometry.
+    /// distance)` for each, in body order; no hit for a link without geometry.
     pub fn link_env_hits_at(&self, link: LinkId, link_pose: &Isometry3<f64>, env: &Environment, margin: f64, skip: Option<EnvBodyId>, mut hit: impl FnMut(EnvBodyId, f64)) {
         let Some(slot) = self.bodies.link_slots.get(link).copied().flatten() else { return };
         let posed = self.bodies.slot_posed_at(slot, link_pose);
