@@ -40,6 +40,8 @@ const HAND_POSES: usize = 3;
 /// The caches' map: ahash with fixed keys is several times cheaper than SipHash on these
 /// small integer keys, and seeds nothing from the process, so runs are identical.
 pub(crate) type HashMap<K, V> = std::collections::HashMap<K, V, BuildHasherDefault<ahash::AHasher>>;
+/// The set of the same hasher.
+pub(crate) type HashSet<K> = std::collections::HashSet<K, BuildHasherDefault<ahash::AHasher>>;
 
 /// A point of the placement lattice: footprint centre (grid * a, grid * b).
 pub type Spot = (i64, i64);
@@ -353,10 +355,13 @@ const CLOSURE_MARGIN: f64 = 1e-9;
 
 /// The footprint centre of lattice spot `spot` (see [`Evaluator::spot_centre`]).
 fn spot_centre(params: &PlannerParams, spot: Spot) -> nalgebra::Vector2<f64> {
-    let g = params.placement_grid;
-    // Rounded to the nanometre so that 7 * 0.05 reads 0.35.
-    let round = |v: f64| round_half_away(v * 1e9) / 1e9;
-    nalgebra::Vector2::new(round(spot.0 as f64 * g), round(spot.1 as f64 * g))
+    nalgebra::Vector2::new(lattice_coordinate(params, spot.0), lattice_coordinate(params, spot.1))
+}
+
+/// The coordinate of lattice line `index` (x or y alike): `index` times the grid, rounded to
+/// the nanometre so that 7 * 0.05 reads 0.35.
+pub(crate) fn lattice_coordinate(params: &PlannerParams, index: i64) -> f64 {
+    round_half_away(index as f64 * params.placement_grid * 1e9) / 1e9
 }
 
 fn arm_slot(arm: Arm) -> usize {

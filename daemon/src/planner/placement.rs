@@ -23,7 +23,7 @@ use std::collections::BTreeSet;
 
 use super::accessibility::{obstacle_terms, Footprint};
 use super::arm::Arm;
-use super::feasibility::{round_half_away, CheckedConfig, ContactSummary, Evaluator, Spot, State, Whereabouts};
+use super::feasibility::{lattice_coordinate, round_half_away, CheckedConfig, ContactSummary, Evaluator, Spot, State, Whereabouts};
 use super::grasp_poses::place_poses;
 use super::plan::Checks;
 use super::world::off_base_axis;
@@ -65,10 +65,9 @@ impl Evaluator<'_> {
         // is the tuple's (a and b as offsets from a0 and b0, which are never negative): one
         // comparison per pair instead of three, in a sort of hundreds of spots per object.
         let offset = |v: i64, from: i64| u128::from(u32::try_from(v - from).expect("a table spans fewer than 2^32 lattice points"));
-        // `spot_centre` rounds each coordinate on its own: a column's x and a row's y are
-        // computed once, not once per spot.
-        let xs: Vec<f64> = (a0..=a1).map(|a| self.spot_centre((a, 0)).x).collect();
-        let ys: Vec<f64> = (b0..=b1).map(|b| self.spot_centre((0, b)).y).collect();
+        // A column's x and a row's y are computed once, not once per spot.
+        let xs: Vec<f64> = (a0..=a1).map(|a| lattice_coordinate(self.params, a)).collect();
+        let ys: Vec<f64> = (b0..=b1).map(|b| lattice_coordinate(self.params, b)).collect();
         let centre = |a: i64, b: i64| nalgebra::Vector2::new(xs[(a - a0) as usize], ys[(b - b0) as usize]);
         let mut keys = Vec::with_capacity(xs.len() * ys.len());
         for a in a0..=a1 {

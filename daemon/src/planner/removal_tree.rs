@@ -30,7 +30,7 @@ use std::sync::{mpsc, Arc, Mutex, PoisonError};
 
 use super::accessibility::compare_p;
 use super::arm::Arm;
-use super::feasibility::{Choice, Evaluator, HashMap, Spot, State, Whereabouts};
+use super::feasibility::{Choice, Evaluator, HashMap, HashSet, Spot, State, Whereabouts};
 
 /// One node of the search, with its state.
 #[derive(Debug, Clone, PartialEq)]
@@ -247,15 +247,17 @@ fn search_layers<'a>(ev: &mut Evaluator<'a>, target: usize, arms: &[Arm], helper
     if !movable.is_empty() && ev.object_choice(&clear, target, arms).is_none() {
         return SearchResult { nodes, leaves: Vec::new(), chosen: None, budget_spent: false };
     }
+    let max_depth = ev.params.max_depth;
+    let mut expander = Expander { ev, helpers, target, arms };
     let mut layer = vec![0usize];
-    for _depth in 1..=ev.params.max_depth {
+    for _depth in 1..=max_depth {
         // A layer with more removed-sets than nodes left may reach `max_nodes`; its walk makes
         // its candidates as it goes (in a large world they are millions, and the walk stops
         // at the budget long before their end).
-        let remaining = ev.params.max_nodes.saturating_sub(nodes.len());
+        let remaining = expander.ev.params.max_nodes.saturating_sub(nodes.len());
         let walked = match layer_candidates(&nodes, &layer, &movable, remaining) {
-            Some((candidates, by_set)) => walk_layer(ev, helpers, &mut nodes, &candidates, &by_set, target, arms),
-            None => walk_to_budget(ev, helpers, &mut nodes, &layer, &movable, target, arms),
+            Some((candidates, by_set)) => walk_layer(&mut expander, &mut nodes, &candidates, &by_set),
+            None => walk_to_budget(&mut expander, &mut nodes, &layer, &movable),
         };
         // Stopped: the answers since the stop are not answers, and no layer is made of them.
         let Some((next, budget_spent)) = walked else {
@@ -263,7 +265,7 @@ fn search_layers<'a>(ev: &mut Evaluator<'a>, target: usize, arms: &[Arm], helper
         };
         let leaves: Vec<usize> = next.iter().copied().filter(|&i| nodes[i].target.is_some()).collect();
         if !leaves.is_empty() {
-            let chosen = choose_leaf(ev, &nodes, &leaves);
+            let chosen = choose_leaf(expander.ev, &nodes, &leaves);
             return SearchResult { nodes, leaves, chosen: Some(chosen), budget_spent: false };
         }
         if budget_spent || next.is_empty() {
@@ -314,16 +316,7 @@ fn layer_candidates(nodes: &[SearchNode], layer: &[usize], movable: &[usize], re
 /// when the search was stopped. The walk makes a node of a candidate when no earlier one of
 /// its set was made: its candidates are evaluated round after round first, each set's first
 /// candidate not known to fail.
-#[allow(clippy::too_many_arguments)]
-fn walk_layer<'a>(
-    ev: &mut Evaluator<'a>,
-    helpers: Option<&Helpers<'a>>,
-    nodes: &mut Vec<SearchNode>,
-    candidates: &[Candidate],
-    by_set: &[Vec<usize>],
-    target: usize,
-    arms: &[Arm],
-) -> Option<(Vec<usize>, bool)> {
+fn walk_layer(expander: &mut Expander<'_, '_>, nodes: &mut Vec<SearchNode>, candidates: &[Candidate], by_set: &[Vec<usize>]) -> Option<(Vec<usize>, bool)> {
     let mut found: Vec<Option<Option<Expansion>>> = vec![None; candidates.len()];
     loop {
         let mut jobs: Vec<(usize, usize, usize)> = by_set
@@ -342,10 +335,10 @@ fn walk_layer<'a>(
         if jobs.is_empty() {
             break;
         }
-        for (c, expansion) in expand_jobs(ev, helpers, nodes, &mut jobs, target, arms) {
+        for (c, expansion) in expander.expand_jobs(nodes, &mut jobs) {
             found[c] = Some(expansion);
         }
-        if ev.stopped() {
+        if expander.ev.stopped() {
             return None;
         }
     }
@@ -377,23 +370,16 @@ struct Pending {
 /// the same nodes from the same answers as the rounds would; the candidates past the budget
 /// are never made nor evaluated, and besides the nodes it holds only the sets made and the
 /// candidates from the walk's position to the end of its last batch.
-#[allow(clippy::too_many_arguments)]
-fn walk_to_budget<'a>(
-    ev: &mut Evaluator<'a>,
-    helpers: Option<&Helpers<'a>>,
-    nodes: &mut Vec<SearchNode>,
-    layer: &[usize],
-    movable: &[usize],
-    target: usize,
-    arms: &[Arm],
-) -> Option<(Vec<usize>, bool)> {
+fn walk_to_budget(expander: &mut Expander<'_, '_>, nodes: &mut Vec<SearchNode>, layer: &[usize], movable: &[usize]) -> Option<(Vec<usize>, bool)> {
+    // The parents' removed objects, copied: the walk makes candidates from them while the
+    // nodes it makes are added.
     let parents: Vec<(usize, Vec<usize>)> = layer.iter().map(|&p| (p, nodes[p].removed.clone())).collect();
     let mut walk = parents.iter().flat_map(|(parent, removed)| {
         movable.iter().filter(move |k| !removed.contains(k)).map(move |&k| Pending { parent: *parent, object: k, set: removed_set(removed, k), found: None })
     });
     // The candidates made and not walked yet, in walk order.
     let mut ahead: std::collections::VecDeque<Pending> = std::collections::VecDeque::new();
-    let mut made: std::collections::HashSet<Vec<usize>, std::hash::BuildHasherDefault<ahash::AHasher>> = Default::default();
+    let mut made: HashSet<Vec<usize>> = HashSet::default();
     let mut next = Vec::new();
     loop {
         if ahead.is_empty() {
@@ -424,16 +410,16 @@ fn walk_to_budget<'a>(
                 }
                 at += 1;
             }
-            for (at, expansion) in expand_jobs(ev, helpers, nodes, &mut jobs, target, arms) {
+            for (at, expansion) in expander.expand_jobs(nodes, &mut jobs) {
                 ahead[at].found = Some(expansion);
             }
-            if ev.stopped() {
+            if expander.ev.stopped() {
                 return None;
             }
         }
         let candidate = ahead.pop_front().expect("the walk is at a candidate");
         let Some(expansion) = candidate.found.expect("the candidate the walk is at is evaluated") else { continue };
-        if nodes.len() >= ev.params.max_nodes {
+        if nodes.len() >= expander.ev.params.max_nodes {
             return Some((next, true));
         }
         next.push(make_node(nodes, candidate.parent, candidate.object, expansion));
@@ -455,26 +441,34 @@ fn make_node(nodes: &mut Vec<SearchNode>, parent: usize, object: usize, expansio
 /// to keep a search's threads busy, few enough that little past the budget is evaluated.
 const BUDGET_WALK_BATCH: usize = 64;
 
-/// Evaluates the jobs (parent node, object to remove, the caller's tag; reordered): on this
-/// thread, or with `helpers`, the jobs lined up by object. Returns each job's tag with what
-/// it found.
-fn expand_jobs<'a>(
-    ev: &mut Evaluator<'a>,
-    helpers: Option<&Helpers<'a>>,
-    nodes: &[SearchNode],
-    jobs: &mut [(usize, usize, usize)],
+/// What evaluates a search's candidates: the evaluator, the helper threads when there are
+/// some, and the question (the target, the allowed arms).
+struct Expander<'e, 'a> {
+    ev: &'e mut Evaluator<'a>,
+    helpers: Option<&'e Helpers<'a>>,
     target: usize,
-    arms: &[Arm],
-) -> Vec<(usize, Option<Expansion>)> {
-    let expansions: Vec<Option<Expansion>> = match helpers {
-        None => jobs.iter().map(|&(parent, object, _)| if ev.stopped() { None } else { expand(ev, &nodes[parent].state, target, object, arms) }).collect(),
-        Some(helpers) => {
-            jobs.sort_by_key(|&(_, object, _)| object);
-            let line = jobs.iter().map(|&(parent, object, _)| (nodes[parent].state.clone(), object)).collect();
-            helpers.expand_all(ev, line, target, arms)
-        }
-    };
-    jobs.iter().map(|&(_, _, tag)| tag).zip(expansions).collect()
+    arms: &'e [Arm],
+}
+
+impl Expander<'_, '_> {
+    /// Evaluates the jobs (parent node, object to remove, the caller's tag; reordered): on
+    /// this thread, or with the helpers, the jobs lined up by object. Returns each job's tag
+    /// with what it found.
+    fn expand_jobs(&mut self, nodes: &[SearchNode], jobs: &mut [(usize, usize, usize)]) -> Vec<(usize, Option<Expansion>)> {
+        let (target, arms) = (self.target, self.arms);
+        let expansions: Vec<Option<Expansion>> = match self.helpers {
+            None => jobs
+                .iter()
+                .map(|&(parent, object, _)| if self.ev.stopped() { None } else { expand(self.ev, &nodes[parent].state, target, object, arms) })
+                .collect(),
+            Some(helpers) => {
+                jobs.sort_by_key(|&(_, object, _)| object);
+                let line = jobs.iter().map(|&(parent, object, _)| (nodes[parent].state.clone(), object)).collect();
+                helpers.expand_all(self.ev, line, target, arms)
+            }
+        };
+        jobs.iter().map(|&(_, _, tag)| tag).zip(expansions).collect()
+    }
 }
 
 /// method.md's leaf choice: the smallest target p, then the smaller sum of the removed
