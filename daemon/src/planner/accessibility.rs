@@ -50,17 +50,72 @@ pub fn write_obstacle_terms(
     obstacle: &Footprint,
     out: &mut [f64],
 ) {
-    let alpha = params.sector_width;
-    let v = obstacle.centre - frame.centre;
-    let distance = v.norm();
-    let gap = (distance - target_radius - obstacle.radius).max(0.0);
-    let theta = frame.angle_of(arm, &v);
-    let spread = (2.0 * (obstacle.radius / distance).min(1.0).asin() / alpha).max(1.0);
-    let scale = 1.0 / (2.0 * PI * params.sigma_d * spread);
-    let radial = (gap / params.sigma_d).powi(2);
-    for (i, term) in out.iter_mut().enumerate() {
-        let s = wrap_angle(params.phi(i) - theta) / alpha;
-        *term = scale * (-(radial + (s / spread).powi(2))).exp();
+    let term = ObstacleTerm::new(params, frame, arm, target_radius, obstacle);
+    for (i, t) in out.iter_mut().enumerate() {
+        *t = term.at(params, i);
+    }
+}
+
+/// The largest of [`obstacle_terms`], up to the rounding of `exp`: the term of the sector
+/// whose direction is nearest the obstacle's (every other sector's exponent is at least as
+/// negative), with that sector's index. Rule 2 of the placement asks whether every term is
+/// below a limit, which this answers from one `exp` instead of one per sector.
+pub fn largest_obstacle_term(
+    params: &PlannerParams,
+    frame: &ObjectFrame,
+    arm: Arm,
+    target_radius: f64,
+    obstacle: &Footprint,
+) -> (usize, f64) {
+    let term = ObstacleTerm::new(params, frame, arm, target_radius, obstacle);
+    // The region is one arc of a quarter turn, so the sector nearest a direction is one of
+    // the two about it (when it points into the arc) or an end of the arc (when not).
+    let last = params.sector_count() - 1;
+    let about = ((term.theta / params.sector_width).floor().max(0.0) as usize).min(last);
+    let nearest = [0, last, about.saturating_sub(1), about, (about + 1).min(last)]
+        .into_iter()
+        .min_by(|&a, &b| term.angular(params, a).abs().total_cmp(&term.angular(params, b).abs()).then(a.cmp(&b)))
+        .expect("candidates");
+    (nearest, term.at(params, nearest))
+}
+
+/// Equation 1 for one obstacle, with what its sectors share computed once. Both
+/// [`write_obstacle_terms`] and [`largest_obstacle_term`] evaluate a sector through
+/// [`ObstacleTerm::at`], so a term is the same bits whichever asks.
+struct ObstacleTerm {
+    /// The obstacle's direction in the arm's frame, radians.
+    theta: f64,
+    /// The angular spread in sectors (at least 1).
+    spread: f64,
+    /// 1 / (2 pi sigma_d spread).
+    scale: f64,
+    /// (gap / sigma_d)^2.
+    radial: f64,
+}
+
+impl ObstacleTerm {
+    fn new(params: &PlannerParams, frame: &ObjectFrame, arm: Arm, target_radius: f64, obstacle: &Footprint) -> Self {
+        let v = obstacle.centre - frame.centre;
+        let distance = v.norm();
+        let gap = (distance - target_radius - obstacle.radius).max(0.0);
+        let spread = (2.0 * (obstacle.radius / distance).min(1.0).asin() / params.sector_width).max(1.0);
+        Self {
+            theta: frame.angle_of(arm, &v),
+            spread,
+            scale: 1.0 / (2.0 * PI * params.sigma_d * spread),
+            radial: (gap / params.sigma_d).powi(2),
+        }
+    }
+
+    /// Sector i's angular offset from the obstacle, in sectors.
+    fn angular(&self, params: &PlannerParams, i: usize) -> f64 {
+        wrap_angle(params.phi(i) - self.theta) / params.sector_width
+    }
+
+    /// Sector i's term.
+    fn at(&self, params: &PlannerParams, i: usize) -> f64 {
+        let s = self.angular(params, i);
+        self.scale * (-(self.radial + (s / self.spread).powi(2))).exp()
     }
 }
 
@@ -123,5 +178,33 @@ mod tests {
         assert!((terms[3] - peak).abs() < 1e-12);
         let one_off = peak * (-(1.0 / spread).powi(2)).exp();
         assert!((terms[4] - one_off).abs() < 1e-12);
+    }
+
+    #[test]
+    fn the_largest_term_is_the_sector_nearest_the_obstacle() {
+        use rand::{Rng, SeedableRng};
+        let params = PlannerParams::default();
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
+        let mut inside_region = 0;
+        for _ in 0..2000 {
+            let t = Footprint { centre: Vector2::new(rng.gen_range(0.3..1.0), rng.gen_range(-0.8..0.8)), radius: rng.gen_range(0.01..0.08) };
+            let Some(frame) = ObjectFrame::at(t.centre) else { continue };
+            let o = Footprint {
+                centre: t.centre + Vector2::new(rng.gen_range(-0.5..0.5), rng.gen_range(-0.5..0.5)),
+                radius: rng.gen_range(0.01..0.08),
+            };
+            for arm in Arm::BOTH {
+                let terms = obstacle_terms(&params, &frame, arm, t.radius, &o);
+                let (sector, largest) = largest_obstacle_term(&params, &frame, arm, t.radius, &o);
+                // The very term of that sector, and none is larger.
+                assert_eq!(largest.to_bits(), terms[sector].to_bits());
+                assert!(terms.iter().all(|&v| v <= largest), "{terms:?} has one above {largest} (sector {sector})");
+                // Not always the first or the last sector: the obstacle's direction picks it.
+                if sector > 0 && sector + 1 < terms.len() {
+                    inside_region += 1;
+                }
+            }
+        }
+        assert!(inside_region > 500, "{inside_region}");
     }
 }

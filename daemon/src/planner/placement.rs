@@ -21,7 +21,7 @@
 
 use std::collections::BTreeSet;
 
-use super::accessibility::{obstacle_terms, Footprint};
+use super::accessibility::{largest_obstacle_term, obstacle_terms, Footprint};
 use super::arm::Arm;
 use super::feasibility::{lattice_coordinate, round_half_away, CheckedConfig, ContactSummary, Evaluator, Spot, State, Whereabouts};
 use super::grasp_poses::place_poses;
@@ -115,11 +115,21 @@ impl Evaluator<'_> {
         // sigma_s >= 1: a spot whose peak is below the limit passes without the sector terms.
         let gap = ((placed.centre - frame.centre).norm() - self.footprints[target].radius - placed.radius).max(0.0);
         let peak = (-(gap / self.params.sigma_d).powi(2)).exp() / (2.0 * std::f64::consts::PI * self.params.sigma_d);
-        let ok = peak < limit * (1.0 - 1e-12)
+        peak < limit * (1.0 - 1e-12)
             || Arm::BOTH.iter().all(|&arm| {
-                obstacle_terms(self.params, &frame, arm, self.footprints[target].radius, &placed).iter().all(|&t| t < limit)
-            });
-        ok
+                let radius = self.footprints[target].radius;
+                // The largest term decides, up to exp's rounding: at or over the limit it is
+                // itself a term that fails; clearly under it, every term passes; only within
+                // a relative 1e-12 of the limit are all the terms made.
+                let (_, largest) = largest_obstacle_term(self.params, &frame, arm, radius, &placed);
+                if largest >= limit {
+                    false
+                } else if largest < limit * (1.0 - 1e-12) {
+                    true
+                } else {
+                    obstacle_terms(self.params, &frame, arm, radius, &placed).iter().all(|&t| t < limit)
+                }
+            })
     }
 
     fn place_check(&mut self, k: usize, arm: Arm, sector: usize, spot: Spot, lift: &[f64]) -> &PlaceCheck {
