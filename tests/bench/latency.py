@@ -12,6 +12,13 @@ Starts a release daemon itself (`CLEARWAYD_RELEASE_BIN`, else
 Each run also prints the CPU time per plan of the daemon and of this client process (both
 share the machine's cores), which is where the time under concurrency goes.
 
+The clients' cyclic garbage collector is paused while a run is timed, as `timeit` does. A
+plan parses into 500 to 1000 dicts and lists, so the collector runs about once per command
+over the live objects of every client thread. A plan has no reference cycles (reference
+counting frees it), so those passes free nothing, yet with 8 clients they took a fifth to a
+quarter of the clients' CPU, which the daemon shares the cores with, and they pause the
+thread being timed. `--client-gc` keeps the collector running.
+
 Goals: p50 < 20 ms, p99 < 50 ms; the script tells for each run whether they are met. After
 the concurrent run it also prints the bound the CPU sets: cores / CPU time per command (the
 daemon's and the clients' together) is the most commands per second the machine can serve,
@@ -23,6 +30,8 @@ and the clients divided by that is the least mean latency with all of them waiti
 from __future__ import annotations
 
 import argparse
+import contextlib
+import gc
 import json
 import os
 import signal
@@ -84,6 +93,23 @@ def timed_commands(commander: Commander, n: int, checks: str) -> list[float]:
     return out
 
 
+@contextlib.contextmanager
+def client_gc(keep_running: bool):
+    """The clients' cyclic garbage collector paused for a timed run (unless `keep_running`),
+    after a collection, and restored after it."""
+    if keep_running:
+        yield
+        return
+    was_enabled = gc.isenabled()
+    gc.collect()
+    gc.disable()
+    try:
+        yield
+    finally:
+        if was_enabled:
+            gc.enable()
+
+
 def report(name: str, latencies: list[float], wall: float, cpu: tuple[float, float]) -> tuple[float, float]:
     """One table row; `cpu` is (daemon, this client process) CPU seconds over the run."""
     p50, p99 = percentile(latencies, 0.50) * 1e3, percentile(latencies, 0.99) * 1e3
@@ -101,6 +127,8 @@ def main() -> int:
     parser.add_argument("--per-client", type=int, default=200)
     parser.add_argument("--rss-commands", type=int, default=10_000)
     parser.add_argument("--binary", type=Path, help="the daemon to measure (default: the release build)")
+    parser.add_argument("--client-gc", action="store_true",
+                        help="keep the clients' cyclic garbage collector running while timing")
     args = parser.parse_args()
 
     binary = args.binary or release_binary()
@@ -124,14 +152,16 @@ def main() -> int:
             time.sleep(0.05)
         timed_commands(commander, 10, args.checks)  # warm-up
 
-        print(f"clearwayd {binary}, clutter-20, checks={args.checks}")
+        gc_state = "running" if args.client_gc else "paused while timing"
+        print(f"clearwayd {binary}, clutter-20, checks={args.checks}, clients' cyclic GC {gc_state}")
         print("| run                      |      n | p50 (ms) | p99 (ms) | plans / s  | daemon CPU  | client CPU  |")
         print("|                          |        |          |          |            | ms / plan   | ms / plan   |")
         print("|--------------------------|--------|----------|----------|------------|-------------|-------------|")
-        cpu0 = (cpu_seconds(proc.pid), time.process_time())
-        t0 = time.perf_counter()
-        seq = timed_commands(commander, args.sequential, args.checks)
-        wall = time.perf_counter() - t0
+        with client_gc(args.client_gc):
+            cpu0 = (cpu_seconds(proc.pid), time.process_time())
+            t0 = time.perf_counter()
+            seq = timed_commands(commander, args.sequential, args.checks)
+            wall = time.perf_counter() - t0
         cpu = (cpu_seconds(proc.pid) - cpu0[0], time.process_time() - cpu0[1])
         p50, p99 = report("sequential", seq, wall, cpu)
         ok &= p50 < 20 and p99 < 50
@@ -149,12 +179,13 @@ def main() -> int:
             threads = [threading.Thread(target=client, args=(i,)) for i in range(args.clients)]
             for t in threads:
                 t.start()
-            barrier.wait()
-            cpu0 = (cpu_seconds(proc.pid), time.process_time())
-            t0 = time.perf_counter()
-            for t in threads:
-                t.join()
-            wall = time.perf_counter() - t0
+            with client_gc(args.client_gc):
+                barrier.wait()
+                cpu0 = (cpu_seconds(proc.pid), time.process_time())
+                t0 = time.perf_counter()
+                for t in threads:
+                    t.join()
+                wall = time.perf_counter() - t0
             cpu = (cpu_seconds(proc.pid) - cpu0[0], time.process_time() - cpu0[1])
         finally:
             for s in sessions:
