@@ -50,7 +50,7 @@ impl Evaluator<'_> {
     /// Object `k`'s candidate spots for target `target`, nearest first: those inside the
     /// table, each with rule 2 (sparing the target), which depends on neither the state nor
     /// the robot and is decided when a scan first reaches the spot (most scans stop near the
-    /// object, and rule 2 costs two histograms).
+    /// object, and rule 2 costs a term or more per arm).
     fn spot_order(&mut self, target: usize, k: usize) {
         if self.spot_orders.contains_key(&(target, k)) {
             return;
