@@ -424,6 +424,42 @@ mod tests {
     /// order that both rules admit, in states with objects gone, moved onto the lattice and
     /// moved next to the object being placed.
     #[test]
+    fn rule_2_holds_every_term_under_the_limit() {
+        let robot = crate::planner::reach_sphere_robot::ReachSphereRobot::default();
+        let world = clutter_20();
+        let params = PlannerParams::default();
+        let n = world.objects().len();
+        let limit = params.placement_influence_limit();
+        let mut evaluator = Evaluator::new(&world, &params, &robot, Checks::Heuristic);
+        let (mut spared, mut refused) = (0, 0);
+        for target in ["bottle_1", "mug_6", "box_12"].map(|id| world.index_of(id).unwrap()) {
+            let frame = evaluator.frames[target].unwrap();
+            let radius = evaluator.footprints[target].radius;
+            for k in (0..n).filter(|&k| k != target) {
+                evaluator.spot_order(target, k);
+                for (spot, centre, _) in evaluator.spot_orders[&(target, k)].iter().copied() {
+                    // The rule as stated: every term of both arms under the limit.
+                    let placed = Footprint { centre, radius: evaluator.footprints[k].radius };
+                    let stated = Arm::BOTH.iter().all(|&arm| obstacle_terms(&params, &frame, arm, radius, &placed).iter().all(|&t| t < limit));
+                    assert_eq!(evaluator.spot_spares_target(target, k, spot), stated, "object {k} at {spot:?} for target {target}");
+                    // Spared by the terms, not by the peak bound alone (which every spot
+                    // far enough passes).
+                    let gap = ((centre - frame.centre).norm() - radius - placed.radius).max(0.0);
+                    let peak = (-(gap / params.sigma_d).powi(2)).exp() / (2.0 * std::f64::consts::PI * params.sigma_d);
+                    if stated && peak >= limit {
+                        spared += 1;
+                    } else if !stated {
+                        refused += 1;
+                    }
+                }
+            }
+        }
+        // Both answers, many times each: 6361 spots spared past the peak bound and 6847
+        // refused when this was written.
+        assert!(spared > 3000 && refused > 3000, "{spared} spared past the peak bound, {refused} refused");
+    }
+
+    #[test]
     fn the_scan_takes_the_nearest_spot_the_rules_admit() {
         let robot = crate::planner::reach_sphere_robot::ReachSphereRobot::default();
         let world = clutter_20();
