@@ -418,11 +418,8 @@ mod tests {
         assert!(refused >= 1000, "only {refused} refusals by the hand");
     }
 
-    /// The scan order is the one the module states (nearest first by the distance rounded
-    /// to 1e-9 m, ties to the smaller x, then the smaller y, each spot with its centre), and
-    /// with rules 1 and 2 alone (heuristic checks) `find_spot` finds the first spot of that
-    /// order that both rules admit, in states with objects gone, moved onto the lattice and
-    /// moved next to the object being placed.
+    /// Rule 2 as the scan decides it (the largest term, see `spot_spares_target`) is rule 2
+    /// as stated: every term of both arms under the limit, at every spot of every object.
     #[test]
     fn rule_2_holds_every_term_under_the_limit() {
         let robot = crate::planner::reach_sphere_robot::ReachSphereRobot::default();
@@ -459,6 +456,11 @@ mod tests {
         assert!(spared > 3000 && refused > 3000, "{spared} spared past the peak bound, {refused} refused");
     }
 
+    /// The scan order is the one the module states (nearest first by the distance rounded
+    /// to 1e-9 m, ties to the smaller x, then the smaller y, each spot with its centre), and
+    /// with rules 1 and 2 alone (heuristic checks) `find_spot` finds the first spot of that
+    /// order that both rules admit, in states with objects gone, moved onto the lattice and
+    /// moved next to the object being placed.
     #[test]
     fn the_scan_takes_the_nearest_spot_the_rules_admit() {
         let robot = crate::planner::reach_sphere_robot::ReachSphereRobot::default();
