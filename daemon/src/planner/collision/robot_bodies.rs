@@ -154,10 +154,11 @@ impl RobotBodies {
     /// The box around every body of slot `a` (the union of their AABBs).
     ///
     /// A pass over the environment tests it against each body's box before the slot's bodies
-    /// one by one: its gap to a box is at most every body's (each body's box lies inside it,
-    /// and min, max, subtraction, squares and sqrt all round monotonically), so a gap at or
-    /// above the margin skips exactly the pairs the per-body tests would, at the cost of one
-    /// test instead of one or two per body.
+    /// one by one, and a pass over the robot's own pairs tests two slots' boxes before their
+    /// bodies' pairs: its gap to a box is at most every body's (each body's box lies inside
+    /// it, and min, max, subtraction, squares and sqrt all round monotonically), so a gap at
+    /// or above the margin skips exactly the pairs the per-body tests would, at the cost of
+    /// one test instead of one or two per body or pair of bodies.
     pub fn slot_aabb(&self, posed: &PosedBodies, a: usize) -> Aabb {
         Self::union_of(&posed.aabbs[self.slot_bodies[a].clone()])
     }

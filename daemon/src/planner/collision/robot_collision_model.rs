@@ -2,6 +2,7 @@
 //! how far apart is every checked pair.
 
 use nalgebra::Isometry3;
+use parry3d_f64::bounding_volume::Aabb;
 use rand::Rng;
 use rand_chacha::rand_core::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -398,6 +399,16 @@ impl RobotCollisionModel {
                 }
             }
         }
+        // Whether the boxes around two slots' bodies are the margin apart, which rejects
+        // every pair of their bodies the per-body tests would, with one test (see
+        // `RobotBodies::slot_aabb`). Each slot's box is made when a pair first needs it (a
+        // slot is in several pairs).
+        let mut boxes: Vec<Option<Aabb>> = if scope.self_pairs.is_empty() { Vec::new() } else { vec![None; self.bodies.slot_links.len()] };
+        let mut boxes_apart = |sa: usize, sb: usize| {
+            let box_a = *boxes[sa].get_or_insert_with(|| self.bodies.slot_aabb(posed, sa));
+            let box_b = *boxes[sb].get_or_insert_with(|| self.bodies.slot_aabb(posed, sb));
+            aabb_aabb_gap(&box_a, &box_b) >= margin
+        };
         for &(sa, sb) in &scope.self_pairs {
             let (a, b) = (self.bodies.slot_links[sa], self.bodies.slot_links[sb]);
             if allowed.allows_links(a, b) {
@@ -405,6 +416,8 @@ impl RobotCollisionModel {
             }
             let d = if pass == Pass::AllDistances {
                 Some(self.bodies.slot_pair_distance(posed, sa, sb))
+            } else if boxes_apart(sa, sb) {
+                None
             } else {
                 self.bodies.slot_pair_within(posed, sa, sb, margin, first)
             };
