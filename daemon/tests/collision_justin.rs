@@ -1,6 +1,7 @@
 //! Collision checking on the project's Justin URDF: the matrix keeps the pairs the method
 //! needs checked, the rest postures are free at the table, a hand pushed into the table or an
-//! object is caught, and only the hand-target contact is exempted by the grasp allowance.
+//! object is caught, only the hand-target contact is exempted by the grasp allowance, and
+//! the robot's own contacts are those nearer than the margin.
 
 use clearway::defaults::JUSTIN_URDF;
 use clearway::planner::collision::{AllowReason, AllowedContacts, CollisionParams, EnvObject, Environment, ObjectShape, RobotCollisionModel, TableBox};
@@ -64,4 +65,41 @@ fn rest_is_free_and_a_hand_in_the_table_or_an_object_is_not() {
     assert!(!model.is_free(&shifted, &raised, 0.01, &none));
     let hits = model.collisions(&shifted, &raised, 0.01, &none);
     assert!(hits.iter().any(|p| p.a_name == "right_hand" && p.b_name == "table" && p.distance == 0.0), "{hits:?}");
+}
+
+/// On Justin, with its arms flung about at random within their limits: the robot's own pairs
+/// a query reports within the margin are those whose exact distance is below it (the slot
+/// boxes and body bounds reject no pair that comes that close, and keep none that does not).
+#[test]
+fn self_contacts_are_the_pairs_nearer_than_the_margin() {
+    use clearway::planner::collision::{random_configuration, BodyRef};
+    use rand::SeedableRng;
+    let (robot, model) = justin();
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(21);
+    let nothing = Environment::new(None, &[]).unwrap();
+    let none = AllowedContacts::none();
+    let (mut touching, mut clear) = (0, 0);
+    for _ in 0..400 {
+        let poses = robot.link_poses(&random_configuration(&robot, &mut rng));
+        for margin in [0.005, 0.02, 0.08] {
+            let exact = model.distances(&poses, &nothing, &none);
+            if exact.iter().any(|p| (p.distance - margin).abs() < 1e-7) {
+                continue;
+            }
+            let names = |pairs: Vec<clearway::planner::collision::CollisionPair>| -> Vec<(String, String)> {
+                pairs.into_iter().filter(|p| matches!(p.b, BodyRef::Link(_))).map(|p| (p.a_name, p.b_name)).collect()
+            };
+            let expected = names(exact.into_iter().filter(|p| p.distance < margin).collect());
+            let found = names(model.collisions(&poses, &nothing, margin, &none));
+            assert_eq!(found, expected, "margin {margin}");
+            assert_eq!(model.is_free(&poses, &nothing, margin, &none), expected.is_empty());
+            if expected.is_empty() {
+                clear += 1;
+            } else {
+                touching += 1;
+            }
+        }
+    }
+    // 552 queries with self contacts and 648 without when this was written.
+    assert!(touching > 100 && clear > 100, "{touching} with self contacts, {clear} without");
 }
