@@ -56,6 +56,15 @@ pub fn write_obstacle_terms(
     }
 }
 
+/// A bound on every one of [`obstacle_terms`]: the term with its angular factor at its
+/// largest (1) and its spread at its least (1 sector), 1 / (2 pi sigma_d) exp(-(gap /
+/// sigma_d)^2). Cheaper than [`largest_obstacle_term`] (no direction, no spread), it settles
+/// most spots of a placement scan, which lie far from the target.
+pub fn obstacle_term_peak(params: &PlannerParams, frame: &ObjectFrame, target_radius: f64, obstacle: &Footprint) -> f64 {
+    let gap = ((obstacle.centre - frame.centre).norm() - target_radius - obstacle.radius).max(0.0);
+    (-(gap / params.sigma_d).powi(2)).exp() / (2.0 * PI * params.sigma_d)
+}
+
 /// The largest of [`obstacle_terms`], up to the rounding of `exp`: the term of the sector
 /// whose direction is nearest the obstacle's (every other sector's exponent is at least as
 /// negative), with that sector's index. Rule 2 of the placement asks whether every term is

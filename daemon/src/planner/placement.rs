@@ -21,7 +21,7 @@
 
 use std::collections::BTreeSet;
 
-use super::accessibility::{largest_obstacle_term, obstacle_terms, Footprint};
+use super::accessibility::{largest_obstacle_term, obstacle_term_peak, obstacle_terms, Footprint};
 use super::arm::Arm;
 use super::feasibility::{lattice_coordinate, round_half_away, CheckedConfig, ContactSummary, Evaluator, Spot, State, Whereabouts};
 use super::grasp_poses::place_poses;
@@ -109,15 +109,13 @@ impl Evaluator<'_> {
     /// the target `target`.
     pub(crate) fn spot_spares_target(&self, target: usize, k: usize, spot: Spot) -> bool {
         let frame = self.frames[target].expect("frames of evaluated objects exist");
-        let placed = super::accessibility::Footprint { centre: self.spot_centre(spot), radius: self.footprints[k].radius };
+        let placed = Footprint { centre: self.spot_centre(spot), radius: self.footprints[k].radius };
         let limit = self.params.placement_influence_limit();
-        // Every term is at most its peak 1 / (2 pi sigma_d sigma_s) exp(-(d / sigma_d)^2), with
-        // sigma_s >= 1: a spot whose peak is below the limit passes without the sector terms.
-        let gap = ((placed.centre - frame.centre).norm() - self.footprints[target].radius - placed.radius).max(0.0);
-        let peak = (-(gap / self.params.sigma_d).powi(2)).exp() / (2.0 * std::f64::consts::PI * self.params.sigma_d);
-        peak < limit * (1.0 - 1e-12)
+        let radius = self.footprints[target].radius;
+        // A spot whose peak (the bound on every term) is below the limit passes without the
+        // sector terms.
+        obstacle_term_peak(self.params, &frame, radius, &placed) < limit * (1.0 - 1e-12)
             || Arm::BOTH.iter().all(|&arm| {
-                let radius = self.footprints[target].radius;
                 // The largest term decides, up to exp's rounding: at or over the limit it is
                 // itself a term that fails; clearly under it, every term passes; only within
                 // a relative 1e-12 of the limit are all the terms made.
@@ -441,9 +439,7 @@ mod tests {
                     assert_eq!(evaluator.spot_spares_target(target, k, spot), stated, "object {k} at {spot:?} for target {target}");
                     // Spared by the terms, not by the peak bound alone (which every spot
                     // far enough passes).
-                    let gap = ((centre - frame.centre).norm() - radius - placed.radius).max(0.0);
-                    let peak = (-(gap / params.sigma_d).powi(2)).exp() / (2.0 * std::f64::consts::PI * params.sigma_d);
-                    if stated && peak >= limit {
+                    if stated && obstacle_term_peak(&params, &frame, radius, &placed) >= limit {
                         spared += 1;
                     } else if !stated {
                         refused += 1;
