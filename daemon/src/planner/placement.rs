@@ -28,6 +28,9 @@ use super::grasp_poses::place_poses;
 use super::plan::Checks;
 use super::world::off_base_axis;
 
+/// Bits of each lattice index in a spot's sort key (see `spot_order`).
+const SPOT_INDEX_BITS: u32 = 12;
+
 /// The configurations of putting an object down.
 #[derive(Debug, Clone, PartialEq)]
 pub struct PlaceConfigs {
@@ -61,10 +64,13 @@ impl Evaluator<'_> {
         let origin = self.footprints[k].centre;
         let (a0, a1) = ((table.x[0] / g).floor() as i64 - 1, (table.x[1] / g).ceil() as i64 + 1);
         let (b0, b1) = ((table.y[0] / g).floor() as i64 - 1, (table.y[1] / g).ceil() as i64 + 1);
-        // Each spot's sort key (rounded distance, a, b) packed into one integer, whose order
-        // is the tuple's (a and b as offsets from a0 and b0, which are never negative): one
-        // comparison per pair instead of three, in a sort of hundreds of spots per object.
-        let offset = |v: i64, from: i64| u128::from(u32::try_from(v - from).expect("a table spans fewer than 2^32 lattice points"));
+        // Each spot's sort key (rounded distance, a, b) packed into one u64, whose order is
+        // the tuple's (a and b as offsets from a0 and b0, which are never negative): one
+        // comparison of machine words per pair instead of three, in a sort of hundreds of
+        // spots per object. The fields fit: a table lies within `MAX_COORDINATE` (5 m) of the
+        // robot and the grid is at least 5 mm, so an offset is under 2003 < 2^12 and a
+        // distance under 15 m, i.e. 1.5e10 nm < 2^40.
+        let offset = |v: i64, from: i64| u64::try_from(v - from).ok().filter(|&o| o < 1 << SPOT_INDEX_BITS).expect("a table spans fewer than 4096 lattice points each way");
         // A column's x and a row's y are computed once, not once per spot.
         let xs: Vec<f64> = (a0..=a1).map(|a| lattice_coordinate(self.params, a)).collect();
         let ys: Vec<f64> = (b0..=b1).map(|b| lattice_coordinate(self.params, b)).collect();
@@ -77,7 +83,8 @@ impl Evaluator<'_> {
                 // the robot's base axis.
                 if table.contains_circle(c.x, c.y, r) && off_base_axis(c) {
                     let d = round_half_away((c - origin).norm() * 1e9) as u64;
-                    keys.push(u128::from(d) << 64 | offset(a, a0) << 32 | offset(b, b0));
+                    assert!(d < 1 << (64 - 2 * SPOT_INDEX_BITS), "a spot lies within 15 m of the object");
+                    keys.push(d << (2 * SPOT_INDEX_BITS) | offset(a, a0) << SPOT_INDEX_BITS | offset(b, b0));
                 }
             }
         }
@@ -86,7 +93,8 @@ impl Evaluator<'_> {
         let order = keys
             .into_iter()
             .map(|key| {
-                let spot = (a0 + ((key >> 32) as u32) as i64, b0 + (key as u32) as i64);
+                let index_mask = (1 << SPOT_INDEX_BITS) - 1;
+                let spot = (a0 + ((key >> SPOT_INDEX_BITS) & index_mask) as i64, b0 + (key & index_mask) as i64);
                 (spot, centre(spot.0, spot.1), None)
             })
             .collect();
