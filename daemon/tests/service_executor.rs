@@ -318,6 +318,35 @@ async fn a_failed_step_without_a_replan_says_why_on_its_status() {
     daemon.stop().await.unwrap();
 }
 
+/// A waiting plan whose target another plan grasped says where the target went: in a hand,
+/// not gone; a new command for it, and an explain, name the hand too.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_waiting_plan_whose_target_another_plan_grasped_names_the_hand() {
+    let (daemon, session) = started(ScriptedBackend::new(Duration::ZERO), |_| {}).await;
+    let k = keys();
+    let statuses = session.declare_subscriber(k.plan_status_wildcard()).await.unwrap();
+    tokio::time::sleep(Duration::from_millis(200)).await;
+    let left: PlanMsg = get(&session, &k.command(), "grasp T with the left hand").await.unwrap();
+    let right: PlanMsg = get(&session, &k.command(), "grasp the green bottle with the right hand").await.unwrap();
+    let last = left.steps.len() - 1;
+    for step in 0..=last {
+        put_json(&session, &k.feedback(), &feedback(&left.plan_id, step, StepEvent::Started)).await;
+        put_json(&session, &k.feedback(), &feedback(&left.plan_id, step, StepEvent::Succeeded)).await;
+    }
+    status_of(&statuses, &left.plan_id, PlanState::Done).await;
+    let superseded = status_of(&statuses, &right.plan_id, PlanState::Superseded).await;
+    assert_eq!(superseded.superseded_by, None);
+    let message = superseded.message.unwrap();
+    assert!(message.contains("\"T\" is in the left hand, and no object on the table matches \"green bottle\"; the left hand holds T (green bottle)"), "{message}");
+    let again = get::<PlanMsg>(&session, &k.command(), "grasp T").await.unwrap_err();
+    assert_eq!(again.code, ErrorCode::UnknownTarget);
+    assert!(again.message.contains("no object on the table matches \"T\"; the left hand holds T (green bottle); the table has: "), "{}", again.message);
+    let explain = get::<ExplainReply>(&session, &k.explain(), r#"{"object": "T"}"#).await.unwrap_err();
+    assert_eq!(explain.code, ErrorCode::UnknownObject);
+    assert!(explain.message.starts_with("\"T\" is in the left hand, not on the table; the table has: "), "{}", explain.message);
+    daemon.stop().await.unwrap();
+}
+
 /// A camera's noise (moves of a few millimetres) leaves a waiting plan alone; drift adds up
 /// against the plan's own world until it counts. A replacement made for a world change keeps
 /// its command's ready timeout.

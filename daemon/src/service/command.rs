@@ -6,7 +6,7 @@ use clearway_proto::{ArmName, ChecksMode, ErrorCode, ErrorMsg, StructuredCommand
 use super::backend::PlanningBackend;
 use super::parser::{parse_command, ParseError};
 use super::payload::check_size;
-use super::resolve::{matching_objects, resolve_target, TargetQuery};
+use super::resolve::{in_hand, matching_objects, resolve_target, TargetQuery};
 use super::PlanRequest;
 
 /// A command before its target is resolved.
@@ -240,7 +240,7 @@ pub fn refresh_request(request: &PlanRequest, world: &WorldMsg, busy: &[(ArmName
     let why = if world.objects.iter().any(|o| o.id == request.target) {
         format!("{:?} no longer fits \"{}\"", request.target, request.words)
     } else {
-        format!("{:?} is no longer on the table", request.target)
+        in_hand(world, &request.target).unwrap_or_else(|| format!("{:?} is no longer on the table", request.target))
     };
     let resolution = resolve_target(world, &request.words, |candidates| backend.rank_candidates(world, candidates, &arms))
         .map_err(|e| ErrorMsg { code: e.code, message: format!("{why}, and {}", e.message) })?;

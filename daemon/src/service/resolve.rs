@@ -217,18 +217,48 @@ pub struct Resolution {
 /// written over a plural reading ("grasp the glasses" means the glasses, not a glass, if the
 /// table has both).
 pub fn matching_objects(world: &WorldMsg, query: &TargetQuery) -> Vec<String> {
+    matching_among(&world.objects, query).into_iter().map(|o| o.id.clone()).collect()
+}
+
+/// The objects of `objects` that fit `query`, by the first reading of the noun that fits any.
+fn matching_among<'a>(objects: impl IntoIterator<Item = &'a ObjectMsg> + Clone, query: &TargetQuery) -> Vec<&'a ObjectMsg> {
     let readings: &[NounReading] = if query.noun.is_some() {
         &[NounReading::ExactId, NounReading::AsWritten, NounReading::Singular]
     } else {
         &[NounReading::AsWritten]
     };
     for &reading in readings {
-        let found: Vec<String> = world.objects.iter().filter(|o| query.matches(o, reading)).map(|o| o.id.clone()).collect();
+        let found: Vec<&ObjectMsg> = objects.clone().into_iter().filter(|o| query.matches(o, reading)).collect();
         if !found.is_empty() {
             return found;
         }
     }
     Vec::new()
+}
+
+/// "T (green bottle)": an object as error messages name it.
+fn describe_object(o: &ObjectMsg) -> String {
+    let mut words: Vec<&str> = o.attributes.values().map(String::as_str).collect();
+    words.push(&o.label);
+    format!("{} ({})", o.id, words.join(" "))
+}
+
+/// "; the left hand holds T (green bottle)": what the hands hold that fits `query`, for the
+/// error of a target not on the table (an object a plan grasped is in a hand, not gone); empty
+/// when no held object fits.
+fn held_matches(world: &WorldMsg, query: &TargetQuery) -> String {
+    let found = matching_among(world.held.iter().map(|h| &h.object), query);
+    world
+        .held
+        .iter()
+        .filter(|h| found.iter().any(|o| o.id == h.object.id))
+        .map(|h| format!("; the {} hand holds {}", h.arm.as_str(), describe_object(&h.object)))
+        .collect()
+}
+
+/// `"T" is in the left hand`: where object `id` is, when a hand holds it.
+pub fn in_hand(world: &WorldMsg, id: &str) -> Option<String> {
+    world.held.iter().find(|h| h.object.id == id).map(|h| format!("{id:?} is in the {} hand", h.arm.as_str()))
 }
 
 /// How many objects [`describe_objects`] names before it just counts the rest.
@@ -240,17 +270,7 @@ pub fn describe_objects(world: &WorldMsg) -> String {
     if world.objects.is_empty() {
         return "nothing (the world is empty)".to_owned();
     }
-    let mut listed = world
-        .objects
-        .iter()
-        .take(DESCRIBED_OBJECTS)
-        .map(|o| {
-            let mut words: Vec<&str> = o.attributes.values().map(String::as_str).collect();
-            words.push(&o.label);
-            format!("{} ({})", o.id, words.join(" "))
-        })
-        .collect::<Vec<_>>()
-        .join(", ");
+    let mut listed = world.objects.iter().take(DESCRIBED_OBJECTS).map(describe_object).collect::<Vec<_>>().join(", ");
     if let Some(more) = world.objects.len().checked_sub(DESCRIBED_OBJECTS).filter(|&n| n > 0) {
         listed.push_str(&format!(" and {more} more"));
     }
@@ -272,14 +292,15 @@ pub fn resolve_target(
         0 if query.names_an_id_alone() => Err(ErrorMsg {
             code: ErrorCode::UnknownTarget,
             message: format!(
-                "no object on the table has the id {:?} (an id is matched exactly, case and all); the table has: {}",
+                "no object on the table has the id {:?} (an id is matched exactly, case and all){}; the table has: {}",
                 query.id.as_deref().unwrap_or_default(),
+                held_matches(world, query),
                 describe_objects(world)
             ),
         }),
         0 => Err(ErrorMsg {
             code: ErrorCode::UnknownTarget,
-            message: format!("no object on the table matches \"{query}\"; the table has: {}", describe_objects(world)),
+            message: format!("no object on the table matches \"{query}\"{}; the table has: {}", held_matches(world, query), describe_objects(world)),
         }),
         1 => Ok(Resolution { target: candidates[0].clone(), alternatives: Vec::new() }),
         // "grasp the object", "grasp that one" among several: the arm must not move for a
@@ -373,6 +394,26 @@ mod tests {
         let mut empty = world();
         empty.objects.clear();
         assert!(resolve_target(&empty, &query("grasp the cup"), no_rank).unwrap_err().message.contains("empty"));
+    }
+
+    #[test]
+    fn a_target_in_a_hand_is_named_with_the_hand_not_as_unknown() {
+        let mut w = world();
+        let bottle = w.objects.remove(1);
+        w.held.push(clearway_proto::HeldMsg { arm: clearway_proto::ArmName::Left, object: bottle });
+        for text in ["grasp the green bottle", "grasp T", "grasp the bottles"] {
+            let err = resolve_target(&w, &query(text), no_rank).unwrap_err();
+            assert_eq!(err.code, ErrorCode::UnknownTarget, "{text}");
+            assert!(err.message.contains("; the left hand holds T (green bottle); the table has: 0 (red can)"), "{text}: {}", err.message);
+        }
+        let spec = TargetSpec { id: Some("T".into()), label: None, attributes: Default::default() };
+        let by_id = resolve_target(&w, &TargetQuery::from_spec(&spec), no_rank).unwrap_err();
+        assert!(by_id.message.contains("case and all); the left hand holds T (green bottle); the table"), "{}", by_id.message);
+        // What the hands hold and does not fit is not named.
+        let other = resolve_target(&w, &query("grasp the purple cup"), no_rank).unwrap_err();
+        assert!(!other.message.contains("hand"), "{}", other.message);
+        assert_eq!(in_hand(&w, "T").as_deref(), Some("\"T\" is in the left hand"));
+        assert_eq!(in_hand(&w, "0"), None);
     }
 
     #[test]

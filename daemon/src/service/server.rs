@@ -37,7 +37,7 @@ use super::first_feasible::plan_first_feasible;
 use super::invalidation::is_invalidated;
 use super::payload::{bounded, bounded_error, decode_json, encode_json};
 use super::plan_book::{failed, status, PlanBook, Replaces};
-use super::resolve::describe_objects;
+use super::resolve::{describe_objects, in_hand};
 use super::world_model::WorldModel;
 use super::zenoh_config::zenoh_config;
 use crate::planner::planning::MAX_SEARCH_THREADS;
@@ -544,7 +544,11 @@ impl Shared {
         if !snapshot.objects.iter().any(|o| o.id == request.object) {
             return Err(ErrorMsg {
                 code: ErrorCode::UnknownObject,
-                message: format!("no object {:?} on the table; the table has: {}", request.object, describe_objects(&snapshot)),
+                message: match in_hand(&snapshot, &request.object) {
+                    // Explained on the table only: a held object has no approach sectors.
+                    Some(held) => format!("{held}, not on the table; the table has: {}", describe_objects(&snapshot)),
+                    None => format!("no object {:?} on the table; the table has: {}", request.object, describe_objects(&snapshot)),
+                },
             });
         }
         self.blocking(move |backend| backend.explain(&snapshot, &request)).await
