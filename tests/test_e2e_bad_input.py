@@ -76,10 +76,11 @@ BAD_SCENES: dict[str, tuple[str | bytes, set[str]]] = {
 
 @pytest.fixture(scope="module")
 def known_world(perception: PerceptionPublisher, commander: Commander) -> dict[str, Any]:
-    """paper-exp1 plus two red cups, as the daemon holds it."""
+    """paper-exp1 plus two red cups and a grey post fixed in place, as the daemon holds it."""
     fixture = load_fixture("paper-exp1")
     scene = dict(fixture["scene"])
-    scene["objects"] = scene["objects"] + [_cup("cup_a", 0.8, 0.4), _cup("cup_b", 0.9, 0.5)]
+    post = _cup("post", 1.0, 0.0, label="post", attributes={"color": "grey"}, movable=False)
+    scene["objects"] = scene["objects"] + [_cup("cup_a", 0.8, 0.4), _cup("cup_b", 0.9, 0.5), post]
     return publish_and_wait(perception, commander, scene)
 
 
@@ -159,6 +160,8 @@ BAD_COMMANDS: dict[str, tuple[Any, str]] = {
     "no particular object": ("grasp that one", "empty_command"),
     "an action after the grasp": ("grasp the green bottle and put it on the shelf", "unknown_verb"),
     "a quoted id no object has": ('grasp "the"', "unknown_target"),
+    "a target fixed in place": ("grasp the grey post", "fixed_target"),
+    "a target fixed in place, by id": ({"task": "grasp", "target": {"id": "post"}}, "fixed_target"),
     "a text longer than a command": ("grasp the green bottle" + " with the right hand" * 6000, "payload_too_large"),
 }
 

@@ -7,8 +7,8 @@ mod plan_validator;
 use clearway::convert::{plan_to_msg, world_from_scene};
 use clearway::planner::arm::Arm;
 use clearway::planner::params::PlannerParams;
-use clearway::planner::plan::{Checks, InfeasibleCode, PlanRequest};
-use clearway::planner::planning::plan;
+use clearway::planner::plan::{Checks, InfeasibleCode, PlanError, PlanRequest};
+use clearway::planner::planning::{explain, plan};
 use clearway::planner::random_scene::{random_scene, SceneSpec, TARGET_ID};
 use clearway::planner::reach_sphere_robot::ReachSphereRobot;
 use clearway::planner::world::{Table, World};
@@ -125,5 +125,22 @@ fn limits_make_the_answer_budget_spent() {
         assert!(plan.tree.nodes.iter().all(|n| n.depth <= params.max_depth));
         let msg = plan_to_msg(&plan, "", 0);
         Validator { world: &world, robot: &robot, params: &params, arms: request.arms.clone(), heuristic: true }.validate(&msg).unwrap();
+    }
+}
+
+#[test]
+fn a_target_fixed_in_place_is_refused_and_still_explained() {
+    let robot = ReachSphereRobot::default();
+    let params = PlannerParams::default();
+    // The walled fixture's posts are fixed; post_0 is one of them.
+    let (world, _) = fixture_world("walled");
+    for checks in [Checks::Full, Checks::Heuristic] {
+        let request = PlanRequest { target: "post_0".into(), arms: vec![Arm::Right, Arm::Left], checks };
+        let err = plan(&world, &robot, &params, &request).unwrap_err();
+        assert!(matches!(&err, PlanError::FixedTarget { id } if id == "post_0"), "{err}");
+        assert_eq!(err.to_string(), "object \"post_0\" is fixed in place (movable: false): a grasp lifts its object, so it cannot be the target");
+        // What surrounds it can still be looked at.
+        let explained = explain(&world, &robot, &params, "post_0", &request.arms, checks).unwrap();
+        assert_eq!(explained.histograms.len(), 2);
     }
 }

@@ -9,6 +9,10 @@ use std::time::Duration;
 
 use clearway_proto::*;
 use service_common::*;
+use zenoh::handlers::FifoChannelHandler;
+use zenoh::pubsub::Subscriber;
+use zenoh::sample::Sample;
+use zenoh::Session;
 
 fn feedback(plan_id: &str, step: usize, event: StepEvent) -> FeedbackMsg {
     FeedbackMsg { plan_id: plan_id.into(), step, event, message: None, stamp: None, executor: None }
@@ -200,12 +204,11 @@ async fn status_of(statuses: &zenoh::pubsub::Subscriber<zenoh::handlers::FifoCha
     }
 }
 
-/// A replan follows the command's words: when perception now calls the target something the
-/// command did not ask for, the replacement takes another object that fits, and when none
-/// does, the stale plan is superseded with no replacement rather than replanned for the wrong
-/// object.
-#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
-async fn a_replan_takes_an_object_that_still_fits_the_commands_words() {
+/// Two green bottles, T (the nearer, chosen) and G2 (the alternative), and a waiting plan for
+/// "the green bottle"; then `change` made to T, whose replan must take G2 alone, and to G2.
+/// Returns the last plan's superseded status (it has no replacement), and the daemon, the
+/// session and the plans subscriber for further checks.
+async fn green_bottles_changed_one_by_one(change: impl Fn(&mut ObjectMsg)) -> (Daemon, Session, Subscriber<FifoChannelHandler<Sample>>, PlanStatusMsg) {
     let (daemon, session) = started(ScriptedBackend::new(Duration::ZERO), |_| {}).await;
     let k = keys();
     let plans = session.declare_subscriber(k.plans_wildcard()).await.unwrap();
@@ -218,29 +221,53 @@ async fn a_replan_takes_an_object_that_still_fits_the_commands_words() {
     other.position = [0.9, 0.6, 0.0];
     put_json(&session, &k.object("G2").unwrap(), &other).await;
     world_until(&session, |w| w.revision == 2).await;
-    // Two green bottles: the nearer (T) is chosen, G2 is the alternative.
     let first: PlanMsg = get(&session, &k.command(), "grasp the green bottle with the right hand").await.unwrap();
     assert_eq!((first.target.as_str(), first.alternatives.clone()), ("T", vec!["G2".to_owned()]));
     let _: PlanMsg = next(&plans).await;
 
-    target.attributes.insert("color".into(), "red".into());
+    change(&mut target);
     put_json(&session, &k.object("T").unwrap(), &target).await;
     let replan: PlanMsg = next(&plans).await;
     assert_eq!(replan.world_revision, 3);
-    assert_eq!(replan.target, "G2", "T is red now; the command asked for a green bottle");
+    assert_eq!(replan.target, "G2", "T no longer fits the command");
     assert!(replan.alternatives.is_empty(), "{:?}", replan.alternatives);
     let superseded = status_of(&statuses, &first.plan_id, PlanState::Superseded).await;
     assert_eq!(superseded.superseded_by.as_deref(), Some(replan.plan_id.as_str()));
 
-    // No green bottle is left: no plan for a red one.
-    other.attributes.insert("color".into(), "red".into());
+    change(&mut other);
     put_json(&session, &k.object("G2").unwrap(), &other).await;
     let superseded = status_of(&statuses, &replan.plan_id, PlanState::Superseded).await;
     assert_eq!(superseded.superseded_by, None);
+    (daemon, session, plans, superseded)
+}
+
+/// A replan follows the command's words: when perception now calls the target something the
+/// command did not ask for, the replacement takes another object that fits, and when none
+/// does, the stale plan is superseded with no replacement rather than replanned for the wrong
+/// object.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_replan_takes_an_object_that_still_fits_the_commands_words() {
+    let (daemon, _session, plans, superseded) = green_bottles_changed_one_by_one(|o| {
+        o.attributes.insert("color".into(), "red".into());
+    })
+    .await;
     let message = superseded.message.unwrap();
     assert!(message.contains("\"G2\" no longer fits \"green bottle\""), "{message}");
     assert!(message.contains("no object on the table matches"), "{message}");
     assert!(nothing_within(&plans, Duration::from_millis(300)).await, "no plan for an object the command did not name");
+    daemon.stop().await.unwrap();
+}
+
+/// A waiting plan whose target perception now reports fixed in place (`movable: false`) is
+/// replanned for another object that fits, and with none left, superseded saying why.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_target_reported_fixed_gives_way_to_a_movable_one() {
+    let (daemon, session, plans, superseded) = green_bottles_changed_one_by_one(|o| o.movable = false).await;
+    let message = superseded.message.unwrap();
+    assert!(message.contains("\"G2\" is fixed in place now (movable: false), and \"green bottle\" fits only objects fixed in place"), "{message}");
+    assert!(nothing_within(&plans, Duration::from_millis(300)).await, "no plan for an object fixed in place");
+    let refused = get::<PlanMsg>(&session, &keys().command(), "grasp the green bottle").await.unwrap_err();
+    assert_eq!(refused.code, ErrorCode::FixedTarget);
     daemon.stop().await.unwrap();
 }
 
@@ -333,9 +360,25 @@ async fn a_waiting_plan_whose_target_another_plan_grasped_names_the_hand() {
         put_json(&session, &k.feedback(), &feedback(&left.plan_id, step, StepEvent::Started)).await;
         put_json(&session, &k.feedback(), &feedback(&left.plan_id, step, StepEvent::Succeeded)).await;
     }
-    status_of(&statuses, &left.plan_id, PlanState::Done).await;
-    let superseded = status_of(&statuses, &right.plan_id, PlanState::Superseded).await;
-    assert_eq!(superseded.superseded_by, None);
+    // The left plan's removals moved objects near T: the right plan may have been replanned
+    // on the way (each replacement superseding the one before) until T went into the hand.
+    // Every status is kept, as those of different plans may come in any order.
+    let mut seen = Vec::<PlanStatusMsg>::new();
+    let superseded = loop {
+        seen.push(next(&statuses).await);
+        let mut waiting = right.plan_id.clone();
+        let last = loop {
+            let Some(s) = seen.iter().find(|s| s.plan_id == waiting && s.state == PlanState::Superseded) else { break None };
+            match &s.superseded_by {
+                Some(by) => waiting = by.clone(),
+                None => break Some(s.clone()),
+            }
+        };
+        if let Some(last) = last {
+            break last;
+        }
+    };
+    assert!(seen.iter().any(|s| s.plan_id == left.plan_id && s.state == PlanState::Done));
     let message = superseded.message.unwrap();
     assert!(message.contains("\"T\" is in the left hand, and no object on the table matches \"green bottle\"; the left hand holds T (green bottle)"), "{message}");
     let again = get::<PlanMsg>(&session, &k.command(), "grasp T").await.unwrap_err();

@@ -25,6 +25,9 @@ pub enum ErrorCode {
     PayloadTooLarge,
     /// The command names no object the world has.
     UnknownTarget,
+    /// The command's target is fixed in place (`movable: false`): a grasp ends with its
+    /// object lifted, which a fixed one cannot be.
+    FixedTarget,
     /// The command's verb is not one the parser knows.
     UnknownVerb,
     /// The command text is empty or says nothing plannable.

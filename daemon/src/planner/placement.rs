@@ -83,7 +83,7 @@ impl Evaluator<'_> {
                 // the robot's base axis.
                 if table.contains_circle(c.x, c.y, r) && off_base_axis(c) {
                     let d = round_half_away((c - origin).norm() * 1e9) as u64;
-                    assert!(d < 1 << (64 - 2 * SPOT_INDEX_BITS), "a spot lies within 15 m of the object");
+                    assert!(d < 1 << (64 - 2 * SPOT_INDEX_BITS), "a spot lies within 2^40 nm (1099 m) of the object");
                     keys.push(d << (2 * SPOT_INDEX_BITS) | offset(a, a0) << SPOT_INDEX_BITS | offset(b, b0));
                 }
             }

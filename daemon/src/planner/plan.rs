@@ -38,6 +38,13 @@ pub enum PlanError {
         /// The id asked for.
         id: String,
     },
+    /// The target is fixed in place (`movable: false`): a grasp ends with its object lifted,
+    /// which a fixed one cannot be, so it is no target (it may still block others).
+    #[error("object {id:?} is fixed in place (movable: false): a grasp lifts its object, so it cannot be the target")]
+    FixedTarget {
+        /// The id asked for.
+        id: String,
+    },
     /// The request allows no arm.
     #[error("the request allows no arm")]
     NoArms,

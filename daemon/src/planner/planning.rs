@@ -64,6 +64,10 @@ pub fn plan_watching(
 ) -> Result<Plan, PlanError> {
     let threads = threads.clamp(1, MAX_SEARCH_THREADS);
     let target = check_inputs(world, robot, params, &request.target, &request.arms, request.checks)?;
+    // Explained, but never planned for: its histograms and tree still say what surrounds it.
+    if !world.objects()[target].movable {
+        return Err(PlanError::FixedTarget { id: request.target.clone() });
+    }
     let arms = normalised_arms(&request.arms);
     let mut ev = Evaluator::new(world, params, robot, request.checks).watching(stop);
     let result = search_with_threads(&mut ev, target, &arms, threads);

@@ -6,7 +6,7 @@ use clearway_proto::{ArmName, ChecksMode, ErrorCode, ErrorMsg, StructuredCommand
 use super::backend::PlanningBackend;
 use super::parser::{parse_command, ParseError};
 use super::payload::check_size;
-use super::resolve::{in_hand, matching_objects, resolve_target, TargetQuery};
+use super::resolve::{in_hand, is_movable, matching_objects, resolve_target, TargetQuery};
 use super::PlanRequest;
 
 /// A command before its target is resolved.
@@ -226,18 +226,21 @@ pub fn plan_request(input: &CommandInput, world: &WorldMsg, busy: &[(ArmName, St
 
 /// The request of a plan being replaced, brought up to the current `world`: only free hands
 /// that no executing plan needs take part, and the target must still fit the command's words. A target that left the
-/// table, or that no longer fits them (perception now calls the green bottle red), gives way
-/// to the most accessible object that does fit; when none does, the replan is refused.
-/// Alternatives that left or stopped fitting are dropped.
+/// table, that no longer fits them (perception now calls the green bottle red), or that is
+/// fixed in place now, gives way to the most accessible movable object that does fit; when
+/// none does, the replan is refused. Alternatives that left, stopped fitting or became fixed
+/// are dropped.
 pub fn refresh_request(request: &PlanRequest, world: &WorldMsg, busy: &[(ArmName, String)], backend: &dyn PlanningBackend) -> Result<PlanRequest, ErrorMsg> {
     let arms = available_arms(&request.arms, world, busy)?;
     let fitting = matching_objects(world, &request.words);
-    if fitting.contains(&request.target) {
+    if fitting.contains(&request.target) && is_movable(world, &request.target) {
         let mut refreshed = PlanRequest { arms, ..request.clone() };
-        refreshed.alternatives.retain(|id| fitting.contains(id));
+        refreshed.alternatives.retain(|id| fitting.contains(id) && is_movable(world, id));
         return Ok(refreshed);
     }
-    let why = if world.objects.iter().any(|o| o.id == request.target) {
+    let why = if fitting.contains(&request.target) {
+        format!("{:?} is fixed in place now (movable: false)", request.target)
+    } else if world.objects.iter().any(|o| o.id == request.target) {
         format!("{:?} no longer fits \"{}\"", request.target, request.words)
     } else {
         in_hand(world, &request.target).unwrap_or_else(|| format!("{:?} is no longer on the table", request.target))

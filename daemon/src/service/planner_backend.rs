@@ -78,6 +78,7 @@ fn invalid(e: impl std::fmt::Display) -> ErrorMsg {
 fn plan_error(e: PlanError) -> ErrorMsg {
     let code = match e {
         PlanError::UnknownObject { .. } => ErrorCode::UnknownObject,
+        PlanError::FixedTarget { .. } => ErrorCode::FixedTarget,
         PlanError::NoArms | PlanError::Params(_) => ErrorCode::InvalidValue,
         PlanError::Stopped => ErrorCode::Cancelled,
         _ => ErrorCode::Internal,

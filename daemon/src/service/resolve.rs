@@ -256,6 +256,11 @@ fn held_matches(world: &WorldMsg, query: &TargetQuery) -> String {
         .collect()
 }
 
+/// Whether table object `id` may be moved (and so grasped).
+pub fn is_movable(world: &WorldMsg, id: &str) -> bool {
+    world.objects.iter().any(|o| o.id == id && o.movable)
+}
+
 /// `"T" is in the left hand`: where object `id` is, when a hand holds it.
 pub fn in_hand(world: &WorldMsg, id: &str) -> Option<String> {
     world.held.iter().find(|h| h.object.id == id).map(|h| format!("{id:?} is in the {} hand", h.arm.as_str()))
@@ -287,7 +292,22 @@ pub fn resolve_target(
     if query.is_empty() {
         return Err(ErrorMsg { code: ErrorCode::EmptyCommand, message: "the command names no target object".into() });
     }
-    let candidates = matching_objects(world, query);
+    // Objects fixed in place are never targets (a grasp lifts its object): "the red object"
+    // among a red post and a red can is the can, and a description that fits only fixed
+    // objects is refused as such.
+    let (candidates, fixed): (Vec<String>, Vec<String>) = matching_objects(world, query).into_iter().partition(|id| is_movable(world, id));
+    if candidates.is_empty() && !fixed.is_empty() {
+        let named: Vec<String> = world.objects.iter().filter(|o| fixed.contains(&o.id)).take(DESCRIBED_OBJECTS).map(describe_object).collect();
+        return Err(ErrorMsg {
+            code: ErrorCode::FixedTarget,
+            message: format!(
+                "\"{query}\" fits only objects fixed in place (movable: false), which a grasp cannot lift: {}{}; the table has: {}",
+                named.join(", "),
+                fixed.len().checked_sub(DESCRIBED_OBJECTS).filter(|&n| n > 0).map_or(String::new(), |n| format!(" and {n} more")),
+                describe_objects(world)
+            ),
+        });
+    }
     match candidates.len() {
         0 if query.names_an_id_alone() => Err(ErrorMsg {
             code: ErrorCode::UnknownTarget,
@@ -414,6 +434,23 @@ mod tests {
         assert!(!other.message.contains("hand"), "{}", other.message);
         assert_eq!(in_hand(&w, "T").as_deref(), Some("\"T\" is in the left hand"));
         assert_eq!(in_hand(&w, "0"), None);
+    }
+
+    #[test]
+    fn objects_fixed_in_place_are_no_targets() {
+        let mut w = world();
+        let mut post = obj("post_1", "post", "red");
+        post.movable = false;
+        w.objects.push(post);
+        // The red can, not the red post; and the post is no alternative.
+        let r = resolve_target(&w, &query("grasp the red object"), no_rank).unwrap();
+        assert_eq!((r.target.as_str(), r.alternatives.len()), ("0", 0));
+        for text in ["grasp the post", "grasp post_1", "grasp the red post"] {
+            let err = resolve_target(&w, &query(text), no_rank).unwrap_err();
+            assert_eq!(err.code, ErrorCode::FixedTarget, "{text}");
+            assert!(err.message.contains("fits only objects fixed in place (movable: false), which a grasp cannot lift: post_1 (red post); the table has: 0 (red can)"), "{text}: {}", err.message);
+        }
+        assert!(!is_movable(&w, "post_1") && is_movable(&w, "0") && !is_movable(&w, "nope"));
     }
 
     #[test]
