@@ -6,7 +6,12 @@ another test may be waiting in the daemon (a world change would replan and repub
 from __future__ import annotations
 
 import json
+import queue
+import signal
+import subprocess
+import sys
 import threading
+import time
 from typing import Any, Callable
 
 import pytest
@@ -117,3 +122,40 @@ def test_injected_failure_is_replanned_and_the_replan_succeeds(
     assert not moved & {s["object"] for s in replan["steps"][:-1]}
     wait_until(lambda: bool(commander.world().get("held")), 20, "the target in the hand")
     _assert_final_world(commander.world(), first["steps"][:fail_at] + replan["steps"], "T")
+
+
+def _read_lines(stream: Any, into: "queue.Queue[str]") -> None:
+    for line in stream:
+        into.put(line)
+
+
+def test_the_execute_cli_runs_plans_and_reports_each_as_it_ends(fresh_daemon: DaemonClients) -> None:
+    """`clearway execute` as a user runs it, in a process of its own: it executes the plan of a
+    command, prints a line when the plan is done (while it keeps running), and exits 0 on
+    SIGINT with a count."""
+    perception, commander = fresh_daemon.perception, fresh_daemon.commander
+    fixture = load_fixture("paper-exp1")
+    publish_and_wait(perception, commander, fixture)
+    connect = [arg for ep in fresh_daemon.daemon.listen for arg in ("--connect", ep)]
+    proc = subprocess.Popen([sys.executable, "-m", "clearway.cli", *connect, "execute"],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    lines: queue.Queue[str] = queue.Queue()
+    threading.Thread(target=_read_lines, args=(proc.stdout, lines), daemon=True).start()
+    try:
+        assert proc.stderr is not None
+        ready = proc.stderr.readline()
+        assert ready.startswith("clearway: executing the plans published on clearway/justin/plans/*"), ready
+        # Its subscription reaches the daemon over a link of its own.
+        time.sleep(0.5)
+        plan = commander.command(fixture["request"]["command"], checks="heuristic")
+        assert plan["status"] == "ok"
+        line = lines.get(timeout=60)
+        assert line == f"{plan['plan_id']}: done after {len(plan['steps'])} step(s)\n"
+        assert proc.poll() is None, "it keeps running after a plan"
+        wait_until(lambda: bool(commander.world().get("held")), 20, "the target in the hand")
+        _assert_final_world(commander.world(), plan["steps"], "T")
+    finally:
+        proc.send_signal(signal.SIGINT)
+        _, err = proc.communicate(timeout=30)
+    assert proc.returncode == 0, err
+    assert err.strip().endswith("clearway: executed 1 plan(s)"), err

@@ -24,7 +24,7 @@ import zenoh
 
 from clearway.commander import Commander
 from clearway.errors import ClearwayError, DaemonError, NoReplyError
-from clearway.executor import ExecutorSim, FailureInjection
+from clearway.executor import ExecutionRecord, ExecutorSim, FailureInjection
 from clearway.keys import Keys
 from clearway.perception import PerceptionPublisher
 from clearway.scene import Scene, load_scene
@@ -180,6 +180,31 @@ def _wait_for_interrupt() -> None:
         stop.wait()
     except KeyboardInterrupt:
         pass
+
+
+def _record_line(record: ExecutionRecord) -> str:
+    """`p12-3: done after 3 step(s)`, with the reason when there is one."""
+    line = f"{record.plan_id}: {record.outcome} after {record.steps_done} step(s)"
+    return f"{line}: {record.message}" if record.message else line
+
+
+def _report_until_interrupted(executor: ExecutorSim) -> None:
+    """Prints each plan the executor finishes, as it finishes, until SIGINT or SIGTERM."""
+    stop = threading.Event()
+    signal.signal(signal.SIGTERM, lambda *_: stop.set())
+    printed = 0
+    try:
+        while True:
+            stopped = stop.wait(0.1)
+            records = list(executor.records)
+            for record in records[printed:]:
+                print(_record_line(record), flush=True)
+            printed = len(records)
+            if stopped:
+                return
+    except KeyboardInterrupt:
+        for record in list(executor.records)[printed:]:
+            print(_record_line(record), flush=True)
 
 
 def _json_error(err: json.JSONDecodeError) -> str:
@@ -400,9 +425,9 @@ def run(args: argparse.Namespace) -> int:
         elif args.verb == "execute":
             failures = [] if args.fail_step is None else [FailureInjection(0, args.fail_step)]
             with ExecutorSim(session, args.robot, failures=failures, step_delay=args.step_delay) as executor:
-                _wait_for_interrupt()
-                for record in executor.records:
-                    print(f"{record.plan_id}: {record.outcome} after {record.steps_done} step(s)", file=sys.stderr)
+                _say(f"executing the plans published on {executor.keys.plans_wildcard}; interrupt to stop")
+                _report_until_interrupted(executor)
+                _say(f"executed {len(executor.records)} plan(s)")
     except ClearwayError as err:
         _say(str(err))
         return EXIT_ERROR
