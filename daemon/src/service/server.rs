@@ -101,6 +101,19 @@ enum Replacing<'a> {
     FailedStep(&'a str),
 }
 
+/// The ids of `ids` that `other` lacks, at most 10 of them, then how many more: for log
+/// lines, which a world of 1000 objects must not flood.
+fn id_difference(ids: &[&str], other: &[&str]) -> Vec<String> {
+    let other: std::collections::BTreeSet<&str> = other.iter().copied().collect();
+    let mut missing: Vec<String> = ids.iter().filter(|id| !other.contains(*id)).map(|id| (*id).to_owned()).collect();
+    if missing.len() > 10 {
+        let more = missing.len() - 10;
+        missing.truncate(10);
+        missing.push(format!("and {more} more"));
+    }
+    missing
+}
+
 fn internal(message: String) -> ErrorMsg {
     ErrorMsg { code: ErrorCode::Internal, message }
 }
@@ -562,9 +575,20 @@ impl Shared {
         // `seq` and `stamp` are a scene's own, echoed in the log line.
         let apply = |change: &dyn Fn(&mut WorldModel) -> Result<u64, ErrorMsg>, seq: Option<u64>, stamp: Option<f64>| -> Result<Vec<String>, ErrorMsg> {
             let mut st = self.lock();
+            let before: Vec<String> = st.world.objects().map(|o| o.id.clone()).collect();
             let revision = change(&mut st.world)?;
             let after = st.world.snapshot();
-            info!(key = %sample.key_expr(), revision, objects = after.objects.len(), seq, stamp, "world updated");
+            // A camera sends the same objects many times a second: an update that only moves
+            // or reshapes them is logged at debug level, one that adds or removes objects at
+            // info level, with them named.
+            let now: Vec<&str> = after.objects.iter().map(|o| o.id.as_str()).collect();
+            let was: Vec<&str> = before.iter().map(String::as_str).collect();
+            let (added, removed) = (id_difference(&now, &was), id_difference(&was, &now));
+            if added.is_empty() && removed.is_empty() {
+                debug!(key = %sample.key_expr(), revision, objects = after.objects.len(), seq, stamp, "world updated");
+            } else {
+                info!(key = %sample.key_expr(), revision, objects = after.objects.len(), added = %added.join(" "), removed = %removed.join(" "), seq, stamp, "world updated");
+            }
             Ok(st.plans.invalidated(&after, &rules))
         };
         match (parsed, sample.kind()) {
@@ -1030,4 +1054,20 @@ pub async fn run(
     session.close().await.map_err(z("close the session"))?;
     info!("clearwayd stopped");
     served
+}
+
+#[cfg(test)]
+mod tests {
+    use super::id_difference;
+
+    #[test]
+    fn id_differences_name_at_most_ten_ids_then_count_the_rest() {
+        assert_eq!(id_difference(&["a", "b", "c"], &["b"]), vec!["a", "c"]);
+        assert!(id_difference(&["a"], &["a", "b"]).is_empty());
+        let many: Vec<String> = (0..25).map(|i| format!("o{i:02}")).collect();
+        let many: Vec<&str> = many.iter().map(String::as_str).collect();
+        let named = id_difference(&many, &[]);
+        assert_eq!(named.len(), 11);
+        assert_eq!((named[0].as_str(), named[9].as_str(), named[10].as_str()), ("o00", "o09", "and 15 more"));
+    }
 }
