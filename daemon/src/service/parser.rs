@@ -215,7 +215,14 @@ const CONJUNCTION_FILLERS: &[&str] = &["either", "then", "also"];
 const SOFT_HYPHEN: char = '\u{AD}';
 
 fn tokenize(text: &str) -> Vec<String> {
-    let text: String = text.chars().filter(|&c| c != SOFT_HYPHEN).collect();
+    // Compatibility forms folded (NFKC): "ｇｒａｓｐ ｔｈｅ ｃｕｐ" typed in an input method's
+    // full-width mode is "grasp the cup", as are ligatures ("ﬁsh") and full-width
+    // punctuation. Quoted ids are not tokenized here and keep their exact spelling.
+    let text: String = if unicode_normalization::is_nfkc_quick(text.chars()) == unicode_normalization::IsNormalized::Yes {
+        text.chars().filter(|&c| c != SOFT_HYPHEN).collect()
+    } else {
+        unicode_normalization::UnicodeNormalization::nfkc(text).filter(|&c| c != SOFT_HYPHEN).collect()
+    };
     text.split(|c: char| c.is_whitespace() || is_invisible(c) || c == ',' || c == ';')
         // A lone "&" or "+" joins objects as "and" does ("the cup & the can").
         .map(|t| if t == "&" || t == "+" { "and" } else { t })
@@ -1028,5 +1035,16 @@ mod tests {
     fn decomposed_text_is_read_composed() {
         assert_eq!(target("grasp the gru\u{308}n tasse"), phrase("tasse", &[], &["grün"]));
         assert_eq!(target("grasp \"cafe\u{301}\""), TargetPhrase { noun: "café".into(), colours: vec![], modifiers: vec![], exact_id: true });
+    }
+
+    /// Full-width text (an input method's full-width mode) and ligatures are read as their
+    /// plain letters; a quoted id keeps its exact spelling.
+    #[test]
+    fn compatibility_forms_are_read_as_plain_letters() {
+        let full_width = parse_command("ＰＬＥＡＳＥ ｇｒａｓｐ ｔｈｅ ｇｒｅｅｎ ｂｏｔｔｌｅ\u{3000}ｗｉｔｈ ｔｈｅ ｌｅｆｔ ｈａｎｄ！").unwrap();
+        assert_eq!(full_width.target, phrase("bottle", &["green"], &[]));
+        assert_eq!(full_width.arms, Some(vec![ArmName::Left]));
+        assert_eq!(target("pick up the ﬁsh"), phrase("fish", &[], &[]));
+        assert_eq!(target("grasp \"ﬁ_cup\""), TargetPhrase { noun: "ﬁ_cup".into(), colours: vec![], modifiers: vec![], exact_id: true });
     }
 }

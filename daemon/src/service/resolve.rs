@@ -93,11 +93,11 @@ impl TargetQuery {
         if !self.attributes.iter().all(|(k, v)| Self::attribute_matches(object, k, v)) {
             return false;
         }
-        let label_words: Vec<String> = object.label.to_lowercase().split_whitespace().map(str::to_owned).collect();
+        let label_words: Vec<String> = folded(&object.label).split_whitespace().map(str::to_owned).collect();
         let Some(noun) = &self.noun else {
             return self.modifiers_fit(object, &label_words, NounPlace::Elsewhere);
         };
-        let lower = noun.to_lowercase();
+        let lower = folded(noun);
         let last_label_word_is = |word: &str| label_words.last().is_some_and(|w| w == word);
         let ends_label = match reading {
             NounReading::ExactId => false,
@@ -119,7 +119,7 @@ impl TargetQuery {
     /// words are attribute words followed by label words that [`label_words_fit`].
     fn modifiers_fit(&self, object: &ObjectMsg, label_words: &[String], noun: NounPlace) -> bool {
         let attribute_word = |m: &str| {
-            object.attributes.values().any(|v| same_text(v, m) || v.to_lowercase().split_whitespace().any(|w| w == m))
+            object.attributes.values().any(|v| same_text(v, m) || folded(v).split_whitespace().any(|w| w == m))
         };
         let is_colour = |w: &str| COLOURS.contains(&w);
         let (colours, others): (Vec<&str>, Vec<&str>) = self.modifiers.iter().map(String::as_str).partition(|m| is_colour(m));
@@ -162,9 +162,20 @@ fn label_words_fit(said: &[&str], label: &[String], noun: NounPlace) -> bool {
     }
 }
 
-/// Whether two words are the same but for case, in any script ("Tasse À Thé", "tasse à thé").
+/// Whether two words are the same but for case, in any script ("Tasse À Thé", "tasse à thé"),
+/// and for compatibility forms ("ｃｕｐ", "cup"; "ﬁsh", "fish"), as commands are read.
 fn same_text(a: &str, b: &str) -> bool {
-    a.eq_ignore_ascii_case(b) || a.to_lowercase() == b.to_lowercase()
+    a.eq_ignore_ascii_case(b) || folded(a) == folded(b)
+}
+
+/// `s` in lower case with its compatibility forms folded (NFKC), as the words of a command
+/// are read: what a world name is compared in.
+fn folded(s: &str) -> String {
+    if s.is_ascii() {
+        s.to_ascii_lowercase()
+    } else {
+        unicode_normalization::UnicodeNormalization::nfkc(s).collect::<String>().to_lowercase()
+    }
 }
 
 /// How a sentence's noun may name an object, loosest last: the readings are tried in order
@@ -622,6 +633,24 @@ mod tests {
         assert_eq!(matching_objects(&w, &structured), vec!["tasse_à_thé".to_owned()]);
         let colour = TargetQuery { attributes: [("color".to_owned(), "écru".to_owned())].into_iter().collect(), ..TargetQuery::default() };
         assert_eq!(matching_objects(&w, &colour), vec!["tasse_à_thé".to_owned()]);
+    }
+
+    /// World names are compared with their compatibility forms folded, as commands are read:
+    /// a full-width command finds the cup, a plain "fish" the ligatured label; a quoted id is
+    /// exact.
+    #[test]
+    fn compatibility_forms_match_their_plain_letters() {
+        let mut w = world();
+        w.objects[0].label = "ﬁsh".into();
+        w.objects[0].id = "ﬁ_0".into();
+        assert_eq!(resolve_target(&w, &query("grasp the fish"), no_rank).unwrap().target, "ﬁ_0");
+        assert_eq!(resolve_target(&w, &query("grasp ﬁ_0"), no_rank).unwrap().target, "ﬁ_0");
+        assert_eq!(resolve_target(&w, &query("grasp fi_0"), no_rank).unwrap().target, "ﬁ_0");
+        assert_eq!(resolve_target(&w, &query("grasp \"ﬁ_0\""), no_rank).unwrap().target, "ﬁ_0");
+        assert_eq!(resolve_target(&w, &query("grasp \"fi_0\""), no_rank).unwrap_err().code, ErrorCode::UnknownTarget);
+        assert_eq!(resolve_target(&w, &query("ｇｒａｓｐ ｔｈｅ ｂｌｕｅ ｃｕｐ"), no_rank).unwrap().target, "cup_2");
+        let spec = TargetSpec { id: None, label: Some("ＣＵＰ".into()), attributes: [("color".to_owned(), "ｂｌｕｅ".to_owned())].into_iter().collect() };
+        assert_eq!(resolve_target(&w, &TargetQuery::from_spec(&spec), no_rank).unwrap().target, "cup_2");
     }
 
     /// A structured target is read composed, as world names are.
