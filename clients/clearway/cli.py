@@ -193,18 +193,20 @@ def _report_until_interrupted(executor: ExecutorSim) -> None:
     stop = threading.Event()
     signal.signal(signal.SIGTERM, lambda *_: stop.set())
     printed = 0
-    try:
-        while True:
-            stopped = stop.wait(0.1)
-            records = list(executor.records)
-            for record in records[printed:]:
-                print(_record_line(record), flush=True)
-            printed = len(records)
-            if stopped:
-                return
-    except KeyboardInterrupt:
-        for record in list(executor.records)[printed:]:
+
+    def print_new() -> None:
+        nonlocal printed
+        records = list(executor.records)
+        for record in records[printed:]:
             print(_record_line(record), flush=True)
+        printed = len(records)
+
+    try:
+        while not stop.wait(0.1):
+            print_new()
+    except KeyboardInterrupt:
+        pass
+    print_new()
 
 
 def _json_error(err: json.JSONDecodeError) -> str:

@@ -9,10 +9,6 @@ use std::time::Duration;
 
 use clearway_proto::*;
 use service_common::*;
-use zenoh::handlers::FifoChannelHandler;
-use zenoh::pubsub::Subscriber;
-use zenoh::sample::Sample;
-use zenoh::Session;
 
 fn feedback(plan_id: &str, step: usize, event: StepEvent) -> FeedbackMsg {
     FeedbackMsg { plan_id: plan_id.into(), step, event, message: None, stamp: None, executor: None }
@@ -208,12 +204,8 @@ async fn status_of(statuses: &zenoh::pubsub::Subscriber<zenoh::handlers::FifoCha
 /// "the green bottle"; then `change` made to T, whose replan must take G2 alone, and to G2.
 /// Returns the last plan's superseded status (it has no replacement), and the daemon, the
 /// session and the plans subscriber for further checks.
-async fn green_bottles_changed_one_by_one(change: impl Fn(&mut ObjectMsg)) -> (Daemon, Session, Subscriber<FifoChannelHandler<Sample>>, PlanStatusMsg) {
-    let (daemon, session) = started(ScriptedBackend::new(Duration::ZERO), |_| {}).await;
-    let k = keys();
-    let plans = session.declare_subscriber(k.plans_wildcard()).await.unwrap();
-    let statuses = session.declare_subscriber(k.plan_status_wildcard()).await.unwrap();
-    tokio::time::sleep(Duration::from_millis(200)).await;
+async fn green_bottles_changed_one_by_one(change: impl Fn(&mut ObjectMsg)) -> (Daemon, zenoh::Session, Samples, PlanStatusMsg) {
+    let (daemon, session, k, plans, statuses) = watched(ScriptedBackend::new(Duration::ZERO), |_| {}).await;
     let scene = fixture_scene("paper-exp1");
     let mut target = scene.objects.iter().find(|o| o.id == "T").unwrap().clone();
     let mut other = target.clone();
@@ -349,10 +341,7 @@ async fn a_failed_step_without_a_replan_says_why_on_its_status() {
 /// not gone; a new command for it, and an explain, name the hand too.
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn a_waiting_plan_whose_target_another_plan_grasped_names_the_hand() {
-    let (daemon, session) = started(ScriptedBackend::new(Duration::ZERO), |_| {}).await;
-    let k = keys();
-    let statuses = session.declare_subscriber(k.plan_status_wildcard()).await.unwrap();
-    tokio::time::sleep(Duration::from_millis(200)).await;
+    let (daemon, session, k, _plans, statuses) = watched(ScriptedBackend::new(Duration::ZERO), |_| {}).await;
     let left: PlanMsg = get(&session, &k.command(), "grasp T with the left hand").await.unwrap();
     let right: PlanMsg = get(&session, &k.command(), "grasp the green bottle with the right hand").await.unwrap();
     let last = left.steps.len() - 1;

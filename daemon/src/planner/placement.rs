@@ -31,6 +31,9 @@ use super::world::off_base_axis;
 /// Bits of each lattice index in a spot's sort key (see `spot_order`).
 const SPOT_INDEX_BITS: u32 = 12;
 
+/// The bits of one lattice index in a spot's sort key.
+const SPOT_INDEX_MASK: u64 = (1 << SPOT_INDEX_BITS) - 1;
+
 /// The configurations of putting an object down.
 #[derive(Debug, Clone, PartialEq)]
 pub struct PlaceConfigs {
@@ -70,7 +73,7 @@ impl Evaluator<'_> {
         // spots per object. The fields fit: a table lies within `MAX_COORDINATE` (5 m) of the
         // robot and the grid is at least 5 mm, so an offset is under 2003 < 2^12 and a
         // distance under 15 m, i.e. 1.5e10 nm < 2^40.
-        let offset = |v: i64, from: i64| u64::try_from(v - from).ok().filter(|&o| o < 1 << SPOT_INDEX_BITS).expect("a table spans fewer than 4096 lattice points each way");
+        let offset = |v: i64, from: i64| u64::try_from(v - from).ok().filter(|&o| o <= SPOT_INDEX_MASK).expect("a table spans fewer than 4096 lattice points each way");
         // A column's x and a row's y are computed once, not once per spot.
         let xs: Vec<f64> = (a0..=a1).map(|a| lattice_coordinate(self.params, a)).collect();
         let ys: Vec<f64> = (b0..=b1).map(|b| lattice_coordinate(self.params, b)).collect();
@@ -93,8 +96,7 @@ impl Evaluator<'_> {
         let order = keys
             .into_iter()
             .map(|key| {
-                let index_mask = (1 << SPOT_INDEX_BITS) - 1;
-                let spot = (a0 + ((key >> SPOT_INDEX_BITS) & index_mask) as i64, b0 + (key & index_mask) as i64);
+                let spot = (a0 + ((key >> SPOT_INDEX_BITS) & SPOT_INDEX_MASK) as i64, b0 + (key & SPOT_INDEX_MASK) as i64);
                 (spot, centre(spot.0, spot.1), None)
             })
             .collect();

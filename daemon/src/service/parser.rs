@@ -218,11 +218,12 @@ fn tokenize(text: &str) -> Vec<String> {
     // Compatibility forms folded (NFKC): "ｇｒａｓｐ ｔｈｅ ｃｕｐ" typed in an input method's
     // full-width mode is "grasp the cup", as are ligatures ("ﬁsh") and full-width
     // punctuation. Quoted ids are not tokenized here and keep their exact spelling.
-    let text: String = if unicode_normalization::is_nfkc_quick(text.chars()) == unicode_normalization::IsNormalized::Yes {
-        text.chars().filter(|&c| c != SOFT_HYPHEN).collect()
+    let folded: std::borrow::Cow<str> = if unicode_normalization::is_nfkc_quick(text.chars()) == unicode_normalization::IsNormalized::Yes {
+        text.into()
     } else {
-        unicode_normalization::UnicodeNormalization::nfkc(text).filter(|&c| c != SOFT_HYPHEN).collect()
+        unicode_normalization::UnicodeNormalization::nfkc(text).collect::<String>().into()
     };
+    let text: String = folded.chars().filter(|&c| c != SOFT_HYPHEN).collect();
     text.split(|c: char| c.is_whitespace() || is_invisible(c) || c == ',' || c == ';')
         // A lone "&" or "+" joins objects as "and" does ("the cup & the can").
         .map(|t| if t == "&" || t == "+" { "and" } else { t })

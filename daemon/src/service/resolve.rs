@@ -286,8 +286,15 @@ pub fn describe_objects(world: &WorldMsg) -> String {
     if world.objects.is_empty() {
         return "nothing (the world is empty)".to_owned();
     }
-    let mut listed = world.objects.iter().take(DESCRIBED_OBJECTS).map(describe_object).collect::<Vec<_>>().join(", ");
-    if let Some(more) = world.objects.len().checked_sub(DESCRIBED_OBJECTS).filter(|&n| n > 0) {
+    describe_listed(world.objects.iter())
+}
+
+/// `objects` as [`describe_objects`] lists them: the first [`DESCRIBED_OBJECTS`], then how
+/// many more.
+fn describe_listed<'a>(objects: impl ExactSizeIterator<Item = &'a ObjectMsg>) -> String {
+    let count = objects.len();
+    let mut listed = objects.take(DESCRIBED_OBJECTS).map(describe_object).collect::<Vec<_>>().join(", ");
+    if let Some(more) = count.checked_sub(DESCRIBED_OBJECTS).filter(|&n| n > 0) {
         listed.push_str(&format!(" and {more} more"));
     }
     listed
@@ -306,19 +313,18 @@ pub fn resolve_target(
     // Objects fixed in place are never targets (a grasp lifts its object): "the red object"
     // among a red post and a red can is the can, and a description that fits only fixed
     // objects is refused as such.
-    let (candidates, fixed): (Vec<String>, Vec<String>) = matching_objects(world, query).into_iter().partition(|id| is_movable(world, id));
-    if candidates.is_empty() && !fixed.is_empty() {
-        let named: Vec<String> = world.objects.iter().filter(|o| fixed.contains(&o.id)).take(DESCRIBED_OBJECTS).map(describe_object).collect();
+    let (movable, fixed): (Vec<&ObjectMsg>, Vec<&ObjectMsg>) = matching_among(&world.objects, query).into_iter().partition(|o| o.movable);
+    if movable.is_empty() && !fixed.is_empty() {
         return Err(ErrorMsg {
             code: ErrorCode::FixedTarget,
             message: format!(
-                "\"{query}\" fits only objects fixed in place (movable: false), which a grasp cannot lift: {}{}; the table has: {}",
-                named.join(", "),
-                fixed.len().checked_sub(DESCRIBED_OBJECTS).filter(|&n| n > 0).map_or(String::new(), |n| format!(" and {n} more")),
+                "\"{query}\" fits only objects fixed in place (movable: false), which a grasp cannot lift: {}; the table has: {}",
+                describe_listed(fixed.into_iter()),
                 describe_objects(world)
             ),
         });
     }
+    let candidates: Vec<String> = movable.into_iter().map(|o| o.id.clone()).collect();
     match candidates.len() {
         0 if query.names_an_id_alone() => Err(ErrorMsg {
             code: ErrorCode::UnknownTarget,

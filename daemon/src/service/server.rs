@@ -102,10 +102,17 @@ enum Replacing<'a> {
 }
 
 /// The ids of `ids` that `other` lacks, at most 10 of them, then how many more: for log
-/// lines, which a world of 1000 objects must not flood.
+/// lines, which a world of 1000 objects must not flood. Both are sorted (the world keeps its
+/// objects by id), so one walk over the two finds them.
 fn id_difference(ids: &[&str], other: &[&str]) -> Vec<String> {
-    let other: std::collections::BTreeSet<&str> = other.iter().copied().collect();
-    let mut missing: Vec<String> = ids.iter().filter(|id| !other.contains(*id)).map(|id| (*id).to_owned()).collect();
+    let mut rest = other.iter().peekable();
+    let mut missing: Vec<String> = Vec::new();
+    for &id in ids {
+        while rest.next_if(|&&o| o < id).is_some() {}
+        if rest.peek() != Some(&&id) {
+            missing.push(id.to_owned());
+        }
+    }
     if missing.len() > 10 {
         let more = missing.len() - 10;
         missing.truncate(10);
