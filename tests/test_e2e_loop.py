@@ -159,3 +159,32 @@ def test_the_execute_cli_runs_plans_and_reports_each_as_it_ends(fresh_daemon: Da
         _, err = proc.communicate(timeout=30)
     assert proc.returncode == 0, err
     assert err.strip().endswith("clearway: executed 1 plan(s)"), err
+
+
+def test_the_holding_arm_stays_where_its_grasp_left_it(fresh_daemon: DaemonClients, validate: Callable[[str, Any], None]) -> None:
+    """After a grasp the world keeps the holding arm's posture (the grasp's last waypoint)
+    and where the object hangs; the other arm's next plan takes the holding arm there."""
+    session, perception, commander = fresh_daemon.session, fresh_daemon.perception, fresh_daemon.commander
+    fixture = load_fixture("free")
+    publish_and_wait(perception, commander, fixture)
+    bottle = next(o for o in fixture["scene"]["objects"] if o["id"] == "bottle_1")
+    with ExecutorSim(session, scene=fixture) as executor:
+        plan = commander.command("grasp the bottle with the right hand", checks="full")
+        assert plan["status"] == "ok" and [s["action"] for s in plan["steps"]] == ["grasp"]
+        assert [r.outcome for r in executor.wait_for(1, timeout=60)] == ["done"]
+        wait_until(lambda: bool(commander.world().get("held")), 20, "the bottle in the hand")
+        world = commander.world()
+        validate("world", world)
+        [held] = world["held"]
+        waypoints = {w["name"]: w for w in plan["steps"][0]["waypoints"]}
+        assert held["arm"] == "right" and held["hold"]["joints"] == waypoints["lift"]["joints"]
+        rise = waypoints["lift"]["tcp"]["position"][2] - waypoints["grasp"]["tcp"]["position"][2]
+        assert rise == approx_abs(0.05)
+        assert held["hold"]["position"] == [approx_abs(v) for v in (bottle["position"][0], bottle["position"][1], bottle["position"][2] + rise)]
+
+        cup = commander.command("grasp the cup", checks="full")
+        assert cup["status"] == "ok" and [s["arm"] for s in cup["steps"]] == ["left"]
+        for w in cup["steps"][0]["waypoints"]:
+            right = {j: v for j, v in w["joints"].items() if j.startswith("right_arm")}
+            assert right == {j: v for j, v in held["hold"]["joints"].items() if j.startswith("right_arm")}, w["name"]
+        assert [r.outcome for r in executor.wait_for(2, timeout=60)] == ["done", "done"]

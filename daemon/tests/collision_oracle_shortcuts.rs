@@ -33,7 +33,7 @@ fn clutter_20() -> World {
 /// Justin, clutter-20 and its scene with the table.
 fn setup() -> (UrdfRobot, World, ObstacleScene) {
     let world = clutter_20();
-    let scene = ObstacleScene { table: Some(*world.table()), objects: world.objects().to_vec() };
+    let scene = ObstacleScene::new(Some(*world.table()), world.objects().to_vec());
     (justin(), world, scene)
 }
 

@@ -55,7 +55,7 @@ fn proven_hand_contacts_hold_within_the_ik_tolerances_and_at_ik_solutions() {
     let world = clutter_20();
     let params = PlannerParams::default();
     let margin = params.collision_margin;
-    let scene = robot.prepare(&ObstacleScene { table: Some(*world.table()), objects: world.objects().to_vec() });
+    let scene = robot.prepare(&ObstacleScene::new(Some(*world.table()), world.objects().to_vec()));
     let mut rng = ChaCha8Rng::seed_from_u64(5);
     let (mut proven, mut solved) = (0, 0);
     for tcp in grasp_tcp_poses(&world, &params) {
@@ -77,7 +77,7 @@ fn proven_hand_contacts_hold_within_the_ik_tolerances_and_at_ik_solutions() {
             // And so does the full check of the configuration IK finds, when it finds one.
             if let Some(q) = robot.solve_ik(arm, &tcp, &robot.rest_configuration()) {
                 solved += 1;
-                let full = robot.collisions(&q, &ObstacleScene { table: Some(*world.table()), objects: world.objects().to_vec() }, margin);
+                let full = robot.collisions(&q, &ObstacleScene::new(Some(*world.table()), world.objects().to_vec()), margin);
                 for c in &contacts {
                     assert!(full.contains(c), "{c:?} proven for {arm:?} at {tcp:?}, missing from the full check {full:?}");
                 }
@@ -92,7 +92,7 @@ fn the_hand_touching_the_table_is_proven_and_a_far_hand_proves_nothing() {
     let robot = UrdfRobot::new(JUSTIN_URDF, &RobotSpec::default(), IkParams::default(), &CollisionParams::default()).unwrap();
     let world = clutter_20();
     let table = *world.table();
-    let scene = robot.prepare(&ObstacleScene { table: Some(table), objects: world.objects().to_vec() });
+    let scene = robot.prepare(&ObstacleScene::new(Some(table), world.objects().to_vec()));
     let down = UnitQuaternion::from_axis_angle(&Vector3::y_axis(), std::f64::consts::FRAC_PI_2);
     let centre = |z: f64| Isometry3::from_parts(Translation3::new(0.5 * (table.x[0] + table.x[1]), 0.5 * (table.y[0] + table.y[1]), z), down);
     let inside = robot.hand_contacts_at(Arm::Right, &centre(0.0), &scene, 0.01, None).unwrap();

@@ -61,7 +61,7 @@ fn why_not(world: &World, robot: &UrdfRobot, id: &str, gone: &[&str], arms: &[Ar
         state.set(world.index_of(g).unwrap(), Whereabouts::Absent);
     }
     let objects = world.objects().iter().filter(|o| !gone.contains(&o.id.as_str())).cloned().collect();
-    let scene = ObstacleScene { table: Some(*world.table()), objects };
+    let scene = ObstacleScene::new(Some(*world.table()), objects);
     let mut out = Vec::new();
     for &arm in arms {
         let access = ev.arm_access(&state, k, arm, true);

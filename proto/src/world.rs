@@ -1,5 +1,7 @@
 //! The world model as the daemon answers it on `world`.
 
+use std::collections::BTreeMap;
+
 use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
@@ -31,4 +33,21 @@ pub struct HeldMsg {
     pub arm: ArmName,
     /// The object as it was when grasped.
     pub object: ObjectMsg,
+    /// Where the holding arm stands and the object hangs; absent when the grasp was planned
+    /// without joints (heuristic checks) or perception put the object in the hand. Plans of
+    /// the other arm take the holding arm at `hold.joints` and keep clear of it and of the
+    /// object; without `hold` they take it at rest and the object is no obstacle.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub hold: Option<HoldMsg>,
+}
+
+/// Where a hand holds its object after a grasp: the grasp step's last waypoint.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct HoldMsg {
+    /// The robot's joints there, by name, radians (or metres): the holding arm's are read.
+    pub joints: BTreeMap<String, f64>,
+    /// The object's base centre there, world frame, metres: where it was grasped, moved as
+    /// the hand moved from the grasp waypoint to the last one (the lift raises it).
+    pub position: [f64; 3],
 }

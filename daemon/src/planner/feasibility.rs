@@ -364,6 +364,22 @@ pub(crate) fn lattice_coordinate(params: &PlannerParams, index: i64) -> f64 {
     round_half_away(index as f64 * params.placement_grid * 1e9) / 1e9
 }
 
+/// The robot as a plan finds it: at rest, except that an arm holding an object stands where
+/// its grasp left it (the held object's configuration at the arm's variables). Every
+/// configuration of the plan starts from this one, so the holding arm is an obstacle of the
+/// arm that works, and the plan's waypoints show it where it stands.
+pub(crate) fn start_posture(world: &World, robot: &dyn RobotOracle) -> Vec<f64> {
+    let mut q = robot.rest_configuration();
+    for held in world.held() {
+        for v in robot.arm_variables(held.arm) {
+            if let (Some(slot), Some(&value)) = (q.get_mut(v), held.configuration.get(v)) {
+                *slot = value;
+            }
+        }
+    }
+    q
+}
+
 fn arm_slot(arm: Arm) -> usize {
     match arm {
         Arm::Right => 0,
@@ -378,8 +394,9 @@ impl<'a> Evaluator<'a> {
             world.objects().iter().map(|o| Footprint { centre: o.centre(), radius: o.footprint_radius() }).collect();
         let frames = footprints.iter().map(|f| ObjectFrame::at(f.centre)).collect();
         let n = world.objects().len();
-        let rest = if checks == Checks::Full { robot.rest_configuration() } else { Vec::new() };
-        let perceived_scene = ObstacleScene { table: Some(*world.table()), objects: world.objects().to_vec() };
+        let rest = if checks == Checks::Full { start_posture(world, robot) } else { Vec::new() };
+        let mut perceived_scene = ObstacleScene::new(Some(*world.table()), world.objects().to_vec());
+        perceived_scene.held = world.held().iter().map(|h| (h.arm, h.object.clone())).collect();
         let perceived = Arc::new(robot.prepare(&perceived_scene));
         Self {
             world,
@@ -843,7 +860,7 @@ impl<'a> Evaluator<'a> {
     pub(crate) fn blocked_by_object_at(&self, checked: &[CheckedConfig], j: usize, spot: Spot) -> bool {
         let c = self.spot_centre(spot);
         // Self-collision and the table were checked with the perceived scene already.
-        let scene = self.robot.prepare(&ObstacleScene { table: None, objects: vec![self.world.objects()[j].moved_to(c.x, c.y)] });
+        let scene = self.robot.prepare(&ObstacleScene::new(None, vec![self.world.objects()[j].moved_to(c.x, c.y)]));
         checked.iter().any(|c| self.robot.touches_scene_prepared(&c.config, &scene, self.params.collision_margin))
     }
 

@@ -48,6 +48,12 @@ pub enum PlanError {
     /// The request allows no arm.
     #[error("the request allows no arm")]
     NoArms,
+    /// Every arm the request allows holds an object already.
+    #[error("every allowed arm holds an object already ({held}); a hand grasps one object at a time")]
+    HandsFull {
+        /// Which hand holds what.
+        held: String,
+    },
     /// The parameters are unusable.
     #[error(transparent)]
     Params(#[from] ParamsError),

@@ -22,17 +22,29 @@ fn check_inputs(world: &World, robot: &dyn RobotOracle, params: &PlannerParams, 
     }
     let target = world.index_of(object).ok_or_else(|| PlanError::UnknownObject { id: object.to_owned() })?;
     if checks == Checks::Full {
-        let (expected, got) = (robot.variable_names().len(), robot.rest_configuration().len());
-        if expected != got {
+        let expected = robot.variable_names().len();
+        let lengths = std::iter::once(robot.rest_configuration().len()).chain(world.held().iter().map(|h| h.configuration.len()));
+        if let Some(got) = lengths.into_iter().find(|&got| got != expected) {
             return Err(PlanError::RobotLayout { expected, got });
         }
     }
     Ok(target)
 }
 
-/// The allowed arms, right first, without repeats.
-fn normalised_arms(arms: &[Arm]) -> Vec<Arm> {
-    Arm::BOTH.into_iter().filter(|a| arms.contains(a)).collect()
+/// The allowed arms, right first, without repeats, and without an arm whose hand holds an
+/// object (it cannot grasp another).
+fn normalised_arms(world: &World, arms: &[Arm]) -> Vec<Arm> {
+    Arm::BOTH.into_iter().filter(|&a| arms.contains(&a) && world.held_by(a).is_none()).collect()
+}
+
+/// [`normalised_arms`], refused when every allowed arm holds an object.
+fn free_arms(world: &World, arms: &[Arm]) -> Result<Vec<Arm>, PlanError> {
+    let free = normalised_arms(world, arms);
+    if free.is_empty() {
+        let held = arms.iter().filter_map(|&a| world.held_by(a).map(|h| format!("the {a} hand holds {:?}", h.object.id))).collect::<Vec<_>>();
+        return Err(PlanError::HandsFull { held: held.join(", ") });
+    }
+    Ok(free)
 }
 
 /// Plans the removals and the grasp of `request.target` (method.md, all of it), on one
@@ -68,7 +80,7 @@ pub fn plan_watching(
     if !world.objects()[target].movable {
         return Err(PlanError::FixedTarget { id: request.target.clone() });
     }
-    let arms = normalised_arms(&request.arms);
+    let arms = free_arms(world, &request.arms)?;
     let mut ev = Evaluator::new(world, params, robot, request.checks).watching(stop);
     let result = search_with_threads(&mut ev, target, &arms, threads);
     if stop.is_set() {
@@ -107,7 +119,7 @@ pub fn plan_watching(
 /// brute-force reachability per allowed arm (with full checks), and the removal tree.
 pub fn explain(world: &World, robot: &dyn RobotOracle, params: &PlannerParams, object: &str, arms: &[Arm], checks: Checks) -> Result<Explanation, PlanError> {
     let target = check_inputs(world, robot, params, object, arms, checks)?;
-    let arms = normalised_arms(arms);
+    let arms = free_arms(world, arms)?;
     let mut ev = Evaluator::new(world, params, robot, checks);
     let histograms = histogram_reports(&mut ev, &State::perceived(world.objects().len()), target, &arms, &[]);
     let reachability = match checks {
@@ -134,7 +146,7 @@ pub fn best_root_p(world: &World, params: &PlannerParams, object: &str, arms: &[
         .filter(|&(j, _)| j != k)
         .map(|(_, o)| Footprint { centre: o.centre(), radius: o.footprint_radius() })
         .collect();
-    normalised_arms(arms)
+    normalised_arms(world, arms)
         .into_iter()
         .filter_map(|arm| histogram(params, arm, &target, &others))
         .flat_map(|p| p.into_iter())
@@ -258,6 +270,7 @@ fn describe_rest_contacts(contacts: &[Contact]) -> Option<String> {
         let what = match &c.obstacle {
             Obstacle::Table => "the table".to_owned(),
             Obstacle::Object(id) => format!("{id:?}"),
+            Obstacle::Held(id) => format!("{id:?} (held)"),
             Obstacle::RobotLink(_) => continue,
         };
         match touched.iter_mut().find(|(w, _)| *w == what) {

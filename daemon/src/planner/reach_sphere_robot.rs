@@ -128,6 +128,11 @@ impl RobotOracle for ReachSphereRobot {
         q
     }
 
+    fn arm_variables(&self, arm: Arm) -> Vec<usize> {
+        let o = 6 * slot(arm);
+        (o..o + 6).collect()
+    }
+
     fn solve_ik(&self, arm: Arm, tcp: &Isometry3<f64>, seed: &[f64]) -> Option<Vec<f64>> {
         if seed.len() != 12 || (tcp.translation.vector - self.shoulders[slot(arm)]).norm() > self.reach {
             return None;
@@ -171,6 +176,13 @@ impl RobotOracle for ReachSphereRobot {
                     let (op, oc) = upright_cylinder(o);
                     if near(pose, shape.as_ref(), &op, &oc) {
                         contacts.push(contact(Obstacle::Object(o.id.clone())));
+                    }
+                }
+                // What the other hand holds; the holding arm holds its own.
+                for (_, o) in scene.held.iter().filter(|(holder, _)| holder != a) {
+                    let (op, oc) = upright_cylinder(o);
+                    if near(pose, shape.as_ref(), &op, &oc) {
+                        contacts.push(contact(Obstacle::Held(o.id.clone())));
                     }
                 }
             }
@@ -222,7 +234,7 @@ mod tests {
             position: [0.5, -0.3, 0.0],
             shape: Shape::Cylinder { radius: 0.04, height: 0.1 },
         };
-        let scene = ObstacleScene { table: Some(Table::default()), objects: vec![cup] };
+        let scene = ObstacleScene::new(Some(Table::default()), vec![cup]);
         assert!(r.collisions(&rest, &scene, 0.01).is_empty());
         // TCP 0.02 m off the cup's side: the hand ball (r 0.03) reaches into it.
         let side = Isometry3::from_parts(Translation3::new(0.5, -0.36, 0.05), UnitQuaternion::identity());

@@ -11,14 +11,25 @@ use super::arm_motion::FixedLinksMemo;
 use super::collision::{Environment, PosedBodies};
 use super::world::{Object, Table};
 
-/// What a configuration is checked against: the table (when present) and the objects of one
-/// state of the world. The robot's own links are always checked against each other.
+/// What a configuration is checked against: the table (when present), the objects of one
+/// state of the world, and the objects the hands hold. The robot's own links are always
+/// checked against each other.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ObstacleScene {
     /// The table, or none to check against the objects alone.
     pub table: Option<Table>,
     /// The objects, at their positions in this state.
     pub objects: Vec<Object>,
+    /// The objects in the hands, each where its hand holds it: an obstacle of every link
+    /// but the holding arm's (which holds it), reported as [`Obstacle::Held`].
+    pub held: Vec<(Arm, Object)>,
+}
+
+impl ObstacleScene {
+    /// The table and `objects`, nothing held.
+    pub fn new(table: Option<Table>, objects: Vec<Object>) -> Self {
+        Self { table, objects, held: Vec::new() }
+    }
 }
 
 /// A scene made ready for many queries by [`RobotOracle::prepare`]: the scene and, for
@@ -83,6 +94,8 @@ pub enum Obstacle {
     Object(String),
     /// Another link of the robot (self-collision), by link name.
     RobotLink(String),
+    /// An object a hand holds, by id: the other arm must keep clear of it.
+    Held(String),
 }
 
 /// One contact: a robot link closer than the margin to an obstacle.
@@ -125,7 +138,7 @@ impl ContactIndices {
                     Some(j) => out.objects.push(j),
                     None => out.table_or_robot = true,
                 },
-                Obstacle::Table | Obstacle::RobotLink(_) => out.table_or_robot = true,
+                Obstacle::Table | Obstacle::RobotLink(_) | Obstacle::Held(_) => out.table_or_robot = true,
             }
         }
         out
@@ -141,6 +154,13 @@ pub trait RobotOracle: Sync {
 
     /// Both arms at rest, the torso at its posture.
     fn rest_configuration(&self) -> Vec<f64>;
+
+    /// The variables (indices into `q`) that `arm`'s IK moves: where a holding arm's posture
+    /// is read from. The default, none, leaves a holding arm at rest.
+    fn arm_variables(&self, arm: Arm) -> Vec<usize> {
+        let _ = arm;
+        Vec::new()
+    }
 
     /// A full configuration that puts `arm`'s TCP at `tcp`, changing only that arm's joints
     /// of `seed` (and the torso's when the robot lets IK move it), within joint limits; none

@@ -248,6 +248,7 @@ impl UrdfRobot {
                 let obstacle = match pair.b {
                     BodyRef::Link(_) => Obstacle::RobotLink(pair.b_name),
                     BodyRef::Env(id) if Some(id) == env.table() => Obstacle::Table,
+                    BodyRef::Env(id) if env.is_held(id) => Obstacle::Held(pair.b_name),
                     BodyRef::Env(_) => Obstacle::Object(pair.b_name),
                 };
                 let hand = if matches!(obstacle, Obstacle::Object(_)) { self.hand_of(a) } else { None };
@@ -260,17 +261,25 @@ impl UrdfRobot {
     }
 
     /// The prepared scene's bodies, built here when it has none.
-    fn environment_of(scene: &PreparedScene) -> std::borrow::Cow<'_, Environment> {
+    fn environment_of<'s>(&self, scene: &'s PreparedScene) -> std::borrow::Cow<'s, Environment> {
         match &scene.environment {
             Some(env) => std::borrow::Cow::Borrowed(env),
-            None => std::borrow::Cow::Owned(Self::environment(scene.scene())),
+            None => std::borrow::Cow::Owned(self.environment(scene.scene())),
         }
     }
 
-    fn environment(scene: &ObstacleScene) -> Environment {
+    fn environment(&self, scene: &ObstacleScene) -> Environment {
         let objects: Vec<EnvObject> = scene.objects.iter().map(env_object).collect();
+        let held: Vec<(EnvObject, Vec<LinkId>)> = scene.held.iter().map(|(arm, o)| (env_object(o), self.holding_links(*arm))).collect();
         // The planner's worlds are validated, so the collision module accepts them.
-        Environment::new(scene.table.as_ref().map(table_box), &objects).expect("validated worlds make valid environments")
+        Environment::holding(scene.table.as_ref().map(table_box), &objects, &held).expect("validated worlds make valid environments")
+    }
+
+    /// The links that hold what `arm`'s hand holds: every link the arm's joints move (the
+    /// arm's own and the hand's), which may touch the object they carry.
+    fn holding_links(&self, arm: Arm) -> Vec<LinkId> {
+        let moved = &self.motions[slot(arm)].moved_links;
+        (0..moved.len()).filter(|&l| moved[l]).collect()
     }
 }
 
@@ -281,6 +290,10 @@ impl RobotOracle for UrdfRobot {
 
     fn rest_configuration(&self) -> Vec<f64> {
         self.rest.clone()
+    }
+
+    fn arm_variables(&self, arm: Arm) -> Vec<usize> {
+        self.chains[slot(arm)].variables().to_vec()
     }
 
     fn solve_ik(&self, arm: Arm, tcp: &Isometry3<f64>, seed: &[f64]) -> Option<Vec<f64>> {
@@ -324,19 +337,19 @@ impl RobotOracle for UrdfRobot {
     }
 
     fn collisions(&self, q: &[f64], scene: &ObstacleScene, margin: f64) -> Vec<Contact> {
-        self.collisions_with(q, &Self::environment(scene), margin)
+        self.collisions_with(q, &self.environment(scene), margin)
     }
 
     fn is_free(&self, q: &[f64], scene: &ObstacleScene, margin: f64, allow: Option<(Arm, &str)>) -> bool {
-        self.is_free_with(q, &Self::environment(scene), margin, allow)
+        self.is_free_with(q, &self.environment(scene), margin, allow)
     }
 
     fn prepare(&self, scene: &ObstacleScene) -> PreparedScene {
-        PreparedScene { scene: None, environment: Some(Self::environment(scene)), fixed_links: FixedLinksMemo::default() }
+        PreparedScene { scene: None, environment: Some(self.environment(scene)), fixed_links: FixedLinksMemo::default() }
     }
 
     fn prepare_replacing(&self, scene: &PreparedScene, index: usize, object: &Object) -> PreparedScene {
-        let mut environment = Self::environment_of(scene).into_owned();
+        let mut environment = self.environment_of(scene).into_owned();
         // The planner's objects are validated, and the new one keeps its id.
         environment.replace_object(index, &env_object(object)).expect("validated objects replace validly");
         PreparedScene { scene: None, environment: Some(environment), fixed_links: FixedLinksMemo::default() }
@@ -347,7 +360,7 @@ impl RobotOracle for UrdfRobot {
     }
 
     fn collisions_prepared_except(&self, config: &PreparedConfig, scene: &PreparedScene, margin: f64, allow: Option<(Arm, &str)>, known: &[usize]) -> Vec<Contact> {
-        let env = &*Self::environment_of(scene);
+        let env = &*self.environment_of(scene);
         let allowed = self.allowed_except(env, allow.and_then(|(arm, id)| Some((arm, env.object(id)?))), known);
         let mut pairs = Vec::new();
         self.visit_contacts(config, env, &scene.fixed_links, margin, &allowed, |a, b, d| pairs.push(self.collision.pair(env, a, b, d)));
@@ -359,7 +372,7 @@ impl RobotOracle for UrdfRobot {
     }
 
     fn contact_indices_prepared_except(&self, config: &PreparedConfig, scene: &PreparedScene, margin: f64, allow: Option<(Arm, usize)>, known: &[usize]) -> ContactIndices {
-        let env = &*Self::environment_of(scene);
+        let env = &*self.environment_of(scene);
         // Objects are the environment's first bodies, in the scene's order.
         let allow = allow.filter(|&(_, j)| env.is_object(j));
         let allowed = self.allowed_except(env, allow, known);
@@ -381,7 +394,7 @@ impl RobotOracle for UrdfRobot {
 
     fn touches_scene_prepared(&self, config: &PreparedConfig, scene: &PreparedScene, margin: f64) -> bool {
         let q = &config.q;
-        let env = &*Self::environment_of(scene);
+        let env = &*self.environment_of(scene);
         let none = AllowedContacts::none();
         let Some((a, motion)) = self.moving_arm(q, margin) else {
             return !self.collision.is_free_in(&self.environment_scope, &self.link_poses(q), env, margin, &none);
@@ -391,20 +404,20 @@ impl RobotOracle for UrdfRobot {
     }
 
     fn is_free_in(&self, q: &[f64], scene: &PreparedScene, margin: f64, allow: Option<(Arm, &str)>) -> bool {
-        self.is_free_with(q, &Self::environment_of(scene), margin, allow)
+        self.is_free_with(q, &self.environment_of(scene), margin, allow)
     }
 
     /// The hand's bodies posed from `tcp` and checked with `margin` less the hand's slack
     /// (see [`UrdfRobot::hand_hits`]).
     fn hand_contacts_at(&self, arm: Arm, tcp: &Isometry3<f64>, scene: &PreparedScene, margin: f64, allow: Option<&str>) -> Option<Vec<Contact>> {
-        let env = &*Self::environment_of(scene);
+        let env = &*self.environment_of(scene);
         let mut pairs = Vec::new();
         self.hand_hits(arm, tcp, env, margin, allow.and_then(|id| env.object(id)), |link, e, d| pairs.push(self.collision.pair(env, link, BodyRef::Env(e), d)))?;
         Some(self.contacts_of(pairs, env))
     }
 
     fn hand_contact_indices_at(&self, arm: Arm, tcp: &Isometry3<f64>, scene: &PreparedScene, margin: f64, allow: Option<usize>) -> Option<ContactIndices> {
-        let env = &*Self::environment_of(scene);
+        let env = &*self.environment_of(scene);
         let mut out = ContactIndices::default();
         self.hand_hits(arm, tcp, env, margin, allow.filter(|&j| env.is_object(j)), |_, e, _| {
             if env.is_object(e) {

@@ -9,6 +9,8 @@ use std::collections::{BTreeMap, BTreeSet};
 use nalgebra::Vector2;
 use thiserror::Error;
 
+use super::arm::Arm;
+
 /// Largest |x| or |y| of an object's position, metres: anything farther is a perception error.
 pub const MAX_COORDINATE: f64 = 5.0;
 /// Largest size of an object (radius, height, edge), metres.
@@ -144,6 +146,32 @@ pub enum WorldError {
         depth: f64,
         /// The deepest overlap accepted.
         limit: f64,
+    },
+    /// A held object whose id an object on the table (or another held one) has too.
+    #[error("object {id:?} is both held and on the table, or held twice: a held object is off the table, in one hand")]
+    HeldTwice {
+        /// The repeated id.
+        id: String,
+    },
+    /// Two held objects in one hand.
+    #[error("the {arm} hand holds both {first:?} and {second:?}; a hand holds one object")]
+    HandHoldsTwo {
+        /// The hand.
+        arm: Arm,
+        /// One object.
+        first: String,
+        /// The other.
+        second: String,
+    },
+    /// A holding arm's configuration with a NaN or infinity.
+    #[error("held object {object:?}: the holding arm's configuration has a value that is not finite ({value}) at variable {index}")]
+    HoldingConfiguration {
+        /// The held object's id.
+        object: String,
+        /// The variable's index in the configuration.
+        index: usize,
+        /// The value given.
+        value: f64,
     },
     /// A table whose extent is empty or whose numbers are unusable.
     #[error("table: {field} is invalid ({detail})")]
@@ -297,6 +325,23 @@ impl Object {
 
     /// Checks every number of the object against the sane bounds and the table.
     pub fn validate(&self, table: &Table) -> Result<(), WorldError> {
+        self.validate_numbers()?;
+        let object = || self.id.clone();
+        if self.position[2].abs() > MAX_BASE_OFFSET {
+            return Err(WorldError::NotOnTableTop { object: object(), z: self.position[2], limit: MAX_BASE_OFFSET });
+        }
+        if !table.contains_point(self.position[0], self.position[1]) {
+            return Err(WorldError::OffTable { object: object(), x: self.position[0], y: self.position[1] });
+        }
+        if !off_base_axis(self.centre()) {
+            return Err(WorldError::OnBaseAxis { object: object(), x: self.position[0], y: self.position[1], limit: MIN_BASE_DISTANCE });
+        }
+        Ok(())
+    }
+
+    /// Checks the id, the position and the sizes against the sane bounds, wherever the
+    /// object is (a held one is off the table).
+    fn validate_numbers(&self) -> Result<(), WorldError> {
         if self.id.is_empty() {
             return Err(WorldError::EmptyId);
         }
@@ -331,9 +376,6 @@ impl Object {
         bounded("position.x", self.position[0], MAX_COORDINATE)?;
         bounded("position.y", self.position[1], MAX_COORDINATE)?;
         bounded("position.z", self.position[2], MAX_SIZE)?;
-        if self.position[2].abs() > MAX_BASE_OFFSET {
-            return Err(WorldError::NotOnTableTop { object: object(), z: self.position[2], limit: MAX_BASE_OFFSET });
-        }
         match self.shape {
             Shape::Cylinder { radius, height } => {
                 size("shape.radius", radius)?;
@@ -346,14 +388,23 @@ impl Object {
                 bounded("shape.yaw", yaw, 100.0)?;
             }
         }
-        if !table.contains_point(self.position[0], self.position[1]) {
-            return Err(WorldError::OffTable { object: object(), x: self.position[0], y: self.position[1] });
-        }
-        if !off_base_axis(self.centre()) {
-            return Err(WorldError::OnBaseAxis { object: object(), x: self.position[0], y: self.position[1], limit: MIN_BASE_DISTANCE });
-        }
         Ok(())
     }
+}
+
+/// An object a hand holds, and where the holding arm stands: while the other arm works, the
+/// holding arm keeps the posture its grasp left it in, and the object hangs in its hand. Both
+/// are obstacles of the other arm (full checks); the holding arm's own links may touch it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct HeldObject {
+    /// The hand that holds it.
+    pub arm: Arm,
+    /// The object where the hand holds it: `position` is its base centre, which is off the
+    /// table (lifted), and it stays upright.
+    pub object: Object,
+    /// A full-robot configuration whose values at the holding arm's variables are the arm's
+    /// posture; the other values are not read.
+    pub configuration: Vec<f64>,
 }
 
 /// A validated world: the table and the objects on it, sorted by id.
@@ -361,6 +412,8 @@ impl Object {
 pub struct World {
     table: Table,
     objects: Vec<Object>,
+    /// The objects in the hands, by arm (right first).
+    held: Vec<HeldObject>,
 }
 
 impl World {
@@ -390,7 +443,40 @@ impl World {
                 limit: super::overlap::MAX_OVERLAP,
             });
         }
-        Ok(Self { table, objects })
+        Ok(Self { table, objects, held: Vec::new() })
+    }
+
+    /// This world with `held` in the hands: each held object's numbers are checked as a table
+    /// object's are (it need not stand on the table), its id must be new, a hand holds one
+    /// object, and the holding configurations must be finite (their length is checked
+    /// against the robot when planning).
+    pub fn holding(mut self, mut held: Vec<HeldObject>) -> Result<Self, WorldError> {
+        for (i, h) in held.iter().enumerate() {
+            h.object.validate_numbers()?;
+            let id = &h.object.id;
+            if self.index_of(id).is_some() || held[..i].iter().any(|o| &o.object.id == id) {
+                return Err(WorldError::HeldTwice { id: id.clone() });
+            }
+            if let Some(other) = held[..i].iter().find(|o| o.arm == h.arm) {
+                return Err(WorldError::HandHoldsTwo { arm: h.arm, first: other.object.id.clone(), second: id.clone() });
+            }
+            if let Some((index, &value)) = h.configuration.iter().enumerate().find(|(_, v)| !v.is_finite()) {
+                return Err(WorldError::HoldingConfiguration { object: id.clone(), index, value });
+            }
+        }
+        held.sort_by_key(|h| h.arm != Arm::Right);
+        self.held = held;
+        Ok(self)
+    }
+
+    /// The objects in the hands (right first).
+    pub fn held(&self) -> &[HeldObject] {
+        &self.held
+    }
+
+    /// The object `arm` holds, if any.
+    pub fn held_by(&self, arm: Arm) -> Option<&HeldObject> {
+        self.held.iter().find(|h| h.arm == arm)
     }
 
     /// The table.
@@ -427,6 +513,36 @@ mod tests {
             position: [x, y, 0.0],
             shape: Shape::Cylinder { radius: 0.04, height: 0.1 },
         }
+    }
+
+    fn held(arm: Arm, id: &str) -> HeldObject {
+        let mut object = cylinder(id, 0.6, -0.2);
+        object.position[2] = 0.05;
+        HeldObject { arm, object, configuration: vec![0.0; 3] }
+    }
+
+    #[test]
+    fn held_objects_are_off_the_table_one_per_hand_with_new_ids() {
+        let w = || World::new(Table::default(), vec![cylinder("a", 0.5, 0.0)]).unwrap();
+        let mut high = held(Arm::Left, "h");
+        high.object.position[2] = 0.4;
+        let holding = w().holding(vec![high, held(Arm::Right, "g")]).unwrap();
+        assert_eq!(holding.held().iter().map(|h| h.arm).collect::<Vec<_>>(), vec![Arm::Right, Arm::Left]);
+        assert_eq!(holding.held_by(Arm::Left).unwrap().object.id, "h");
+        assert_eq!(w().holding(vec![held(Arm::Right, "a")]).unwrap_err(), WorldError::HeldTwice { id: "a".into() });
+        assert_eq!(
+            w().holding(vec![held(Arm::Right, "g"), held(Arm::Left, "g")]).unwrap_err(),
+            WorldError::HeldTwice { id: "g".into() }
+        );
+        let two = w().holding(vec![held(Arm::Right, "g"), held(Arm::Right, "h")]).unwrap_err();
+        assert_eq!(two, WorldError::HandHoldsTwo { arm: Arm::Right, first: "g".into(), second: "h".into() });
+        assert_eq!(two.to_string(), "the right hand holds both \"g\" and \"h\"; a hand holds one object");
+        let mut nan = held(Arm::Right, "g");
+        nan.configuration[1] = f64::NAN;
+        assert!(matches!(w().holding(vec![nan]).unwrap_err(), WorldError::HoldingConfiguration { index: 1, .. }));
+        let mut flat = held(Arm::Right, "g");
+        flat.object.shape = Shape::Cylinder { radius: 0.04, height: -0.1 };
+        assert!(matches!(w().holding(vec![flat]).unwrap_err(), WorldError::NotPositive { .. }));
     }
 
     #[test]

@@ -356,14 +356,14 @@ mod tests {
             revision: 3,
             table: crate::service::world_model::default_table(),
             objects: vec![object("a")],
-            held: vec![HeldMsg { arm: ArmName::Right, object: object("T") }],
+            held: vec![HeldMsg { arm: ArmName::Right, object: object("T"), hold: None }],
         };
         let both = [ArmName::Right, ArmName::Left];
         assert_eq!(free_arms(&both, &world).unwrap(), vec![ArmName::Left]);
         let e = free_arms(&[ArmName::Right], &world).unwrap_err();
         assert_eq!(e.code, ErrorCode::HandOccupied);
         assert!(e.message.contains("the right hand holds \"T\""), "{}", e.message);
-        world.held.push(HeldMsg { arm: ArmName::Left, object: object("U") });
+        world.held.push(HeldMsg { arm: ArmName::Left, object: object("U"), hold: None });
         let e = free_arms(&both, &world).unwrap_err();
         assert!(e.message.contains("the right hand holds \"T\" and the left hand holds \"U\""), "{}", e.message);
         world.held.clear();

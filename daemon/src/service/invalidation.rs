@@ -237,7 +237,7 @@ mod tests {
         let before = world(base());
         // The far object goes into the left hand: the right-arm plan stays.
         let mut left_full = world(base().into_iter().filter(|o| o.id != "far").collect());
-        left_full.held.push(HeldMsg { arm: ArmName::Left, object: obj("far", 1.0, 0.7) });
+        left_full.held.push(HeldMsg { arm: ArmName::Left, object: obj("far", 1.0, 0.7), hold: None });
         assert!(!is_invalidated(&plan(), &before, &left_full, &Staleness::exact(0.25)));
         // Into the right hand: the plan's hand is full.
         let mut right_full = left_full.clone();

@@ -12,6 +12,7 @@ pub mod demo;
 pub mod error;
 pub mod first_feasible;
 pub mod follow_up;
+pub mod hold;
 pub mod invalidation;
 pub mod json5_value;
 pub mod parser;

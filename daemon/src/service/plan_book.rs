@@ -13,6 +13,7 @@ use clearway_proto::{
 
 use super::backend::{PlanRequest, StopFlag};
 use super::command::BusyArms;
+use super::hold::hold_of;
 use super::invalidation::{is_invalidated, touched_objects, Staleness};
 use super::world_model::WorldModel;
 
@@ -566,10 +567,14 @@ impl PlanBook {
                                 step.object
                             ),
                         }),
-                        _ => match (world.attach(&step.object, step.arm), &record.target_object) {
-                            (Err(_), Some(target)) if target.id == step.object => world.hold(target.clone(), step.arm),
-                            (result, _) => result,
-                        },
+                        _ => {
+                            let held_from = world.object(&step.object).or(record.target_object.as_ref()).map(|o| o.position);
+                            let hold = held_from.and_then(|position| hold_of(step, position));
+                            match (world.attach(&step.object, step.arm, hold.clone()), &record.target_object) {
+                                (Err(_), Some(target)) if target.id == step.object => world.hold(target.clone(), step.arm, hold),
+                                (result, _) => result,
+                            }
+                        }
                     },
                 };
                 match effect {
@@ -896,7 +901,7 @@ mod tests {
         let mut book = PlanBook::new("p");
         book.insert(grasp_plan("takes-1", "1", ArmName::Right), request(), made_on());
         book.apply_feedback(&mut w, &fb("takes-1", 0, StepEvent::Started)).unwrap();
-        w.hold(obj("T", 0.62, -0.2), ArmName::Right).unwrap();
+        w.hold(obj("T", 0.62, -0.2), ArmName::Right, None).unwrap();
         let revision = w.revision();
         let outcome = book.apply_feedback(&mut w, &fb("takes-1", 0, StepEvent::Succeeded)).unwrap();
         assert!(!outcome.world_changed);
@@ -1096,7 +1101,7 @@ mod tests {
         let mut book = PlanBook::new("p");
         book.insert(grasp_plan("left", "T", ArmName::Left), request(), made_on());
         book.apply_feedback(&mut w, &fb("left", 0, StepEvent::Started)).unwrap();
-        w.attach("T", ArmName::Right).unwrap();
+        w.attach("T", ArmName::Right, None).unwrap();
         let outcome = book.apply_feedback(&mut w, &fb("left", 0, StepEvent::Succeeded)).unwrap();
         assert!(outcome.warning.as_deref().unwrap().contains("is in the right hand already"), "{:?}", outcome.warning);
         assert_eq!((w.hand_holding("T"), w.holding(ArmName::Left)), (Some(ArmName::Right), None));

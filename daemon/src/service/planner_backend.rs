@@ -5,7 +5,7 @@
 
 use std::sync::Arc;
 
-use clearway_proto::{ArmName, ErrorCode, ErrorMsg, ExplainReply, ExplainRequest, ObjectMsg, PlanMsg, SceneMsg, TableMsg, WorldMsg};
+use clearway_proto::{ArmName, ErrorCode, ErrorMsg, ExplainReply, ExplainRequest, HeldMsg, ObjectMsg, PlanMsg, SceneMsg, TableMsg, WorldMsg};
 use thiserror::Error;
 
 use super::backend::{PlanRequest, PlanningBackend, StopFlag};
@@ -17,7 +17,8 @@ use crate::planner::plan::{PlanError, PlanRequest as CorePlanRequest};
 use crate::planner::planning;
 use crate::planner::urdf_robot::{UrdfRobot, UrdfRobotError};
 use crate::planner::overlap::{overlap_with, MAX_OVERLAP};
-use crate::planner::world::{Table, World, WorldError};
+use crate::planner::robot_oracle::RobotOracle;
+use crate::planner::world::{HeldObject, Table, World, WorldError};
 
 /// Why the backend could not be built from the config.
 #[derive(Debug, Error)]
@@ -67,7 +68,30 @@ impl PlannerBackend {
 
     fn world(&self, world: &WorldMsg) -> Result<World, ErrorMsg> {
         let table = convert::table_from_msg(&world.table);
-        World::new(table, world.objects.iter().map(convert::object_from_msg).collect()).map_err(invalid)
+        let on_table = World::new(table, world.objects.iter().map(convert::object_from_msg).collect()).map_err(invalid)?;
+        let held = world.held.iter().filter_map(|h| self.held_object(h).transpose()).collect::<Result<Vec<_>, _>>()?;
+        on_table.holding(held).map_err(invalid)
+    }
+
+    /// The planner's view of a held object: where its hand holds it, the holding arm's
+    /// posture read from the hold's joints (the robot's rest for joints it does not name);
+    /// none without a hold, which leaves the arm at rest and the object out of the checks.
+    fn held_object(&self, held: &HeldMsg) -> Result<Option<HeldObject>, ErrorMsg> {
+        let Some(hold) = &held.hold else { return Ok(None) };
+        let names = self.robot.variable_names();
+        let mut configuration = self.robot.rest_configuration();
+        for (joint, &value) in &hold.joints {
+            let Some(v) = names.iter().position(|n| n == joint) else {
+                return Err(invalid(format!(
+                    "held object {:?}: the hold names joint {joint:?}, which is no joint of the robot",
+                    held.object.id
+                )));
+            };
+            configuration[v] = value;
+        }
+        let mut object = convert::object_from_msg(&held.object);
+        object.position = hold.position;
+        Ok(Some(HeldObject { arm: convert::arm_from_msg(held.arm), object, configuration }))
     }
 }
 
@@ -79,6 +103,7 @@ fn plan_error(e: PlanError) -> ErrorMsg {
     let code = match e {
         PlanError::UnknownObject { .. } => ErrorCode::UnknownObject,
         PlanError::FixedTarget { .. } => ErrorCode::FixedTarget,
+        PlanError::HandsFull { .. } => ErrorCode::HandOccupied,
         PlanError::NoArms | PlanError::Params(_) => ErrorCode::InvalidValue,
         PlanError::Stopped => ErrorCode::Cancelled,
         _ => ErrorCode::Internal,
@@ -145,5 +170,56 @@ impl PlanningBackend for PlannerBackend {
         let explanation =
             planning::explain(&core_world, &self.robot, &self.params, &request.object, &allowed, checks).map_err(plan_error)?;
         Ok(convert::explanation_to_msg(&explanation, world.revision))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use std::collections::BTreeMap;
+
+    use clearway_proto::{HoldMsg, ShapeMsg};
+
+    use super::*;
+    use crate::planner::arm::Arm;
+
+    fn bottle() -> ObjectMsg {
+        ObjectMsg {
+            id: "bottle_1".into(),
+            label: "bottle".into(),
+            attributes: BTreeMap::new(),
+            movable: true,
+            position: [0.6, -0.15, 0.0],
+            shape: ShapeMsg::Cylinder { radius: 0.035, height: 0.25 },
+            stamp: None,
+        }
+    }
+
+    fn held(joints: &[(&str, f64)]) -> HeldMsg {
+        let joints = joints.iter().map(|&(n, v)| (n.to_owned(), v)).collect();
+        HeldMsg { arm: ArmName::Right, object: bottle(), hold: Some(HoldMsg { joints, position: [0.6, -0.15, 0.05] }) }
+    }
+
+    #[test]
+    fn a_hold_gives_the_planner_the_arm_posture_and_the_raised_object() {
+        let backend = PlannerBackend::new(&Config::default()).unwrap();
+        let object = backend.held_object(&held(&[("right_arm_joint4", 1.2)])).unwrap().unwrap();
+        assert_eq!(object.arm, Arm::Right);
+        assert_eq!(object.object.position, [0.6, -0.15, 0.05]);
+        let names = backend.robot.variable_names();
+        let rest = backend.robot.rest_configuration();
+        for (v, name) in names.iter().enumerate() {
+            let expected = if name == "right_arm_joint4" { 1.2 } else { rest[v] };
+            assert_eq!(object.configuration[v], expected, "{name}");
+        }
+        let without = HeldMsg { hold: None, ..held(&[]) };
+        assert_eq!(backend.held_object(&without).unwrap(), None, "no hold: the arm at rest, no obstacle");
+    }
+
+    #[test]
+    fn a_hold_naming_a_joint_the_robot_lacks_is_refused() {
+        let backend = PlannerBackend::new(&Config::default()).unwrap();
+        let err = backend.held_object(&held(&[("tail_joint", 0.3)])).unwrap_err();
+        assert_eq!(err.code, ErrorCode::InvalidValue);
+        assert!(err.message.contains("\"bottle_1\"") && err.message.contains("\"tail_joint\""), "{}", err.message);
     }
 }

@@ -437,7 +437,7 @@ mod tests {
     fn a_target_in_a_hand_is_named_with_the_hand_not_as_unknown() {
         let mut w = world();
         let bottle = w.objects.remove(1);
-        w.held.push(clearway_proto::HeldMsg { arm: clearway_proto::ArmName::Left, object: bottle });
+        w.held.push(clearway_proto::HeldMsg { arm: clearway_proto::ArmName::Left, object: bottle, hold: None });
         for text in ["grasp the green bottle", "grasp T", "grasp the bottles"] {
             let err = resolve_target(&w, &query(text), no_rank).unwrap_err();
             assert_eq!(err.code, ErrorCode::UnknownTarget, "{text}");

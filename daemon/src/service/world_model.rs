@@ -4,7 +4,7 @@
 
 use std::collections::BTreeMap;
 
-use clearway_proto::{ArmName, ErrorCode, ErrorMsg, HeldMsg, ObjectMsg, SceneMsg, TableMsg, WorldMsg};
+use clearway_proto::{ArmName, ErrorCode, ErrorMsg, HeldMsg, HoldMsg, ObjectMsg, SceneMsg, TableMsg, WorldMsg};
 
 use tracing::{info, warn};
 
@@ -390,21 +390,22 @@ impl WorldModel {
         self.revision = revision;
     }
 
-    /// The effect of a succeeded `grasp`: the object leaves the table for the hand `arm`.
-    pub fn attach(&mut self, id: &str, arm: ArmName) -> Result<u64, ErrorMsg> {
+    /// The effect of a succeeded `grasp`: the object leaves the table for the hand `arm`,
+    /// which holds it where `hold` says (when the grasp's waypoints told).
+    pub fn attach(&mut self, id: &str, arm: ArmName, hold: Option<HoldMsg>) -> Result<u64, ErrorMsg> {
         let object = self.objects.remove(id).ok_or_else(|| Self::unknown_in(&self.robot, id))?;
         self.held.retain(|h| h.arm != arm);
-        self.held.push(HeldMsg { arm, object });
+        self.held.push(HeldMsg { arm, object, hold });
         self.held.sort_by_key(|h| h.arm);
         Ok(self.bump())
     }
 
     /// The effect of a succeeded `grasp` whose target perception already took off the table:
-    /// the hand `arm` now holds `object`.
-    pub fn hold(&mut self, object: ObjectMsg, arm: ArmName) -> Result<u64, ErrorMsg> {
+    /// the hand `arm` now holds `object`, where `hold` says.
+    pub fn hold(&mut self, object: ObjectMsg, arm: ArmName, hold: Option<HoldMsg>) -> Result<u64, ErrorMsg> {
         self.objects.remove(&object.id);
         self.held.retain(|h| h.arm != arm && h.object.id != object.id);
-        self.held.push(HeldMsg { arm, object });
+        self.held.push(HeldMsg { arm, object, hold });
         self.held.sort_by_key(|h| h.arm);
         Ok(self.bump())
     }
@@ -476,13 +477,13 @@ mod tests {
         w.replace(scene(vec![cyl("a", 0.5), cyl("T", 0.6)])).unwrap();
         assert_eq!(w.move_object("a", [0.4, -0.6]).unwrap(), 2);
         assert_eq!(w.object("a").unwrap().position, [0.4, -0.6, 0.0]);
-        assert_eq!(w.attach("T", ArmName::Right).unwrap(), 3);
+        assert_eq!(w.attach("T", ArmName::Right, None).unwrap(), 3);
         let snap = w.snapshot();
         assert!(snap.objects.iter().all(|o| o.id != "T"));
         assert_eq!(snap.held.len(), 1);
         assert_eq!(snap.held[0].arm, ArmName::Right);
         assert_eq!(snap.held[0].object.id, "T");
-        assert!(w.attach("T", ArmName::Left).is_err(), "a held object is not on the table");
+        assert!(w.attach("T", ArmName::Left, None).is_err(), "a held object is not on the table");
         let earlier = w.clone();
         w.move_object("a", [0.5, 0.1]).unwrap();
         w.roll_back_to(earlier.clone());
@@ -501,7 +502,7 @@ mod tests {
     fn a_delete_of_a_held_object_empties_its_hand() {
         let mut w = WorldModel::new("justin", 10);
         w.replace(scene(vec![cyl("a", 0.5), cyl("T", 0.6)])).unwrap();
-        w.attach("T", ArmName::Left).unwrap();
+        w.attach("T", ArmName::Left, None).unwrap();
         assert_eq!(w.holding(ArmName::Left), Some("T"));
         assert_eq!(w.delete("T").unwrap(), 3);
         assert_eq!(w.holding(ArmName::Left), None);
@@ -563,7 +564,7 @@ mod tests {
         // At 101 s the executor moved "b" and grasped "a".
         w.move_object("b", [0.75, -0.4]).unwrap();
         w.record_effect("b", 101.0);
-        w.attach("a", ArmName::Right).unwrap();
+        w.attach("a", ArmName::Right, None).unwrap();
         w.record_effect("a", 101.0);
         // A frame captured at 100.5 s, before both steps, arrives after them: "b" keeps its
         // placement, "a" stays in the hand, and "c" takes the frame's news (it is gone).
@@ -579,7 +580,7 @@ mod tests {
         assert_eq!(w.object("b").unwrap().position[0], 0.76);
         // An unstamped frame (an executor's republish) is taken as it is, and leaves the
         // steps' stamps for a camera frame that comes late.
-        w.attach("a", ArmName::Left).unwrap();
+        w.attach("a", ArmName::Left, None).unwrap();
         w.record_effect("a", 102.0);
         w.replace(scene(vec![cyl("b", 0.7)])).unwrap();
         assert_eq!(w.holding(ArmName::Left), Some("a"), "the republish shows the table only");
@@ -628,7 +629,7 @@ mod tests {
         // At 101 s the executor moved "b" and grasped "a".
         w.move_object("b", [0.75, -0.4]).unwrap();
         w.record_effect("b", 101.0);
-        w.attach("a", ArmName::Right).unwrap();
+        w.attach("a", ArmName::Right, None).unwrap();
         w.record_effect("a", 101.0);
         let moved = w.upsert(seen_at("b", 0.7, 100.5)).unwrap_err();
         assert!(moved.message.contains("before the executed step at 101 s that moved it: the step's effect stands"), "{}", moved.message);
@@ -670,7 +671,7 @@ mod tests {
     fn a_fresh_scene_leaves_a_held_object_its_protection() {
         let mut w = WorldModel::new("justin", 10);
         w.replace(SceneMsg { stamp: Some(1000.0), ..scene(vec![cyl("T", 0.5), cyl("b", 0.7)]) }).unwrap();
-        w.attach("T", ArmName::Right).unwrap();
+        w.attach("T", ArmName::Right, None).unwrap();
         w.record_effect("T", 1003.2);
         // The camera sees the table after the grasp; the bottle is in the hand, not listed.
         w.replace(SceneMsg { stamp: Some(1004.0), ..scene(vec![cyl("b", 0.7)]) }).unwrap();

@@ -108,7 +108,9 @@ impl Validator<'_> {
     }
 
     fn scene(&self, objects: &Positions) -> ObstacleScene {
-        ObstacleScene { table: Some(*self.world.table()), objects: objects.values().cloned().collect() }
+        let mut scene = ObstacleScene::new(Some(*self.world.table()), objects.values().cloned().collect());
+        scene.held = self.world.held().iter().map(|h| (h.arm, h.object.clone())).collect();
+        scene
     }
 
     /// Whether `q` is free in `scene`, allowing only `allow`'s hand touching its object.
@@ -272,11 +274,12 @@ impl Validator<'_> {
             if !poses_close(&self.robot.tcp_pose(arm, &q), &stated) {
                 return Err(format!("{name:?}: FK does not match the stated TCP"));
             }
-            // The idle arm holds its rest posture.
+            // The idle arm holds its posture: rest, or where it holds an object.
             let other = arm.other().as_str();
+            let idle = self.world.held_by(arm.other()).map_or(&rest, |h| &h.configuration);
             for (i, n) in names.iter().enumerate() {
-                if n.starts_with(other) && (q[i] - rest[i]).abs() > 1e-9 {
-                    return Err(format!("{name:?}: idle joint {n} left rest"));
+                if n.starts_with(other) && (q[i] - idle[i]).abs() > 1e-9 {
+                    return Err(format!("{name:?}: idle joint {n} left its posture"));
                 }
             }
             let r = match name {

@@ -1,4 +1,5 @@
-//! The robot's surroundings as collision bodies: the table and the world objects.
+//! The robot's surroundings as collision bodies: the table, the world objects and the objects
+//! the hands hold.
 //!
 //! Built once per world snapshot and reused across every query of a plan. Each body keeps its
 //! world pose and its world-frame AABB, the broad phase's bound.
@@ -12,9 +13,10 @@ use parry3d_f64::shape::SharedShape;
 use super::broad_phase::aabb_of;
 use super::error::CollisionError;
 use super::shapes::y_to_z;
+use crate::planner::robot_model::LinkId;
 
-/// Index of a body in [`Environment::bodies`]: the objects in the order given, then the
-/// table when there is one.
+/// Index of a body in [`Environment::bodies`]: the objects in the order given, then the held
+/// objects, then the table when there is one.
 pub type EnvBodyId = usize;
 
 /// The name the table's body carries in reports.
@@ -67,12 +69,17 @@ pub struct EnvBody {
     pub aabb: Aabb,
 }
 
-/// The table and the objects, ready for queries.
+/// The table, the objects and the held objects, ready for queries.
 #[derive(Debug, Clone)]
 pub struct Environment {
-    /// Objects first (in the order given), then the table.
+    /// Objects first (in the order given), then the held objects, then the table.
     pub bodies: Vec<EnvBody>,
     table: Option<EnvBodyId>,
+    /// How many of the bodies are the scene's objects.
+    objects: usize,
+    /// Per held object (in body order after the objects): the robot links holding it, which
+    /// may touch it in every query.
+    holders: Vec<Vec<LinkId>>,
     /// The box around every object's box, none without objects: a robot body clear of it is
     /// clear of every object, with one test instead of one per object.
     objects_aabb: Option<Aabb>,
@@ -164,9 +171,17 @@ impl Environment {
     /// Fails on a non-finite or non-positive size, a non-finite position or yaw, an empty
     /// table or two objects with the same id.
     pub fn new(table: Option<TableBox>, objects: &[EnvObject]) -> Result<Self, CollisionError> {
-        let mut bodies = Vec::with_capacity(objects.len() + 1);
-        for (i, object) in objects.iter().enumerate() {
-            if objects[..i].iter().any(|o| o.id == object.id) {
+        Self::holding(table, objects, &[])
+    }
+
+    /// [`Environment::new`] with objects held in the robot's hands: each is an obstacle of
+    /// every link but the ones given with it (the hand and arm holding it). Ids must differ
+    /// from each other and from the objects'.
+    pub fn holding(table: Option<TableBox>, objects: &[EnvObject], held: &[(EnvObject, Vec<LinkId>)]) -> Result<Self, CollisionError> {
+        let mut bodies = Vec::with_capacity(objects.len() + held.len() + 1);
+        let all = || objects.iter().chain(held.iter().map(|(o, _)| o));
+        for (i, object) in all().enumerate() {
+            if all().take(i).any(|o| o.id == object.id) {
                 return Err(CollisionError::DuplicateObject { id: object.id.clone() });
             }
             bodies.push(object_body(object)?);
@@ -178,9 +193,21 @@ impl Environment {
             }
             None => None,
         };
-        let mut env = Self { bodies, table, objects_aabb: None };
+        let holders = held.iter().map(|(_, links)| links.clone()).collect();
+        let mut env = Self { bodies, table, objects: objects.len(), holders, objects_aabb: None };
         env.bound_objects();
         Ok(env)
+    }
+
+    /// Whether `link` holds body `id` (a held object), so that their contact is allowed.
+    #[inline]
+    pub fn holds(&self, link: LinkId, id: EnvBodyId) -> bool {
+        id >= self.objects && self.holders.get(id - self.objects).is_some_and(|links| links.contains(&link))
+    }
+
+    /// Whether body `id` is a held object.
+    pub fn is_held(&self, id: EnvBodyId) -> bool {
+        id >= self.objects && id - self.objects < self.holders.len()
     }
 
     fn bound_objects(&mut self) {
@@ -188,7 +215,7 @@ impl Environment {
         self.objects_aabb = self.bodies[..objects].iter().map(|b| b.aabb).reduce(|a, b| a.merged(&b));
     }
 
-    /// The box around every object (the table aside), none without objects.
+    /// The box around every object and held object (the table aside), none without any.
     pub fn objects_aabb(&self) -> Option<&Aabb> {
         self.objects_aabb.as_ref()
     }
@@ -200,14 +227,14 @@ impl Environment {
         first..self.bodies.len()
     }
 
-    /// Whether body `id` is an object (not the table).
+    /// Whether body `id` is one of the scene's objects (not a held object, not the table).
     pub fn is_object(&self, id: EnvBodyId) -> bool {
-        id < self.table.unwrap_or(self.bodies.len())
+        id < self.objects
     }
 
     /// An environment with nothing in it.
     pub fn empty() -> Self {
-        Self { bodies: Vec::new(), table: None, objects_aabb: None }
+        Self { bodies: Vec::new(), table: None, objects: 0, holders: Vec::new(), objects_aabb: None }
     }
 
     /// The table's body, when there is a table.
@@ -215,10 +242,10 @@ impl Environment {
         self.table
     }
 
-    /// The body of the object with id `id` (objects only, never the table).
+    /// The body of the object with id `id` (the scene's objects only, never a held object or
+    /// the table).
     pub fn object(&self, id: &str) -> Option<EnvBodyId> {
-        let objects = self.table.unwrap_or(self.bodies.len());
-        self.bodies[..objects].iter().position(|b| &*b.name == id)
+        self.bodies[..self.objects].iter().position(|b| &*b.name == id)
     }
 
     /// Puts `object` in place of object body `id` (objects keep their order): one body is
@@ -226,11 +253,12 @@ impl Environment {
     /// object, with [`CollisionError::NotAnObject`] when `id` is not an object's body and with
     /// [`CollisionError::DuplicateObject`] when another object has the new one's id.
     pub fn replace_object(&mut self, id: EnvBodyId, object: &EnvObject) -> Result<(), CollisionError> {
-        let objects = self.table.unwrap_or(self.bodies.len());
+        let objects = self.objects;
         if id >= objects {
             return Err(CollisionError::NotAnObject { index: id, objects });
         }
-        if (0..objects).any(|i| i != id && *self.bodies[i].name == *object.id) {
+        let named = self.table.unwrap_or(self.bodies.len());
+        if (0..named).any(|i| i != id && *self.bodies[i].name == *object.id) {
             return Err(CollisionError::DuplicateObject { id: object.id.clone() });
         }
         self.bodies[id] = object_body(object)?;

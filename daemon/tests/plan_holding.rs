@@ -1,0 +1,148 @@
+//! Plans while a hand holds an object (full checks, Justin): the holding arm stands where its
+//! grasp left it, the object hangs in its hand, and the other arm's plan keeps clear of both.
+
+mod plan_validator;
+
+use clearway::convert::{plan_to_msg, world_from_scene};
+use clearway::defaults::JUSTIN_URDF;
+use clearway::planner::arm::Arm;
+use clearway::planner::collision::CollisionParams;
+use clearway::planner::kinematics::IkParams;
+use clearway::planner::params::PlannerParams;
+use clearway::planner::plan::{Checks, Plan, PlanError, PlanRequest, WaypointKind};
+use clearway::planner::planning::plan;
+use clearway::planner::robot_oracle::{Obstacle, ObstacleScene, RobotOracle};
+use clearway::planner::robot_spec::RobotSpec;
+use clearway::planner::urdf_robot::UrdfRobot;
+use clearway::planner::world::{HeldObject, Object, Shape, Table, World};
+use clearway_proto::SceneMsg;
+use plan_validator::Validator;
+
+fn justin() -> UrdfRobot {
+    UrdfRobot::new(JUSTIN_URDF, &RobotSpec::default(), IkParams::default(), &CollisionParams::default()).unwrap()
+}
+
+/// The `free` fixture: a bottle on the right, a cup and a glass on the left, none in the way.
+fn free_world() -> World {
+    let path = format!("{}/../tests/fixtures/scenes/free.json", env!("CARGO_MANIFEST_DIR"));
+    let f: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
+    let scene: SceneMsg = serde_json::from_value(f["scene"].clone()).unwrap();
+    world_from_scene(&scene, &Table::default()).unwrap()
+}
+
+fn full(target: &str, arms: &[Arm]) -> PlanRequest {
+    PlanRequest { target: target.into(), arms: arms.to_vec(), checks: Checks::Full }
+}
+
+/// `world` without the object `id`.
+fn without(world: &World, id: &str) -> World {
+    World::new(*world.table(), world.objects().iter().filter(|o| o.id != id).cloned().collect()).unwrap()
+}
+
+fn validate(world: &World, robot: &UrdfRobot, arms: &[Arm], plan: &Plan) {
+    let params = PlannerParams::default();
+    let validator = Validator { world, robot, params: &params, arms: arms.to_vec(), heuristic: false };
+    validator.validate(&plan_to_msg(plan, "p", 0)).unwrap();
+}
+
+/// The right hand holding the bottle where the grasp of `free_world` leaves it: the lift's
+/// configuration, the bottle raised as the lift raised the hand.
+fn right_hand_holding_the_bottle(world: &World, robot: &UrdfRobot) -> (World, HeldObject) {
+    let grasp = plan(world, robot, &PlannerParams::default(), &full("bottle_1", &[Arm::Right])).unwrap();
+    let step = grasp.steps.last().unwrap();
+    let at = |kind| step.waypoints.iter().find(|w| w.kind == kind).unwrap();
+    let (grasped, lifted) = (at(WaypointKind::Grasp), at(WaypointKind::Lift));
+    let mut bottle = world.object("bottle_1").unwrap().clone();
+    let rise = lifted.tcp.translation.vector - grasped.tcp.translation.vector;
+    for (c, d) in bottle.position.iter_mut().zip(rise.iter()) {
+        *c += d;
+    }
+    assert!(bottle.position[2] > 0.04, "the lift raises the bottle: {:?}", bottle.position);
+    let held = HeldObject { arm: Arm::Right, object: bottle, configuration: lifted.joints.clone().unwrap() };
+    (without(world, "bottle_1").holding(vec![held.clone()]).unwrap(), held)
+}
+
+#[test]
+fn the_other_arm_plans_around_the_holding_arm_where_its_grasp_left_it() {
+    let robot = justin();
+    let (holding, held) = right_hand_holding_the_bottle(&free_world(), &robot);
+    // The holding hand's own contact with its bottle is allowed: its lift is free.
+    let mut scene = ObstacleScene::new(Some(*holding.table()), holding.objects().to_vec());
+    scene.held = vec![(Arm::Right, held.object.clone())];
+    let at_lift = robot.collisions(&held.configuration, &scene, PlannerParams::default().collision_margin);
+    assert!(at_lift.is_empty(), "{at_lift:?}");
+
+    let cup = plan(&holding, &robot, &PlannerParams::default(), &full("cup_1", &[Arm::Right, Arm::Left])).unwrap();
+    assert!(cup.infeasible.is_none(), "{:?}", cup.infeasible);
+    assert_eq!(cup.arms, vec![Arm::Left], "the holding arm takes no part");
+    let right = robot.arm_variables(Arm::Right);
+    for step in &cup.steps {
+        assert_eq!(step.arm, Arm::Left);
+        for w in &step.waypoints {
+            let q = w.joints.as_ref().unwrap();
+            for &v in &right {
+                assert_eq!(q[v], held.configuration[v], "{:?}: the right arm stands where it holds the bottle", w.kind);
+            }
+        }
+    }
+    // The validator checks every configuration against the held bottle and the right arm.
+    validate(&holding, &robot, &[Arm::Left], &cup);
+    let free_cup = plan(&free_world(), &robot, &PlannerParams::default(), &full("cup_1", &[Arm::Left])).unwrap();
+    assert_ne!(free_cup.steps, cup.steps, "the right arm's posture shows in the waypoints");
+}
+
+#[test]
+fn a_hand_that_holds_cannot_grasp_again() {
+    let robot = justin();
+    let (holding, _) = right_hand_holding_the_bottle(&free_world(), &robot);
+    let err = plan(&holding, &robot, &PlannerParams::default(), &full("cup_1", &[Arm::Right])).unwrap_err();
+    assert!(matches!(&err, PlanError::HandsFull { held } if held.contains("right hand holds \"bottle_1\"")), "{err}");
+}
+
+#[test]
+fn a_held_object_where_the_other_hand_would_pass_blocks_that_approach() {
+    let robot = justin();
+    let params = PlannerParams::default();
+    let world = free_world();
+    let before = plan(&world, &robot, &params, &full("cup_1", &[Arm::Left])).unwrap();
+    let step = before.steps.last().unwrap();
+    let pregrasp = step.waypoints.iter().find(|w| w.kind == WaypointKind::Pregrasp).unwrap();
+    // A box in the right hand, floating where the left hand's pre-grasp stood (the right arm
+    // at rest: only the box's place matters here).
+    let p = pregrasp.tcp.translation.vector;
+    let crate_in_hand = Object {
+        id: "box_held".into(),
+        label: "box".into(),
+        attributes: Default::default(),
+        movable: true,
+        position: [p.x, p.y, p.z - 0.03],
+        shape: Shape::Box { size: [0.06, 0.06, 0.06], yaw: 0.0 },
+    };
+    let held = HeldObject { arm: Arm::Right, object: crate_in_hand, configuration: robot.rest_configuration() };
+    let holding = world.clone().holding(vec![held.clone()]).unwrap();
+    let mut scene = ObstacleScene::new(Some(*holding.table()), holding.objects().to_vec());
+    scene.held = vec![(Arm::Right, held.object.clone())];
+    let contacts = robot.collisions(pregrasp.joints.as_ref().unwrap(), &scene, params.collision_margin);
+    assert!(contacts.iter().any(|c| c.obstacle == Obstacle::Held("box_held".into())), "{contacts:?}");
+
+    let after = plan(&holding, &robot, &params, &full("cup_1", &[Arm::Left])).unwrap();
+    match after.steps.last() {
+        Some(last) => {
+            assert_ne!(last.sector, step.sector, "the blocked approach is not taken");
+            validate(&holding, &robot, &[Arm::Left], &after);
+        }
+        None => assert!(after.infeasible.is_some()),
+    }
+}
+
+#[test]
+fn heuristic_plans_ignore_what_the_hands_hold_but_not_which_hand_is_full() {
+    let robot = justin();
+    let world = free_world();
+    let (holding, _) = right_hand_holding_the_bottle(&world, &robot);
+    let request = PlanRequest { target: "cup_1".into(), arms: vec![Arm::Right, Arm::Left], checks: Checks::Heuristic };
+    let with = plan(&holding, &robot, &PlannerParams::default(), &request).unwrap();
+    let alone = plan(&without(&world, "bottle_1"), &robot, &PlannerParams::default(), &PlanRequest { arms: vec![Arm::Left], ..request.clone() }).unwrap();
+    assert_eq!(with.steps, alone.steps);
+    assert_eq!(with.arms, vec![Arm::Left]);
+}
