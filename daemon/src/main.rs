@@ -67,13 +67,22 @@ enum Tool {
 
 fn main() -> anyhow::Result<()> {
     let cli = Cli::parse();
-    match cli.tool {
-        Some(Tool::Kinematics(args)) => tools::kinematics_cli::run(&args)?,
-        Some(Tool::Collision(args)) => tools::collision_cli::run(&args)?,
-        Some(Tool::Plan(args)) => tools::plan_cli::run(&args)?,
-        None => run_daemon(cli.daemon)?,
+    let tool = match cli.tool {
+        Some(Tool::Kinematics(args)) => tools::kinematics_cli::run(&args).map_err(anyhow::Error::from),
+        Some(Tool::Collision(args)) => tools::collision_cli::run(&args).map_err(anyhow::Error::from),
+        Some(Tool::Plan(args)) => tools::plan_cli::run(&args).map_err(anyhow::Error::from),
+        None => return run_daemon(cli.daemon),
+    };
+    match tool {
+        Err(e) if reader_went_away(&e) => Ok(()),
+        other => other,
     }
-    Ok(())
+}
+
+/// Whether `e` is a write to a pipe whose reader has gone (`clearwayd plan ... | head`): the
+/// reader took what it wanted, so the tool stops quietly, as Unix tools do.
+fn reader_went_away(e: &anyhow::Error) -> bool {
+    e.chain().any(|cause| cause.downcast_ref::<std::io::Error>().is_some_and(|io| io.kind() == std::io::ErrorKind::BrokenPipe))
 }
 
 fn read_scene(path: &PathBuf) -> anyhow::Result<SceneMsg> {

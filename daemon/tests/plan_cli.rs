@@ -13,6 +13,25 @@ fn run(args: &[&str]) -> std::process::Output {
 }
 
 #[test]
+fn a_reader_that_stops_reading_ends_the_tool_quietly() {
+    // `clearwayd plan ... | head -c 300`: the plan (over 100 kB) meets a closed pipe.
+    let mut child = Command::new(env!("CARGO_BIN_EXE_clearwayd"))
+        .args(["plan", "--scene", &fixture("clutter-20")])
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut stdout = child.stdout.take().unwrap();
+    let mut head = [0u8; 300];
+    std::io::Read::read_exact(&mut stdout, &mut head).unwrap();
+    drop(stdout);
+    let out = child.wait_with_output().unwrap();
+    assert!(head.starts_with(b"{"), "{}", String::from_utf8_lossy(&head));
+    assert!(out.status.success(), "{:?}: {}", out.status, String::from_utf8_lossy(&out.stderr));
+    assert!(out.stderr.is_empty(), "{}", String::from_utf8_lossy(&out.stderr));
+}
+
+#[test]
 fn prints_the_heuristic_plan_of_a_fixture() {
     let out = run(&["--scene", &fixture("paper-exp1"), "--target", "T", "--arms", "right", "--checks", "heuristic"]);
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
