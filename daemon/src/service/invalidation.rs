@@ -6,6 +6,9 @@
 //! - an object the plan touches (its target, an object it removes) disappears or changes, or
 //! - the table changes (placements may leave it), or
 //! - a hand the plan uses takes an object (it can grasp nothing else until it is free), or
+//! - with full checks, the other arm's hold changes (it took an object and stands where its
+//!   grasp left it, or it put its object down and is taken at rest again): the plan's
+//!   configurations were checked against that arm where it stood, or
 //! - any other object appears, disappears or changes (in either version) with its footprint
 //!   (the circle around it, so a long box counts by its ends) within `radius` of the target,
 //!   of an object the plan removes, or of a placement spot: it may block an approach sector,
@@ -24,7 +27,7 @@
 
 use std::collections::{BTreeMap, BTreeSet};
 
-use clearway_proto::{ObjectMsg, PlanMsg, ShapeMsg, TableMsg, WorldMsg};
+use clearway_proto::{ArmName, ChecksMode, HoldMsg, ObjectMsg, PlanMsg, ShapeMsg, TableMsg, WorldMsg};
 
 /// What makes a difference between two worlds count, from `replan` of the config.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -110,6 +113,11 @@ fn by_id(world: &WorldMsg) -> BTreeMap<&str, &ObjectMsg> {
     world.objects.iter().map(|o| (o.id.as_str(), o)).collect()
 }
 
+/// What `arm` holds and where it stands with it, when the world knows (a hold).
+fn hold_of(world: &WorldMsg, arm: ArmName) -> Option<(&str, &HoldMsg)> {
+    world.held.iter().find(|h| h.arm == arm).and_then(|h| Some((h.object.id.as_str(), h.hold.as_ref()?)))
+}
+
 /// Whether `now` invalidates `plan`, made on `made_on` (see the module doc).
 pub fn is_invalidated(plan: &PlanMsg, made_on: &WorldMsg, now: &WorldMsg, rules: &Staleness) -> bool {
     if rules.tables_differ(&made_on.table, &now.table) {
@@ -117,6 +125,9 @@ pub fn is_invalidated(plan: &PlanMsg, made_on: &WorldMsg, now: &WorldMsg, rules:
     }
     let newly_full = |arm| now.held.iter().any(|h| h.arm == arm) && !made_on.held.iter().any(|h| h.arm == arm);
     if plan.steps.iter().any(|s| newly_full(s.arm)) {
+        return true;
+    }
+    if plan.checks == ChecksMode::Full && [ArmName::Right, ArmName::Left].into_iter().any(|arm| hold_of(made_on, arm) != hold_of(now, arm)) {
         return true;
     }
     let (old, new) = (by_id(made_on), by_id(now));
@@ -139,7 +150,7 @@ pub fn is_invalidated(plan: &PlanMsg, made_on: &WorldMsg, now: &WorldMsg, rules:
 #[cfg(test)]
 mod tests {
     use super::*;
-    use clearway_proto::{ArmName, ChecksMode, DiagnosticsMsg, PlanOutcome, StepAction, StepMsg, TableMsg};
+    use clearway_proto::{DiagnosticsMsg, PlanOutcome, StepAction, StepMsg};
 
     fn obj(id: &str, x: f64, y: f64) -> ObjectMsg {
         ObjectMsg {
@@ -245,6 +256,24 @@ mod tests {
         assert!(is_invalidated(&plan(), &before, &right_full, &Staleness::exact(0.25)));
         // A hand that was full already changes nothing.
         assert!(!is_invalidated(&plan(), &right_full, &right_full.clone(), &Staleness::exact(0.25)));
+    }
+
+    #[test]
+    fn the_other_arm_standing_elsewhere_invalidates_a_plan_with_full_checks() {
+        use clearway_proto::{HeldMsg, HoldMsg};
+        let before = world(base());
+        let hold = HoldMsg { joints: [("left_arm_joint1".to_owned(), 0.4)].into(), position: [1.0, 0.7, 0.05] };
+        let mut holding = world(base().into_iter().filter(|o| o.id != "far").collect());
+        holding.held.push(HeldMsg { arm: ArmName::Left, object: obj("far", 1.0, 0.7), hold: Some(hold.clone()) });
+        assert!(is_invalidated(&plan(), &before, &holding, &Staleness::exact(0.25)), "the left arm left rest");
+        let heuristic = PlanMsg { checks: ChecksMode::Heuristic, ..plan() };
+        assert!(!is_invalidated(&heuristic, &before, &holding, &Staleness::exact(0.25)), "heuristic plans check no arm");
+        assert!(!is_invalidated(&plan(), &holding, &holding.clone(), &Staleness::exact(0.25)));
+        // The arm moved with its object, or put it down and rests again.
+        let mut moved = holding.clone();
+        moved.held[0].hold.as_mut().unwrap().joints.insert("left_arm_joint1".to_owned(), 0.5);
+        assert!(is_invalidated(&plan(), &holding, &moved, &Staleness::exact(0.25)));
+        assert!(is_invalidated(&plan(), &holding, &world(base()), &Staleness::exact(0.25)));
     }
 
     #[test]
