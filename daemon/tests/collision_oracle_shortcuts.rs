@@ -13,7 +13,7 @@ use clearway::planner::params::PlannerParams;
 use clearway::planner::robot_oracle::{Contact, ContactIndices, Obstacle, ObstacleScene, PreparedConfig, RobotOracle};
 use clearway::planner::robot_spec::RobotSpec;
 use clearway::planner::urdf_robot::UrdfRobot;
-use clearway::planner::world::{Table, World};
+use clearway::planner::world::{Object, Shape, Table, World};
 use clearway_proto::SceneMsg;
 use nalgebra::Vector2;
 use rand::{Rng, SeedableRng};
@@ -180,4 +180,53 @@ fn contacts_by_index_are_the_named_contacts() {
     }
     // The draws reach the clutter and the table, and hands stand in objects.
     assert!(with_objects >= 20 && with_table >= 50 && hands >= 100, "objects {with_objects}, table {with_table}, hands {hands}");
+}
+
+#[test]
+fn a_robot_resting_where_an_arm_holds_answers_as_the_robot_itself() {
+    let (robot, world, mut scene) = setup();
+    let mut rng = ChaCha8Rng::seed_from_u64(23);
+    // The right arm somewhere, free of itself, holding a can; the can floats where the left
+    // hand will pass (only the answers matter here, not how the can got there).
+    let start = loop {
+        let q = arm_moved(&robot, Arm::Right, &mut rng);
+        if robot.collisions(&q, &ObstacleScene::new(None, Vec::new()), 0.01).is_empty() {
+            break q;
+        }
+    };
+    let mut rng_left = rng.clone();
+    let hand = robot.tcp_pose(Arm::Left, &arm_moved(&robot, Arm::Left, &mut rng_left)).translation.vector;
+    let can = Object {
+        id: "can_held".into(),
+        label: "can".into(),
+        attributes: Default::default(),
+        movable: true,
+        position: [hand.x, hand.y, hand.z - 0.04],
+        shape: Shape::Cylinder { radius: 0.03, height: 0.08 },
+    };
+    scene.held = vec![(Arm::Right, can)];
+    let rebased = robot.resting_at(&start).unwrap();
+    assert_eq!(rebased.rest_configuration(), start);
+    let prepared = rebased.prepare(&scene);
+    let mut held_hits = 0;
+    for trial in 0..300 {
+        let mut q = arm_moved(&robot, Arm::Left, &mut rng);
+        for v in robot.arm_variables(Arm::Right) {
+            q[v] = start[v];
+        }
+        let full = robot.collisions(&q, &scene, 0.01);
+        assert!(!full.iter().any(|c| c.obstacle == Obstacle::Held("can_held".into()) && c.link.starts_with("right")), "the holding arm may touch its can");
+        let object = &world.objects()[trial % world.objects().len()].id;
+        for allow in [None, Some((Arm::Left, object.as_str()))] {
+            assert_eq!(rebased.collisions_in(&q, &prepared, 0.01, allow), without_allowed(full.clone(), allow), "trial {trial}");
+        }
+        let config = PreparedConfig::plain(q.clone());
+        assert_eq!(rebased.contact_indices_prepared_except(&config, &prepared, 0.01, None, &[]), ContactIndices::of(&full, world.objects()), "trial {trial}");
+        held_hits += usize::from(full.iter().any(|c| matches!(c.obstacle, Obstacle::Held(_))));
+    }
+    assert!(held_hits > 0, "some configurations reach the held can");
+    let mut torso_moved = start.clone();
+    let torso = (0..start.len()).find(|&v| robot.model().variables[v].name.starts_with("torso")).unwrap();
+    torso_moved[torso] += 0.1;
+    assert!(robot.resting_at(&torso_moved).is_none(), "only the arms may stand elsewhere");
 }

@@ -11,11 +11,12 @@ use clearway::planner::kinematics::IkParams;
 use clearway::planner::params::PlannerParams;
 use clearway::planner::plan::{Checks, Plan, PlanError, PlanRequest, WaypointKind};
 use clearway::planner::planning::plan;
-use clearway::planner::robot_oracle::{Obstacle, ObstacleScene, RobotOracle};
+use clearway::planner::robot_oracle::{Contact, ContactIndices, Obstacle, ObstacleScene, PreparedConfig, PreparedScene, RobotOracle};
 use clearway::planner::robot_spec::RobotSpec;
 use clearway::planner::urdf_robot::UrdfRobot;
 use clearway::planner::world::{HeldObject, Object, Shape, Table, World};
 use clearway_proto::SceneMsg;
+use nalgebra::Isometry3;
 use plan_validator::Validator;
 
 fn justin() -> UrdfRobot {
@@ -145,4 +146,77 @@ fn heuristic_plans_ignore_what_the_hands_hold_but_not_which_hand_is_full() {
     let alone = plan(&without(&world, "bottle_1"), &robot, &PlannerParams::default(), &PlanRequest { arms: vec![Arm::Left], ..request.clone() }).unwrap();
     assert_eq!(with.steps, alone.steps);
     assert_eq!(with.arms, vec![Arm::Left]);
+}
+
+/// Justin without [`RobotOracle::starting_at`]: every query of a plan made while a hand holds
+/// takes the full check, since both arms stand away from rest.
+struct NotRebased(UrdfRobot);
+
+impl RobotOracle for NotRebased {
+    fn variable_names(&self) -> &[String] {
+        self.0.variable_names()
+    }
+    fn rest_configuration(&self) -> Vec<f64> {
+        self.0.rest_configuration()
+    }
+    fn arm_variables(&self, arm: Arm) -> Vec<usize> {
+        self.0.arm_variables(arm)
+    }
+    fn solve_ik(&self, arm: Arm, tcp: &Isometry3<f64>, seed: &[f64]) -> Option<Vec<f64>> {
+        self.0.solve_ik(arm, tcp, seed)
+    }
+    fn tcp_pose(&self, arm: Arm, q: &[f64]) -> Isometry3<f64> {
+        self.0.tcp_pose(arm, q)
+    }
+    fn within_limits(&self, q: &[f64]) -> bool {
+        self.0.within_limits(q)
+    }
+    fn collisions(&self, q: &[f64], scene: &ObstacleScene, margin: f64) -> Vec<Contact> {
+        self.0.collisions(q, scene, margin)
+    }
+    fn is_free(&self, q: &[f64], scene: &ObstacleScene, margin: f64, allow: Option<(Arm, &str)>) -> bool {
+        self.0.is_free(q, scene, margin, allow)
+    }
+    fn touches_scene(&self, q: &[f64], scene: &PreparedScene, margin: f64) -> bool {
+        self.0.touches_scene(q, scene, margin)
+    }
+    fn prepare(&self, scene: &ObstacleScene) -> PreparedScene {
+        self.0.prepare(scene)
+    }
+    fn prepare_replacing(&self, scene: &PreparedScene, index: usize, object: &Object) -> PreparedScene {
+        self.0.prepare_replacing(scene, index, object)
+    }
+    fn collisions_in(&self, q: &[f64], scene: &PreparedScene, margin: f64, allow: Option<(Arm, &str)>) -> Vec<Contact> {
+        self.0.collisions_in(q, scene, margin, allow)
+    }
+    fn collisions_prepared_except(&self, config: &PreparedConfig, scene: &PreparedScene, margin: f64, allow: Option<(Arm, &str)>, known: &[usize]) -> Vec<Contact> {
+        self.0.collisions_prepared_except(config, scene, margin, allow, known)
+    }
+    fn contact_indices_prepared_except(&self, config: &PreparedConfig, scene: &PreparedScene, margin: f64, allow: Option<(Arm, usize)>, known: &[usize]) -> ContactIndices {
+        self.0.contact_indices_prepared_except(config, scene, margin, allow, known)
+    }
+    fn touches_scene_prepared(&self, config: &PreparedConfig, scene: &PreparedScene, margin: f64) -> bool {
+        self.0.touches_scene_prepared(config, scene, margin)
+    }
+    fn hand_contacts_at(&self, arm: Arm, tcp: &Isometry3<f64>, scene: &PreparedScene, margin: f64, allow: Option<&str>) -> Option<Vec<Contact>> {
+        self.0.hand_contacts_at(arm, tcp, scene, margin, allow)
+    }
+    fn hand_contact_indices_at(&self, arm: Arm, tcp: &Isometry3<f64>, scene: &PreparedScene, margin: f64, allow: Option<usize>) -> Option<ContactIndices> {
+        self.0.hand_contact_indices_at(arm, tcp, scene, margin, allow)
+    }
+    fn is_free_in(&self, q: &[f64], scene: &PreparedScene, margin: f64, allow: Option<(Arm, &str)>) -> bool {
+        self.0.is_free_in(q, scene, margin, allow)
+    }
+}
+
+#[test]
+fn the_robot_resting_at_the_holding_posture_plans_as_the_full_checks_do() {
+    let robot = justin();
+    let (holding, _) = right_hand_holding_the_bottle(&free_world(), &robot);
+    let plain = NotRebased(justin());
+    for target in ["cup_1", "glass_1"] {
+        let request = full(target, &[Arm::Right, Arm::Left]);
+        let rebased = plan(&holding, &robot, &PlannerParams::default(), &request).unwrap();
+        assert_eq!(rebased, plan(&holding, &plain, &PlannerParams::default(), &request).unwrap(), "{target}");
+    }
 }

@@ -3,7 +3,7 @@
 
 use super::accessibility::{histogram, is_open, Footprint};
 use super::arm::Arm;
-use super::feasibility::{Evaluator, State, Whereabouts};
+use super::feasibility::{start_posture, Evaluator, State, Whereabouts};
 use super::grasp_poses::{grasp_height, grasp_poses, place_poses};
 use super::params::PlannerParams;
 use super::plan::{
@@ -47,6 +47,15 @@ fn free_arms(world: &World, arms: &[Arm]) -> Result<Vec<Arm>, PlanError> {
     Ok(free)
 }
 
+/// The robot resting where the plan starts when a hand holds an object (full checks), if
+/// that answers faster ([`RobotOracle::starting_at`]).
+fn rebased(world: &World, robot: &dyn RobotOracle, checks: Checks) -> Option<Box<dyn RobotOracle>> {
+    if checks != Checks::Full || world.held().is_empty() {
+        return None;
+    }
+    robot.starting_at(&start_posture(world, robot))
+}
+
 /// Plans the removals and the grasp of `request.target` (method.md, all of it), on one
 /// thread.
 pub fn plan(world: &World, robot: &dyn RobotOracle, params: &PlannerParams, request: &PlanRequest) -> Result<Plan, PlanError> {
@@ -81,6 +90,8 @@ pub fn plan_watching(
         return Err(PlanError::FixedTarget { id: request.target.clone() });
     }
     let arms = free_arms(world, &request.arms)?;
+    let rebased = rebased(world, robot, request.checks);
+    let robot = rebased.as_deref().unwrap_or(robot);
     let mut ev = Evaluator::new(world, params, robot, request.checks).watching(stop);
     let result = search_with_threads(&mut ev, target, &arms, threads);
     if stop.is_set() {
@@ -120,6 +131,8 @@ pub fn plan_watching(
 pub fn explain(world: &World, robot: &dyn RobotOracle, params: &PlannerParams, object: &str, arms: &[Arm], checks: Checks) -> Result<Explanation, PlanError> {
     let target = check_inputs(world, robot, params, object, arms, checks)?;
     let arms = free_arms(world, arms)?;
+    let rebased = rebased(world, robot, checks);
+    let robot = rebased.as_deref().unwrap_or(robot);
     let mut ev = Evaluator::new(world, params, robot, checks);
     let histograms = histogram_reports(&mut ev, &State::perceived(world.objects().len()), target, &arms, &[]);
     let reachability = match checks {

@@ -162,6 +162,15 @@ pub trait RobotOracle: Sync {
         Vec::new()
     }
 
+    /// This robot with `start` as the posture its plans start from (a holding arm where it
+    /// stands), when it answers faster so: queries about configurations near `start` may
+    /// have shortcuts that hold near rest only. The answers must be `self`'s. None, the
+    /// default, keeps `self`, which answers right from any posture.
+    fn starting_at(&self, start: &[f64]) -> Option<Box<dyn RobotOracle>> {
+        let _ = start;
+        None
+    }
+
     /// A full configuration that puts `arm`'s TCP at `tcp`, changing only that arm's joints
     /// of `seed` (and the torso's when the robot lets IK move it), within joint limits; none
     /// when no solution is found.

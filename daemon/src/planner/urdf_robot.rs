@@ -219,6 +219,26 @@ impl UrdfRobot {
         })
     }
 
+    /// This robot with `start` as its rest posture, for a plan made while an arm holds an
+    /// object and stands where its grasp left it: the answers are the same as `self`'s, and
+    /// configurations that move the other arm alone from `start` keep the shortcuts of one arm
+    /// moving from rest (the still links' contacts memoised, one arm re-posed). None when
+    /// `start` has the wrong length or moves anything but the arms' joints (the torso's
+    /// posture fixes the arms' S-R-S geometry and reach).
+    pub fn resting_at(&self, start: &[f64]) -> Option<Self> {
+        if start.len() != self.rest.len() {
+            return None;
+        }
+        let in_an_arm = |v: usize| self.chains.iter().any(|c| c.variables().contains(&v));
+        if (0..start.len()).any(|v| !in_an_arm(v) && start[v].to_bits() != self.rest[v].to_bits()) {
+            return None;
+        }
+        let rest_poses = self.model.link_poses(start);
+        let motions = Arm::BOTH.map(|arm| ArmMotion::new(&self.model, &self.collision, self.chains[slot(arm)].variables(), &rest_poses));
+        let rest_posed = self.collision.posed_bodies(&rest_poses);
+        Some(Self { rest: start.to_vec(), rest_poses, motions, rest_posed, ..self.clone() })
+    }
+
     /// The robot model.
     pub fn model(&self) -> &RobotModel {
         &self.model
@@ -294,6 +314,10 @@ impl RobotOracle for UrdfRobot {
 
     fn arm_variables(&self, arm: Arm) -> Vec<usize> {
         self.chains[slot(arm)].variables().to_vec()
+    }
+
+    fn starting_at(&self, start: &[f64]) -> Option<Box<dyn RobotOracle>> {
+        self.resting_at(start).map(|robot| Box::new(robot) as Box<dyn RobotOracle>)
     }
 
     fn solve_ik(&self, arm: Arm, tcp: &Isometry3<f64>, seed: &[f64]) -> Option<Vec<f64>> {
