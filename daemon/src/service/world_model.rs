@@ -499,6 +499,20 @@ mod tests {
     }
 
     #[test]
+    fn a_hold_is_kept_with_its_object_until_the_hand_is_emptied() {
+        let mut w = WorldModel::new("justin", 10);
+        w.replace(scene(vec![cyl("a", 0.5), cyl("T", 0.6)])).unwrap();
+        let hold = HoldMsg { joints: [("right_arm_joint2".to_owned(), -1.1)].into(), position: [0.6, 0.0, 0.05] };
+        w.attach("T", ArmName::Right, Some(hold.clone())).unwrap();
+        // A camera frame without the object leaves the hand as it is.
+        w.replace(scene(vec![cyl("a", 0.5)])).unwrap();
+        assert_eq!(w.snapshot().held[0].hold, Some(hold));
+        // Seen on the table again: the hand is empty, and its hold gone with it.
+        w.replace(scene(vec![cyl("a", 0.5), cyl("T", 0.7)])).unwrap();
+        assert!(w.snapshot().held.is_empty());
+    }
+
+    #[test]
     fn a_delete_of_a_held_object_empties_its_hand() {
         let mut w = WorldModel::new("justin", 10);
         w.replace(scene(vec![cyl("a", 0.5), cyl("T", 0.6)])).unwrap();
