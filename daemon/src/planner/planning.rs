@@ -23,8 +23,8 @@ fn check_inputs(world: &World, robot: &dyn RobotOracle, params: &PlannerParams, 
     let target = world.index_of(object).ok_or_else(|| PlanError::UnknownObject { id: object.to_owned() })?;
     if checks == Checks::Full {
         let expected = robot.variable_names().len();
-        let lengths = std::iter::once(robot.rest_configuration().len()).chain(world.held().iter().map(|h| h.configuration.len()));
-        if let Some(got) = lengths.into_iter().find(|&got| got != expected) {
+        let mut lengths = std::iter::once(robot.rest_configuration().len()).chain(world.held().iter().map(|h| h.configuration.len()));
+        if let Some(got) = lengths.find(|&got| got != expected) {
             return Err(PlanError::RobotLayout { expected, got });
         }
     }

@@ -172,17 +172,13 @@ impl RobotOracle for ReachSphereRobot {
                         contacts.push(contact(Obstacle::Table));
                     }
                 }
-                for o in &scene.objects {
+                // The objects, and what the other hand holds (the holding arm holds its own).
+                let on_table = scene.objects.iter().map(|o| (o, Obstacle::Object as fn(String) -> Obstacle));
+                let held = scene.held.iter().filter(|(holder, _)| holder != a).map(|(_, o)| (o, Obstacle::Held as fn(String) -> Obstacle));
+                for (o, obstacle) in on_table.chain(held) {
                     let (op, oc) = upright_cylinder(o);
                     if near(pose, shape.as_ref(), &op, &oc) {
-                        contacts.push(contact(Obstacle::Object(o.id.clone())));
-                    }
-                }
-                // What the other hand holds; the holding arm holds its own.
-                for (_, o) in scene.held.iter().filter(|(holder, _)| holder != a) {
-                    let (op, oc) = upright_cylinder(o);
-                    if near(pose, shape.as_ref(), &op, &oc) {
-                        contacts.push(contact(Obstacle::Held(o.id.clone())));
+                        contacts.push(contact(obstacle(o.id.clone())));
                     }
                 }
             }

@@ -191,8 +191,9 @@ impl RobotSpec {
     }
 }
 
-/// Writes a name-to-value posture into a full-robot configuration.
-fn set_posture(model: &RobotModel, posture: &BTreeMap<String, f64>, q: &mut [f64]) -> Result<(), KinematicsError> {
+/// Writes a name-to-value posture into a full-robot configuration (a spec's postures, a held
+/// object's hold); fails on a name that is not a variable of `model`.
+pub fn set_posture(model: &RobotModel, posture: &BTreeMap<String, f64>, q: &mut [f64]) -> Result<(), KinematicsError> {
     for (name, value) in posture {
         let id = model.variable_id(name).ok_or_else(|| KinematicsError::UnknownJoint { joint: name.clone() })?;
         q[id] = *value;

@@ -464,7 +464,7 @@ impl World {
                 return Err(WorldError::HoldingConfiguration { object: id.clone(), index, value });
             }
         }
-        held.sort_by_key(|h| h.arm != Arm::Right);
+        held.sort_by_key(|h| h.arm);
         self.held = held;
         Ok(self)
     }

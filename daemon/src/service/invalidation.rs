@@ -114,7 +114,7 @@ fn by_id(world: &WorldMsg) -> BTreeMap<&str, &ObjectMsg> {
 }
 
 /// What `arm` holds and where it stands with it, when the world knows (a hold).
-fn hold_of(world: &WorldMsg, arm: ArmName) -> Option<(&str, &HoldMsg)> {
+fn hold_in(world: &WorldMsg, arm: ArmName) -> Option<(&str, &HoldMsg)> {
     world.held.iter().find(|h| h.arm == arm).and_then(|h| Some((h.object.id.as_str(), h.hold.as_ref()?)))
 }
 
@@ -127,7 +127,7 @@ pub fn is_invalidated(plan: &PlanMsg, made_on: &WorldMsg, now: &WorldMsg, rules:
     if plan.steps.iter().any(|s| newly_full(s.arm)) {
         return true;
     }
-    if plan.checks == ChecksMode::Full && [ArmName::Right, ArmName::Left].into_iter().any(|arm| hold_of(made_on, arm) != hold_of(now, arm)) {
+    if plan.checks == ChecksMode::Full && [ArmName::Right, ArmName::Left].into_iter().any(|arm| hold_in(made_on, arm) != hold_in(now, arm)) {
         return true;
     }
     let (old, new) = (by_id(made_on), by_id(now));

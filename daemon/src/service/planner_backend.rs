@@ -17,7 +17,9 @@ use crate::planner::plan::{PlanError, PlanRequest as CorePlanRequest};
 use crate::planner::planning;
 use crate::planner::urdf_robot::{UrdfRobot, UrdfRobotError};
 use crate::planner::overlap::{overlap_with, MAX_OVERLAP};
+use crate::planner::kinematics::KinematicsError;
 use crate::planner::robot_oracle::RobotOracle;
+use crate::planner::robot_spec::set_posture;
 use crate::planner::world::{HeldObject, Table, World, WorldError};
 
 /// Why the backend could not be built from the config.
@@ -78,17 +80,13 @@ impl PlannerBackend {
     /// none without a hold, which leaves the arm at rest and the object out of the checks.
     fn held_object(&self, held: &HeldMsg) -> Result<Option<HeldObject>, ErrorMsg> {
         let Some(hold) = &held.hold else { return Ok(None) };
-        let names = self.robot.variable_names();
         let mut configuration = self.robot.rest_configuration();
-        for (joint, &value) in &hold.joints {
-            let Some(v) = names.iter().position(|n| n == joint) else {
-                return Err(invalid(format!(
-                    "held object {:?}: the hold names joint {joint:?}, which is no joint of the robot",
-                    held.object.id
-                )));
-            };
-            configuration[v] = value;
-        }
+        set_posture(self.robot.model(), &hold.joints, &mut configuration).map_err(|e| match e {
+            KinematicsError::UnknownJoint { joint } => {
+                invalid(format!("held object {:?}: the hold names joint {joint:?}, which is no joint of the robot", held.object.id))
+            }
+            other => invalid(other),
+        })?;
         let mut object = convert::object_from_msg(&held.object);
         object.position = hold.position;
         Ok(Some(HeldObject { arm: convert::arm_from_msg(held.arm), object, configuration }))
