@@ -124,9 +124,11 @@ class DaemonProcess:
             args += ["--mode", self.mode]
         return args + self.extra_args
 
-    def start(self, wait_endpoint: str | None = None, timeout: float = 60.0) -> "DaemonProcess":
+    def start(self, wait_endpoint: str | None = None, timeout: float = 60.0, *,
+              wait_config: Path | None = None) -> "DaemonProcess":
         """Starts the process and waits for its liveliness token, seen through `wait_endpoint`
-        (default: its first listen endpoint)."""
+        (default: its first listen endpoint), or through a session opened with the Zenoh
+        config file `wait_config` (a daemon behind TLS or a password)."""
         if not self.binary.exists():
             raise FileNotFoundError(
                 f"clearwayd binary not found at {self.binary}: build it (cargo build) or set CLEARWAYD_BIN"
@@ -137,9 +139,9 @@ class DaemonProcess:
         self.proc = subprocess.Popen(self.argv(), stdout=log, stderr=subprocess.STDOUT, env=env)
         log.close()
         ep = wait_endpoint or (self.listen[0] if self.listen else None)
-        if ep is None:
-            raise ValueError("a daemon without a listen endpoint needs wait_endpoint")
-        session = open_session(connect=[ep])
+        if ep is None and wait_config is None:
+            raise ValueError("a daemon without a listen endpoint needs wait_endpoint or wait_config")
+        session = open_session(config_file=wait_config) if wait_config is not None else open_session(connect=[ep])
         try:
             deadline = time.monotonic() + timeout
             commander = Commander(session, self.robot)

@@ -213,6 +213,25 @@ def test_sessions_that_cannot_open_are_reported(capsys: pytest.CaptureFixture[st
     assert ".rs:" not in err, "Rust source locations are noise to a user"
 
 
+def test_zenoh_config_files_that_cannot_be_used_are_named(capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:
+    missing = tmp_path / "none.json5"
+    assert main(["--zenoh-config", str(missing), "world"]) == 1
+    err = capsys.readouterr().err
+    assert err.startswith(f"clearway: cannot open a Zenoh session with {str(missing)!r}: No such file"), err
+    typo = tmp_path / "typo.json5"
+    typo.write_text("{mode: 'peer', scouting: {multicast: {enabled: false}}, conect: {endpoints: []}}")
+    assert main(["--zenoh-config", str(typo), "world"]) == 1
+    err = capsys.readouterr().err
+    assert "unknown field `conect`" in err and ".rs:" not in err, err
+    assert main(["--zenoh-config", str(typo), "--listen", endpoint(free_port()), "--multicast", "world"]) == 1
+    assert capsys.readouterr().err == "clearway: --zenoh-config is used untouched: --listen, --multicast cannot be given beside it\n"
+
+
+def test_open_session_refuses_settings_beside_a_config_file(tmp_path: Path) -> None:
+    with pytest.raises(ValueError, match="connect, mode cannot be set beside it"):
+        open_session(config_file=tmp_path / "z.json5", connect=["tcp/127.0.0.1:1"], mode="client")
+
+
 def _run_cli(argv: list[str]) -> subprocess.Popen[bytes]:
     """The console script in a process of its own (stderr is line-buffered even into a pipe)."""
     return subprocess.Popen([*CLI, *argv], stdout=subprocess.PIPE, stderr=subprocess.PIPE)

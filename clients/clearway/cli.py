@@ -111,6 +111,9 @@ def _common(suppress: bool) -> argparse.ArgumentParser:
                         help="Zenoh mode (default peer)")
     common.add_argument("--multicast", action="store_true", default=default(False),
                         help="turn multicast scouting on (off by default)")
+    common.add_argument("--zenoh-config", default=default(None), metavar="FILE",
+                        help="a Zenoh config file (JSON5), used untouched instead of --connect, --listen, "
+                             "--mode and --multicast: TLS and authentication are set there as Zenoh documents them")
     common.add_argument("--timeout", type=_positive_seconds, default=default(30.0),
                         help="seconds to wait for a reply (default 30)")
     return common
@@ -275,9 +278,17 @@ def _zenoh_message(err: zenoh.ZError) -> str:
 
 
 def _open(args: argparse.Namespace) -> zenoh.Session:
+    if args.zenoh_config is not None:
+        beside = [flag for flag, is_set in (("--connect", bool(args.connect)), ("--listen", bool(args.listen)),
+                                            ("--mode", args.mode != "peer"), ("--multicast", args.multicast)) if is_set]
+        if beside:
+            raise CliError(f"--zenoh-config is used untouched: {', '.join(beside)} cannot be given beside it")
     try:
-        return open_session(connect=args.connect, listen=args.listen, mode=args.mode, multicast=args.multicast)
+        return open_session(connect=args.connect, listen=args.listen, mode=args.mode, multicast=args.multicast,
+                            config_file=args.zenoh_config)
     except zenoh.ZError as err:
+        if args.zenoh_config is not None:
+            raise CliError(f"cannot open a Zenoh session with {args.zenoh_config!r}: {_zenoh_message(err)}") from None
         hint = ""
         if args.mode == "client":
             hint = " (client mode needs a Zenoh router reachable through --connect EP)"

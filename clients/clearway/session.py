@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 from collections.abc import Sequence
+from os import PathLike
 
 import zenoh
 
@@ -38,6 +39,20 @@ def open_session(
     listen: Sequence[str] = (),
     mode: str = "peer",
     multicast: bool = False,
+    config_file: str | PathLike[str] | None = None,
 ) -> zenoh.Session:
-    """Opens a session with `session_config`; the caller closes it."""
+    """Opens a session with `session_config`, or with the Zenoh config file `config_file`
+    taken untouched (TLS, authentication, access control as Zenoh documents them); the caller
+    closes it.
+
+    `config_file` replaces the other settings, so giving one of them beside it is refused:
+    it would be ignored. What the file leaves out takes Zenoh's own defaults (multicast
+    scouting on), as the daemon's `--zenoh-config` does.
+    """
+    if config_file is not None:
+        given = [name for name, is_set in (("connect", bool(connect)), ("listen", bool(listen)),
+                                           ("mode", mode != "peer"), ("multicast", multicast)) if is_set]
+        if given:
+            raise ValueError(f"a Zenoh config file is used untouched: {', '.join(given)} cannot be set beside it")
+        return zenoh.open(zenoh.Config.from_file(str(config_file)))
     return zenoh.open(session_config(connect=connect, listen=listen, mode=mode, multicast=multicast))
