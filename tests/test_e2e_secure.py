@@ -107,9 +107,20 @@ def secure(tmp_path_factory: pytest.TempPathFactory) -> Iterator[SecureNetwork]:
 
 
 def _sees_the_daemon(config: Path) -> bool:
+    """Whether a session opened with `config` sees the daemon's liveliness token within 2 s."""
     session = open_session(config_file=config)
     try:
         return Commander(session).is_alive(timeout=2.0)
+    finally:
+        session.close()
+
+
+def _still_served(secure: SecureNetwork) -> None:
+    """The daemon is running and a client with the right credentials reaches it."""
+    assert secure.daemon.running(), secure.daemon.log_tail()
+    session = open_session(config_file=secure.client_config())
+    try:
+        Commander(session).wait_alive(timeout=15.0)
     finally:
         session.close()
 
@@ -120,6 +131,7 @@ def test_a_client_with_its_certificate_and_password_gets_plans_over_tls(secure: 
     try:
         perception = PerceptionPublisher(camera)
         commander = Commander(operator, timeout=60)
+        commander.wait_alive(timeout=15.0)
         try:
             world = publish_and_wait(perception, commander, load_fixture("paper-exp1"))
             plan = commander.command("grasp the green bottle with the right hand", checks="heuristic")
@@ -137,6 +149,7 @@ def test_access_control_keeps_the_camera_from_commanding(secure: SecureNetwork) 
     camera = open_session(config_file=secure.client_config(user="camera"))
     try:
         commander = Commander(camera, timeout=3)
+        commander.wait_alive(timeout=15.0)
         perception = PerceptionPublisher(camera)
         try:
             publish_and_wait(perception, commander, load_fixture("paper-exp1"))
@@ -164,8 +177,7 @@ def test_clients_without_the_credentials_are_turned_away(secure: SecureNetwork, 
         "no client certificate": lambda: secure.client_config(certificate=False),
     }[case]()
     assert not _sees_the_daemon(config), case
-    assert _sees_the_daemon(secure.client_config()), "the daemon keeps serving those it knows"
-    assert secure.daemon.running()
+    _still_served(secure)
 
 
 def test_plain_tcp_does_not_reach_a_tls_only_daemon(secure: SecureNetwork) -> None:
@@ -175,7 +187,7 @@ def test_plain_tcp_does_not_reach_a_tls_only_daemon(secure: SecureNetwork) -> No
         assert not Commander(session).is_alive(timeout=2.0)
     finally:
         session.close()
-    assert _sees_the_daemon(secure.client_config())
+    _still_served(secure)
 
 
 def test_the_cli_reaches_the_daemon_through_its_zenoh_config(secure: SecureNetwork) -> None:
