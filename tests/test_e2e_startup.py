@@ -3,6 +3,7 @@ connects to it, and configurations refused before they can break a command."""
 
 from __future__ import annotations
 
+import os
 import subprocess
 import time
 
@@ -96,3 +97,17 @@ def test_configurations_that_would_break_every_command_are_refused_at_start(tmp_
     out = subprocess.run([str(daemon_binary()), "--zenoh-config", str(zenoh_file), "--listen", "tcp/127.0.0.1:1"],
                          capture_output=True, text=True, timeout=60)
     assert out.returncode == 1 and "used untouched" in out.stderr, out.stderr
+
+
+def test_endpoints_zenoh_cannot_open_are_refused_in_plain_words() -> None:
+    port = free_port()
+    cases = {
+        f"udp/127.0.0.1:{port}": "Unicast not supported for udp protocol (clearwayd is built with the tcp and tls transports only)",
+        f"tls/127.0.0.1:{port}": f"Cannot create a new TLS listener on 127.0.0.1:{port}. Missing TLS private key.",
+    }
+    for listen, message in cases.items():
+        out = subprocess.run([str(daemon_binary()), "--listen", listen], capture_output=True, text=True, timeout=60,
+                             env={k: v for k, v in os.environ.items() if k != "RUST_BACKTRACE"})
+        assert out.returncode == 1, out.stderr
+        assert f"Error: zenoh open the session failed: {message}\n" in out.stderr, out.stderr
+        assert ".rs:" not in out.stderr.split("Error:", 1)[1], "Rust source locations are noise to a user"
