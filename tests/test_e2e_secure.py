@@ -1,6 +1,7 @@
-"""The daemon behind TLS with client certificates, a user/password check and access control, set up by a Zenoh
-config file that `clearwayd --zenoh-config` takes untouched, and clients that connect with
-their own config files (the `clearway` CLI through its `--zenoh-config`)."""
+"""The daemon behind TLS with client certificates, a user/password check and access control,
+set up by the example Zenoh config that `clearwayd --zenoh-config` takes untouched, and clients
+that connect with the example client config (the `clearway` CLI through its
+`--zenoh-config`)."""
 
 from __future__ import annotations
 
@@ -14,12 +15,28 @@ from typing import Any
 
 import pytest
 import trustme
-from conftest import DaemonProcess, endpoint, free_port, load_fixture, publish_and_wait
+import zenoh
+from conftest import REPO, DaemonProcess, endpoint, free_port, load_fixture, publish_and_wait
 
 from clearway import Commander, NoReplyError, PerceptionPublisher, open_session
 
 #: Who may connect, as Zenoh's user/password dictionary reads it: `user:password` per line.
 USERS = {"operator": "tabletop-7", "camera": "frames-30hz"}
+
+
+#: The example configs of both sides that the tests run.
+DAEMON_EXAMPLE = REPO / "config" / "zenoh" / "clearwayd-tls.json5"
+CLIENT_EXAMPLE = REPO / "config" / "zenoh" / "client-tls.json5"
+
+
+def config_from(example: Path, settings: dict[str, Any], path: Path) -> Path:
+    """Writes to `path` the Zenoh config of file `example` with `settings` (key path: value)
+    put in, as Zenoh reads and writes it; returns `path`."""
+    config = zenoh.Config.from_file(str(example))
+    for key, value in settings.items():
+        config.insert_json5(key, json.dumps(value))
+    path.write_text(str(config), encoding="utf-8")
+    return path
 
 
 @dataclass
@@ -29,78 +46,58 @@ class SecureNetwork:
     daemon: DaemonProcess
     folder: Path
     locator: str
-    ca: Path
-    client_cert: Path
-    client_key: Path
 
     def client_config(self, *, user: str | None = "operator", password: str | None = None,
-                      certificate: bool = True, locator: str | None = None) -> Path:
-        """A client's Zenoh config file: connects to the daemon over TLS, trusting the test CA,
-        with the client certificate (unless `certificate` is false) and the user's password
-        (the right one unless `password` is given; none when `user` is None)."""
-        tls: dict[str, Any] = {"root_ca_certificate": str(self.ca)}
-        if certificate:
-            tls |= {"enable_mtls": True, "connect_certificate": str(self.client_cert),
-                    "connect_private_key": str(self.client_key)}
-        config: dict[str, Any] = {
-            "mode": "peer",
-            "scouting": {"multicast": {"enabled": False}},
-            "connect": {"endpoints": [locator or self.locator]},
-            "transport": {"link": {"tls": tls}},
+                      certificate: bool = True) -> Path:
+        """The example client config (config/zenoh/client-tls.json5) pointed at the daemon and
+        the test CA's files, as `user` with the right password (or `password`; no user and
+        password at all when `user` is None), with its client certificate unless
+        `certificate` is false."""
+        certs = self.folder / "certs"
+        settings: dict[str, Any] = {
+            "connect/endpoints": [self.locator],
+            "transport/link/tls/root_ca_certificate": str(certs / "ca.pem"),
+            "transport/link/tls/connect_certificate": str(certs / "client.pem"),
+            "transport/link/tls/connect_private_key": str(certs / "client.key"),
+            "transport/auth/usrpwd/user": user,
+            "transport/auth/usrpwd/password": (password or USERS[user]) if user is not None else None,
         }
-        if user is not None:
-            config["transport"]["auth"] = {"usrpwd": {"user": user, "password": password or USERS[user]}}
-        name = f"client-{user}-{password or 'ok'}-{'cert' if certificate else 'nocert'}-{abs(hash(locator))}.json5"
-        path = self.folder / name
-        path.write_text(json.dumps(config, indent=2), encoding="utf-8")
-        return path
+        if not certificate:
+            settings |= {"transport/link/tls/enable_mtls": False, "transport/link/tls/connect_certificate": None,
+                         "transport/link/tls/connect_private_key": None}
+        name = f"client-{user}-{password or 'ok'}-{'cert' if certificate else 'nocert'}.json5"
+        return config_from(CLIENT_EXAMPLE, settings, self.folder / name)
 
 
 @pytest.fixture(scope="module")
 def secure(tmp_path_factory: pytest.TempPathFactory) -> Iterator[SecureNetwork]:
-    """A test CA, a server certificate for localhost and a client certificate, and a daemon that
-    listens on `tls/localhost:PORT` only, asks for client certificates (mutual TLS) and checks
-    users against a password dictionary."""
+    """A test CA, a server certificate for localhost and a client certificate, a password
+    file, and a daemon run with the example config (config/zenoh/clearwayd-tls.json5) on a
+    free loopback port: TLS only, client certificates asked for, users checked, and the
+    camera's user kept from commanding."""
     folder = tmp_path_factory.mktemp("tls")
+    certs = folder / "certs"
+    certs.mkdir()
     ca = trustme.CA()
     server = ca.issue_cert("localhost", "127.0.0.1")
     client = ca.issue_cert("clearway-client")
-    paths = {name: folder / name for name in ("ca.pem", "server.pem", "server.key", "client.pem", "client.key")}
-    ca.cert_pem.write_to_path(str(paths["ca.pem"]))
-    server.cert_chain_pems[0].write_to_path(str(paths["server.pem"]))
-    server.private_key_pem.write_to_path(str(paths["server.key"]))
-    client.cert_chain_pems[0].write_to_path(str(paths["client.pem"]))
-    client.private_key_pem.write_to_path(str(paths["client.key"]))
+    ca.cert_pem.write_to_path(str(certs / "ca.pem"))
+    server.cert_chain_pems[0].write_to_path(str(certs / "server.pem"))
+    server.private_key_pem.write_to_path(str(certs / "server.key"))
+    client.cert_chain_pems[0].write_to_path(str(certs / "client.pem"))
+    client.private_key_pem.write_to_path(str(certs / "client.key"))
     users = folder / "users.txt"
     users.write_text("".join(f"{u}:{p}\n" for u, p in USERS.items()), encoding="utf-8")
     locator = f"tls/localhost:{free_port()}"
-    daemon_config = {
-        "mode": "peer",
-        "scouting": {"multicast": {"enabled": False}},
-        "listen": {"endpoints": [locator]},
-        "transport": {
-            "link": {"tls": {
-                "root_ca_certificate": str(paths["ca.pem"]),
-                "listen_certificate": str(paths["server.pem"]),
-                "listen_private_key": str(paths["server.key"]),
-                "enable_mtls": True,
-            }},
-            "auth": {"usrpwd": {"dictionary_file": str(users)}},
-        },
-        # The camera's user may publish scenes and read the world, not command the robot.
-        "access_control": {
-            "enabled": True,
-            "default_permission": "allow",
-            "rules": [{"id": "no-commands", "messages": ["query", "put"], "flows": ["ingress"],
-                       "permission": "deny", "key_exprs": ["clearway/*/command"]}],
-            "subjects": [{"id": "cameras", "usernames": ["camera"]}],
-            "policies": [{"rules": ["no-commands"], "subjects": ["cameras"]}],
-        },
-    }
-    daemon_file = folder / "clearwayd-zenoh.json5"
-    daemon_file.write_text(json.dumps(daemon_config, indent=2), encoding="utf-8")
+    daemon_file = config_from(DAEMON_EXAMPLE, {
+        "listen/endpoints": [locator],
+        "transport/link/tls/root_ca_certificate": str(certs / "ca.pem"),
+        "transport/link/tls/listen_certificate": str(certs / "server.pem"),
+        "transport/link/tls/listen_private_key": str(certs / "server.key"),
+        "transport/auth/usrpwd/dictionary_file": str(users),
+    }, folder / "clearwayd-zenoh.json5")
     daemon = DaemonProcess(extra_args=["--zenoh-config", str(daemon_file)])
-    network = SecureNetwork(daemon, folder, locator, paths["ca.pem"], paths["client.pem"], paths["client.key"])
+    network = SecureNetwork(daemon, folder, locator)
     daemon.start(wait_config=network.client_config())
     yield network
     assert daemon.stop() == 0, daemon.log_tail()
@@ -172,7 +169,7 @@ def test_access_control_keeps_the_camera_from_commanding(secure: SecureNetwork) 
 def test_clients_without_the_credentials_are_turned_away(secure: SecureNetwork, case: str) -> None:
     config = {
         "wrong password": lambda: secure.client_config(password="guess"),
-        "unknown user": lambda: secure.client_config(user="camera", password="frames-30hz-x"),
+        "unknown user": lambda: secure.client_config(user="visitor", password="tabletop-7"),
         "no password": lambda: secure.client_config(user=None),
         "no client certificate": lambda: secure.client_config(certificate=False),
     }[case]()
