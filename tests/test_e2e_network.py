@@ -6,7 +6,6 @@ import signal
 import subprocess
 import sys
 import threading
-import time
 from collections.abc import Iterator
 from typing import Any
 
@@ -91,7 +90,8 @@ def test_restarted_daemon_is_refilled_and_serves_the_same_clients(router: str) -
         assert daemon.stop() == 0, daemon.log_tail()
 
 
-def test_sigterm_during_a_command_still_replies_and_exits_zero() -> None:
+@pytest.mark.parametrize("signum", [signal.SIGTERM, signal.SIGINT], ids=["SIGTERM", "SIGINT"])
+def test_a_stop_signal_during_a_command_still_replies_and_exits_zero(signum: signal.Signals) -> None:
     daemon = DaemonProcess("justin", listen=[endpoint(free_port())]).start()
     session = open_session(connect=daemon.listen)
     try:
@@ -107,12 +107,19 @@ def test_sigterm_during_a_command_still_replies_and_exits_zero() -> None:
                 except Exception as err:  # the assertion below reports it
                     result["error"] = err
 
+            # The signal goes once the daemon says it is planning the command, so that the
+            # command is surely in flight (a full plan of clutter-20 takes tens of ms here).
+            planning = threading.Event()
+            statuses = session.declare_subscriber(
+                commander.keys.plan_status_wildcard,
+                lambda sample: planning.set() if b'"planning"' in sample.payload.to_bytes() else None)
             sender = threading.Thread(target=send)
             sender.start()
-            time.sleep(0.05)
+            assert planning.wait(timeout=60), "no planning status"
             assert daemon.running()
-            daemon.proc.send_signal(signal.SIGTERM)
+            daemon.proc.send_signal(signum)
             sender.join(timeout=120)
+            statuses.undeclare()
             assert "error" not in result, result.get("error")
             assert result["plan"]["target"] == "bottle_1"
             assert result["plan"]["status"] in ("ok", "infeasible")
@@ -122,3 +129,6 @@ def test_sigterm_during_a_command_still_replies_and_exits_zero() -> None:
         session.close()
         code = daemon.stop(timeout=120)
     assert code == 0, daemon.log_tail()
+    log = daemon.log_path.read_text(encoding="utf-8")
+    shutdown, published = log.find("shutting down: answering the queries in flight"), log.find("plan published")
+    assert -1 < shutdown < published, "the command was answered before the shutdown began:\n" + daemon.log_tail()
