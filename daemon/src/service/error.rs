@@ -57,7 +57,8 @@ impl ServiceError {
     }
 }
 
-/// `text` without its " at FILE.rs:LINE" references, each with the period after it.
+/// `text` without its " at FILE.rs:LINE" references, each with the period after it. A scan
+/// by hand: the daemon has no regex engine, and one pattern does not call for one.
 fn without_source_locations(text: &str) -> String {
     let mut kept = Vec::new();
     let mut rest = text;
