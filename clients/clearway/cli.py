@@ -28,7 +28,7 @@ from clearway.executor import ExecutionRecord, ExecutorSim, FailureInjection
 from clearway.keys import Keys
 from clearway.perception import PerceptionPublisher
 from clearway.scene import Scene, load_scene
-from clearway.session import open_session
+from clearway.session import open_session, settings_beside_a_config_file
 
 EXIT_ERROR = 1
 EXIT_INTERRUPTED = 130  # 128 + SIGINT, as shells report a Ctrl-C
@@ -279,8 +279,8 @@ def _zenoh_message(err: zenoh.ZError) -> str:
 
 def _open(args: argparse.Namespace) -> zenoh.Session:
     if args.zenoh_config is not None:
-        beside = [flag for flag, is_set in (("--connect", bool(args.connect)), ("--listen", bool(args.listen)),
-                                            ("--mode", args.mode != "peer"), ("--multicast", args.multicast)) if is_set]
+        beside = [f"--{name}" for name in settings_beside_a_config_file(
+            connect=args.connect, listen=args.listen, mode=args.mode, multicast=args.multicast)]
         if beside:
             raise CliError(f"--zenoh-config is used untouched: {', '.join(beside)} cannot be given beside it")
     try:

@@ -33,6 +33,14 @@ def session_config(
     return config
 
 
+def settings_beside_a_config_file(*, connect: Sequence[str], listen: Sequence[str], mode: str,
+                                  multicast: bool) -> list[str]:
+    """The names of the settings given other than their defaults, which a Zenoh config file
+    would leave unused: `open_session` refuses them beside one."""
+    return [name for name, is_set in (("connect", bool(connect)), ("listen", bool(listen)),
+                                      ("mode", mode != "peer"), ("multicast", multicast)) if is_set]
+
+
 def open_session(
     *,
     connect: Sequence[str] = (),
@@ -50,8 +58,7 @@ def open_session(
     scouting on), as the daemon's `--zenoh-config` does.
     """
     if config_file is not None:
-        given = [name for name, is_set in (("connect", bool(connect)), ("listen", bool(listen)),
-                                           ("mode", mode != "peer"), ("multicast", multicast)) if is_set]
+        given = settings_beside_a_config_file(connect=connect, listen=listen, mode=mode, multicast=multicast)
         if given:
             raise ValueError(f"a Zenoh config file is used untouched: {', '.join(given)} cannot be set beside it")
         return zenoh.open(zenoh.Config.from_file(str(config_file)))

@@ -394,10 +394,7 @@ impl WorldModel {
     /// which holds it where `hold` says (when the grasp's waypoints told).
     pub fn attach(&mut self, id: &str, arm: ArmName, hold: Option<HoldMsg>) -> Result<u64, ErrorMsg> {
         let object = self.objects.remove(id).ok_or_else(|| Self::unknown_in(&self.robot, id))?;
-        self.held.retain(|h| h.arm != arm);
-        self.held.push(HeldMsg { arm, object, hold });
-        self.held.sort_by_key(|h| h.arm);
-        Ok(self.bump())
+        self.hold(object, arm, hold)
     }
 
     /// The effect of a succeeded `grasp` whose target perception already took off the table:

@@ -201,7 +201,7 @@ impl Environment {
 
     /// Whether `link` holds body `id` (a held object), so that their contact is allowed.
     #[inline]
-    pub fn holds(&self, link: LinkId, id: EnvBodyId) -> bool {
+    fn holds(&self, link: LinkId, id: EnvBodyId) -> bool {
         id >= self.objects && self.holders.get(id - self.objects).is_some_and(|links| links.contains(&link))
     }
 
@@ -220,11 +220,13 @@ impl Environment {
         self.objects_aabb.as_ref()
     }
 
-    /// The bodies a robot link is checked against: all of them, or the table alone for a
-    /// link clear of the box around the objects (the objects come first, the table last).
-    pub fn bodies_to_check(&self, near_objects: bool) -> std::ops::Range<EnvBodyId> {
+    /// The bodies robot link `link` is checked against: all of them but the held objects it
+    /// holds, or the table alone for a link clear of the box around the objects and held
+    /// objects (they come first, the table last).
+    #[inline]
+    pub fn bodies_to_check(&self, link: LinkId, near_objects: bool) -> impl Iterator<Item = EnvBodyId> + '_ {
         let first = if near_objects { 0 } else { self.table.unwrap_or(self.bodies.len()) };
-        first..self.bodies.len()
+        (first..self.bodies.len()).filter(move |&e| !self.holds(link, e))
     }
 
     /// Whether body `id` is one of the scene's objects (not a held object, not the table).

@@ -294,7 +294,7 @@ impl RobotCollisionModel {
         let near_objects = env.objects_aabb().is_some_and(|b| self.bodies.posed_slot_near_box(&posed, b, margin));
         // As in `visit`: the slot's box rejects far bodies before its bodies one by one.
         let bounds = self.bodies.posed_slot_aabb(&posed);
-        for e in env.bodies_to_check(near_objects).filter(|&e| Some(e) != skip && !env.holds(link, e)) {
+        for e in env.bodies_to_check(link, near_objects).filter(|&e| Some(e) != skip) {
             let body = &env.bodies[e];
             if aabb_aabb_gap(&bounds, &body.aabb) >= margin {
                 continue;
@@ -379,9 +379,9 @@ impl RobotCollisionModel {
             // One box around the slot's bodies rejects most environment bodies with one test
             // (the same pairs the per-body tests would reject; see `RobotBodies::slot_aabb`).
             let bounds = self.bodies.slot_aabb(posed, slot);
-            for e in env.bodies_to_check(near_objects) {
+            for e in env.bodies_to_check(link, near_objects) {
                 let body = &env.bodies[e];
-                if allowed.allows_env(link, e) || env.holds(link, e) {
+                if allowed.allows_env(link, e) {
                     continue;
                 }
                 let d = if pass == Pass::AllDistances {
