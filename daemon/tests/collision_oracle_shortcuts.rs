@@ -3,36 +3,22 @@
 //! fixed links' contacts memoised per prepared scene), the hand allowance applied inside the
 //! query, a prepared scene with one object replaced, and the contacts read by index.
 
-use clearway::convert::world_from_scene;
-use clearway::defaults::JUSTIN_URDF;
+mod support;
+
 use clearway::planner::arm::Arm;
-use clearway::planner::collision::CollisionParams;
 use clearway::planner::grasp_poses::grasp_poses;
-use clearway::planner::kinematics::IkParams;
 use clearway::planner::params::PlannerParams;
 use clearway::planner::robot_oracle::{Contact, ContactIndices, Obstacle, ObstacleScene, PreparedConfig, RobotOracle};
-use clearway::planner::robot_spec::RobotSpec;
 use clearway::planner::urdf_robot::UrdfRobot;
-use clearway::planner::world::{Object, Shape, Table, World};
-use clearway_proto::SceneMsg;
+use clearway::planner::world::{Object, Shape, World};
 use nalgebra::Vector2;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-
-fn justin() -> UrdfRobot {
-    UrdfRobot::new(JUSTIN_URDF, &RobotSpec::default(), IkParams::default(), &CollisionParams::default()).unwrap()
-}
-
-fn clutter_20() -> World {
-    let path = format!("{}/../tests/fixtures/scenes/clutter-20.json", env!("CARGO_MANIFEST_DIR"));
-    let f: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
-    let scene: SceneMsg = serde_json::from_value(f["scene"].clone()).unwrap();
-    world_from_scene(&scene, &Table::default()).unwrap()
-}
+use support::{fixture, justin, world_of};
 
 /// Justin, clutter-20 and its scene with the table.
 fn setup() -> (UrdfRobot, World, ObstacleScene) {
-    let world = clutter_20();
+    let world = world_of(&fixture("clutter-20"));
     let scene = ObstacleScene::new(Some(*world.table()), world.objects().to_vec());
     (justin(), world, scene)
 }

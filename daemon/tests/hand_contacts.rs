@@ -4,28 +4,18 @@
 //! hand posed at the TCP pose moved within the IK's tolerances (the full margin), and against
 //! the full check of the configurations IK returns.
 
-use clearway::convert::world_from_scene;
-use clearway::defaults::JUSTIN_URDF;
+mod support;
+
 use clearway::planner::arm::Arm;
-use clearway::planner::collision::CollisionParams;
 use clearway::planner::grasp_poses::grasp_poses;
 use clearway::planner::kinematics::IkParams;
 use clearway::planner::params::PlannerParams;
 use clearway::planner::robot_oracle::{Obstacle, ObstacleScene, RobotOracle};
-use clearway::planner::robot_spec::RobotSpec;
-use clearway::planner::urdf_robot::UrdfRobot;
-use clearway::planner::world::{Table, World};
-use clearway_proto::SceneMsg;
+use clearway::planner::world::World;
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector2, Vector3};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-
-fn clutter_20() -> World {
-    let path = format!("{}/../tests/fixtures/scenes/clutter-20.json", env!("CARGO_MANIFEST_DIR"));
-    let f: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
-    let scene: SceneMsg = serde_json::from_value(f["scene"].clone()).unwrap();
-    world_from_scene(&scene, &Table::default()).unwrap()
-}
+use support::{fixture, justin, justin_with, world_of};
 
 /// The TCP poses of side grasps of every object from 24 directions: pre-grasp, grasp, lift.
 fn grasp_tcp_poses(world: &World, params: &PlannerParams) -> Vec<Isometry3<f64>> {
@@ -51,8 +41,8 @@ fn perturbed(pose: &Isometry3<f64>, position: f64, angle: f64, rng: &mut ChaCha8
 #[test]
 fn proven_hand_contacts_hold_within_the_ik_tolerances_and_at_ik_solutions() {
     let ik = IkParams::default();
-    let robot = UrdfRobot::new(JUSTIN_URDF, &RobotSpec::default(), ik.clone(), &CollisionParams::default()).unwrap();
-    let world = clutter_20();
+    let robot = justin_with(ik.clone());
+    let world = world_of(&fixture("clutter-20"));
     let params = PlannerParams::default();
     let margin = params.collision_margin;
     let scene = robot.prepare(&ObstacleScene::new(Some(*world.table()), world.objects().to_vec()));
@@ -89,8 +79,8 @@ fn proven_hand_contacts_hold_within_the_ik_tolerances_and_at_ik_solutions() {
 
 #[test]
 fn the_hand_touching_the_table_is_proven_and_a_far_hand_proves_nothing() {
-    let robot = UrdfRobot::new(JUSTIN_URDF, &RobotSpec::default(), IkParams::default(), &CollisionParams::default()).unwrap();
-    let world = clutter_20();
+    let robot = justin();
+    let world = world_of(&fixture("clutter-20"));
     let table = *world.table();
     let scene = robot.prepare(&ObstacleScene::new(Some(table), world.objects().to_vec()));
     let down = UnitQuaternion::from_axis_angle(&Vector3::y_axis(), std::f64::consts::FRAC_PI_2);

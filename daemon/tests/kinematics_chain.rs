@@ -1,5 +1,7 @@
 //! Chains, Jacobians, IK and their error paths on justin.urdf and small hand-written URDFs.
 
+mod support;
+
 use clearway::defaults::JUSTIN_URDF;
 use clearway::planner::arm::Arm;
 use clearway::planner::kinematics::{Chain, IkOutcome, IkParams, IkSolver, KinematicsError};
@@ -8,16 +10,9 @@ use clearway::planner::robot_spec::RobotSpec;
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3, Vector6};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
+use support::{justin_model as justin, random_q};
 
 const TORSO: [&str; 3] = ["torso_joint1", "torso_joint2", "torso_joint3"];
-
-fn justin() -> RobotModel {
-    RobotModel::from_urdf_str(JUSTIN_URDF).unwrap()
-}
-
-fn random_q(model: &RobotModel, rng: &mut impl Rng) -> Vec<f64> {
-    model.variables.iter().map(|v| rng.gen_range(v.limits[0]..=v.limits[1])).collect()
-}
 
 /// The Jacobian column by central differences of the tip pose (linear; angular from the
 /// rotation vector of R(q + h) R(q - h)^T).

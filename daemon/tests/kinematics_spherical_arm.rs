@@ -2,22 +2,17 @@
 //! are exact and within limits, how rarely it misses a reachable pose, and that the solver
 //! built on it still solves what it did.
 
+mod support;
+
 use clearway::defaults::JUSTIN_URDF;
 use clearway::planner::kinematics::{Chain, IkOutcome, IkParams, IkSolver, SphericalArm};
 use clearway::planner::robot_model::RobotModel;
 use nalgebra::{Isometry3, Translation3, UnitQuaternion};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
+use support::{justin_model as justin, random_q};
 
 const TORSO: [&str; 3] = ["torso_joint1", "torso_joint2", "torso_joint3"];
-
-fn justin() -> RobotModel {
-    RobotModel::from_urdf_str(JUSTIN_URDF).unwrap()
-}
-
-fn random_q(model: &RobotModel, rng: &mut impl Rng) -> Vec<f64> {
-    model.variables.iter().map(|v| rng.gen_range(v.limits[0]..=v.limits[1])).collect()
-}
 
 fn chain_values(chain: &Chain, q: &[f64]) -> [f64; 7] {
     let mut out = [0.0; 7];

@@ -4,19 +4,16 @@
 //! in random states (objects perceived, gone or put down at lattice spots), for every
 //! object, every arm set and both check modes, with the reach-sphere robot and with Justin.
 
-use clearway::defaults::JUSTIN_URDF;
+mod support;
+
 use clearway::planner::accessibility::compare_p;
 use clearway::planner::arm::Arm;
-use clearway::planner::collision::CollisionParams;
 use clearway::planner::feasibility::{Choice, Evaluator, State, Whereabouts};
-use clearway::planner::kinematics::IkParams;
 use clearway::planner::params::PlannerParams;
 use clearway::planner::plan::Checks;
 use clearway::planner::random_scene::{random_scene, SceneSpec};
 use clearway::planner::reach_sphere_robot::ReachSphereRobot;
 use clearway::planner::robot_oracle::RobotOracle;
-use clearway::planner::robot_spec::RobotSpec;
-use clearway::planner::urdf_robot::UrdfRobot;
 use clearway::planner::world::World;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -92,7 +89,7 @@ fn object_choice_equals_the_per_arm_rule_with_the_reach_sphere_robot() {
 
 #[test]
 fn object_choice_equals_the_per_arm_rule_with_justin() {
-    let robot = UrdfRobot::new(JUSTIN_URDF, &RobotSpec::default(), IkParams::default(), &CollisionParams::default()).expect("justin loads");
+    let robot = support::justin();
     let accessible = compare(&robot, 12, 10, 5);
     assert!(accessible > 50, "only {accessible} accessible answers");
 }

@@ -1,12 +1,11 @@
 //! `clearwayd plan` end to end: the binary reads a fixture and prints a `PlanMsg`.
 
+mod support;
+
 use std::process::Command;
 
 use clearway_proto::{ExplainReply, InfeasibleCode, PlanMsg, PlanOutcome};
-
-fn fixture(name: &str) -> String {
-    format!("{}/../tests/fixtures/scenes/{name}.json", env!("CARGO_MANIFEST_DIR"))
-}
+use support::fixture_path as fixture;
 
 fn run(args: &[&str]) -> std::process::Output {
     Command::new(env!("CARGO_BIN_EXE_clearwayd")).arg("plan").args(args).output().unwrap()

@@ -1,43 +1,16 @@
 //! The fixtures pin the method down: root histograms against the references, heuristic plans
 //! against `expect_heuristic`, and `walled` infeasible for the right reason.
 
-use clearway::convert::world_from_scene;
+mod support;
+
 use clearway::planner::arm::Arm;
 use clearway::planner::params::PlannerParams;
-use clearway::planner::plan::{Checks, InfeasibleCode, PlanRequest, StepAction};
+use clearway::planner::plan::{Checks, InfeasibleCode, StepAction};
 use clearway::planner::planning::{best_root_p, plan};
 use clearway::planner::reach_sphere_robot::ReachSphereRobot;
-use clearway::planner::world::{Table, World};
-use clearway_proto::SceneMsg;
-use serde_json::Value;
+use support::{arm, fixture, request_of, world_of};
 
 const FIXTURES: [&str; 4] = ["paper-exp1", "clutter-20", "free", "walled"];
-
-fn fixture(name: &str) -> Value {
-    let path = format!("{}/../tests/fixtures/scenes/{name}.json", env!("CARGO_MANIFEST_DIR"));
-    serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
-}
-
-fn world_of(f: &Value) -> World {
-    let scene: SceneMsg = serde_json::from_value(f["scene"].clone()).unwrap();
-    world_from_scene(&scene, &Table::default()).unwrap()
-}
-
-fn arm(v: &Value) -> Arm {
-    match v.as_str().unwrap() {
-        "right" => Arm::Right,
-        "left" => Arm::Left,
-        other => panic!("unknown arm {other}"),
-    }
-}
-
-fn request_of(f: &Value, checks: Checks) -> PlanRequest {
-    PlanRequest {
-        target: f["request"]["target"].as_str().unwrap().to_owned(),
-        arms: f["request"]["arms"].as_array().unwrap().iter().map(arm).collect(),
-        checks,
-    }
-}
 
 #[test]
 fn root_histograms_match_the_references() {

@@ -1,34 +1,24 @@
 //! Plans while a hand holds an object (full checks, Justin): the holding arm stands where its
 //! grasp left it, the object hangs in its hand, and the other arm's plan keeps clear of both.
 
+mod support;
 mod plan_validator;
 
-use clearway::convert::{plan_to_msg, world_from_scene};
-use clearway::defaults::JUSTIN_URDF;
+use clearway::convert::plan_to_msg;
 use clearway::planner::arm::Arm;
-use clearway::planner::collision::CollisionParams;
-use clearway::planner::kinematics::IkParams;
 use clearway::planner::params::PlannerParams;
 use clearway::planner::plan::{Checks, Plan, PlanError, PlanRequest, WaypointKind};
 use clearway::planner::planning::plan;
 use clearway::planner::robot_oracle::{Contact, ContactIndices, Obstacle, ObstacleScene, PreparedConfig, PreparedScene, RobotOracle};
-use clearway::planner::robot_spec::RobotSpec;
 use clearway::planner::urdf_robot::UrdfRobot;
-use clearway::planner::world::{HeldObject, Object, Shape, Table, World};
-use clearway_proto::SceneMsg;
+use clearway::planner::world::{HeldObject, Object, Shape, World};
 use nalgebra::Isometry3;
 use plan_validator::Validator;
-
-fn justin() -> UrdfRobot {
-    UrdfRobot::new(JUSTIN_URDF, &RobotSpec::default(), IkParams::default(), &CollisionParams::default()).unwrap()
-}
+use support::{fixture, justin, world_of};
 
 /// The `free` fixture: a bottle on the right, a cup and a glass on the left, none in the way.
 fn free_world() -> World {
-    let path = format!("{}/../tests/fixtures/scenes/free.json", env!("CARGO_MANIFEST_DIR"));
-    let f: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
-    let scene: SceneMsg = serde_json::from_value(f["scene"].clone()).unwrap();
-    world_from_scene(&scene, &Table::default()).unwrap()
+    world_of(&fixture("free"))
 }
 
 fn full(target: &str, arms: &[Arm]) -> PlanRequest {

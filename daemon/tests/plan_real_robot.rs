@@ -2,6 +2,7 @@
 //! validator, and where the robot cannot do what the heuristic plan does, the test pins down
 //! why (which sectors fail IK, which contacts block the others).
 
+mod support;
 mod plan_validator;
 
 use std::collections::BTreeSet;
@@ -26,24 +27,10 @@ use clearway::planner::urdf_robot::UrdfRobot;
 use clearway::planner::world::{Table, World};
 use clearway_proto::SceneMsg;
 use plan_validator::Validator;
-
-fn justin() -> UrdfRobot {
-    UrdfRobot::new(JUSTIN_URDF, &RobotSpec::default(), IkParams::default(), &CollisionParams::default()).unwrap()
-}
-
-fn fixture(name: &str) -> (World, serde_json::Value) {
-    let path = format!("{}/../tests/fixtures/scenes/{name}.json", env!("CARGO_MANIFEST_DIR"));
-    let f: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
-    let scene: SceneMsg = serde_json::from_value(f["scene"].clone()).unwrap();
-    (world_from_scene(&scene, &Table::default()).unwrap(), f)
-}
+use support::{fixture_world as fixture, justin, request_of};
 
 fn request(f: &serde_json::Value) -> PlanRequest {
-    PlanRequest {
-        target: f["request"]["target"].as_str().unwrap().into(),
-        arms: f["request"]["arms"].as_array().unwrap().iter().map(|a| if a == "right" { Arm::Right } else { Arm::Left }).collect(),
-        checks: Checks::Full,
-    }
+    request_of(f, Checks::Full)
 }
 
 /// One open sector's answer in [`why_not`]: arm, sector, and the contacts that block it.

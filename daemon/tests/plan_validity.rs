@@ -2,31 +2,21 @@
 //! validator re-derives every waypoint, collision rule, accessibility order and reason.
 //! The robot is the reach-sphere robot, whose every answer can be checked by hand.
 
+mod support;
 mod plan_validator;
 
-use clearway::convert::{plan_to_msg, world_from_scene};
+use clearway::convert::plan_to_msg;
 use clearway::planner::arm::Arm;
 use clearway::planner::params::PlannerParams;
 use clearway::planner::plan::{Checks, InfeasibleCode, PlanError, PlanRequest};
 use clearway::planner::planning::{explain, plan};
 use clearway::planner::random_scene::{random_scene, SceneSpec, TARGET_ID};
 use clearway::planner::reach_sphere_robot::ReachSphereRobot;
-use clearway::planner::world::{Table, World};
-use clearway_proto::{PlanOutcome, SceneMsg};
+use clearway_proto::PlanOutcome;
 use plan_validator::Validator;
+use support::{arms_of, fixture_world};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-
-fn fixture_world(name: &str) -> (World, serde_json::Value) {
-    let path = format!("{}/../tests/fixtures/scenes/{name}.json", env!("CARGO_MANIFEST_DIR"));
-    let f: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
-    let scene: SceneMsg = serde_json::from_value(f["scene"].clone()).unwrap();
-    (world_from_scene(&scene, &Table::default()).unwrap(), f)
-}
-
-fn arms_of(f: &serde_json::Value) -> Vec<Arm> {
-    f["request"]["arms"].as_array().unwrap().iter().map(|a| if a == "right" { Arm::Right } else { Arm::Left }).collect()
-}
 
 #[test]
 fn full_plans_on_the_fixtures_are_valid() {

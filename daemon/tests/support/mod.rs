@@ -1,0 +1,81 @@
+//! What the planner's integration tests share: Justin from the embedded URDF, and the scene
+//! fixtures of `tests/fixtures/scenes/` as worlds.
+//!
+//! Each test file is its own crate and uses a part of this module, so the rest is dead code
+//! there.
+#![allow(dead_code)]
+
+use clearway::convert::world_from_scene;
+use clearway::defaults::JUSTIN_URDF;
+use clearway::planner::arm::Arm;
+use clearway::planner::collision::CollisionParams;
+use clearway::planner::kinematics::IkParams;
+use clearway::planner::plan::{Checks, PlanRequest};
+use clearway::planner::robot_model::RobotModel;
+use clearway::planner::robot_spec::RobotSpec;
+use clearway::planner::urdf_robot::UrdfRobot;
+use clearway::planner::world::{Table, World};
+use clearway_proto::SceneMsg;
+use rand::Rng;
+use serde_json::Value;
+
+/// Justin as the planner sees it, with the default IK and collision parameters.
+pub fn justin() -> UrdfRobot {
+    justin_with(IkParams::default())
+}
+
+/// Justin with other IK parameters.
+pub fn justin_with(ik: IkParams) -> UrdfRobot {
+    UrdfRobot::new(JUSTIN_URDF, &RobotSpec::default(), ik, &CollisionParams::default()).unwrap()
+}
+
+/// Justin's kinematic tree alone.
+pub fn justin_model() -> RobotModel {
+    RobotModel::from_urdf_str(JUSTIN_URDF).unwrap()
+}
+
+/// A configuration drawn uniformly within the joint limits.
+pub fn random_q(model: &RobotModel, rng: &mut impl Rng) -> Vec<f64> {
+    model.variables.iter().map(|v| rng.gen_range(v.limits[0]..=v.limits[1])).collect()
+}
+
+/// The path of fixture `name` (`paper-exp1`, `clutter-20`, ...).
+pub fn fixture_path(name: &str) -> String {
+    format!("{}/../tests/fixtures/scenes/{name}.json", env!("CARGO_MANIFEST_DIR"))
+}
+
+/// Fixture `name` as JSON: its scene, request and references.
+pub fn fixture(name: &str) -> Value {
+    serde_json::from_str(&std::fs::read_to_string(fixture_path(name)).unwrap()).unwrap()
+}
+
+/// The world of a fixture's scene, on the default table.
+pub fn world_of(f: &Value) -> World {
+    let scene: SceneMsg = serde_json::from_value(f["scene"].clone()).unwrap();
+    world_from_scene(&scene, &Table::default()).unwrap()
+}
+
+/// Fixture `name`'s world and the fixture itself.
+pub fn fixture_world(name: &str) -> (World, Value) {
+    let f = fixture(name);
+    (world_of(&f), f)
+}
+
+/// An arm as a fixture names it ("right", "left").
+pub fn arm(v: &Value) -> Arm {
+    match v.as_str().unwrap() {
+        "right" => Arm::Right,
+        "left" => Arm::Left,
+        other => panic!("unknown arm {other}"),
+    }
+}
+
+/// The arms a fixture's request allows.
+pub fn arms_of(f: &Value) -> Vec<Arm> {
+    f["request"]["arms"].as_array().unwrap().iter().map(arm).collect()
+}
+
+/// A fixture's request (its target and arms) with `checks`.
+pub fn request_of(f: &Value, checks: Checks) -> PlanRequest {
+    PlanRequest { target: f["request"]["target"].as_str().unwrap().to_owned(), arms: arms_of(f), checks }
+}
