@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import copy
+import math
 from typing import Any, Callable
 
 import pytest
@@ -15,7 +16,7 @@ from conftest import (
     request_arms,
 )
 
-from clearway import Commander, PerceptionPublisher
+from clearway import Commander, DaemonError, PerceptionPublisher
 from clearway.accessibility import histogram
 
 
@@ -124,3 +125,40 @@ def test_structured_command_and_explain(
     tree = explain["tree"]
     assert tree["chosen_leaf"] in tree["leaves"]
     assert commander.world()["revision"] == world["revision"], "explain and commands do not change the world"
+
+
+def test_a_place_in_the_words_picks_the_object(perception: PerceptionPublisher, commander: Commander) -> None:
+    """"The cup on the left", "the nearest jar", "the jar next to the green bottle" on
+    clutter-20: the object the daemon takes is the one the scene's positions give (x forward,
+    y to the robot's left), and objects within 2 cm of it are named as alternatives."""
+    fixture = load_fixture("clutter-20")
+    publish_and_wait(perception, commander, fixture)
+    objects = fixture["scene"]["objects"]
+
+    def labelled(label: str, color: str | None = None) -> list[dict[str, Any]]:
+        return [o for o in objects if o["label"] == label and (color is None or o["attributes"].get("color") == color)]
+
+    def best(candidates: list[dict[str, Any]], measure: Callable[[dict[str, Any]], float]) -> set[str]:
+        top = max(measure(o) for o in candidates)
+        return {o["id"] for o in candidates if measure(o) >= top - 0.02}
+
+    bottle = labelled("bottle", "green")[0]
+    gap = lambda o: -math.dist(o["position"][:2], bottle["position"][:2])  # noqa: E731
+    cases = {
+        "grasp the cup on the left": best(labelled("cup"), lambda o: o["position"][1]),
+        "pick up the rightmost cup with the right hand": best(labelled("cup"), lambda o: -o["position"][1]),
+        "take the nearest jar": best(labelled("jar"), lambda o: -math.hypot(*o["position"][:2])),
+        "fetch the black jar next to the green bottle": best(labelled("jar", "black"), gap),
+        "grasp the glass at the back": best(labelled("glass"), lambda o: o["position"][0]),
+    }
+    for text, meant in cases.items():
+        plan = commander.command(text, checks="heuristic")
+        assert plan["target"] in meant, (text, plan["target"], meant)
+        assert set(plan.get("alternatives", [])) == meant - {plan["target"]}, (text, plan.get("alternatives"))
+    assert commander.command("grasp the cup on the left")["target"] in cases["grasp the cup on the left"]
+    mugs = {o["id"] for o in labelled("mug")}
+    assert all(o["position"][0] < labelled("box", "white")[0]["position"][0] for o in labelled("mug"))
+    with pytest.raises(DaemonError) as info:
+        commander.command("grasp the mug behind the white box")
+    assert info.value.code == "unknown_target"
+    assert "stands behind" in info.value.message and all(m in info.value.message for m in mugs), info.value.message

@@ -6,7 +6,7 @@ use clearway_proto::{ArmName, ChecksMode, ErrorCode, ErrorMsg, StructuredCommand
 use super::backend::PlanningBackend;
 use super::parser::{parse_command, ParseError};
 use super::payload::check_size;
-use super::resolve::{in_hand, is_movable, matching_objects, resolve_target, TargetQuery};
+use super::resolve::{in_hand, is_movable, objects_still_fitting, resolve_target, TargetQuery};
 use super::PlanRequest;
 
 /// A command before its target is resolved.
@@ -225,14 +225,15 @@ pub fn plan_request(input: &CommandInput, world: &WorldMsg, busy: &[(ArmName, St
 }
 
 /// The request of a plan being replaced, brought up to the current `world`: only free hands
-/// that no executing plan needs take part, and the target must still fit the command's words. A target that left the
+/// that no executing plan needs take part, and the target must still fit the command's words (but for a place said in
+/// them: see [`objects_still_fitting`]). A target that left the
 /// table, that no longer fits them (perception now calls the green bottle red), or that is
 /// fixed in place now, gives way to the most accessible movable object that does fit; when
 /// none does, the replan is refused. Alternatives that left, stopped fitting or became fixed
 /// are dropped.
 pub fn refresh_request(request: &PlanRequest, world: &WorldMsg, busy: &[(ArmName, String)], backend: &dyn PlanningBackend) -> Result<PlanRequest, ErrorMsg> {
     let arms = available_arms(&request.arms, world, busy)?;
-    let fitting = matching_objects(world, &request.words);
+    let fitting = objects_still_fitting(world, &request.words);
     if fitting.contains(&request.target) && is_movable(world, &request.target) {
         let mut refreshed = PlanRequest { arms, ..request.clone() };
         refreshed.alternatives.retain(|id| fitting.contains(id) && is_movable(world, id));

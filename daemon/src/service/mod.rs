@@ -17,6 +17,7 @@ pub mod invalidation;
 pub mod json5_value;
 pub mod parser;
 pub mod payload;
+pub mod place_words;
 pub mod plan_book;
 pub mod resolve;
 pub mod server;

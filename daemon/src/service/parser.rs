@@ -19,6 +19,7 @@
 use clearway_proto::{ArmName, ErrorCode, Task};
 
 use super::follow_up::{take_follow_up, FollowUp};
+use super::place_words::{split_place, Place};
 use super::validate::is_invisible;
 use thiserror::Error;
 
@@ -190,6 +191,29 @@ pub struct TargetPhrase {
     /// Whether the noun was quoted as the whole target (`grasp "the"`): then it is an object
     /// id, to be matched exactly, and no label or attribute.
     pub exact_id: bool,
+    /// The same words read as an object and where it stands ("the cup on the left", "the mug
+    /// next to the bottle"; see [`place_words`](super::place_words)), for when they name no
+    /// object as they stand.
+    pub place: Option<Box<PlacePhrase>>,
+}
+
+/// A target said with its place.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct PlacePhrase {
+    /// The words that name the object ("cup" of "the cup on the left").
+    pub object: TargetPhrase,
+    /// Where it stands, and the words that name the other object of a relation.
+    pub place: Place<TargetPhrase>,
+}
+
+impl TargetPhrase {
+    /// The phrase of `words` (articles dropped): the last is the noun, colour words before it
+    /// are colours and the others modifiers. `None` for no words.
+    fn of_words(mut words: Vec<String>) -> Option<Self> {
+        let noun = words.pop()?;
+        let (colours, modifiers) = words.into_iter().map(|t| t.to_lowercase()).partition(|t| COLOURS.contains(&t.as_str()));
+        Some(TargetPhrase { noun, colours, modifiers, exact_id: false, place: None })
+    }
 }
 
 /// A parsed sentence.
@@ -489,7 +513,7 @@ pub fn parse_command(text: &str) -> Result<ParsedCommand, ParseError> {
     let target = &quoted.target;
     let id = target.noun.strip_prefix('\'').and_then(|n| n.strip_suffix('\''));
     if let (Some(id), true) = (id, target.colours.is_empty() && target.modifiers.is_empty() && quoted.several.is_none()) {
-        quoted.target = TargetPhrase { noun: id.to_owned(), colours: Vec::new(), modifiers: Vec::new(), exact_id: true };
+        quoted.target = TargetPhrase { noun: id.to_owned(), colours: Vec::new(), modifiers: Vec::new(), exact_id: true, place: None };
         return Ok(quoted);
     }
     // Read without its quotes, `grasp "the" and "a"` would look cut off: it names two objects.
@@ -607,20 +631,28 @@ fn parse_tokens(mut tokens: Vec<String>) -> Result<ParsedCommand, ParseError> {
         tokens.extend(phrase);
     }
     tokens.retain(|t| !is(t, ARTICLES));
-    let Some(noun) = tokens.pop() else {
+    let place = split_place(&tokens).and_then(|(object, place)| {
+        let object = TargetPhrase::of_words(object)?;
+        let place = match place {
+            Place::Extreme(extreme) => Place::Extreme(extreme),
+            Place::Relative(relation, other) => Place::Relative(relation, TargetPhrase::of_words(other)?),
+        };
+        Some(Box::new(PlacePhrase { object, place }))
+    });
+    let Some(mut target) = TargetPhrase::of_words(tokens) else {
         return Err(ParseError::NoTarget { verb });
     };
-    let (colours, modifiers): (Vec<String>, Vec<String>) =
-        tokens.into_iter().map(|t| t.to_lowercase()).partition(|t| COLOURS.contains(&t.as_str()));
-    Ok(ParsedCommand { task: Task::Grasp, target: TargetPhrase { noun, colours, modifiers, exact_id: false }, arms, several })
+    target.place = place;
+    Ok(ParsedCommand { task: Task::Grasp, target, arms, several })
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
 
+    /// The target as the words stand (without the reading of a place in them).
     fn target(text: &str) -> TargetPhrase {
-        parse_command(text).unwrap_or_else(|e| panic!("{text}: {e}")).target
+        TargetPhrase { place: None, ..parse_command(text).unwrap_or_else(|e| panic!("{text}: {e}")).target }
     }
 
     fn phrase(noun: &str, colours: &[&str], modifiers: &[&str]) -> TargetPhrase {
@@ -629,6 +661,7 @@ mod tests {
             colours: colours.iter().map(|s| s.to_string()).collect(),
             modifiers: modifiers.iter().map(|s| s.to_string()).collect(),
             exact_id: false,
+            place: None,
         }
     }
 
@@ -687,6 +720,35 @@ mod tests {
         }
         // "left" as an attribute of the object, not a hand.
         assert_eq!(target("grasp the left cup"), phrase("cup", &[], &["left"]));
+    }
+
+    #[test]
+    fn a_place_is_read_beside_the_words_as_they_stand() {
+        use crate::service::place_words::{Extreme, Relation};
+        let parsed = parse_command("grasp the cup on the left with the right hand").unwrap();
+        assert_eq!(parsed.arms, Some(vec![ArmName::Right]));
+        assert_eq!(parsed.target.noun, "left", "as the words stand");
+        let place = parsed.target.place.unwrap();
+        assert_eq!((place.object, place.place), (phrase("cup", &[], &[]), Place::Extreme(Extreme::Left)));
+        // Sides in a place are no hand.
+        for text in [
+            "grasp the cup on the right",
+            "grasp the cup to the left",
+            "pick up the right cup",
+            "take the mug left of the bottle",
+            "grasp the cup at the right",
+            "grasp the can on your left",
+        ] {
+            let parsed = parse_command(text).unwrap();
+            assert_eq!(parsed.arms, None, "{text}");
+            assert!(parsed.target.place.is_some(), "{text}");
+        }
+        let place = parse_command("Fetch the black jar next to the green bottle, please.").unwrap().target.place.unwrap();
+        assert_eq!(place.object, phrase("jar", &["black"], &[]));
+        assert_eq!(place.place, Place::Relative(Relation::NextTo, phrase("bottle", &["green"], &[])));
+        let place = parse_command("grasp the leftmost").unwrap().target.place.unwrap();
+        assert_eq!((place.object, place.place), (phrase("object", &[], &[]), Place::Extreme(Extreme::Left)));
+        assert_eq!(parse_command("grasp the green bottle").unwrap().target.place, None);
     }
 
     #[test]
@@ -955,7 +1017,7 @@ mod tests {
     fn a_side_and_a_limb_without_a_preposition_next_to_the_object_are_the_object() {
         let parsed = |text: &str| {
             let parsed = parse_command(text).unwrap_or_else(|e| panic!("{text}: {e}"));
-            (parsed.target, parsed.arms)
+            (TargetPhrase { place: None, ..parsed.target }, parsed.arms)
         };
         let left = Some(vec![ArmName::Left]);
         assert_eq!(parsed("grasp the left arm"), (phrase("arm", &[], &["left"]), None));
@@ -977,7 +1039,7 @@ mod tests {
 
     #[test]
     fn a_quoted_target_is_an_exact_id() {
-        let id = |noun: &str| TargetPhrase { noun: noun.into(), colours: vec![], modifiers: vec![], exact_id: true };
+        let id = |noun: &str| TargetPhrase { noun: noun.into(), colours: vec![], modifiers: vec![], exact_id: true, place: None };
         for (text, noun) in [
             ("grasp \"the\"", "the"),
             ("grasp 'a'", "a"),
@@ -1035,7 +1097,7 @@ mod tests {
     #[test]
     fn decomposed_text_is_read_composed() {
         assert_eq!(target("grasp the gru\u{308}n tasse"), phrase("tasse", &[], &["grün"]));
-        assert_eq!(target("grasp \"cafe\u{301}\""), TargetPhrase { noun: "café".into(), colours: vec![], modifiers: vec![], exact_id: true });
+        assert_eq!(target("grasp \"cafe\u{301}\""), TargetPhrase { noun: "café".into(), colours: vec![], modifiers: vec![], exact_id: true, place: None });
     }
 
     /// Full-width text (an input method's full-width mode) and ligatures are read as their
@@ -1046,6 +1108,6 @@ mod tests {
         assert_eq!(full_width.target, phrase("bottle", &["green"], &[]));
         assert_eq!(full_width.arms, Some(vec![ArmName::Left]));
         assert_eq!(target("pick up the ﬁsh"), phrase("fish", &[], &[]));
-        assert_eq!(target("grasp \"ﬁ_cup\""), TargetPhrase { noun: "ﬁ_cup".into(), colours: vec![], modifiers: vec![], exact_id: true });
+        assert_eq!(target("grasp \"ﬁ_cup\""), TargetPhrase { noun: "ﬁ_cup".into(), colours: vec![], modifiers: vec![], exact_id: true, place: None });
     }
 }

@@ -7,6 +7,7 @@ use std::fmt;
 use clearway_proto::{ErrorCode, ErrorMsg, ObjectMsg, TargetSpec, WorldMsg};
 
 use super::parser::{TargetPhrase, ARTICLES, COLOURS};
+use super::place_words::{at_extreme, in_relation, Place};
 
 /// Nouns that name no label: "the red object" matches every red object.
 const GENERIC_NOUNS: &[&str] = &["object", "objects", "thing", "item", "one"];
@@ -26,6 +27,28 @@ pub struct TargetQuery {
     /// of one, then the label's words before the noun, said in order and together ("salt
     /// and pepper" of "salt and pepper shaker"). Colour words may stand anywhere among them.
     pub modifiers: Vec<String>,
+    /// The same words read as an object and where it stands (sentences), for when they fit
+    /// no object as they stand: "the cup on the left" is the leftmost cup unless an object's
+    /// label or attributes have all these words.
+    pub place: Option<Box<PlaceQuery>>,
+}
+
+/// A target by where it stands: the object's description and its place.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct PlaceQuery {
+    /// What the object is ("cup" of "the cup on the left").
+    pub object: TargetQuery,
+    /// Where it stands; a relation's other object by its own description.
+    pub place: Place<TargetQuery>,
+}
+
+impl fmt::Display for PlaceQuery {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match &self.place {
+            Place::Extreme(extreme) => write!(f, "{} {}", self.object, extreme.words()),
+            Place::Relative(relation, other) => write!(f, "{} {} {other}", self.object, relation.words()),
+        }
+    }
 }
 
 impl TargetQuery {
@@ -35,7 +58,8 @@ impl TargetQuery {
         if phrase.exact_id {
             return TargetQuery { id: Some(phrase.noun.clone()), ..Self::default() };
         }
-        let mut query = TargetQuery { noun: Some(phrase.noun.clone()), modifiers: phrase.modifiers.clone(), ..Self::default() };
+        let place = phrase.place.as_ref().map(|p| Box::new(PlaceQuery { object: Self::from_phrase(&p.object), place: p.place.map(Self::from_phrase) }));
+        let mut query = TargetQuery { noun: Some(phrase.noun.clone()), modifiers: phrase.modifiers.clone(), place, ..Self::default() };
         if let [only] = phrase.colours.as_slice() {
             query.attributes.insert("color".into(), only.clone());
         } else {
@@ -60,7 +84,8 @@ impl TargetQuery {
     /// Whether the query is a generic noun alone ("the object", "that one", "the thing"),
     /// which fits every object.
     pub fn names_nothing_particular(&self) -> bool {
-        self.id.is_none()
+        self.place.is_none()
+            && self.id.is_none()
             && self.label.is_none()
             && self.attributes.is_empty()
             && self.modifiers.is_empty()
@@ -231,8 +256,72 @@ pub fn matching_objects(world: &WorldMsg, query: &TargetQuery) -> Vec<String> {
     matching_among(&world.objects, query).into_iter().map(|o| o.id.clone()).collect()
 }
 
-/// The objects of `objects` that fit `query`, by the first reading of the noun that fits any.
+/// Ids of the table objects that a replan may keep as the target of `query`: those that fit
+/// it, and when its words say a place, every object that fits the rest of them. A place is
+/// where the object stood when the command was given: the steps move objects, so the cup
+/// that was the leftmost may not be the leftmost any more, and it is still the one meant.
+pub fn objects_still_fitting(world: &WorldMsg, query: &TargetQuery) -> Vec<String> {
+    let mut ids = matching_objects(world, query);
+    if let Some(place) = &query.place {
+        ids.extend(matching_objects(world, &place.object));
+        ids.sort();
+        ids.dedup();
+    }
+    ids
+}
+
+/// Why no table object stands where `query` says, when it says a place: which part of the
+/// description fits nothing, or that nothing that fits stands there.
+fn place_failure(world: &WorldMsg, query: &TargetQuery) -> Option<String> {
+    let place = query.place.as_ref()?;
+    let listed = |found: &[&ObjectMsg]| found.iter().map(|o| o.id.as_str()).collect::<Vec<_>>().join(", ");
+    let fitting = described_among(&world.objects, &place.object);
+    if fitting.is_empty() {
+        return Some(format!("no object on the table matches \"{}\" (of \"{place}\")", place.object));
+    }
+    match &place.place {
+        Place::Relative(relation, other) => {
+            let others = described_among(&world.objects, other);
+            if others.is_empty() {
+                return Some(format!(
+                    "no object on the table matches \"{other}\", which the target is to be {} (\"{place}\")",
+                    relation.words()
+                ));
+            }
+            Some(format!(
+                "no object that fits \"{}\" ({}) stands {} \"{other}\" ({}): a direction from an object is the quarter of the table around it that faces that way",
+                place.object,
+                listed(&fitting),
+                relation.words(),
+                listed(&others)
+            ))
+        }
+        // An extreme always has an object when anything fits.
+        Place::Extreme(_) => None,
+    }
+}
+
+/// The objects of `objects` that fit `query`: as its words stand, by the first reading of
+/// the noun that fits any, else, when the words say a place, the objects that fit the rest of
+/// them and stand there (see [`place_words`](super::place_words)).
 fn matching_among<'a>(objects: impl IntoIterator<Item = &'a ObjectMsg> + Clone, query: &TargetQuery) -> Vec<&'a ObjectMsg> {
+    let found = described_among(objects.clone(), query);
+    match &query.place {
+        Some(place) if found.is_empty() => {
+            let all: Vec<&ObjectMsg> = objects.into_iter().collect();
+            let fitting = described_among(all.iter().copied(), &place.object);
+            match &place.place {
+                Place::Extreme(extreme) => at_extreme(&fitting, *extreme),
+                Place::Relative(relation, other) => in_relation(&fitting, *relation, &described_among(all.iter().copied(), other)),
+            }
+        }
+        _ => found,
+    }
+}
+
+/// The objects of `objects` that fit `query`'s words as they stand, by the first reading of
+/// the noun that fits any.
+fn described_among<'a>(objects: impl IntoIterator<Item = &'a ObjectMsg> + Clone, query: &TargetQuery) -> Vec<&'a ObjectMsg> {
     let readings: &[NounReading] = if query.noun.is_some() {
         &[NounReading::ExactId, NounReading::AsWritten, NounReading::Singular]
     } else {
@@ -337,7 +426,10 @@ pub fn resolve_target(
         }),
         0 => Err(ErrorMsg {
             code: ErrorCode::UnknownTarget,
-            message: format!("no object on the table matches \"{query}\"{}; the table has: {}", held_matches(world, query), describe_objects(world)),
+            message: match place_failure(world, query) {
+                Some(why) => format!("{why}{}; the table has: {}", held_matches(world, query), describe_objects(world)),
+                None => format!("no object on the table matches \"{query}\"{}; the table has: {}", held_matches(world, query), describe_objects(world)),
+            },
         }),
         1 => Ok(Resolution { target: candidates[0].clone(), alternatives: Vec::new() }),
         // "grasp the object", "grasp that one" among several: the arm must not move for a
@@ -670,5 +762,82 @@ mod tests {
         let query = TargetQuery::from_spec(&spec);
         assert_eq!(query.id.as_deref(), Some("café"));
         assert_eq!(query.attributes.get("colôr").map(String::as_str), Some("grün"));
+    }
+
+    /// `world()` with its objects spread over the table: cups at the left (cup_1), right
+    /// (cup_2) and back (cup_3), the bottle T beside cup_2, the can 0 in front of cup_3.
+    fn spread_world() -> WorldMsg {
+        let mut w = world();
+        for (o, [x, y]) in w.objects.iter_mut().zip([[0.45, 0.1], [0.8, -0.25], [0.5, 0.3], [0.7, -0.2], [0.9, 0.0]]) {
+            o.position = [x, y, 0.0];
+        }
+        w
+    }
+
+    #[test]
+    fn a_place_picks_among_the_objects_that_fit_the_rest_of_the_words() {
+        let w = spread_world();
+        for (text, want) in [
+            ("grasp the cup on the left", "cup_1"),
+            ("grasp the rightmost cup", "cup_2"),
+            ("grasp the cup at the back", "cup_3"),
+            ("grasp the nearest cup", "cup_1"),
+            ("grasp the cup next to the green bottle", "cup_2"),
+            ("grasp the white cup on the right", "cup_3"),
+            ("grasp the cup behind the red can", "cup_3"),
+            ("grasp the cup to the left of the can", "cup_1"),
+            ("grasp the farthest", "cup_3"),
+            ("grasp the object closest to you", "0"),
+        ] {
+            assert_eq!(resolve_target(&w, &query(text), no_rank).map(|r| r.target), Ok(want.to_owned()), "{text}");
+        }
+        // Objects within 2 cm are both there: the most accessible is taken, the other named.
+        let mut tied = spread_world();
+        let mut twin = tied.objects[2].clone();
+        (twin.id, twin.position) = ("cup_4".into(), [0.56, 0.29, 0.0]);
+        tied.objects.push(twin);
+        let r = resolve_target(&tied, &query("grasp the leftmost cup"), |c| c.iter().map(|id| if id == "cup_4" { 0.1 } else { 0.5 }).collect()).unwrap();
+        assert_eq!((r.target.as_str(), r.alternatives), ("cup_4", vec!["cup_1".to_owned()]));
+    }
+
+    #[test]
+    fn the_words_as_they_stand_come_before_a_place() {
+        let mut w = spread_world();
+        // A cup whose attributes say "left" is the left cup, wherever it stands.
+        let mut marked = w.objects[3].clone();
+        marked.id = "cup_9".into();
+        marked.attributes.insert("side".into(), "left".into());
+        marked.position = [0.6, -0.5, 0.0];
+        w.objects.push(marked);
+        assert_eq!(resolve_target(&w, &query("grasp the left cup"), no_rank).unwrap().target, "cup_9");
+        assert_eq!(resolve_target(&w, &query("grasp the cup on the left"), no_rank).unwrap().target, "cup_1");
+    }
+
+    #[test]
+    fn a_place_that_fits_nothing_says_which_part() {
+        let w = spread_world();
+        let message = |text: &str| {
+            let e = resolve_target(&w, &query(text), no_rank).unwrap_err();
+            assert_eq!(e.code, ErrorCode::UnknownTarget, "{text}");
+            e.message
+        };
+        assert!(message("grasp the cup next to the purple vase").starts_with("no object on the table matches \"purple vase\", which the target is to be next to"));
+        assert!(message("grasp the mug on the left").starts_with("no object on the table matches \"mug\" (of \"mug on the left\")"));
+        let behind = message("grasp the cup behind the white cup on the back");
+        assert!(behind.starts_with("no object on the table matches"), "{behind}");
+        let none = message("grasp the bottle left of the red can");
+        assert!(none.starts_with("no object that fits \"bottle\" (T) stands left of \"red can\" (0)"), "{none}");
+    }
+
+    #[test]
+    fn a_replan_keeps_a_target_said_by_its_place_where_it_stands_now() {
+        let mut w = spread_world();
+        let q = query("grasp the cup on the left");
+        assert_eq!(matching_objects(&w, &q), ["cup_1"]);
+        // A removal put cup_2 farther left: cup_1 is still the cup meant.
+        w.objects[3].position = [0.6, 0.5, 0.0];
+        assert_eq!(matching_objects(&w, &q), ["cup_2"]);
+        assert!(objects_still_fitting(&w, &q).contains(&"cup_1".to_owned()));
+        assert!(!objects_still_fitting(&w, &q).contains(&"T".to_owned()));
     }
 }

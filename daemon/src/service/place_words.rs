@@ -1,0 +1,429 @@
+//! Where a target stands, in a sentence's words: "the cup on the left", "the nearest jar",
+//! "the mug next to the green bottle", "the can behind the box". A place picks among the
+//! objects that the rest of the description fits.
+//!
+//! Directions are the robot's, in method.md's world frame: x forward (away from the robot,
+//! across the table), y to the robot's left; "near" and "far" are the distance from the torso's
+//! yaw axis in the table plane. An object is where its centre is (its position's x and y).
+//!
+//! The words are read in these forms (articles dropped, any case):
+//! - an extreme, after the object's words: "on / at / to the left (side) (of the table)", the
+//!   same with "right", "in / at the front", "in / at the back" or "rear", "nearest / closest
+//!   (to you)", "farthest / furthest (away) (from you)"; or as one adjective before the noun:
+//!   "the left cup", "the rightmost jar", "the far left can", "the nearest mug", "the front
+//!   glass"; or a superlative alone, "the leftmost", meaning any object;
+//! - a relation to another object, after the object's words: "next to", "near", "beside",
+//!   "by", "close to", "nearest to", "behind", "in front of", "(to / on the) left of", "(to /
+//!   on the) right of", then that object's description. "you", "yourself" and "the robot" as
+//!   the other object are the robot: "next to you" is the nearest, "left of you" the leftmost.
+//!
+//! A relation in a direction holds in the quarter of the table plane around the other object
+//! that faces that way: "behind the box" is farther from the robot than the box by more than
+//! it is off to a side. Of the objects in the relation, the one nearest to the other object is
+//! meant (to the nearest one, when the other description fits several objects: "the cup next
+//! to a jar").
+//!
+//! Objects within [`PLACE_TIE_M`] of the best one by the place's measure are all picked, and
+//! then, as for any ambiguous target, the most accessible one is taken and the others named.
+
+use clearway_proto::ObjectMsg;
+
+/// How close (metres) two objects' measures may be and both count as the place said: two
+/// cups 1 cm apart in y are both "the left cup" as far as a camera can tell.
+pub const PLACE_TIE_M: f64 = 0.02;
+
+/// A place at an edge of what is on the table, as the robot sees it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Extreme {
+    /// The greatest y: "on the left", "the leftmost".
+    Left,
+    /// The least y.
+    Right,
+    /// The least x: nearest the robot's edge of the table, "in front".
+    Front,
+    /// The greatest x: "at the back".
+    Back,
+    /// The least distance from the torso: "the nearest".
+    Nearest,
+    /// The greatest distance from the torso.
+    Farthest,
+}
+
+impl Extreme {
+    /// The words it is said in, for messages.
+    pub fn words(self) -> &'static str {
+        match self {
+            Extreme::Left => "on the left",
+            Extreme::Right => "on the right",
+            Extreme::Front => "in front",
+            Extreme::Back => "at the back",
+            Extreme::Nearest => "nearest the robot",
+            Extreme::Farthest => "farthest from the robot",
+        }
+    }
+
+    /// The measure the place maximises.
+    fn measure(self, o: &ObjectMsg) -> f64 {
+        let [x, y, _] = o.position;
+        match self {
+            Extreme::Left => y,
+            Extreme::Right => -y,
+            Extreme::Front => -x,
+            Extreme::Back => x,
+            Extreme::Nearest => -x.hypot(y),
+            Extreme::Farthest => x.hypot(y),
+        }
+    }
+}
+
+/// A place beside another object.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Relation {
+    /// Nearest to it, any side: "next to", "near", "beside", "by".
+    NextTo,
+    /// Farther from the robot: "behind".
+    Behind,
+    /// Nearer the robot: "in front of".
+    InFrontOf,
+    /// To the robot's left of it.
+    LeftOf,
+    /// To the robot's right of it.
+    RightOf,
+}
+
+impl Relation {
+    /// The words it is said in, for messages.
+    pub fn words(self) -> &'static str {
+        match self {
+            Relation::NextTo => "next to",
+            Relation::Behind => "behind",
+            Relation::InFrontOf => "in front of",
+            Relation::LeftOf => "left of",
+            Relation::RightOf => "right of",
+        }
+    }
+
+    /// Whether an object `d` (x, y) away from the other one is in this relation to it.
+    fn holds(self, d: [f64; 2]) -> bool {
+        let [dx, dy] = d;
+        match self {
+            Relation::NextTo => true,
+            Relation::Behind => dx > dy.abs(),
+            Relation::InFrontOf => -dx > dy.abs(),
+            Relation::LeftOf => dy > dx.abs(),
+            Relation::RightOf => -dy > dx.abs(),
+        }
+    }
+
+    /// The same place with the robot as the other object ("next to you" is the nearest).
+    fn to_the_robot(self) -> Option<Extreme> {
+        match self {
+            Relation::NextTo => Some(Extreme::Nearest),
+            Relation::InFrontOf => Some(Extreme::Front),
+            Relation::LeftOf => Some(Extreme::Left),
+            Relation::RightOf => Some(Extreme::Right),
+            // Behind the robot is off the table.
+            Relation::Behind => None,
+        }
+    }
+}
+
+/// A place, with the other object's description of type `R` (words, or a query).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum Place<R> {
+    /// At an edge.
+    Extreme(Extreme),
+    /// Beside the object that `R` describes.
+    Relative(Relation, R),
+}
+
+impl<R> Place<R> {
+    /// The same place with the other object's description turned by `f`.
+    pub fn map<S>(&self, f: impl FnOnce(&R) -> S) -> Place<S> {
+        match self {
+            Place::Extreme(e) => Place::Extreme(*e),
+            Place::Relative(r, other) => Place::Relative(*r, f(other)),
+        }
+    }
+}
+
+/// Words that are the robot when a relation names it as the other object.
+const THE_ROBOT: &[&[&str]] = &[&["you"], &["yourself"], &["robot"]];
+
+/// Words that are the table as the other object: "on the left of the table" is "on the left".
+const THE_TABLE: &[&[&str]] = &[&["table"], &["of", "table"]];
+
+/// One adjective before the noun that says a place: "the left cup".
+fn adjective(word: &str) -> Option<Extreme> {
+    Some(match word {
+        "left" | "leftmost" | "left-most" => Extreme::Left,
+        "right" | "rightmost" | "right-most" => Extreme::Right,
+        "front" | "frontmost" | "front-most" => Extreme::Front,
+        "back" | "rear" | "backmost" | "rearmost" | "hindmost" => Extreme::Back,
+        "nearest" | "closest" | "near" => Extreme::Nearest,
+        "farthest" | "furthest" | "far" => Extreme::Farthest,
+        _ => return None,
+    })
+}
+
+/// Superlatives that may stand alone for "the object that is ...": "grasp the leftmost".
+fn superlative(word: &str) -> bool {
+    matches!(
+        word,
+        "leftmost" | "left-most" | "rightmost" | "right-most" | "frontmost" | "front-most" | "backmost" | "rearmost" | "nearest"
+            | "closest" | "farthest" | "furthest"
+    )
+}
+
+fn side(word: &str) -> Option<Extreme> {
+    match word {
+        "left" | "left-hand" => Some(Extreme::Left),
+        "right" | "right-hand" => Some(Extreme::Right),
+        _ => None,
+    }
+}
+
+/// A relation that starts `w` (lower case), and how many words it takes.
+fn relation_at(w: &[&str]) -> Option<(Relation, usize)> {
+    match w {
+        ["next" | "close" | "closest" | "nearest" | "near", "to", ..] => Some((Relation::NextTo, 2)),
+        ["near" | "beside" | "by" | "alongside", ..] => Some((Relation::NextTo, 1)),
+        ["behind", ..] => Some((Relation::Behind, 1)),
+        ["in", "front", "of", ..] => Some((Relation::InFrontOf, 3)),
+        _ => {
+            // "left of", "to the left of", "on the left side of", "on the right-hand side of".
+            let mut k = usize::from(matches!(w.first(), Some(&("to" | "on" | "at"))));
+            let relation = match side(w.get(k)?)? {
+                Extreme::Left => Relation::LeftOf,
+                _ => Relation::RightOf,
+            };
+            k += 1;
+            if w.get(k) == Some(&"side") {
+                k += 1;
+            }
+            (w.get(k) == Some(&"of")).then_some((relation, k + 1))
+        }
+    }
+}
+
+/// An extreme that `w` (lower case) says from its start to its end: "on left", "at back of
+/// table", "nearest to you", "furthest away".
+fn extreme_phrase(w: &[&str]) -> Option<Extreme> {
+    let ends_with_table = |rest: &[&str]| rest.is_empty() || THE_TABLE.contains(&rest);
+    let robot_after = |rest: &[&str], prepositions: &[&str]| match rest {
+        [] => true,
+        [p, who @ ..] => prepositions.contains(p) && THE_ROBOT.contains(&who),
+    };
+    let k = usize::from(matches!(w.first(), Some(&("on" | "at" | "to" | "towards" | "in"))));
+    let rest = &w[k.min(w.len())..];
+    match rest {
+        [s, tail @ ..] if side(s).is_some() => {
+            let tail = tail.strip_prefix(&["side"]).unwrap_or(tail);
+            ends_with_table(tail).then(|| side(s)).flatten()
+        }
+        ["front", tail @ ..] if k > 0 && ends_with_table(tail) => Some(Extreme::Front),
+        ["back" | "rear", tail @ ..] if k > 0 && ends_with_table(tail) => Some(Extreme::Back),
+        ["nearest" | "closest", tail @ ..] if k == 0 && robot_after(tail, &["to"]) => Some(Extreme::Nearest),
+        ["farthest" | "furthest", tail @ ..] if k == 0 => {
+            let tail = tail.strip_prefix(&["away"]).unwrap_or(tail);
+            robot_after(tail, &["from"]).then_some(Extreme::Farthest)
+        }
+        _ => None,
+    }
+}
+
+/// Splits a target's words (articles dropped) into the object's words and the place they
+/// say, if they say one: `["cup", "on", "left"]` is `(["cup"], Left)`, `["mug", "next",
+/// "to", "green", "bottle"]` is `(["mug"], NextTo ["green", "bottle"])`. The words keep their
+/// case. A superlative alone ("leftmost") is any object there, `["object"]`.
+pub fn split_place(tokens: &[String]) -> Option<(Vec<String>, Place<Vec<String>>)> {
+    let lower: Vec<String> = tokens.iter().map(|t| t.to_lowercase()).collect();
+    let w: Vec<&str> = lower.iter().map(String::as_str).collect();
+    let n = w.len();
+    // After the object's words: a relation to another object, or an extreme.
+    for i in 1..n {
+        if let Some((relation, len)) = relation_at(&w[i..]) {
+            let other = &w[i + len..];
+            if THE_ROBOT.contains(&other) || other == ["table"] {
+                // "next to you" is the nearest, "to the left of the table" the leftmost;
+                // behind the robot and next to the table (all is on it) are no place.
+                let extreme = relation.to_the_robot().filter(|_| other != ["table"] || relation != Relation::NextTo);
+                if let Some(extreme) = extreme {
+                    return Some((tokens[..i].to_vec(), Place::Extreme(extreme)));
+                }
+            } else if !other.is_empty() {
+                return Some((tokens[..i].to_vec(), Place::Relative(relation, tokens[i + len..].to_vec())));
+            }
+        }
+        if let Some(extreme) = extreme_phrase(&w[i..]) {
+            return Some((tokens[..i].to_vec(), Place::Extreme(extreme)));
+        }
+    }
+    // One adjective before the noun ("the far left can": "far" goes with the side).
+    let far_side = |i: usize| w[i] == "far" && w.get(i + 1).is_some_and(|next| side(next).is_some());
+    let places: Vec<usize> = (0..n.saturating_sub(1)).filter(|&i| adjective(w[i]).is_some() && !far_side(i)).collect();
+    if let [at] = places.as_slice() {
+        let extreme = adjective(w[*at])?;
+        let object: Vec<String> =
+            tokens.iter().enumerate().filter(|&(i, _)| i != *at && !(far_side(i) && i + 1 == *at)).map(|(_, t)| t.clone()).collect();
+        return Some((object, Place::Extreme(extreme)));
+    }
+    match w.as_slice() {
+        [only] if superlative(only) => Some((vec!["object".to_owned()], Place::Extreme(adjective(only)?))),
+        _ => None,
+    }
+}
+
+/// Of `objects`, those at `extreme`: the best by its measure and those within [`PLACE_TIE_M`].
+pub fn at_extreme<'a>(objects: &[&'a ObjectMsg], extreme: Extreme) -> Vec<&'a ObjectMsg> {
+    let best = objects.iter().map(|o| extreme.measure(o)).fold(f64::NEG_INFINITY, f64::max);
+    objects.iter().copied().filter(|o| extreme.measure(o) >= best - PLACE_TIE_M).collect()
+}
+
+/// Of `objects`, those in `relation` to one of `others` and nearest to it (within
+/// [`PLACE_TIE_M`] of the nearest); the others themselves are not candidates.
+pub fn in_relation<'a>(objects: &[&'a ObjectMsg], relation: Relation, others: &[&ObjectMsg]) -> Vec<&'a ObjectMsg> {
+    let gap = |o: &ObjectMsg| -> Option<f64> {
+        others
+            .iter()
+            .filter(|r| r.id != o.id)
+            .map(|r| [o.position[0] - r.position[0], o.position[1] - r.position[1]])
+            .filter(|&d| relation.holds(d))
+            .map(|[dx, dy]| dx.hypot(dy))
+            .reduce(f64::min)
+    };
+    let gaps: Vec<(&ObjectMsg, f64)> = objects.iter().filter_map(|&o| gap(o).map(|g| (o, g))).collect();
+    let best = gaps.iter().map(|&(_, g)| g).fold(f64::INFINITY, f64::min);
+    gaps.into_iter().filter(|&(_, g)| g <= best + PLACE_TIE_M).map(|(o, _)| o).collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use clearway_proto::ShapeMsg;
+
+    fn words(text: &str) -> Vec<String> {
+        text.split_whitespace().map(str::to_owned).collect()
+    }
+
+    fn split(text: &str) -> Option<(String, Place<String>)> {
+        split_place(&words(text)).map(|(object, place)| (object.join(" "), place.map(|other| other.join(" "))))
+    }
+
+    fn extreme(object: &str, e: Extreme) -> Option<(String, Place<String>)> {
+        Some((object.to_owned(), Place::Extreme(e)))
+    }
+
+    fn relative(object: &str, r: Relation, other: &str) -> Option<(String, Place<String>)> {
+        Some((object.to_owned(), Place::Relative(r, other.to_owned())))
+    }
+
+    #[test]
+    fn extremes_after_the_object_and_as_adjectives() {
+        use Extreme::*;
+        for (text, want) in [
+            ("cup on left", extreme("cup", Left)),
+            ("cup to right", extreme("cup", Right)),
+            ("red cup on left side", extreme("red cup", Left)),
+            ("cup on left of table", extreme("cup", Left)),
+            ("cup on left-hand side of table", extreme("cup", Left)),
+            ("cup at back", extreme("cup", Back)),
+            ("cup in front", extreme("cup", Front)),
+            ("cup at rear of table", extreme("cup", Back)),
+            ("cup nearest to you", extreme("cup", Nearest)),
+            ("cup closest", extreme("cup", Nearest)),
+            ("cup furthest away", extreme("cup", Farthest)),
+            ("cup farthest from robot", extreme("cup", Farthest)),
+            ("left cup", extreme("cup", Left)),
+            ("Rightmost Cup", extreme("Cup", Right)),
+            ("far left can", extreme("can", Left)),
+            ("nearest green mug", extreme("green mug", Nearest)),
+            ("front glass", extreme("glass", Front)),
+            ("leftmost", extreme("object", Left)),
+            ("cup next to you", extreme("cup", Nearest)),
+            ("cup left of you", extreme("cup", Left)),
+            ("cup to left of table", extreme("cup", Left)),
+        ] {
+            assert_eq!(split(text), want, "{text}");
+        }
+    }
+
+    #[test]
+    fn relations_to_another_object() {
+        use Relation::*;
+        for (text, want) in [
+            ("mug next to green bottle", relative("mug", NextTo, "green bottle")),
+            ("mug near T", relative("mug", NextTo, "T")),
+            ("mug beside bottle", relative("mug", NextTo, "bottle")),
+            ("can behind box", relative("can", Behind, "box")),
+            ("can in front of box", relative("can", InFrontOf, "box")),
+            ("can left of box", relative("can", LeftOf, "box")),
+            ("can to right of box", relative("can", RightOf, "box")),
+            ("can on right side of white box", relative("can", RightOf, "white box")),
+            ("jar closest to red mug", relative("jar", NextTo, "red mug")),
+        ] {
+            assert_eq!(split(text), want, "{text}");
+        }
+    }
+
+    #[test]
+    fn words_that_say_no_place() {
+        for text in ["cup", "red cup", "left", "cup next to", "cup behind", "cup on", "cup on shelf", "salt and pepper shaker", "left right cup", "cup behind you", "cup next to table"] {
+            assert_eq!(split(text), None, "{text}");
+        }
+    }
+
+    fn at(id: &str, x: f64, y: f64) -> ObjectMsg {
+        ObjectMsg {
+            id: id.into(),
+            label: "cup".into(),
+            attributes: Default::default(),
+            movable: true,
+            position: [x, y, 0.0],
+            shape: ShapeMsg::Cylinder { radius: 0.03, height: 0.1 },
+            stamp: None,
+        }
+    }
+
+    fn ids(objects: Vec<&ObjectMsg>) -> Vec<&str> {
+        objects.into_iter().map(|o| o.id.as_str()).collect()
+    }
+
+    #[test]
+    fn extremes_pick_the_best_and_its_ties() {
+        let objects = [at("a", 0.5, 0.3), at("b", 0.9, -0.2), at("c", 0.6, 0.29), at("d", 0.4, 0.0)];
+        let all: Vec<&ObjectMsg> = objects.iter().collect();
+        assert_eq!(ids(at_extreme(&all, Extreme::Left)), ["a", "c"], "1 cm apart: both");
+        assert_eq!(ids(at_extreme(&all, Extreme::Right)), ["b"]);
+        assert_eq!(ids(at_extreme(&all, Extreme::Back)), ["b"]);
+        assert_eq!(ids(at_extreme(&all, Extreme::Front)), ["d"]);
+        assert_eq!(ids(at_extreme(&all, Extreme::Nearest)), ["d"]);
+        assert_eq!(ids(at_extreme(&all, Extreme::Farthest)), ["b"]);
+    }
+
+    #[test]
+    fn relations_hold_in_the_quarter_facing_their_way() {
+        let box_ = at("box", 0.6, 0.0);
+        let objects = [at("behind", 0.75, 0.05), at("front", 0.52, -0.01), at("left", 0.62, 0.2), at("right", 0.58, -0.3), box_.clone()];
+        let all: Vec<&ObjectMsg> = objects.iter().collect();
+        let others = [&box_];
+        assert_eq!(ids(in_relation(&all, Relation::Behind, &others)), ["behind"]);
+        assert_eq!(ids(in_relation(&all, Relation::InFrontOf, &others)), ["front"]);
+        assert_eq!(ids(in_relation(&all, Relation::LeftOf, &others)), ["left"]);
+        assert_eq!(ids(in_relation(&all, Relation::RightOf, &others)), ["right"]);
+        // Nearest on any side, never the other object itself.
+        assert_eq!(ids(in_relation(&all, Relation::NextTo, &others)), ["front"]);
+        // None to its left beyond "left" itself: nothing is left of "left".
+        let left = &objects[2];
+        assert!(in_relation(&all, Relation::LeftOf, &[left]).is_empty());
+    }
+
+    #[test]
+    fn next_to_one_of_several_means_nearest_to_any() {
+        let jars = [at("jar_1", 0.5, 0.5), at("jar_2", 0.8, -0.4)];
+        let cups = [at("cup_1", 0.5, 0.2), at("cup_2", 0.75, -0.42)];
+        let cups: Vec<&ObjectMsg> = cups.iter().collect();
+        let jars: Vec<&ObjectMsg> = jars.iter().collect();
+        assert_eq!(ids(in_relation(&cups, Relation::NextTo, &jars)), ["cup_2"]);
+    }
+}
