@@ -150,18 +150,11 @@ pub fn is_invalidated(plan: &PlanMsg, made_on: &WorldMsg, now: &WorldMsg, rules:
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::service::test_objects::cylinder_at;
     use clearway_proto::{DiagnosticsMsg, PlanOutcome, StepAction, StepMsg};
 
     fn obj(id: &str, x: f64, y: f64) -> ObjectMsg {
-        ObjectMsg {
-            id: id.into(),
-            label: "can".into(),
-            attributes: Default::default(),
-            movable: true,
-            position: [x, y, 0.0],
-            shape: ShapeMsg::Cylinder { radius: 0.03, height: 0.1 },
-            stamp: None,
-        }
+        cylinder_at(id, "can", x, y)
     }
 
     fn world(objects: Vec<ObjectMsg>) -> WorldMsg {

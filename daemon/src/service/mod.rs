@@ -21,6 +21,8 @@ pub mod place_words;
 pub mod plan_book;
 pub mod resolve;
 pub mod server;
+#[cfg(test)]
+pub(crate) mod test_objects;
 pub mod validate;
 pub mod world_model;
 pub mod zenoh_config;

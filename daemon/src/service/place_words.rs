@@ -300,7 +300,7 @@ pub fn in_relation<'a>(objects: &[&'a ObjectMsg], relation: Relation, others: &[
 #[cfg(test)]
 mod tests {
     use super::*;
-    use clearway_proto::ShapeMsg;
+    use crate::service::test_objects::cylinder_at;
 
     fn words(text: &str) -> Vec<String> {
         text.split_whitespace().map(str::to_owned).collect()
@@ -374,15 +374,7 @@ mod tests {
     }
 
     fn at(id: &str, x: f64, y: f64) -> ObjectMsg {
-        ObjectMsg {
-            id: id.into(),
-            label: "cup".into(),
-            attributes: Default::default(),
-            movable: true,
-            position: [x, y, 0.0],
-            shape: ShapeMsg::Cylinder { radius: 0.03, height: 0.1 },
-            stamp: None,
-        }
+        cylinder_at(id, "cup", x, y)
     }
 
     fn ids(objects: Vec<&ObjectMsg>) -> Vec<&str> {

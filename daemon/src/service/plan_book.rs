@@ -657,18 +657,11 @@ fn check_hands_for(record: &PlanRecord, plans: &BTreeMap<String, PlanRecord>, wo
 #[cfg(test)]
 mod tests {
     use super::*;
-    use clearway_proto::{ArmName, ChecksMode, DiagnosticsMsg, ObjectMsg, SceneMsg, ShapeMsg, StepMsg};
+    use crate::service::test_objects::cylinder_at;
+    use clearway_proto::{ArmName, ChecksMode, DiagnosticsMsg, ObjectMsg, SceneMsg, StepMsg};
 
     fn obj(id: &str, x: f64, y: f64) -> ObjectMsg {
-        ObjectMsg {
-            id: id.into(),
-            label: "can".into(),
-            attributes: Default::default(),
-            movable: true,
-            position: [x, y, 0.0],
-            shape: ShapeMsg::Cylinder { radius: 0.03, height: 0.1 },
-            stamp: None,
-        }
+        cylinder_at(id, "can", x, y)
     }
 
     fn world() -> WorldModel {

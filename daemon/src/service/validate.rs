@@ -154,17 +154,10 @@ pub fn validate_scene(scene: &SceneMsg, max_objects: usize) -> Result<(), ErrorM
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::service::test_objects::cylinder_at;
 
     fn cyl(id: &str) -> ObjectMsg {
-        ObjectMsg {
-            id: id.into(),
-            label: "cup".into(),
-            attributes: Default::default(),
-            movable: true,
-            position: [0.6, 0.0, 0.0],
-            shape: ShapeMsg::Cylinder { radius: 0.03, height: 0.1 },
-            stamp: None,
-        }
+        cylinder_at(id, "cup", 0.6, 0.0)
     }
 
     #[test]

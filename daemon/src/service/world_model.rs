@@ -415,18 +415,10 @@ impl WorldModel {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use clearway_proto::ShapeMsg;
+    use crate::service::test_objects::cylinder_at;
 
     fn cyl(id: &str, x: f64) -> ObjectMsg {
-        ObjectMsg {
-            id: id.into(),
-            label: "cup".into(),
-            attributes: Default::default(),
-            movable: true,
-            position: [x, 0.0, 0.0],
-            shape: ShapeMsg::Cylinder { radius: 0.03, height: 0.1 },
-            stamp: None,
-        }
+        cylinder_at(id, "cup", x, 0.0)
     }
 
     fn scene(objects: Vec<ObjectMsg>) -> SceneMsg {
