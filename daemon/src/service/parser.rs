@@ -738,6 +738,11 @@ mod tests {
             "take the mug left of the bottle",
             "grasp the cup at the right",
             "grasp the can on your left",
+            "grasp the cup on the left hand side",
+            "grasp the cup on the right-hand side of the table",
+            "grasp the jar in the back",
+            "grasp the mug by the bottle",
+            "grasp the mug in front of the bottle",
         ] {
             let parsed = parse_command(text).unwrap();
             assert_eq!(parsed.arms, None, "{text}");

@@ -7,7 +7,7 @@
 //! yaw axis in the table plane. An object is where its centre is (its position's x and y).
 //!
 //! The words are read in these forms (articles dropped, any case):
-//! - an extreme, after the object's words: "on / at / to the left (side) (of the table)", the
+//! - an extreme, after the object's words: "on / at / to the left (hand) (side) (of the table)", the
 //!   same with "right", "in / at the front", "in / at the back" or "rear", "nearest / closest
 //!   (to you)", "farthest / furthest (away) (from you)"; or as one adjective before the noun:
 //!   "the left cup", "the rightmost jar", "the far left can", "the nearest mug", "the front
@@ -175,13 +175,19 @@ fn superlative(word: &str) -> bool {
     )
 }
 
-fn side(word: &str) -> Option<Extreme> {
-    match word {
-        "left" | "left-hand" => Some(Extreme::Left),
-        "right" | "right-hand" => Some(Extreme::Right),
-        _ => None,
-    }
+/// A side that starts `w` ("left", "left-hand", "left hand"), and how many words it takes.
+fn side(w: &[&str]) -> Option<(Extreme, usize)> {
+    let extreme = match *w.first()? {
+        "left" | "left-hand" => Extreme::Left,
+        "right" | "right-hand" => Extreme::Right,
+        _ => return None,
+    };
+    Some((extreme, if w.get(1) == Some(&"hand") { 2 } else { 1 }))
 }
+
+/// Words that put a place after the object's words ("on", "of"): an object said with them
+/// takes no place adjective ("the cup on the left hand side" is no "left ... side").
+const PLACE_PREPOSITIONS: &[&str] = &["on", "in", "at", "to", "towards", "of"];
 
 /// A relation that starts `w` (lower case), and how many words it takes.
 fn relation_at(w: &[&str]) -> Option<(Relation, usize)> {
@@ -193,11 +199,9 @@ fn relation_at(w: &[&str]) -> Option<(Relation, usize)> {
         _ => {
             // "left of", "to the left of", "on the left side of", "on the right-hand side of".
             let mut k = usize::from(matches!(w.first(), Some(&("to" | "on" | "at"))));
-            let relation = match side(w.get(k)?)? {
-                Extreme::Left => Relation::LeftOf,
-                _ => Relation::RightOf,
-            };
-            k += 1;
+            let (extreme, len) = side(&w[k.min(w.len())..])?;
+            let relation = if extreme == Extreme::Left { Relation::LeftOf } else { Relation::RightOf };
+            k += len;
             if w.get(k) == Some(&"side") {
                 k += 1;
             }
@@ -216,11 +220,12 @@ fn extreme_phrase(w: &[&str]) -> Option<Extreme> {
     };
     let k = usize::from(matches!(w.first(), Some(&("on" | "at" | "to" | "towards" | "in"))));
     let rest = &w[k.min(w.len())..];
+    if let Some((extreme, len)) = side(rest) {
+        let tail = &rest[len..];
+        let tail = tail.strip_prefix(&["side"]).unwrap_or(tail);
+        return ends_with_table(tail).then_some(extreme);
+    }
     match rest {
-        [s, tail @ ..] if side(s).is_some() => {
-            let tail = tail.strip_prefix(&["side"]).unwrap_or(tail);
-            ends_with_table(tail).then(|| side(s)).flatten()
-        }
         ["front", tail @ ..] if k > 0 && ends_with_table(tail) => Some(Extreme::Front),
         ["back" | "rear", tail @ ..] if k > 0 && ends_with_table(tail) => Some(Extreme::Back),
         ["nearest" | "closest", tail @ ..] if k == 0 && robot_after(tail, &["to"]) => Some(Extreme::Nearest),
@@ -242,6 +247,10 @@ pub fn split_place(tokens: &[String]) -> Option<(Vec<String>, Place<Vec<String>>
     let n = w.len();
     // After the object's words: a relation to another object, or an extreme.
     for i in 1..n {
+        // The object's words end in no preposition: "cup of left side" says no place.
+        if PLACE_PREPOSITIONS.contains(&w[i - 1]) {
+            continue;
+        }
         if let Some((relation, len)) = relation_at(&w[i..]) {
             let other = &w[i + len..];
             if THE_ROBOT.contains(&other) || other == ["table"] {
@@ -260,7 +269,10 @@ pub fn split_place(tokens: &[String]) -> Option<(Vec<String>, Place<Vec<String>>
         }
     }
     // One adjective before the noun ("the far left can": "far" goes with the side).
-    let far_side = |i: usize| w[i] == "far" && w.get(i + 1).is_some_and(|next| side(next).is_some());
+    if w.iter().any(|word| PLACE_PREPOSITIONS.contains(word)) {
+        return None;
+    }
+    let far_side = |i: usize| w[i] == "far" && side(&w[i + 1..]).is_some();
     let places: Vec<usize> = (0..n.saturating_sub(1)).filter(|&i| adjective(w[i]).is_some() && !far_side(i)).collect();
     if let [at] = places.as_slice() {
         let extreme = adjective(w[*at])?;
@@ -327,6 +339,8 @@ mod tests {
             ("red cup on left side", extreme("red cup", Left)),
             ("cup on left of table", extreme("cup", Left)),
             ("cup on left-hand side of table", extreme("cup", Left)),
+            ("cup on left hand side", extreme("cup", Left)),
+            ("cup to right hand side of table", extreme("cup", Right)),
             ("cup at back", extreme("cup", Back)),
             ("cup in front", extreme("cup", Front)),
             ("cup at rear of table", extreme("cup", Back)),
@@ -360,6 +374,7 @@ mod tests {
             ("can left of box", relative("can", LeftOf, "box")),
             ("can to right of box", relative("can", RightOf, "box")),
             ("can on right side of white box", relative("can", RightOf, "white box")),
+            ("can on left hand side of T", relative("can", LeftOf, "T")),
             ("jar closest to red mug", relative("jar", NextTo, "red mug")),
         ] {
             assert_eq!(split(text), want, "{text}");
@@ -368,7 +383,7 @@ mod tests {
 
     #[test]
     fn words_that_say_no_place() {
-        for text in ["cup", "red cup", "left", "cup next to", "cup behind", "cup on", "cup on shelf", "salt and pepper shaker", "left right cup", "cup behind you", "cup next to table"] {
+        for text in ["cup", "red cup", "left", "cup next to", "cup behind", "cup on", "cup on shelf", "salt and pepper shaker", "left right cup", "cup behind you", "cup next to table", "cup of left side"] {
             assert_eq!(split(text), None, "{text}");
         }
     }
