@@ -1,6 +1,12 @@
 //! The daemon's world model: what perception reported, changed by executed steps, with a
 //! revision that increases by one with every change. Every mutation validates first, so a
 //! refused message leaves the world as it was.
+//!
+//! Every message taken counts as a change, a scene republished as it was included: the
+//! revision then tells a publisher that its message arrived and was taken (`clearway scene
+//! publish` waits for it), and what perception last saw (its stamps) did change. Nothing
+//! else follows from the number alone: waiting plans are replanned by what the world's content
+//! is (see `invalidation`), so an unchanged scene replans nothing.
 
 use std::collections::BTreeMap;
 
