@@ -13,12 +13,12 @@ use thiserror::Error;
 
 use super::arm::Arm;
 use super::arm_motion::{ArmMotion, FixedLinksMemo};
-use super::collision::{AllowedContacts, BodyRef, CheckScope, CollisionError, CollisionPair, CollisionParams, EnvBodyId, EnvObject, Environment, ObjectShape, PosedBodies, RobotCollisionModel, TableBox};
+use super::collision::{AllowedContacts, BodyRef, CheckScope, CollisionError, CollisionPair, CollisionParams, EnvBodyId, EnvObject, Environment, PosedBodies, RobotCollisionModel, TableBox};
 use super::kinematics::{Chain, IkOutcome, IkParams, IkSolver, KinematicsError, SphericalArm};
 use super::robot_model::{LinkId, RobotModel, RobotModelError};
 use super::robot_oracle::{Contact, ContactIndices, Obstacle, ObstacleScene, PreparedConfig, PreparedScene, RobotOracle};
 use super::robot_spec::RobotSpec;
-use super::world::{Object, Shape, Table};
+use super::world::{Object, Table};
 
 /// Why the URDF robot could not be built.
 #[derive(Debug, Clone, PartialEq, Error)]
@@ -159,11 +159,7 @@ fn question_seed(arm: Arm, tcp: &Isometry3<f64>, seed: &[f64]) -> u64 {
 }
 
 fn env_object(o: &Object) -> EnvObject {
-    let shape = match o.shape {
-        Shape::Cylinder { radius, height } => ObjectShape::Cylinder { radius, height },
-        Shape::Box { size, yaw } => ObjectShape::Box { size, yaw },
-    };
-    EnvObject { id: o.id.clone(), shape, position: o.position }
+    EnvObject { id: o.id.clone(), shape: o.shape, position: o.position }
 }
 
 fn table_box(t: &Table) -> TableBox {

@@ -25,24 +25,8 @@ pub const TABLE_NAME: &str = "table";
 /// The table: the planner's own table type (an axis-aligned box whose top face is z = 0).
 pub use crate::planner::world::Table as TableBox;
 
-/// A world object's upright bounding shape (method.md).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum ObjectShape {
-    /// A vertical cylinder standing on its base.
-    Cylinder {
-        /// Radius, metres.
-        radius: f64,
-        /// Height, metres.
-        height: f64,
-    },
-    /// A box standing on its base, turned by `yaw` about world z.
-    Box {
-        /// Edge lengths along the box's own x, y, z, metres.
-        size: [f64; 3],
-        /// Rotation about world z, radians.
-        yaw: f64,
-    },
-}
+/// A world object's upright bounding shape (method.md): the planner's own shape type.
+pub use crate::planner::world::Shape as ObjectShape;
 
 /// A world object as the collision checker sees it.
 #[derive(Debug, Clone, PartialEq)]
