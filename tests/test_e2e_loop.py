@@ -180,7 +180,8 @@ def test_the_holding_arm_stays_where_its_grasp_left_it(fresh_daemon: DaemonClien
         assert held["arm"] == "right" and held["hold"]["joints"] == waypoints["lift"]["joints"]
         rise = waypoints["lift"]["tcp"]["position"][2] - waypoints["grasp"]["tcp"]["position"][2]
         assert rise == approx_abs(0.05)
-        assert held["hold"]["position"] == [approx_abs(v) for v in (bottle["position"][0], bottle["position"][1], bottle["position"][2] + rise)]
+        # The executor reported the lift's joints: the hand is there to the IK's tolerance.
+        assert held["hold"]["position"] == [approx_abs(v, 2e-4) for v in (bottle["position"][0], bottle["position"][1], bottle["position"][2] + rise)]
 
         cup = commander.command("grasp the cup", checks="full")
         assert cup["status"] == "ok" and [s["arm"] for s in cup["steps"]] == ["left"]
@@ -188,3 +189,53 @@ def test_the_holding_arm_stays_where_its_grasp_left_it(fresh_daemon: DaemonClien
             right = {j: v for j, v in w["joints"].items() if j.startswith("right_arm")}
             assert right == {j: v for j, v in held["hold"]["joints"].items() if j.startswith("right_arm")}, w["name"]
         assert [r.outcome for r in executor.wait_for(2, timeout=60)] == ["done", "done"]
+
+
+def test_a_grasp_planned_heuristically_holds_where_the_executor_measured_the_arm(
+    fresh_daemon: DaemonClients, validate: Callable[[str, Any], None]
+) -> None:
+    """A plan with heuristic checks has no joints, so its grasp alone leaves no hold; an
+    executor that reports the joints it ended at gives one, and the other arm's next plan
+    takes the holding arm there. Joints the robot lacks are refused, and the step waits."""
+    session, perception, commander = fresh_daemon.session, fresh_daemon.perception, fresh_daemon.commander
+    keys = Keys(fresh_daemon.daemon.robot)
+    fixture = load_fixture("free")
+    publish_and_wait(perception, commander, fixture)
+    bottle = next(o for o in fixture["scene"]["objects"] if o["id"] == "bottle_1")
+    # A real posture for the lift: the full plan's (not executed).
+    full = commander.command("grasp the bottle with the right hand", checks="full")
+    commander.cancel(full["plan_id"])
+    plan = commander.command("grasp the bottle with the right hand", checks="heuristic")
+    [step] = plan["steps"]
+    [full_step] = full["steps"]
+    assert step["sector"] == full_step["sector"] and all(not w["joints"] for w in step["waypoints"])
+    lift = {w["name"]: w for w in full_step["waypoints"]}["lift"]
+    grasp_tcp = {w["name"]: w for w in step["waypoints"]}["grasp"]["tcp"]["position"]
+
+    rejections: queue.Queue[dict[str, Any]] = queue.Queue()
+    refused = session.declare_subscriber(keys.rejected, lambda s: rejections.put(json.loads(s.payload.to_bytes())))
+    time.sleep(0.3)
+
+    def feedback(event: str, **extra: Any) -> None:
+        session.put(keys.feedback, json.dumps({"plan_id": plan["plan_id"], "step": 0, "event": event, **extra}))
+
+    feedback("started")
+    feedback("succeeded", joints={"tail_joint": 0.0, **lift["joints"]})
+    rejection = rejections.get(timeout=10)
+    assert rejection["plan_id"] == plan["plan_id"] and '"tail_joint" is no joint' in rejection["error"]["message"], rejection
+    assert not commander.world().get("held"), "the refused step is not applied"
+    feedback("succeeded", joints=lift["joints"])
+    wait_until(lambda: bool(commander.world().get("held")), 20, "the bottle in the hand")
+    refused.undeclare()
+    world = commander.world()
+    validate("world", world)
+    [held] = world["held"]
+    assert held["arm"] == "right" and held["hold"]["joints"] == lift["joints"]
+    moved = [bottle["position"][i] + lift["tcp"]["position"][i] - grasp_tcp[i] for i in range(3)]
+    assert held["hold"]["position"] == [approx_abs(v, 2e-4) for v in moved]
+
+    cup = commander.command("grasp the cup", checks="full")
+    assert cup["status"] == "ok" and [s["arm"] for s in cup["steps"]] == ["left"]
+    for w in cup["steps"][0]["waypoints"]:
+        right = {j: v for j, v in w["joints"].items() if j.startswith("right_arm")}
+        assert right == {j: v for j, v in lift["joints"].items() if j.startswith("right_arm")}, w["name"]

@@ -127,7 +127,10 @@ class ExecutorSim:
 
     For each step it puts `started` on `executor/feedback`, applies the step to its own world
     (or puts `failed` when a `FailureInjection` says so), republishes its world as the scene
-    (a grasped target is no longer on the table), then puts `succeeded`. The daemon may refuse
+    (a grasped target is no longer on the table), then puts `succeeded`, with the joints the
+    step's last waypoint gives when it has them (`report_joints`), as a real executor reports
+    the posture it measured: a grasp's hold is then where those joints put the hand (the daemon
+    refuses names the robot lacks and values off their limits). The daemon may refuse
     a plan's start (a hand it needs is busy or full): when a daemon answered the plan's world
     get, the executor waits after the first `started` until the plan's status is `executing`
     or a rejection names the plan, and stops with `refused` on a rejection or when neither
@@ -154,11 +157,14 @@ class ExecutorSim:
         republish_scene: bool = True,
         confirm_timeout: float | None = 5.0,
         name: str | None = None,
+        report_joints: bool = True,
     ) -> None:
         """`confirm_timeout`: seconds to wait for the daemon to accept a plan's start (and, at
         a plan's end, for its final status, so that the next plan's world has its effects);
         None never waits. `name`: how its feedback names this executor (default: unique per
-        instance), so that of two executors that took one plan only the first runs it."""
+        instance), so that of two executors that took one plan only the first runs it.
+        `report_joints`: whether `succeeded` carries the step's last waypoint's joints."""
+        self.report_joints = report_joints
         self.name = name if name is not None else f"executor-{uuid.uuid4().hex[:12]}"
         self.session = session
         self.keys = Keys(robot)
@@ -272,12 +278,15 @@ class ExecutorSim:
     def __exit__(self, *exc: object) -> None:
         self.close()
 
-    def _feedback(self, plan_id: str, step: int, event: str, message: str | None = None) -> None:
+    def _feedback(self, plan_id: str, step: int, event: str, message: str | None = None,
+                  joints: Mapping[str, float] | None = None) -> None:
         # Stamped on the wall clock that perception's scene stamps use, so that a camera
         # frame captured before this event but delivered after it does not undo the step.
         body: dict[str, Any] = {"plan_id": plan_id, "step": step, "event": event, "stamp": time.time(), "executor": self.name}
         if message is not None:
             body["message"] = message
+        if joints:
+            body["joints"] = dict(joints)
         self.session.put(self.keys.feedback, json.dumps(body), encoding=JSON)
 
     def _fetch_world(self) -> SimWorld | None:
@@ -440,7 +449,9 @@ class ExecutorSim:
             if self.republish_scene:
                 # As a camera would: perception sees the effect no later than the executor reports it.
                 self.session.put(self.keys.scene, json.dumps(world.scene()), encoding=JSON)
-            self._feedback(plan_id, k, "succeeded")
+            waypoints = step.get("waypoints") or []
+            ended_at = waypoints[-1].get("joints") if waypoints and self.report_joints else None
+            self._feedback(plan_id, k, "succeeded", joints=ended_at)
         if confirm:
             self._settle(plan_id, "done")
         return ExecutionRecord(plan_id, "done", len(steps))

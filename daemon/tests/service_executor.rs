@@ -4,6 +4,7 @@
 
 mod service_common;
 
+use std::collections::BTreeMap;
 use std::sync::atomic::Ordering;
 use std::time::Duration;
 
@@ -11,7 +12,7 @@ use clearway_proto::*;
 use service_common::*;
 
 fn feedback(plan_id: &str, step: usize, event: StepEvent) -> FeedbackMsg {
-    FeedbackMsg { plan_id: plan_id.into(), step, event, message: None, stamp: None, executor: None }
+    FeedbackMsg { plan_id: plan_id.into(), step, event, message: None, stamp: None, executor: None, joints: None }
 }
 
 /// A subscriber's samples, in order.
@@ -707,5 +708,40 @@ async fn a_failed_replan_leaves_a_plan_that_started_meanwhile_alone() {
     }
     put_json(&session, &k.feedback(), &feedback(&first.plan_id, 0, StepEvent::Succeeded)).await;
     world_until(&session, |w| w.objects.iter().any(|o| o.id == first.steps[0].object && o.position[..2] == first.steps[0].place.unwrap()[..2])).await;
+    daemon.stop().await.unwrap();
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn measured_joints_place_the_hold_and_wrong_ones_are_refused_whole() {
+    let (daemon, session, k, _plans, statuses) = watched(ScriptedBackend::new(Duration::ZERO), |_| {}).await;
+    let rejections = session.declare_subscriber(k.rejected()).await.unwrap();
+    tokio::time::sleep(Duration::from_millis(200)).await;
+    let plan: PlanMsg = get(&session, &k.command(), "grasp the green bottle with the right hand").await.unwrap();
+    let id = plan.plan_id.clone();
+    let _: PlanStatusMsg = next(&statuses).await; // planning
+    let _: PlanStatusMsg = next(&statuses).await; // ready
+    let joints = |pairs: &[(&str, f64)]| Some(pairs.iter().map(|&(n, v)| (n.to_owned(), v)).collect::<BTreeMap<_, _>>());
+    // Joints with a started step, and joints the robot lacks, are refused; the step waits.
+    let early = FeedbackMsg { joints: joints(&[("right_arm_joint1", 0.1)]), ..feedback(&id, 0, StepEvent::Started) };
+    put_json(&session, &k.feedback(), &early).await;
+    let refused: RejectionMsg = next(&rejections).await;
+    assert!(refused.error.message.contains("joints come with a succeeded step only"), "{}", refused.error.message);
+    for step in 0..2 {
+        put_json(&session, &k.feedback(), &feedback(&id, step, StepEvent::Succeeded)).await;
+    }
+    let wrong = FeedbackMsg { joints: joints(&[("bad_joint", 0.1)]), ..feedback(&id, 2, StepEvent::Succeeded) };
+    put_json(&session, &k.feedback(), &wrong).await;
+    let refused: RejectionMsg = next(&rejections).await;
+    assert_eq!(refused.plan_id.as_deref(), Some(id.as_str()));
+    assert!(refused.error.message.contains(&format!("feedback for plan {id:?} step 2: joint \"bad_joint\"")), "{}", refused.error.message);
+    assert!(world(&session).await.held.is_empty(), "the refused step is not applied");
+    // The grasp reported again with joints the robot has: the hold is where they put the hand.
+    let measured = FeedbackMsg { joints: joints(&[("right_arm_joint1", 0.1)]), ..feedback(&id, 2, StepEvent::Succeeded) };
+    put_json(&session, &k.feedback(), &measured).await;
+    let w = world_until(&session, |w| !w.held.is_empty()).await;
+    let hold = w.held[0].hold.clone().expect("a hold from the measured joints");
+    assert_eq!(hold.joints, joints(&[("right_arm_joint1", 0.1)]).unwrap());
+    let bottle = fixture_scene("paper-exp1").objects.into_iter().find(|o| o.id == "T").unwrap();
+    assert_eq!(hold.position, [bottle.position[0], bottle.position[1], bottle.position[2] + 0.1]);
     daemon.stop().await.unwrap();
 }

@@ -1,5 +1,7 @@
 //! Executor feedback on `executor/feedback` and plan status on `plans/{id}/status`.
 
+use std::collections::BTreeMap;
+
 use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
@@ -27,6 +29,14 @@ pub struct FeedbackMsg {
     /// that both took a plan never run it twice. Feedback without it is taken from anyone.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub executor: Option<String>,
+    /// The robot's joint positions when the step ended, by joint name, radians (metres for a
+    /// prismatic joint), as the executor measured them; only with `succeeded`. A succeeded
+    /// grasp's hold then stands there, wherever the arm ended (a carry posture, or a plan with
+    /// heuristic checks, which has no joints), instead of at the plan's last waypoint. Every
+    /// name must be a joint of the robot and every value within its limits (by 0.02 rad or
+    /// 2 cm); joints left out are taken at rest.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub joints: Option<BTreeMap<String, f64>>,
 }
 
 /// What an executor reports about one step.

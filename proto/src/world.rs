@@ -41,13 +41,15 @@ pub struct HeldMsg {
     pub hold: Option<HoldMsg>,
 }
 
-/// Where a hand holds its object after a grasp: the grasp step's last waypoint.
+/// Where a hand holds its object after a grasp: the grasp step's last waypoint, or where the
+/// executor's feedback measured the arm.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct HoldMsg {
     /// The robot's joints there, by name, radians (or metres): the holding arm's are read.
     pub joints: BTreeMap<String, f64>,
     /// The object's base centre there, world frame, metres: where it was grasped, moved as
-    /// the hand moved from the grasp waypoint to the last one (the lift raises it).
+    /// the hand moved from the grasp waypoint to the last one (the lift raises it), or to
+    /// where the measured joints put the hand.
     pub position: [f64; 3],
 }

@@ -1,7 +1,11 @@
 //! The boundary between the service and the planning core: a trait on wire types, called
 //! from blocking threads (never on the async runtime).
 
-use clearway_proto::{ArmName, ChecksMode, ErrorMsg, ExplainReply, ExplainRequest, ObjectMsg, PlanMsg, SceneMsg, TableMsg, WorldMsg};
+use std::collections::BTreeMap;
+
+use clearway_proto::{
+    ArmName, ChecksMode, ErrorMsg, ExplainReply, ExplainRequest, HoldMsg, ObjectMsg, PlanMsg, SceneMsg, StepMsg, TableMsg, WorldMsg,
+};
 
 use super::resolve::TargetQuery;
 pub use crate::planner::stop_flag::StopFlag;
@@ -41,4 +45,12 @@ pub trait PlanningBackend: Send + Sync + 'static {
     fn rank_candidates(&self, world: &WorldMsg, candidates: &[String], arms: &[ArmName]) -> Vec<f64>;
     /// Histograms, reachability and the removal tree of one object, without planning.
     fn explain(&self, world: &WorldMsg, request: &ExplainRequest) -> Result<ExplainReply, ErrorMsg>;
+    /// Checks joint positions an executor measured (feedback's `joints`): every name a joint
+    /// of the robot, every value finite and within its joint's limits, up to a little slack
+    /// for a measurement.
+    fn validate_joints(&self, joints: &BTreeMap<String, f64>) -> Result<(), ErrorMsg>;
+    /// Where the hand holds `object` (as it stood when grasped) after the succeeded grasp
+    /// `step`, with the robot at the measured `joints`: the object moved as the hand moved
+    /// from the step's grasp pose.
+    fn hold_at_joints(&self, object: &ObjectMsg, step: &StepMsg, joints: &BTreeMap<String, f64>) -> Result<HoldMsg, ErrorMsg>;
 }

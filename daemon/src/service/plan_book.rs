@@ -7,7 +7,7 @@ use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 use clearway_proto::{
-    ArmName, ErrorCode, ErrorMsg, FeedbackMsg, ObjectMsg, PlanMsg, PlanOutcome, PlanState, PlanStatusMsg, StepAction, StepEvent,
+    ArmName, ErrorCode, ErrorMsg, FeedbackMsg, HoldMsg, ObjectMsg, PlanMsg, PlanOutcome, PlanState, PlanStatusMsg, StepAction, StepEvent, StepMsg,
     WorldMsg,
 };
 
@@ -473,6 +473,18 @@ impl PlanBook {
     /// Applies one executor event to the plan and its effect to the world. Refused feedback
     /// (unknown plan, wrong step, finished plan) changes nothing.
     pub fn apply_feedback(&mut self, world: &mut WorldModel, feedback: &FeedbackMsg) -> Result<FeedbackOutcome, ErrorMsg> {
+        self.apply_feedback_holding(world, feedback, &|step, object| hold_of(step, object.position))
+    }
+
+    /// [`Self::apply_feedback`] with the hold that a succeeded grasp leaves given by
+    /// `hold_for` (the step, and its object as it stood when grasped): the server measures it
+    /// from the feedback's joints when the executor sent them.
+    pub fn apply_feedback_holding(
+        &mut self,
+        world: &mut WorldModel,
+        feedback: &FeedbackMsg,
+        hold_for: &dyn Fn(&StepMsg, &ObjectMsg) -> Option<HoldMsg>,
+    ) -> Result<FeedbackOutcome, ErrorMsg> {
         let id = &feedback.plan_id;
         let Some(record) = self.plans.get(id) else {
             return Err(invalid(if self.being_made.contains_key(id) {
@@ -568,8 +580,8 @@ impl PlanBook {
                             ),
                         }),
                         _ => {
-                            let held_from = world.object(&step.object).or(record.target_object.as_ref()).map(|o| o.position);
-                            let hold = held_from.and_then(|position| hold_of(step, position));
+                            let held_from = world.object(&step.object).or(record.target_object.as_ref());
+                            let hold = held_from.and_then(|object| hold_for(step, object));
                             match (world.attach(&step.object, step.arm, hold.clone()), &record.target_object) {
                                 (Err(_), Some(target)) if target.id == step.object => world.hold(target.clone(), step.arm, hold),
                                 (result, _) => result,
@@ -712,7 +724,7 @@ mod tests {
     }
 
     fn fb(plan_id: &str, step: usize, event: StepEvent) -> FeedbackMsg {
-        FeedbackMsg { plan_id: plan_id.into(), step, event, message: None, stamp: None, executor: None }
+        FeedbackMsg { plan_id: plan_id.into(), step, event, message: None, stamp: None, executor: None, joints: None }
     }
 
     #[test]

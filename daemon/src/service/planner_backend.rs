@@ -3,15 +3,20 @@
 //! This is the one place where wire messages meet the planner: each call converts the world
 //! snapshot with `convert`, runs the pure planner and converts its answer back.
 
+use std::collections::BTreeMap;
 use std::sync::Arc;
 
-use clearway_proto::{ArmName, ErrorCode, ErrorMsg, ExplainReply, ExplainRequest, HeldMsg, ObjectMsg, PlanMsg, SceneMsg, TableMsg, WorldMsg};
+use clearway_proto::{
+    ArmName, ErrorCode, ErrorMsg, ExplainReply, ExplainRequest, HeldMsg, HoldMsg, ObjectMsg, PlanMsg, SceneMsg, StepMsg, TableMsg, WorldMsg,
+};
 use thiserror::Error;
 
 use super::backend::{PlanRequest, PlanningBackend, StopFlag};
 use super::config::Config;
 use crate::convert;
 use crate::defaults::JUSTIN_URDF;
+use crate::planner::grasp_frame::ObjectFrame;
+use crate::planner::grasp_poses::grasp_poses;
 use crate::planner::params::PlannerParams;
 use crate::planner::plan::{PlanError, PlanRequest as CorePlanRequest};
 use crate::planner::planning;
@@ -169,13 +174,50 @@ impl PlanningBackend for PlannerBackend {
             planning::explain(&core_world, &self.robot, &self.params, &request.object, &allowed, checks).map_err(plan_error)?;
         Ok(convert::explanation_to_msg(&explanation, world.revision))
     }
+
+    fn validate_joints(&self, joints: &BTreeMap<String, f64>) -> Result<(), ErrorMsg> {
+        let model = self.robot.model();
+        for (name, &value) in joints {
+            let Some(joint) = model.joint_id(name) else {
+                return Err(invalid(format!("joint {name:?} is no joint of robot {:?}", model.name)));
+            };
+            let [lower, upper] = model.joints[joint].limits;
+            if !value.is_finite() || value < lower - MEASURED_LIMIT_SLACK || value > upper + MEASURED_LIMIT_SLACK {
+                return Err(invalid(format!(
+                    "joint {name:?} measured at {value} is outside its limits [{lower}, {upper}] (by more than {MEASURED_LIMIT_SLACK})"
+                )));
+            }
+        }
+        Ok(())
+    }
+
+    fn hold_at_joints(&self, object: &ObjectMsg, step: &StepMsg, joints: &BTreeMap<String, f64>) -> Result<HoldMsg, ErrorMsg> {
+        self.validate_joints(joints)?;
+        let model = self.robot.model();
+        // Mimic and fixed joints follow from the others: the hold names the variables only.
+        let variables: BTreeMap<String, f64> = joints.iter().filter(|(name, _)| model.variable_id(name).is_some()).map(|(n, &v)| (n.clone(), v)).collect();
+        let mut q = self.robot.rest_configuration();
+        set_posture(model, &variables, &mut q).map_err(invalid)?;
+        let arm = convert::arm_from_msg(step.arm);
+        let hand = self.robot.tcp_pose(arm, &q).translation.vector;
+        let grasped = convert::object_from_msg(object);
+        let frame = ObjectFrame::at(grasped.centre())
+            .ok_or_else(|| invalid(format!("object {:?} stands on the robot's axis: it has no grasp pose", object.id)))?;
+        let grasp = grasp_poses(&self.params, &grasped, &frame.approach_direction(arm, step.phi)).grasp.translation.vector;
+        let moved = hand - grasp;
+        Ok(HoldMsg { joints: variables, position: [0, 1, 2].map(|i| object.position[i] + moved[i]) })
+    }
 }
+
+/// How far (radians, or metres for a prismatic joint) a measured joint may stand outside its
+/// limits: encoders and controllers overshoot a little, and more than this is a wrong report.
+pub const MEASURED_LIMIT_SLACK: f64 = 0.02;
 
 #[cfg(test)]
 mod tests {
     use std::collections::BTreeMap;
 
-    use clearway_proto::{HoldMsg, ShapeMsg};
+    use clearway_proto::{ShapeMsg, WaypointName};
 
     use super::*;
     use crate::planner::arm::Arm;
@@ -219,5 +261,59 @@ mod tests {
         let err = backend.held_object(&held(&[("tail_joint", 0.3)])).unwrap_err();
         assert_eq!(err.code, ErrorCode::InvalidValue);
         assert!(err.message.contains("\"bottle_1\"") && err.message.contains("\"tail_joint\""), "{}", err.message);
+    }
+
+    /// The right arm's grasp of the bottle alone on the table, planned with full checks.
+    fn planned_grasp(backend: &PlannerBackend) -> StepMsg {
+        let world = WorldMsg {
+            robot: "justin".into(),
+            revision: 1,
+            table: crate::service::world_model::default_table(),
+            objects: vec![bottle()],
+            held: vec![],
+        };
+        let request = PlanRequest {
+            target: "bottle_1".into(),
+            alternatives: vec![],
+            arms: vec![ArmName::Right],
+            checks: clearway_proto::ChecksMode::Full,
+            words: Default::default(),
+        };
+        let plan = backend.plan(&world, &request, 1, &StopFlag::default()).unwrap();
+        assert_eq!(plan.status, clearway_proto::PlanOutcome::Ok, "{:?}", plan.reason);
+        plan.steps.into_iter().last().unwrap()
+    }
+
+    #[test]
+    fn a_hold_at_measured_joints_moves_the_object_with_the_hand() {
+        let backend = PlannerBackend::new(&Config::default()).unwrap();
+        let step = planned_grasp(&backend);
+        let at = |name: clearway_proto::WaypointName| step.waypoints.iter().find(|w| w.name == name).unwrap();
+        let (grasp, lift, pregrasp) = (at(WaypointName::Grasp), at(WaypointName::Lift), at(WaypointName::Pregrasp));
+        // Measured where the plan put the arm: the plan's own hold, to the IK's tolerance.
+        for (measured, expected) in [(lift, lift.tcp.position), (pregrasp, pregrasp.tcp.position)] {
+            let hold = backend.hold_at_joints(&bottle(), &step, &measured.joints).unwrap();
+            assert_eq!(hold.joints, measured.joints);
+            let moved: Vec<f64> = (0..3).map(|i| bottle().position[i] + expected[i] - grasp.tcp.position[i]).collect();
+            assert!(hold.position.iter().zip(&moved).all(|(h, m)| (h - m).abs() < 2e-4), "{:?}: {:?} against {moved:?}", measured.name, hold.position);
+        }
+        // Mimic joints follow their leaders: accepted, and left out of the hold.
+        let mut with_mimic = lift.joints.clone();
+        with_mimic.insert("torso_joint4a".into(), 0.0);
+        let hold = backend.hold_at_joints(&bottle(), &step, &with_mimic).unwrap();
+        assert_eq!(hold.joints, lift.joints);
+    }
+
+    #[test]
+    fn measured_joints_are_the_robots_and_within_their_limits() {
+        let backend = PlannerBackend::new(&Config::default()).unwrap();
+        let joints = |pairs: &[(&str, f64)]| pairs.iter().map(|&(n, v)| (n.to_owned(), v)).collect::<BTreeMap<_, _>>();
+        let [lower, upper] = backend.robot.model().variables.iter().find(|v| v.name == "right_arm_joint2").unwrap().limits;
+        assert!(backend.validate_joints(&joints(&[("right_arm_joint2", upper + 0.01), ("left_arm_joint1", 0.0)])).is_ok(), "a little overshoot");
+        let err = backend.validate_joints(&joints(&[("right_arm_joint2", lower - 0.1)])).unwrap_err();
+        assert!(err.message.contains("\"right_arm_joint2\"") && err.message.contains("outside its limits"), "{}", err.message);
+        let err = backend.validate_joints(&joints(&[("tail_joint", 0.0)])).unwrap_err();
+        assert!(err.message.contains("\"tail_joint\" is no joint of robot"), "{}", err.message);
+        assert!(backend.validate_joints(&joints(&[("right_arm_joint1", f64::NAN)])).is_err());
     }
 }

@@ -16,7 +16,7 @@ use std::time::Duration;
 
 use clearway_proto::{
     CancelMsg, ErrorCode, ErrorMsg, ExplainReply, ExplainRequest, FeedbackMsg, Keys, ObjectMsg, ParsedKey, PlanMsg, PlanOutcome,
-    PlanState, PlanStatusMsg, RejectionMsg, SceneMsg, WorldMsg,
+    PlanState, PlanStatusMsg, RejectionMsg, SceneMsg, StepEvent, StepMsg, WorldMsg,
 };
 use serde::Serialize;
 use tokio::sync::Semaphore;
@@ -34,6 +34,7 @@ use super::config::Config;
 use super::demo::plan_table;
 use super::error::ServiceError;
 use super::first_feasible::plan_first_feasible;
+use super::hold::hold_of;
 use super::invalidation::is_invalidated;
 use super::payload::{bounded, bounded_error, decode_json, encode_json};
 use super::plan_book::{failed, status, PlanBook, Replaces};
@@ -692,12 +693,42 @@ impl Shared {
             Ok(f) => f,
             Err(e) => return self.reject(&key, e).await,
         };
+        // Measured joints come with a succeeded step, and must be the robot's, within limits:
+        // a wrong report is refused whole, so the executor can send it again.
+        if let Some(joints) = &feedback.joints {
+            let about = Refused { plan_id: Some(&feedback.plan_id), executor: feedback.executor.as_deref() };
+            let wrong = if feedback.event != StepEvent::Succeeded {
+                Err(ErrorMsg {
+                    code: ErrorCode::InvalidValue,
+                    message: format!("feedback for plan {:?}: joints come with a succeeded step only", feedback.plan_id),
+                })
+            } else {
+                self.backend.validate_joints(joints).map_err(|e| ErrorMsg {
+                    message: format!("feedback for plan {:?} step {}: {}", feedback.plan_id, feedback.step, e.message),
+                    ..e
+                })
+            };
+            if let Err(e) = wrong {
+                return self.reject_about(&key, e, &about).await;
+            }
+        }
+        // A grasp's hold is where the measured joints put the hand, when the executor sent them.
+        let hold_for = |step: &StepMsg, object: &ObjectMsg| match &feedback.joints {
+            Some(joints) => match self.backend.hold_at_joints(object, step, joints) {
+                Ok(hold) => Some(hold),
+                Err(e) => {
+                    warn!(plan = %feedback.plan_id, step = feedback.step, "the hold at the measured joints is not known, the plan's is taken: {}", bounded(&e.message));
+                    hold_of(step, object.position)
+                }
+            },
+            None => hold_of(step, object.position),
+        };
         let rules = self.config.replan.staleness();
         let result = {
             let mut st = self.lock();
             let kept = st.world.clone();
             let State { world, plans } = &mut *st;
-            plans.apply_feedback(world, &feedback).map(|mut outcome| {
+            plans.apply_feedback_holding(world, &feedback, &hold_for).map(|mut outcome| {
                 // A step's effect that leaves a world the planner refuses (a placement the
                 // world model cannot tell is wrong) is not applied; the step still counts.
                 if outcome.world_changed {

@@ -162,6 +162,20 @@ impl PlanningBackend for ScriptedBackend {
             infeasible: None,
         })
     }
+
+    /// Joints named `bad_*` are no joints of the scripted robot.
+    fn validate_joints(&self, joints: &BTreeMap<String, f64>) -> Result<(), ErrorMsg> {
+        match joints.keys().find(|name| name.starts_with("bad_")) {
+            Some(name) => Err(ErrorMsg { code: ErrorCode::InvalidValue, message: format!("joint {name:?} is no joint of the robot") }),
+            None => Ok(()),
+        }
+    }
+
+    /// The hold at measured joints: those joints, the object 10 cm up.
+    fn hold_at_joints(&self, object: &ObjectMsg, _step: &StepMsg, joints: &BTreeMap<String, f64>) -> Result<HoldMsg, ErrorMsg> {
+        let [x, y, z] = object.position;
+        Ok(HoldMsg { joints: joints.clone(), position: [x, y, z + 0.1] })
+    }
 }
 
 /// A port nobody listens on right now.
