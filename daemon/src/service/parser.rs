@@ -214,6 +214,21 @@ impl TargetPhrase {
         let (colours, modifiers) = words.into_iter().map(|t| t.to_lowercase()).partition(|t| COLOURS.contains(&t.as_str()));
         Some(TargetPhrase { noun, colours, modifiers, exact_id: false, place: None })
     }
+
+    /// [`Self::of_words`] with the place the words may say; with `nested`, the other object
+    /// of a relation may say its own ("the cup next to the jar on the left"), one level deep.
+    fn with_place(words: Vec<String>, nested: bool) -> Option<Self> {
+        let place = split_place(&words).and_then(|(object, place)| {
+            let object = TargetPhrase::of_words(object)?;
+            let place = match place {
+                Place::Extreme(extreme) => Place::Extreme(extreme),
+                Place::Relative(relation, other) if nested => Place::Relative(relation, TargetPhrase::with_place(other, false)?),
+                Place::Relative(relation, other) => Place::Relative(relation, TargetPhrase::of_words(other)?),
+            };
+            Some(Box::new(PlacePhrase { object, place }))
+        });
+        Some(TargetPhrase { place, ..TargetPhrase::of_words(words)? })
+    }
 }
 
 /// A parsed sentence.
@@ -631,18 +646,9 @@ fn parse_tokens(mut tokens: Vec<String>) -> Result<ParsedCommand, ParseError> {
         tokens.extend(phrase);
     }
     tokens.retain(|t| !is(t, ARTICLES));
-    let place = split_place(&tokens).and_then(|(object, place)| {
-        let object = TargetPhrase::of_words(object)?;
-        let place = match place {
-            Place::Extreme(extreme) => Place::Extreme(extreme),
-            Place::Relative(relation, other) => Place::Relative(relation, TargetPhrase::of_words(other)?),
-        };
-        Some(Box::new(PlacePhrase { object, place }))
-    });
-    let Some(mut target) = TargetPhrase::of_words(tokens) else {
+    let Some(target) = TargetPhrase::with_place(tokens, true) else {
         return Err(ParseError::NoTarget { verb });
     };
-    target.place = place;
     Ok(ParsedCommand { task: Task::Grasp, target, arms, several })
 }
 

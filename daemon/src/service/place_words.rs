@@ -16,6 +16,8 @@
 //!   "by", "close to", "nearest to", "behind", "in front of", "(to / on the) left of", "(to /
 //!   on the) right of", then that object's description. "you", "yourself" and "the robot" as
 //!   the other object are the robot: "next to you" is the nearest, "left of you" the leftmost.
+//!   The other object may be said by its own place, one level deep: "the cup next to the jar
+//!   on the left" is next to the leftmost jar.
 //!
 //! A relation in a direction holds in the quarter of the table plane around the other object
 //! that faces that way: "behind the box" is farther from the robot than the box by more than

@@ -228,6 +228,10 @@ fn singular_forms(plural: &str) -> Vec<String> {
 
 impl fmt::Display for TargetQuery {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        // Words that say a place are shown read so: "white cup at the back".
+        if let Some(place) = &self.place {
+            return write!(f, "{place}");
+        }
         let mut words: Vec<String> = self.modifiers.clone();
         words.extend(self.attributes.values().cloned());
         words.extend(self.label.iter().cloned());
@@ -281,7 +285,7 @@ fn place_failure(world: &WorldMsg, query: &TargetQuery) -> Option<String> {
     }
     match &place.place {
         Place::Relative(relation, other) => {
-            let others = described_among(&world.objects, other);
+            let others = matching_among(&world.objects, other);
             if others.is_empty() {
                 return Some(format!(
                     "no object on the table matches \"{other}\", which the target is to be {} (\"{place}\")",
@@ -312,7 +316,7 @@ fn matching_among<'a>(objects: impl IntoIterator<Item = &'a ObjectMsg> + Clone, 
             let fitting = described_among(all.iter().copied(), &place.object);
             match &place.place {
                 Place::Extreme(extreme) => at_extreme(&fitting, *extreme),
-                Place::Relative(relation, other) => in_relation(&fitting, *relation, &described_among(all.iter().copied(), other)),
+                Place::Relative(relation, other) => in_relation(&fitting, *relation, &matching_among(all.iter().copied(), other)),
             }
         }
         _ => found,
@@ -788,6 +792,9 @@ mod tests {
             ("grasp the cup to the left of the can", "cup_1"),
             ("grasp the farthest", "cup_3"),
             ("grasp the object closest to you", "0"),
+            // The other object said by its own place: nearest to the leftmost cup.
+            ("grasp the object next to the cup on the left", "0"),
+            ("grasp the bottle next to the cup on the right", "T"),
         ] {
             assert_eq!(resolve_target(&w, &query(text), no_rank).map(|r| r.target), Ok(want.to_owned()), "{text}");
         }
@@ -823,8 +830,8 @@ mod tests {
         };
         assert!(message("grasp the cup next to the purple vase").starts_with("no object on the table matches \"purple vase\", which the target is to be next to"));
         assert!(message("grasp the mug on the left").starts_with("no object on the table matches \"mug\" (of \"mug on the left\")"));
-        let behind = message("grasp the cup behind the white cup on the back");
-        assert!(behind.starts_with("no object on the table matches"), "{behind}");
+        let behind = message("grasp the cup behind the white cup at the back");
+        assert!(behind.starts_with("no object that fits \"cup\" (cup_1, cup_2, cup_3) stands behind \"white cup at the back\" (cup_3)"), "{behind}");
         let none = message("grasp the bottle left of the red can");
         assert!(none.starts_with("no object that fits \"bottle\" (T) stands left of \"red can\" (0)"), "{none}");
     }
