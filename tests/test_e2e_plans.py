@@ -151,6 +151,9 @@ def test_a_place_in_the_words_picks_the_object(perception: PerceptionPublisher, 
         "fetch the black jar next to the green bottle": best(labelled("jar", "black"), gap),
         "grasp the glass at the back": best(labelled("glass"), lambda o: o["position"][0]),
     }
+    [left_jar] = best(labelled("jar"), lambda o: o["position"][1])
+    jar = next(o for o in objects if o["id"] == left_jar)
+    cases["grasp the cup next to the jar on the left"] = best(labelled("cup"), lambda o: -math.dist(o["position"][:2], jar["position"][:2]))
     for text, meant in cases.items():
         plan = commander.command(text, checks="heuristic")
         assert plan["target"] in meant, (text, plan["target"], meant)
