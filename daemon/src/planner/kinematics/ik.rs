@@ -84,6 +84,7 @@ impl IkOutcome {
 }
 
 /// The pose error of `pose` towards `target`: (position, rotation vector), base frame.
+#[inline]
 fn pose_error(pose: &Isometry3<f64>, target: &Isometry3<f64>) -> (Vector3<f64>, Vector3<f64>) {
     let dp = target.translation.vector - pose.translation.vector;
     let dr = (target.rotation * pose.rotation.inverse()).scaled_axis();
