@@ -324,6 +324,34 @@ def test_executor_without_a_confirmed_start_stops_unless_told_not_to_ask(pair: A
             s.undeclare()
 
 
+def test_executor_reports_the_joints_a_step_ended_at(pair: Any, validate: Any) -> None:
+    """`succeeded` carries the step's last waypoint's joints, as an executor reports what it
+    measured; steps without joints (heuristic checks) and `started` carry none, and so does
+    every step with `report_joints=False`."""
+    client, server = pair
+    keys = Keys("justin")
+    feedback, scenes, subs = _feedback_and_scenes(server, keys)
+    lift = {"name": "lift", "tcp": {"position": [0.5, -0.2, 0.1], "quaternion": [0.0, 0.0, 0.0, 1.0]},
+            "joints": {"right_arm_joint1": 0.25, "right_arm_joint2": -0.5}}
+    grasp = {"name": "grasp", "tcp": {"position": [0.5, -0.2, 0.05], "quaternion": [0.0, 0.0, 0.0, 1.0]},
+             "joints": {"right_arm_joint1": 0.2, "right_arm_joint2": -0.5}}
+    measured_grasp = dict(GRASP_T, waypoints=[grasp, lift])
+    try:
+        for report, plan_id in ((True, "a"), (False, "b")):
+            with ExecutorSim(client, scene=load_fixture("paper-exp1"), confirm_timeout=None, report_joints=report) as executor:
+                time.sleep(0.3)
+                server.put(keys.plan(plan_id), json.dumps(_plan(plan_id, [REMOVE_1, REMOVE_2, measured_grasp])))
+                assert executor.wait_for(1, timeout=10)[0].outcome == "done"
+            wait_until(lambda: len([f for f in feedback if f["plan_id"] == plan_id]) == 6, 5, "six feedback messages")
+        for f in feedback:
+            validate("feedback", f)
+        joints = [(f["plan_id"], f["step"], f["event"], f.get("joints")) for f in feedback]
+        assert [j for j in joints if j[3] is not None] == [("a", 2, "succeeded", lift["joints"])], joints
+    finally:
+        for s in subs:
+            s.undeclare()
+
+
 def test_executor_fails_a_grasp_into_a_full_hand(pair: Any) -> None:
     client, server = pair
     keys = Keys("justin")
