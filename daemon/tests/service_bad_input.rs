@@ -96,3 +96,36 @@ async fn refused_puts_are_rejected_and_leave_the_world_unchanged() {
     assert!(nothing_within(&rejected, Duration::from_millis(200)).await);
     daemon.stop().await.unwrap();
 }
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_flood_of_commands_past_the_limit_is_refused_at_once_and_the_daemon_serves_on() {
+    let backend = ScriptedBackend::new(Duration::from_millis(400));
+    let (daemon, session) = started(backend, |c| {
+        c.limits.planning_concurrency = 1;
+        c.limits.max_pending_requests = 2;
+    })
+    .await;
+    let k = keys();
+    let flood: Vec<_> = (0..5)
+        .map(|_| {
+            let (session, key) = (session.clone(), k.command());
+            tokio::spawn(async move { get::<PlanMsg>(&session, &key, "grasp the green bottle").await })
+        })
+        .collect();
+    let mut answers = Vec::new();
+    for task in flood {
+        answers.push(task.await.unwrap());
+    }
+    // Refused, not queued: queued ones would all be planned in the end.
+    let planned = answers.iter().filter(|a| a.is_ok()).count();
+    let refused: Vec<&ErrorMsg> = answers.iter().filter_map(|a| a.as_ref().err()).collect();
+    assert_eq!((planned, refused.len()), (2, 3), "{answers:?}");
+    for e in &refused {
+        assert_eq!(e.code, ErrorCode::Unavailable);
+        assert!(e.message.contains("limits.max_pending_requests") && e.message.contains("answering 2 commands"), "{}", e.message);
+    }
+    // Once answered, the slots are free again.
+    let plan: PlanMsg = get(&session, &k.command(), "grasp the green bottle").await.unwrap();
+    assert_eq!(plan.status, PlanOutcome::Ok);
+    daemon.stop().await.unwrap();
+}

@@ -134,6 +134,10 @@ pub struct ZenohSection {
 /// value in the thousands would spawn thousands per command.
 pub const MAX_PLANNING_CONCURRENCY: usize = 256;
 
+/// The most `limits.max_pending_requests` may be: each pending request holds its query and
+/// a task, a few kilobytes.
+pub const MAX_PENDING_REQUESTS: usize = 100_000;
+
 /// `limits`: what the daemon accepts and how much it does at once.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -146,6 +150,10 @@ pub struct LimitsSection {
     /// once, and a plan that starts while some are free searches on those too (on at most
     /// [`MAX_SEARCH_THREADS`](crate::planner::planning::MAX_SEARCH_THREADS) threads).
     pub planning_concurrency: usize,
+    /// Commands and explain requests taken on at once, planned or waiting for a planning
+    /// thread (default 64, at most [`MAX_PENDING_REQUESTS`]); more are refused (`unavailable`)
+    /// until one is answered.
+    pub max_pending_requests: usize,
     /// How long the start-up scene query waits for perception, milliseconds (default 1000).
     pub scene_query_timeout_ms: u64,
     /// For this long after start, milliseconds, a world that nothing has filled yet asks
@@ -160,6 +168,7 @@ impl Default for LimitsSection {
             max_payload_bytes: 1 << 20,
             max_objects: 1000,
             planning_concurrency: 2,
+            max_pending_requests: 64,
             scene_query_timeout_ms: 1000,
             scene_refill_ms: 10_000,
         }
@@ -326,6 +335,10 @@ impl Config {
         if self.limits.max_objects == 0 {
             return Err(value("limits.max_objects", "must be at least 1".into()));
         }
+        if !(1..=MAX_PENDING_REQUESTS).contains(&self.limits.max_pending_requests) {
+            let message = format!("must be between 1 and {MAX_PENDING_REQUESTS}, got {}", self.limits.max_pending_requests);
+            return Err(value("limits.max_pending_requests", message));
+        }
         if !(1..=MAX_PLANNING_CONCURRENCY).contains(&self.limits.planning_concurrency) {
             let message = format!("must be between 1 and {MAX_PLANNING_CONCURRENCY}, got {}", self.limits.planning_concurrency);
             return Err(value("limits.planning_concurrency", message));
@@ -410,6 +423,11 @@ mod tests {
     fn wrong_types_and_bad_values_are_refused() {
         assert!(Config::from_json5("{limits: {max_objects: -1}}", "t").is_err());
         assert!(Config::from_json5("{limits: {planning_concurrency: 0}}", "t").is_err());
+        for bad in ["{limits: {max_pending_requests: 0}}", "{limits: {max_pending_requests: 100001}}"] {
+            let err = Config::from_json5(bad, "t").unwrap_err();
+            assert!(err.to_string().contains("limits.max_pending_requests"), "{err}");
+        }
+        assert_eq!(Config::from_json5("{limits: {max_pending_requests: 3}}", "t").unwrap().limits.max_pending_requests, 3);
         let err = Config::from_json5("{robot: {name: 'a/b'}}", "t").unwrap_err();
         assert!(err.to_string().contains("robot.name"), "{err}");
         assert!(Config::from_json5("{planner: 3}", "t").is_err());

@@ -4,6 +4,7 @@
 //! signal. The planner sits behind `PlanningBackend` (see `backend`); `default_backend` picks
 //! the one the binary runs.
 
+pub mod admission;
 pub mod backend;
 pub mod command;
 pub mod config;

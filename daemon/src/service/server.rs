@@ -6,7 +6,8 @@
 //! ranking run in `spawn_blocking` under a semaphore of `limits.planning_concurrency` permits,
 //! a permit per thread: a plan waits for one, and takes the others that are free as threads
 //! for its search, so that a lone command uses every permitted core and a busy daemon plans
-//! one command per core.
+//! one command per core. At most `limits.max_pending_requests` commands and explain requests
+//! are taken on at once (see `admission`); more are refused at once.
 //! Every spawned piece of work is tracked so that shutdown can wait for it.
 
 use std::future::Future;
@@ -28,6 +29,7 @@ use zenoh::query::Query;
 use zenoh::sample::{Sample, SampleKind};
 use zenoh::Session;
 
+use super::admission::{Admission, Admitted};
 use super::backend::{PlanRequest, PlanningBackend};
 use super::command::{decode_command, plan_request, refresh_request};
 use super::config::Config;
@@ -62,6 +64,8 @@ struct Shared {
     config: Config,
     backend: Arc<dyn PlanningBackend>,
     planning: Semaphore,
+    /// Commands and explain requests taken on (`limits.max_pending_requests`).
+    admission: Admission,
     state: Mutex<State>,
     tasks: Mutex<JoinSet<()>>,
 }
@@ -513,7 +517,20 @@ impl Shared {
     }
 
     /// A command, from a get or a put, to a published plan.
+    /// A slot for one more command or explain request (`what`), or `unavailable` when the
+    /// limit is taken.
+    fn admit(&self, what: &str) -> Result<Admitted<'_>, ErrorMsg> {
+        self.admission.admit().ok_or_else(|| ErrorMsg {
+            code: ErrorCode::Unavailable,
+            message: format!(
+                "the daemon is answering {} commands and explain requests already (limits.max_pending_requests): send this {what} again once one is answered",
+                self.admission.limit()
+            ),
+        })
+    }
+
     async fn handle_command(self: &Arc<Self>, bytes: Vec<u8>) -> Result<ZBytes, ErrorMsg> {
+        let _admitted = self.admit("command")?;
         let input = decode_command(&bytes, self.config.limits.max_payload_bytes)?;
         let (snapshot, busy) = {
             let st = self.lock();
@@ -560,6 +577,7 @@ impl Shared {
     }
 
     async fn handle_explain(self: &Arc<Self>, bytes: Vec<u8>) -> Result<ExplainReply, ErrorMsg> {
+        let _admitted = self.admit("explain request")?;
         let request: ExplainRequest = decode_json(&bytes, self.config.limits.max_payload_bytes, "explain request")?;
         let snapshot = self.lock().world.snapshot();
         if !snapshot.objects.iter().any(|o| o.id == request.object) {
@@ -923,6 +941,7 @@ pub async fn run(
         keys: keys.clone(),
         backend,
         planning: Semaphore::new(config.limits.planning_concurrency),
+        admission: Admission::new(config.limits.max_pending_requests),
         state: Mutex::new(State {
             world: WorldModel::new(&config.robot.name, config.limits.max_objects),
             plans: PlanBook::new(&plan_id_prefix()),
