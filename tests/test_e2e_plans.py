@@ -128,9 +128,10 @@ def test_structured_command_and_explain(
 
 
 def test_a_place_in_the_words_picks_the_object(perception: PerceptionPublisher, commander: Commander) -> None:
-    """"The cup on the left", "the nearest jar", "the jar next to the green bottle" on
-    clutter-20: the object the daemon takes is the one the scene's positions give (x forward,
-    y to the robot's left), and objects within 2 cm of it are named as alternatives."""
+    """"The cup on the left", "the nearest jar", "the jar next to the green bottle", "the
+    largest jar" on clutter-20: the object the daemon takes is the one the scene's positions
+    (x forward, y to the robot's left) or shapes give, and objects within 2 cm (5 % for a
+    size) of it are named as alternatives."""
     fixture = load_fixture("clutter-20")
     publish_and_wait(perception, commander, fixture)
     objects = fixture["scene"]["objects"]
@@ -151,6 +152,21 @@ def test_a_place_in_the_words_picks_the_object(perception: PerceptionPublisher, 
         "fetch the black jar next to the green bottle": best(labelled("jar", "black"), gap),
         "grasp the glass at the back": best(labelled("glass"), lambda o: o["position"][0]),
     }
+    def volume(o: dict[str, Any]) -> float:
+        shape = o["shape"]
+        if shape["type"] == "cylinder":
+            return math.pi * shape["radius"] ** 2 * shape["height"]
+        return shape["size"][0] * shape["size"][1] * shape["size"][2]
+
+    def height(o: dict[str, Any]) -> float:
+        return o["shape"]["height"] if o["shape"]["type"] == "cylinder" else o["shape"]["size"][2]
+
+    def best_size(candidates: list[dict[str, Any]], measure: Callable[[dict[str, Any]], float]) -> set[str]:
+        top = max(measure(o) for o in candidates)
+        return {o["id"] for o in candidates if measure(o) >= top - 0.05 * abs(top)}
+
+    cases["grasp the largest jar"] = best_size(labelled("jar"), volume)
+    cases["grasp the shortest glass"] = best_size(labelled("glass"), lambda o: -height(o))
     [left_jar] = best(labelled("jar"), lambda o: o["position"][1])
     jar = next(o for o in objects if o["id"] == left_jar)
     cases["grasp the cup next to the jar on the left"] = best(labelled("cup"), lambda o: -math.dist(o["position"][:2], jar["position"][:2]))

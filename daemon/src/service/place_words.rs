@@ -25,14 +25,24 @@
 //! meant (to the nearest one, when the other description fits several objects: "the cup next
 //! to a jar").
 //!
-//! Objects within [`PLACE_TIE_M`] of the best one by the place's measure are all picked, and
-//! then, as for any ambiguous target, the most accessible one is taken and the others named.
+//! Sizes pick the same way, as one adjective before the noun: "the largest / biggest /
+//! smallest / tallest / shortest cup" (also "big", "large", "small", "little", "tall", "short",
+//! "highest", "lowest", "tiniest"), or a superlative alone, "the tallest". Largest and smallest
+//! are by the volume of the object's shape, tallest and shortest by its height.
+//!
+//! Objects within [`PLACE_TIE_M`] of the best one by the place's measure (within
+//! [`SIZE_TIE`] of it for a size) are all picked, and then, as for any ambiguous target, the
+//! most accessible one is taken and the others named.
 
-use clearway_proto::ObjectMsg;
+use clearway_proto::{ObjectMsg, ShapeMsg};
 
 /// How close (metres) two objects' measures may be and both count as the place said: two
 /// cups 1 cm apart in y are both "the left cup" as far as a camera can tell.
 pub const PLACE_TIE_M: f64 = 0.02;
+
+/// How close two objects' sizes may be, as a fraction of the larger, and both count as the
+/// size said: perception's sizes are good to a few per cent.
+pub const SIZE_TIE: f64 = 0.05;
 
 /// A place at an edge of what is on the table, as the robot sees it.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -49,6 +59,14 @@ pub enum Extreme {
     Nearest,
     /// The greatest distance from the torso.
     Farthest,
+    /// The greatest volume: "the largest", "the biggest".
+    Largest,
+    /// The least volume.
+    Smallest,
+    /// The greatest height.
+    Tallest,
+    /// The least height.
+    Shortest,
 }
 
 impl Extreme {
@@ -61,6 +79,24 @@ impl Extreme {
             Extreme::Back => "at the back",
             Extreme::Nearest => "nearest the robot",
             Extreme::Farthest => "farthest from the robot",
+            Extreme::Largest => "largest",
+            Extreme::Smallest => "smallest",
+            Extreme::Tallest => "tallest",
+            Extreme::Shortest => "shortest",
+        }
+    }
+
+    /// Whether it is a size, said before the noun ("the largest cup"), rather than a place.
+    pub fn is_size(self) -> bool {
+        matches!(self, Extreme::Largest | Extreme::Smallest | Extreme::Tallest | Extreme::Shortest)
+    }
+
+    /// The least measure that still counts as the best, `best`.
+    fn tie(self, best: f64) -> f64 {
+        if self.is_size() {
+            best - SIZE_TIE * best.abs()
+        } else {
+            best - PLACE_TIE_M
         }
     }
 
@@ -74,7 +110,27 @@ impl Extreme {
             Extreme::Back => x,
             Extreme::Nearest => -x.hypot(y),
             Extreme::Farthest => x.hypot(y),
+            Extreme::Largest => volume(&o.shape),
+            Extreme::Smallest => -volume(&o.shape),
+            Extreme::Tallest => height(&o.shape),
+            Extreme::Shortest => -height(&o.shape),
         }
+    }
+}
+
+/// The volume of a shape, cubic metres.
+fn volume(shape: &ShapeMsg) -> f64 {
+    match *shape {
+        ShapeMsg::Cylinder { radius, height } => std::f64::consts::PI * radius * radius * height,
+        ShapeMsg::Box { size, .. } => size[0] * size[1] * size[2],
+    }
+}
+
+/// The height of a shape, metres.
+fn height(shape: &ShapeMsg) -> f64 {
+    match *shape {
+        ShapeMsg::Cylinder { height, .. } => height,
+        ShapeMsg::Box { size, .. } => size[2],
     }
 }
 
@@ -164,6 +220,10 @@ fn adjective(word: &str) -> Option<Extreme> {
         "back" | "rear" | "backmost" | "rearmost" | "hindmost" => Extreme::Back,
         "nearest" | "closest" | "near" => Extreme::Nearest,
         "farthest" | "furthest" | "far" => Extreme::Farthest,
+        "largest" | "biggest" | "big" | "large" | "bigger" | "larger" => Extreme::Largest,
+        "smallest" | "tiniest" | "small" | "little" | "smaller" => Extreme::Smallest,
+        "tallest" | "highest" | "tall" | "taller" => Extreme::Tallest,
+        "shortest" | "lowest" | "short" | "shorter" => Extreme::Shortest,
         _ => return None,
     })
 }
@@ -173,7 +233,8 @@ fn superlative(word: &str) -> bool {
     matches!(
         word,
         "leftmost" | "left-most" | "rightmost" | "right-most" | "frontmost" | "front-most" | "backmost" | "rearmost" | "nearest"
-            | "closest" | "farthest" | "furthest"
+            | "closest" | "farthest" | "furthest" | "largest" | "biggest" | "smallest" | "tiniest" | "tallest" | "highest"
+            | "shortest" | "lowest"
     )
 }
 
@@ -288,10 +349,11 @@ pub fn split_place(tokens: &[String]) -> Option<(Vec<String>, Place<Vec<String>>
     }
 }
 
-/// Of `objects`, those at `extreme`: the best by its measure and those within [`PLACE_TIE_M`].
+/// Of `objects`, those at `extreme`: the best by its measure and those within [`PLACE_TIE_M`]
+/// of it ([`SIZE_TIE`] for a size).
 pub fn at_extreme<'a>(objects: &[&'a ObjectMsg], extreme: Extreme) -> Vec<&'a ObjectMsg> {
     let best = objects.iter().map(|o| extreme.measure(o)).fold(f64::NEG_INFINITY, f64::max);
-    objects.iter().copied().filter(|o| extreme.measure(o) >= best - PLACE_TIE_M).collect()
+    objects.iter().copied().filter(|o| extreme.measure(o) >= extreme.tie(best)).collect()
 }
 
 /// Of `objects`, those in `relation` to one of `others` and nearest to it (within
@@ -359,6 +421,10 @@ mod tests {
             ("cup next to you", extreme("cup", Nearest)),
             ("cup left of you", extreme("cup", Left)),
             ("cup to left of table", extreme("cup", Left)),
+            ("biggest red cup", extreme("red cup", Largest)),
+            ("tall bottle", extreme("bottle", Tallest)),
+            ("smallest", extreme("object", Smallest)),
+            ("shortest one", extreme("one", Shortest)),
         ] {
             assert_eq!(split(text), want, "{text}");
         }
@@ -408,6 +474,22 @@ mod tests {
         assert_eq!(ids(at_extreme(&all, Extreme::Front)), ["d"]);
         assert_eq!(ids(at_extreme(&all, Extreme::Nearest)), ["d"]);
         assert_eq!(ids(at_extreme(&all, Extreme::Farthest)), ["b"]);
+    }
+
+    #[test]
+    fn sizes_pick_by_volume_and_height_within_a_few_per_cent() {
+        let shaped = |id: &str, shape: ShapeMsg| ObjectMsg { shape, ..cylinder_at(id, "cup", 0.6, 0.0) };
+        let objects = [
+            shaped("wide", ShapeMsg::Cylinder { radius: 0.05, height: 0.08 }),   // 628 cm^3, 8 cm
+            shaped("tall", ShapeMsg::Cylinder { radius: 0.02, height: 0.3 }),    // 377 cm^3, 30 cm
+            shaped("box", ShapeMsg::Box { size: [0.085, 0.085, 0.085], yaw: 0.3 }), // 614 cm^3
+            shaped("low", ShapeMsg::Cylinder { radius: 0.03, height: 0.04 }),    // 113 cm^3, 4 cm
+        ];
+        let all: Vec<&ObjectMsg> = objects.iter().collect();
+        assert_eq!(ids(at_extreme(&all, Extreme::Largest)), ["wide", "box"], "2% apart: both");
+        assert_eq!(ids(at_extreme(&all, Extreme::Smallest)), ["low"]);
+        assert_eq!(ids(at_extreme(&all, Extreme::Tallest)), ["tall"]);
+        assert_eq!(ids(at_extreme(&all, Extreme::Shortest)), ["low"]);
     }
 
     #[test]

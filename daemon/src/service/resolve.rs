@@ -45,6 +45,7 @@ pub struct PlaceQuery {
 impl fmt::Display for PlaceQuery {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match &self.place {
+            Place::Extreme(extreme) if extreme.is_size() => write!(f, "{} {}", extreme.words(), self.object),
             Place::Extreme(extreme) => write!(f, "{} {}", self.object, extreme.words()),
             Place::Relative(relation, other) => write!(f, "{} {} {other}", self.object, relation.words()),
         }
@@ -805,6 +806,24 @@ mod tests {
         tied.objects.push(twin);
         let r = resolve_target(&tied, &query("grasp the leftmost cup"), |c| c.iter().map(|id| if id == "cup_4" { 0.1 } else { 0.5 }).collect()).unwrap();
         assert_eq!((r.target.as_str(), r.alternatives), ("cup_4", vec!["cup_1".to_owned()]));
+    }
+
+    #[test]
+    fn a_size_picks_the_largest_or_tallest_of_what_fits() {
+        let mut w = spread_world();
+        w.objects[4].shape = ShapeMsg::Cylinder { radius: 0.025, height: 0.2 }; // cup_3: tall, 393 cm^3
+        w.objects[3].shape = ShapeMsg::Box { size: [0.1, 0.08, 0.06], yaw: 0.0 }; // cup_2: 480 cm^3, low
+        for (text, want) in [
+            ("grasp the tallest cup", "cup_3"),
+            ("grasp the biggest cup", "cup_2"),
+            ("grasp the shortest cup", "cup_2"),
+            ("take the big white cup", "cup_3"),
+            ("grasp the tallest", "cup_3"),
+        ] {
+            assert_eq!(resolve_target(&w, &query(text), no_rank).map(|r| r.target), Ok(want.to_owned()), "{text}");
+        }
+        let e = resolve_target(&w, &query("grasp the largest mug"), no_rank).unwrap_err();
+        assert!(e.message.starts_with("no object on the table matches \"mug\" (of \"largest mug\")"), "{}", e.message);
     }
 
     #[test]
