@@ -1,6 +1,6 @@
-//! Where a target stands, in a sentence's words: "the cup on the left", "the nearest jar",
-//! "the mug next to the green bottle", "the can behind the box". A place picks among the
-//! objects that the rest of the description fits.
+//! Where a target stands (or how big it is), in a sentence's words: "the cup on the left",
+//! "the nearest jar", "the mug next to the green bottle", "the can behind the box", "the
+//! tallest bottle". A place picks among the objects that the rest of the description fits.
 //!
 //! Directions are the robot's, in method.md's world frame: x forward (away from the robot,
 //! across the table), y to the robot's left; "near" and "far" are the distance from the torso's
