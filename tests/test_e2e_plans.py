@@ -167,6 +167,9 @@ def test_a_place_in_the_words_picks_the_object(perception: PerceptionPublisher, 
 
     cases["grasp the largest jar"] = best_size(labelled("jar"), volume)
     cases["grasp the shortest glass"] = best_size(labelled("glass"), lambda o: -height(o))
+    by_y = sorted(labelled("cup"), key=lambda o: (-o["position"][1], o["id"]))
+    second_y = by_y[1]["position"][1]
+    cases["grasp the second cup from the left"] = {o["id"] for o in by_y[1:] if o["position"][1] >= second_y - 0.02}
     [left_jar] = best(labelled("jar"), lambda o: o["position"][1])
     jar = next(o for o in objects if o["id"] == left_jar)
     cases["grasp the cup next to the jar on the left"] = best(labelled("cup"), lambda o: -math.dist(o["position"][:2], jar["position"][:2]))

@@ -222,6 +222,7 @@ impl TargetPhrase {
             let object = TargetPhrase::of_words(object)?;
             let place = match place {
                 Place::Extreme(extreme) => Place::Extreme(extreme),
+                Place::Ranked(extreme, rank) => Place::Ranked(extreme, rank),
                 Place::Relative(relation, other) if nested => Place::Relative(relation, TargetPhrase::with_place(other, false)?),
                 Place::Relative(relation, other) => Place::Relative(relation, TargetPhrase::of_words(other)?),
             };

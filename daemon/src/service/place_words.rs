@@ -25,6 +25,10 @@
 //! meant (to the nearest one, when the other description fits several objects: "the cup next
 //! to a jar").
 //!
+//! A rank counts from an edge: "the second cup from the left" (also "from the right", "from
+//! the front", "from the back"), "the third largest jar", "the second nearest mug" (an ordinal,
+//! "second" to "tenth" or "2nd" to "10th", first; "first" is the edge itself).
+//!
 //! Sizes pick the same way, as one adjective before the noun: "the largest / biggest /
 //! smallest / tallest / shortest cup" (also "big", "large", "small", "little", "tall", "short",
 //! "highest", "lowest", "tiniest"), or a superlative alone, "the tallest". Largest and smallest
@@ -191,6 +195,9 @@ impl Relation {
 pub enum Place<R> {
     /// At an edge.
     Extreme(Extreme),
+    /// The n-th (2 or more) counted from an edge: "the second cup from the left", "the third
+    /// largest jar".
+    Ranked(Extreme, usize),
     /// Beside the object that `R` describes.
     Relative(Relation, R),
 }
@@ -200,8 +207,39 @@ impl<R> Place<R> {
     pub fn map<S>(&self, f: impl FnOnce(&R) -> S) -> Place<S> {
         match self {
             Place::Extreme(e) => Place::Extreme(*e),
+            Place::Ranked(e, n) => Place::Ranked(*e, *n),
             Place::Relative(r, other) => Place::Relative(*r, f(other)),
         }
+    }
+}
+
+/// The ordinals read, from "second" on.
+const ORDINALS: &[&str] = &["second", "third", "fourth", "fifth", "sixth", "seventh", "eighth", "ninth", "tenth"];
+
+/// The rank an ordinal says: "second" and "2nd" are 2, "first" and "1st" are 1 (the
+/// extreme itself).
+fn ordinal(word: &str) -> Option<usize> {
+    if word == "first" || word == "1st" {
+        return Some(1);
+    }
+    if let Some(at) = ORDINALS.iter().position(|o| *o == word) {
+        return Some(at + 2);
+    }
+    let digits = word.strip_suffix("nd").or_else(|| word.strip_suffix("rd")).or_else(|| word.strip_suffix("th"))?;
+    digits.parse::<usize>().ok().filter(|n| (2..=ORDINALS.len() + 1).contains(n))
+}
+
+/// A rank said around `object`: "second cup from the left", "third largest jar".
+pub fn ranked_words(extreme: Extreme, n: usize, object: &str) -> String {
+    let nth = ORDINALS.get(n.wrapping_sub(2)).map_or_else(|| format!("{n}th"), |w| (*w).to_owned());
+    match extreme {
+        Extreme::Left => format!("{nth} {object} from the left"),
+        Extreme::Right => format!("{nth} {object} from the right"),
+        Extreme::Front => format!("{nth} {object} from the front"),
+        Extreme::Back => format!("{nth} {object} from the back"),
+        Extreme::Nearest => format!("{nth} nearest {object}"),
+        Extreme::Farthest => format!("{nth} farthest {object}"),
+        size => format!("{nth} {} {object}", size.words()),
     }
 }
 
@@ -250,7 +288,7 @@ fn side(w: &[&str]) -> Option<(Extreme, usize)> {
 
 /// Words that put a place after the object's words ("on", "of"): an object said with them
 /// takes no place adjective ("the cup on the left hand side" is no "left ... side").
-const PLACE_PREPOSITIONS: &[&str] = &["on", "in", "at", "to", "towards", "of"];
+const PLACE_PREPOSITIONS: &[&str] = &["on", "in", "at", "to", "towards", "of", "from"];
 
 /// A relation that starts `w` (lower case), and how many words it takes.
 fn relation_at(w: &[&str]) -> Option<(Relation, usize)> {
@@ -308,6 +346,9 @@ pub fn split_place(tokens: &[String]) -> Option<(Vec<String>, Place<Vec<String>>
     let lower: Vec<String> = tokens.iter().map(|t| t.to_lowercase()).collect();
     let w: Vec<&str> = lower.iter().map(String::as_str).collect();
     let n = w.len();
+    if let Some(rank) = w.first().and_then(|first| ordinal(first)) {
+        return split_rank(tokens, &w, rank);
+    }
     // After the object's words: a relation to another object, or an extreme.
     for i in 1..n {
         // The object's words end in no preposition: "cup of left side" says no place.
@@ -347,6 +388,45 @@ pub fn split_place(tokens: &[String]) -> Option<(Vec<String>, Place<Vec<String>>
         [only] if superlative(only) => Some((vec!["object".to_owned()], Place::Extreme(adjective(only)?))),
         _ => None,
     }
+}
+
+/// [`split_place`] of words that start with an ordinal, `rank`: "second cup from the left"
+/// (also "from the right", "front", "back"), "third largest jar", "second nearest" (any
+/// object); "first" is the extreme itself. Other words after an ordinal say no place.
+fn split_rank(tokens: &[String], w: &[&str], rank: usize) -> Option<(Vec<String>, Place<Vec<String>>)> {
+    let object_or_any = |words: &[String]| if words.is_empty() { vec!["object".to_owned()] } else { words.to_vec() };
+    let place = |extreme: Extreme| if rank == 1 { Place::Extreme(extreme) } else { Place::Ranked(extreme, rank) };
+    // "from the left", "from the left side of the table", "from the back".
+    if let Some(from) = w.iter().position(|word| *word == "from") {
+        let after = &w[from + 1..];
+        let edge = match side(after) {
+            Some((extreme, len)) => {
+                let tail = &after[len..];
+                let tail = tail.strip_prefix(&["side"]).unwrap_or(tail);
+                (tail.is_empty() || THE_TABLE.contains(&tail)).then_some(extreme)
+            }
+            None => match after {
+                ["front", tail @ ..] if tail.is_empty() || THE_TABLE.contains(&tail) => Some(Extreme::Front),
+                ["back" | "rear", tail @ ..] if tail.is_empty() || THE_TABLE.contains(&tail) => Some(Extreme::Back),
+                _ => None,
+            },
+        };
+        return edge.map(|extreme| (object_or_any(&tokens[1..from]), place(extreme)));
+    }
+    // "third largest jar", "second nearest cup", "second leftmost".
+    let extreme = w.get(1).filter(|word| superlative(word)).and_then(|word| adjective(word))?;
+    Some((object_or_any(&tokens[2..]), place(extreme)))
+}
+
+/// Of `objects`, the `rank`-th at `extreme` by its measure (ties in id order), and those
+/// after it that the measure cannot tell from it (as [`at_extreme`]); none when fewer than
+/// `rank` objects are given.
+pub fn at_rank<'a>(objects: &[&'a ObjectMsg], extreme: Extreme, rank: usize) -> Vec<&'a ObjectMsg> {
+    let mut order = objects.to_vec();
+    order.sort_by(|a, b| extreme.measure(b).total_cmp(&extreme.measure(a)).then_with(|| a.id.cmp(&b.id)));
+    let Some(nth) = order.get(rank.saturating_sub(1)) else { return Vec::new() };
+    let least = extreme.tie(extreme.measure(nth));
+    order[rank - 1..].iter().copied().filter(|o| extreme.measure(o) >= least).collect()
 }
 
 /// Of `objects`, those at `extreme`: the best by its measure and those within [`PLACE_TIE_M`]
@@ -431,6 +511,31 @@ mod tests {
     }
 
     #[test]
+    fn ranks_from_an_edge_or_by_a_superlative() {
+        let ranked = |object: &str, e: Extreme, n: usize| Some((object.to_owned(), Place::Ranked(e, n)));
+        use Extreme::*;
+        for (text, want) in [
+            ("second cup from left", ranked("cup", Left, 2)),
+            ("3rd red jar from right side of table", ranked("red jar", Right, 3)),
+            ("second from back", ranked("object", Back, 2)),
+            ("fourth glass from front", ranked("glass", Front, 4)),
+            ("third largest jar", ranked("jar", Largest, 3)),
+            ("second nearest", ranked("object", Nearest, 2)),
+            ("second leftmost cup", ranked("cup", Left, 2)),
+            ("second cup", None),
+            ("second cup from shelf", None),
+            ("second big cup", None),
+            ("first cup from left", extreme("cup", Left)),
+            ("1st largest jar", extreme("jar", Largest)),
+        ] {
+            assert_eq!(split(text), want, "{text}");
+        }
+        assert_eq!(ranked_words(Left, 2, "cup"), "second cup from the left");
+        assert_eq!(ranked_words(Largest, 3, "jar"), "third largest jar");
+        assert_eq!(ranked_words(Nearest, 12, "mug"), "12th nearest mug");
+    }
+
+    #[test]
     fn relations_to_another_object() {
         use Relation::*;
         for (text, want) in [
@@ -474,6 +579,18 @@ mod tests {
         assert_eq!(ids(at_extreme(&all, Extreme::Front)), ["d"]);
         assert_eq!(ids(at_extreme(&all, Extreme::Nearest)), ["d"]);
         assert_eq!(ids(at_extreme(&all, Extreme::Farthest)), ["b"]);
+    }
+
+    #[test]
+    fn a_rank_counts_from_the_edge_and_keeps_its_ties() {
+        let objects = [at("a", 0.5, 0.3), at("b", 0.9, -0.2), at("c", 0.6, 0.29), at("d", 0.4, 0.0), at("e", 0.7, -0.19)];
+        let all: Vec<&ObjectMsg> = objects.iter().collect();
+        // From the left: a (0.30), c (0.29), d (0.00), e (-0.19), b (-0.20).
+        assert_eq!(ids(at_rank(&all, Extreme::Left, 2)), ["c"]);
+        assert_eq!(ids(at_rank(&all, Extreme::Left, 3)), ["d"]);
+        assert_eq!(ids(at_rank(&all, Extreme::Left, 4)), ["e", "b"], "1 cm apart: both");
+        assert!(at_rank(&all, Extreme::Left, 6).is_empty());
+        assert_eq!(ids(at_rank(&all, Extreme::Back, 2)), ["e"]);
     }
 
     #[test]

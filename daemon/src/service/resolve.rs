@@ -7,7 +7,7 @@ use std::fmt;
 use clearway_proto::{ErrorCode, ErrorMsg, ObjectMsg, TargetSpec, WorldMsg};
 
 use super::parser::{TargetPhrase, ARTICLES, COLOURS};
-use super::place_words::{at_extreme, in_relation, Place};
+use super::place_words::{at_extreme, at_rank, in_relation, ranked_words, Place};
 
 /// Nouns that name no label: "the red object" matches every red object.
 const GENERIC_NOUNS: &[&str] = &["object", "objects", "thing", "item", "one"];
@@ -47,6 +47,7 @@ impl fmt::Display for PlaceQuery {
         match &self.place {
             Place::Extreme(extreme) if extreme.is_size() => write!(f, "{} {}", extreme.words(), self.object),
             Place::Extreme(extreme) => write!(f, "{} {}", self.object, extreme.words()),
+            Place::Ranked(extreme, rank) => write!(f, "{}", ranked_words(*extreme, *rank, &self.object.to_string())),
             Place::Relative(relation, other) => write!(f, "{} {} {other}", self.object, relation.words()),
         }
     }
@@ -301,6 +302,14 @@ fn place_failure(world: &WorldMsg, query: &TargetQuery) -> Option<String> {
                 listed(&others)
             ))
         }
+        Place::Ranked(_, rank) => Some(format!(
+            "only {} object{} on the table fit \"{}\" ({}): \"{place}\" names none",
+            fitting.len(),
+            if fitting.len() == 1 { "" } else { "s" },
+            place.object,
+            listed(&fitting),
+        ))
+        .filter(|_| fitting.len() < *rank),
         // An extreme always has an object when anything fits.
         Place::Extreme(_) => None,
     }
@@ -317,6 +326,7 @@ fn matching_among<'a>(objects: impl IntoIterator<Item = &'a ObjectMsg> + Clone, 
             let fitting = described_among(all.iter().copied(), &place.object);
             match &place.place {
                 Place::Extreme(extreme) => at_extreme(&fitting, *extreme),
+                Place::Ranked(extreme, rank) => at_rank(&fitting, *extreme, *rank),
                 Place::Relative(relation, other) => in_relation(&fitting, *relation, &matching_among(all.iter().copied(), other)),
             }
         }
@@ -793,6 +803,9 @@ mod tests {
             ("grasp the cup to the left of the can", "cup_1"),
             ("grasp the farthest", "cup_3"),
             ("grasp the object closest to you", "0"),
+            ("grasp the second cup from the left", "cup_3"),
+            ("grasp the second nearest cup", "cup_2"),
+            ("grasp the third cup from the back", "cup_1"),
             // The other object said by its own place: nearest to the leftmost cup.
             ("grasp the object next to the cup on the left", "0"),
             ("grasp the bottle next to the cup on the right", "T"),
@@ -851,6 +864,7 @@ mod tests {
         assert!(message("grasp the mug on the left").starts_with("no object on the table matches \"mug\" (of \"mug on the left\")"));
         let behind = message("grasp the cup behind the white cup at the back");
         assert!(behind.starts_with("no object that fits \"cup\" (cup_1, cup_2, cup_3) stands behind \"white cup at the back\" (cup_3)"), "{behind}");
+        assert!(message("grasp the fourth cup from the left").starts_with("only 3 objects on the table fit \"cup\" (cup_1, cup_2, cup_3): \"fourth cup from the left\" names none"));
         let none = message("grasp the bottle left of the red can");
         assert!(none.starts_with("no object that fits \"bottle\" (T) stands left of \"red can\" (0)"), "{none}");
     }
