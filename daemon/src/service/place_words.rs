@@ -311,24 +311,37 @@ fn relation_at(w: &[&str]) -> Option<(Relation, usize)> {
     }
 }
 
+/// An edge of the table that `w` (lower case) says from its start to its end: "left (hand)
+/// (side) (of the table)", the same with "right", "front (of the table)", "back" or "rear (of
+/// the table)".
+fn edge(w: &[&str]) -> Option<Extreme> {
+    let (extreme, tail) = match side(w) {
+        Some((extreme, len)) => (extreme, w[len..].strip_prefix(&["side"]).unwrap_or(&w[len..])),
+        None => match w {
+            ["front", tail @ ..] => (Extreme::Front, tail),
+            ["back" | "rear", tail @ ..] => (Extreme::Back, tail),
+            _ => return None,
+        },
+    };
+    (tail.is_empty() || THE_TABLE.contains(&tail)).then_some(extreme)
+}
+
 /// An extreme that `w` (lower case) says from its start to its end: "on left", "at back of
 /// table", "nearest to you", "furthest away".
 fn extreme_phrase(w: &[&str]) -> Option<Extreme> {
-    let ends_with_table = |rest: &[&str]| rest.is_empty() || THE_TABLE.contains(&rest);
     let robot_after = |rest: &[&str], prepositions: &[&str]| match rest {
         [] => true,
         [p, who @ ..] => prepositions.contains(p) && THE_ROBOT.contains(&who),
     };
     let k = usize::from(matches!(w.first(), Some(&("on" | "at" | "to" | "towards" | "in"))));
     let rest = &w[k.min(w.len())..];
-    if let Some((extreme, len)) = side(rest) {
-        let tail = &rest[len..];
-        let tail = tail.strip_prefix(&["side"]).unwrap_or(tail);
-        return ends_with_table(tail).then_some(extreme);
+    // A side may go without a preposition ("the cup left"), the front and the back not.
+    if side(rest).is_some() || k > 0 {
+        if let Some(extreme) = edge(rest) {
+            return Some(extreme);
+        }
     }
     match rest {
-        ["front", tail @ ..] if k > 0 && ends_with_table(tail) => Some(Extreme::Front),
-        ["back" | "rear", tail @ ..] if k > 0 && ends_with_table(tail) => Some(Extreme::Back),
         ["nearest" | "closest", tail @ ..] if k == 0 && robot_after(tail, &["to"]) => Some(Extreme::Nearest),
         ["farthest" | "furthest", tail @ ..] if k == 0 => {
             let tail = tail.strip_prefix(&["away"]).unwrap_or(tail);
@@ -398,20 +411,7 @@ fn split_rank(tokens: &[String], w: &[&str], rank: usize) -> Option<(Vec<String>
     let place = |extreme: Extreme| if rank == 1 { Place::Extreme(extreme) } else { Place::Ranked(extreme, rank) };
     // "from the left", "from the left side of the table", "from the back".
     if let Some(from) = w.iter().position(|word| *word == "from") {
-        let after = &w[from + 1..];
-        let edge = match side(after) {
-            Some((extreme, len)) => {
-                let tail = &after[len..];
-                let tail = tail.strip_prefix(&["side"]).unwrap_or(tail);
-                (tail.is_empty() || THE_TABLE.contains(&tail)).then_some(extreme)
-            }
-            None => match after {
-                ["front", tail @ ..] if tail.is_empty() || THE_TABLE.contains(&tail) => Some(Extreme::Front),
-                ["back" | "rear", tail @ ..] if tail.is_empty() || THE_TABLE.contains(&tail) => Some(Extreme::Back),
-                _ => None,
-            },
-        };
-        return edge.map(|extreme| (object_or_any(&tokens[1..from]), place(extreme)));
+        return edge(&w[from + 1..]).map(|extreme| (object_or_any(&tokens[1..from]), place(extreme)));
     }
     // "third largest jar", "second nearest cup", "second leftmost".
     let extreme = w.get(1).filter(|word| superlative(word)).and_then(|word| adjective(word))?;

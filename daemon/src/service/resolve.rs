@@ -7,7 +7,7 @@ use std::fmt;
 use clearway_proto::{ErrorCode, ErrorMsg, ObjectMsg, TargetSpec, WorldMsg};
 
 use super::parser::{TargetPhrase, ARTICLES, COLOURS};
-use super::place_words::{at_extreme, at_rank, in_relation, ranked_words, Place};
+use super::place_words::{at_extreme, at_rank, in_relation, ranked_words, Place, Relation};
 
 /// Nouns that name no label: "the red object" matches every red object.
 const GENERIC_NOUNS: &[&str] = &["object", "objects", "thing", "item", "one"];
@@ -294,8 +294,12 @@ fn place_failure(world: &WorldMsg, query: &TargetQuery) -> Option<String> {
                     relation.words()
                 ));
             }
+            let why = match relation {
+                Relation::NextTo => "an object is not next to itself",
+                _ => "a direction from an object is the quarter of the table around it that faces that way",
+            };
             Some(format!(
-                "no object that fits \"{}\" ({}) stands {} \"{other}\" ({}): a direction from an object is the quarter of the table around it that faces that way",
+                "no object that fits \"{}\" ({}) stands {} \"{other}\" ({}): {why}",
                 place.object,
                 listed(&fitting),
                 relation.words(),
@@ -865,6 +869,7 @@ mod tests {
         let behind = message("grasp the cup behind the white cup at the back");
         assert!(behind.starts_with("no object that fits \"cup\" (cup_1, cup_2, cup_3) stands behind \"white cup at the back\" (cup_3)"), "{behind}");
         assert!(message("grasp the fourth cup from the left").starts_with("only 3 objects on the table fit \"cup\" (cup_1, cup_2, cup_3): \"fourth cup from the left\" names none"));
+        assert!(message("grasp the bottle next to the bottle").ends_with("stands next to \"bottle\" (T): an object is not next to itself; the table has: 0 (red can), T (green bottle), cup_1 (white cup), cup_2 (blue cup), cup_3 (white cup)"));
         let none = message("grasp the bottle left of the red can");
         assert!(none.starts_with("no object that fits \"bottle\" (T) stands left of \"red can\" (0)"), "{none}");
     }
