@@ -178,6 +178,21 @@ def test_a_place_in_the_words_picks_the_object(perception: PerceptionPublisher, 
         assert plan["target"] in meant, (text, plan["target"], meant)
         assert set(plan.get("alternatives", [])) == meant - {plan["target"]}, (text, plan.get("alternatives"))
     assert commander.command("grasp the cup on the left")["target"] in cases["grasp the cup on the left"]
+    # The structured form of the same places.
+    structured = {
+        "grasp the cup on the left": {"label": "cup", "place": {"extreme": "left"}},
+        "grasp the second cup from the left": {"label": "cup", "place": {"extreme": "left", "rank": 2}},
+        "fetch the black jar next to the green bottle": {
+            "label": "jar", "attributes": {"color": "black"},
+            "place": {"relation": "next_to", "of": {"label": "bottle", "attributes": {"color": "green"}}}},
+        "grasp the largest jar": {"label": "jar", "place": {"extreme": "largest"}},
+    }
+    for text, target in structured.items():
+        plan = commander.command({"task": "grasp", "target": target}, checks="heuristic")
+        assert plan["target"] in cases[text], (target, plan["target"])
+    with pytest.raises(DaemonError) as info:
+        commander.command({"task": "grasp", "target": {"label": "cup", "place": {"relation": "behind"}}})
+    assert info.value.code == "invalid_value" and '"of"' in info.value.message, info.value
     mugs = {o["id"] for o in labelled("mug")}
     assert all(o["position"][0] < labelled("box", "white")[0]["position"][0] for o in labelled("mug"))
     with pytest.raises(DaemonError) as info:

@@ -67,6 +67,73 @@ pub struct TargetSpec {
     /// Attributes the object must have ({"color": "green"}).
     #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
     pub attributes: BTreeMap<String, String>,
+    /// Where the object stands, or how big it is, among the objects the fields above fit:
+    /// `{"extreme": "left"}`, `{"extreme": "largest", "rank": 2}`, `{"relation": "next_to",
+    /// "of": {"label": "bottle"}}`. A sentence says the same in words ("the cup on the left").
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub place: Option<PlaceSpec>,
+}
+
+/// Where a structured target stands, or how big it is: an extreme (with a rank), or a
+/// relation to another object, as the robot sees the table (x forward, y to its left).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct PlaceSpec {
+    /// The object with the most of this, of those that fit.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub extreme: Option<PlaceExtreme>,
+    /// With `extreme`: which one, counting from it (1, the default, is the extreme itself).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rank: Option<u32>,
+    /// The object in this relation to `of`, nearest to it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub relation: Option<PlaceRelation>,
+    /// With `relation`: the other object.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub of: Option<Box<TargetSpec>>,
+}
+
+/// An edge of the table or a size.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum PlaceExtreme {
+    /// The greatest y.
+    Left,
+    /// The least y.
+    Right,
+    /// The least x (nearest the robot's edge of the table).
+    Front,
+    /// The greatest x.
+    Back,
+    /// The least distance from the torso's axis.
+    Nearest,
+    /// The greatest distance from the torso's axis.
+    Farthest,
+    /// The greatest volume.
+    Largest,
+    /// The least volume.
+    Smallest,
+    /// The greatest height.
+    Tallest,
+    /// The least height.
+    Shortest,
+}
+
+/// A relation to another object, in the quarter of the table around it that faces that way
+/// (`next_to`: any side).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum PlaceRelation {
+    /// Nearest to it.
+    NextTo,
+    /// Farther from the robot.
+    Behind,
+    /// Nearer the robot.
+    InFrontOf,
+    /// To the robot's left of it.
+    LeftOf,
+    /// To the robot's right of it.
+    RightOf,
 }
 
 /// One of the robot's two arms.

@@ -75,7 +75,10 @@ fn check_target_fields(spec: &clearway_proto::TargetSpec) -> Result<(), ErrorMsg
     };
     match field {
         Some(field) => Err(ErrorMsg { code: ErrorCode::InvalidValue, message: format!("{field} is blank; give a value or leave it out") }),
-        None => Ok(()),
+        None => match spec.place.as_ref().and_then(|p| p.of.as_deref()) {
+            Some(other) => check_target_fields(other),
+            None => Ok(()),
+        },
     }
 }
 
@@ -112,9 +115,9 @@ pub fn decode_command(bytes: &[u8], max_bytes: usize) -> Result<CommandInput, Er
                 let c: StructuredCommand = serde_json::from_slice(bytes)
                     .map_err(|e| malformed(format!("the structured command is not valid: {e}; {FORMS}")))?;
                 check_target_fields(&c.target)?;
-                let target = TargetQuery::from_spec(&c.target);
+                let target = TargetQuery::from_spec(&c.target)?;
                 if target.is_empty() {
-                    return Err(ErrorMsg { code: ErrorCode::EmptyCommand, message: "the target names no id, label or attribute".into() });
+                    return Err(ErrorMsg { code: ErrorCode::EmptyCommand, message: "the target names no id, label, attribute or place".into() });
                 }
                 Ok(CommandInput { target, arms: settle_arms(c.arms)?, checks: c.checks.unwrap_or_default(), several: None })
             } else if fields.contains_key("text") {

@@ -34,11 +34,13 @@
 //! "highest", "lowest", "tiniest"), or a superlative alone, "the tallest". Largest and smallest
 //! are by the volume of the object's shape, tallest and shortest by its height.
 //!
+//! A structured command's target says the same with a `place` (`clearway_proto::PlaceSpec`).
+//!
 //! Objects within [`PLACE_TIE_M`] of the best one by the place's measure (within
 //! [`SIZE_TIE`] of it for a size) are all picked, and then, as for any ambiguous target, the
 //! most accessible one is taken and the others named.
 
-use clearway_proto::{ObjectMsg, ShapeMsg};
+use clearway_proto::{ObjectMsg, PlaceExtreme, PlaceRelation, ShapeMsg};
 
 /// How close (metres) two objects' measures may be and both count as the place said: two
 /// cups 1 cm apart in y are both "the left cup" as far as a camera can tell.
@@ -47,6 +49,35 @@ pub const PLACE_TIE_M: f64 = 0.02;
 /// How close two objects' sizes may be, as a fraction of the larger, and both count as the
 /// size said: perception's sizes are good to a few per cent.
 pub const SIZE_TIE: f64 = 0.05;
+
+impl From<PlaceExtreme> for Extreme {
+    fn from(e: PlaceExtreme) -> Self {
+        match e {
+            PlaceExtreme::Left => Extreme::Left,
+            PlaceExtreme::Right => Extreme::Right,
+            PlaceExtreme::Front => Extreme::Front,
+            PlaceExtreme::Back => Extreme::Back,
+            PlaceExtreme::Nearest => Extreme::Nearest,
+            PlaceExtreme::Farthest => Extreme::Farthest,
+            PlaceExtreme::Largest => Extreme::Largest,
+            PlaceExtreme::Smallest => Extreme::Smallest,
+            PlaceExtreme::Tallest => Extreme::Tallest,
+            PlaceExtreme::Shortest => Extreme::Shortest,
+        }
+    }
+}
+
+impl From<PlaceRelation> for Relation {
+    fn from(r: PlaceRelation) -> Self {
+        match r {
+            PlaceRelation::NextTo => Relation::NextTo,
+            PlaceRelation::Behind => Relation::Behind,
+            PlaceRelation::InFrontOf => Relation::InFrontOf,
+            PlaceRelation::LeftOf => Relation::LeftOf,
+            PlaceRelation::RightOf => Relation::RightOf,
+        }
+    }
+}
 
 /// A place at an edge of what is on the table, as the robot sees it.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

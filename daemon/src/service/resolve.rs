@@ -40,6 +40,9 @@ pub struct PlaceQuery {
     pub object: TargetQuery,
     /// Where it stands; a relation's other object by its own description.
     pub place: Place<TargetQuery>,
+    /// Whether the place always applies (a structured command's), rather than only when the
+    /// words as they stand fit nothing (a sentence's).
+    pub always: bool,
 }
 
 impl fmt::Display for PlaceQuery {
@@ -60,7 +63,10 @@ impl TargetQuery {
         if phrase.exact_id {
             return TargetQuery { id: Some(phrase.noun.clone()), ..Self::default() };
         }
-        let place = phrase.place.as_ref().map(|p| Box::new(PlaceQuery { object: Self::from_phrase(&p.object), place: p.place.map(Self::from_phrase) }));
+        let place = phrase
+            .place
+            .as_ref()
+            .map(|p| Box::new(PlaceQuery { object: Self::from_phrase(&p.object), place: p.place.map(Self::from_phrase), always: false }));
         let mut query = TargetQuery { noun: Some(phrase.noun.clone()), modifiers: phrase.modifiers.clone(), place, ..Self::default() };
         if let [only] = phrase.colours.as_slice() {
             query.attributes.insert("color".into(), only.clone());
@@ -71,16 +77,31 @@ impl TargetQuery {
         query
     }
 
-    /// From a structured command's target.
-    pub fn from_spec(spec: &TargetSpec) -> Self {
+    /// From a structured command's target; its place, if it has one, always applies. Errors
+    /// on a place that is neither an extreme nor a relation with its other object.
+    pub fn from_spec(spec: &TargetSpec) -> Result<Self, ErrorMsg> {
         // Composed, as world names are (see `validate`).
         let composed = |s: &String| -> String { unicode_normalization::UnicodeNormalization::nfc(s.as_str()).collect() };
-        TargetQuery {
+        let base = TargetQuery {
             id: spec.id.as_ref().map(composed),
             label: spec.label.as_ref().map(composed),
             attributes: spec.attributes.iter().map(|(k, v)| (composed(k), composed(v))).collect(),
             ..Self::default()
-        }
+        };
+        let Some(place) = &spec.place else { return Ok(base) };
+        let wrong = |message: &str| ErrorMsg { code: ErrorCode::InvalidValue, message: format!("the target's \"place\": {message}") };
+        let place = match (place.extreme, place.rank, place.relation, &place.of) {
+            (Some(_), Some(0), None, None) => return Err(wrong("\"rank\" counts from 1 (the extreme itself)")),
+            (Some(extreme), None | Some(1), None, None) => Place::Extreme(extreme.into()),
+            (Some(extreme), Some(rank), None, None) => Place::Ranked(extreme.into(), rank as usize),
+            (None, None, Some(relation), Some(other)) => Place::Relative(relation.into(), Self::from_spec(other)?),
+            (Some(_), _, Some(_), _) => return Err(wrong("give an \"extreme\" or a \"relation\", not both")),
+            (None, _, Some(_), None) => return Err(wrong("a \"relation\" names its other object in \"of\"")),
+            (None, Some(_), Some(_), Some(_)) => return Err(wrong("\"rank\" goes with an \"extreme\", not a \"relation\"")),
+            (Some(_), _, None, Some(_)) => return Err(wrong("\"of\" goes with a \"relation\", not an \"extreme\"")),
+            (None, _, None, _) => return Err(wrong("give an \"extreme\" (left, right, front, back, nearest, farthest, largest, smallest, tallest, shortest) or a \"relation\" (next_to, behind, in_front_of, left_of, right_of) with \"of\"")),
+        };
+        Ok(TargetQuery { place: Some(Box::new(PlaceQuery { object: base.clone(), place, always: true })), ..base })
     }
 
     /// Whether the query is a generic noun alone ("the object", "that one", "the thing"),
@@ -99,9 +120,14 @@ impl TargetQuery {
         self.id.is_some() && self.label.is_none() && self.attributes.is_empty() && self.noun.is_none() && self.modifiers.is_empty()
     }
 
-    /// Whether the query says anything at all.
+    /// Whether the query says anything at all (a place alone does: "the leftmost").
     pub fn is_empty(&self) -> bool {
-        self.id.is_none() && self.label.is_none() && self.attributes.is_empty() && self.noun.is_none() && self.modifiers.is_empty()
+        self.place.is_none()
+            && self.id.is_none()
+            && self.label.is_none()
+            && self.attributes.is_empty()
+            && self.noun.is_none()
+            && self.modifiers.is_empty()
     }
 
     fn attribute_matches(object: &ObjectMsg, key: &str, value: &str) -> bool {
@@ -325,7 +351,7 @@ fn place_failure(world: &WorldMsg, query: &TargetQuery) -> Option<String> {
 fn matching_among<'a>(objects: impl IntoIterator<Item = &'a ObjectMsg> + Clone, query: &TargetQuery) -> Vec<&'a ObjectMsg> {
     let found = described_among(objects.clone(), query);
     match &query.place {
-        Some(place) if found.is_empty() => {
+        Some(place) if found.is_empty() || place.always => {
             let all: Vec<&ObjectMsg> = objects.into_iter().collect();
             let fitting = described_among(all.iter().copied(), &place.object);
             match &place.place {
@@ -525,8 +551,8 @@ mod tests {
         assert_eq!(resolve_target(&w, &query("pick up cup_2"), no_rank).unwrap().target, "cup_2");
         assert_eq!(resolve_target(&w, &query("take the blue cup"), no_rank).unwrap().target, "cup_2");
         assert_eq!(resolve_target(&w, &query("take the red object"), no_rank).unwrap().target, "0");
-        let spec = TargetSpec { id: None, label: Some("Cup".into()), attributes: [("color".into(), "BLUE".into())].into() };
-        assert_eq!(resolve_target(&w, &TargetQuery::from_spec(&spec), no_rank).unwrap().target, "cup_2");
+        let spec = TargetSpec { id: None, label: Some("Cup".into()), attributes: [("color".into(), "BLUE".into())].into(), place: None };
+        assert_eq!(resolve_target(&w, &TargetQuery::from_spec(&spec).unwrap(), no_rank).unwrap().target, "cup_2");
     }
 
     #[test]
@@ -537,8 +563,8 @@ mod tests {
         for listed in ["T (green bottle)", "0 (red can)", "cup_2 (blue cup)"] {
             assert!(err.message.contains(listed), "{}", err.message);
         }
-        let spec = TargetSpec { id: Some("T".into()), label: Some("cup".into()), attributes: Default::default() };
-        assert_eq!(resolve_target(&world(), &TargetQuery::from_spec(&spec), no_rank).unwrap_err().code, ErrorCode::UnknownTarget);
+        let spec = TargetSpec { id: Some("T".into()), label: Some("cup".into()), attributes: Default::default(), place: None };
+        assert_eq!(resolve_target(&world(), &TargetQuery::from_spec(&spec).unwrap(), no_rank).unwrap_err().code, ErrorCode::UnknownTarget);
         let mut empty = world();
         empty.objects.clear();
         assert!(resolve_target(&empty, &query("grasp the cup"), no_rank).unwrap_err().message.contains("empty"));
@@ -554,8 +580,8 @@ mod tests {
             assert_eq!(err.code, ErrorCode::UnknownTarget, "{text}");
             assert!(err.message.contains("; the left hand holds T (green bottle); the table has: 0 (red can)"), "{text}: {}", err.message);
         }
-        let spec = TargetSpec { id: Some("T".into()), label: None, attributes: Default::default() };
-        let by_id = resolve_target(&w, &TargetQuery::from_spec(&spec), no_rank).unwrap_err();
+        let spec = TargetSpec { id: Some("T".into()), label: None, attributes: Default::default(), place: None };
+        let by_id = resolve_target(&w, &TargetQuery::from_spec(&spec).unwrap(), no_rank).unwrap_err();
         assert!(by_id.message.contains("case and all); the left hand holds T (green bottle); the table"), "{}", by_id.message);
         // What the hands hold and does not fit is not named.
         let other = resolve_target(&w, &query("grasp the purple cup"), no_rank).unwrap_err();
@@ -766,8 +792,8 @@ mod tests {
         assert_eq!(resolve_target(&w, &query("grasp \"ﬁ_0\""), no_rank).unwrap().target, "ﬁ_0");
         assert_eq!(resolve_target(&w, &query("grasp \"fi_0\""), no_rank).unwrap_err().code, ErrorCode::UnknownTarget);
         assert_eq!(resolve_target(&w, &query("ｇｒａｓｐ ｔｈｅ ｂｌｕｅ ｃｕｐ"), no_rank).unwrap().target, "cup_2");
-        let spec = TargetSpec { id: None, label: Some("ＣＵＰ".into()), attributes: [("color".to_owned(), "ｂｌｕｅ".to_owned())].into_iter().collect() };
-        assert_eq!(resolve_target(&w, &TargetQuery::from_spec(&spec), no_rank).unwrap().target, "cup_2");
+        let spec = TargetSpec { id: None, label: Some("ＣＵＰ".into()), attributes: [("color".to_owned(), "ｂｌｕｅ".to_owned())].into_iter().collect(), place: None };
+        assert_eq!(resolve_target(&w, &TargetQuery::from_spec(&spec).unwrap(), no_rank).unwrap().target, "cup_2");
     }
 
     /// A structured target is read composed, as world names are.
@@ -777,8 +803,9 @@ mod tests {
             id: Some("cafe\u{301}".into()),
             label: Some("tasse".into()),
             attributes: [("colo\u{302}r".to_owned(), "gru\u{308}n".to_owned())].into_iter().collect(),
+            place: None,
         };
-        let query = TargetQuery::from_spec(&spec);
+        let query = TargetQuery::from_spec(&spec).unwrap();
         assert_eq!(query.id.as_deref(), Some("café"));
         assert_eq!(query.attributes.get("colôr").map(String::as_str), Some("grün"));
     }
@@ -841,6 +868,37 @@ mod tests {
         }
         let e = resolve_target(&w, &query("grasp the largest mug"), no_rank).unwrap_err();
         assert!(e.message.starts_with("no object on the table matches \"mug\" (of \"largest mug\")"), "{}", e.message);
+    }
+
+    #[test]
+    fn a_structured_place_always_applies_and_says_what_is_wrong_with_it() {
+        use clearway_proto::{PlaceExtreme, PlaceRelation, PlaceSpec};
+        let w = spread_world();
+        let spec = |label: Option<&str>, place: PlaceSpec| TargetSpec {
+            id: None,
+            label: label.map(str::to_owned),
+            attributes: Default::default(),
+            place: Some(place),
+        };
+        let extreme = |e: PlaceExtreme, rank: Option<u32>| PlaceSpec { extreme: Some(e), rank, relation: None, of: None };
+        // Unlike a sentence's, the place applies although the fields alone fit objects: the
+        // three cups would be ranked (`no_rank` panics) without it.
+        let pick = |s: &TargetSpec| resolve_target(&w, &TargetQuery::from_spec(s).unwrap(), no_rank).map(|r| r.target);
+        assert_eq!(pick(&spec(Some("cup"), extreme(PlaceExtreme::Left, None))), Ok("cup_1".into()));
+        assert_eq!(pick(&spec(Some("cup"), extreme(PlaceExtreme::Left, Some(2)))), Ok("cup_3".into()));
+        assert_eq!(pick(&spec(None, extreme(PlaceExtreme::Nearest, None))), Ok("0".into()), "a place alone: any object");
+        let bottle = TargetSpec { id: None, label: Some("bottle".into()), attributes: Default::default(), place: None };
+        let next_to = PlaceSpec { extreme: None, rank: None, relation: Some(PlaceRelation::NextTo), of: Some(Box::new(bottle)) };
+        assert_eq!(pick(&spec(Some("cup"), next_to)), Ok("cup_2".into()));
+        for (place, words) in [
+            (extreme(PlaceExtreme::Left, Some(0)), "counts from 1"),
+            (PlaceSpec { extreme: Some(PlaceExtreme::Left), rank: None, relation: Some(PlaceRelation::Behind), of: None }, "not both"),
+            (PlaceSpec { extreme: None, rank: None, relation: Some(PlaceRelation::Behind), of: None }, "names its other object in \"of\""),
+            (PlaceSpec { extreme: None, rank: None, relation: None, of: None }, "give an \"extreme\""),
+        ] {
+            let e = TargetQuery::from_spec(&spec(Some("cup"), place)).unwrap_err();
+            assert!(e.code == ErrorCode::InvalidValue && e.message.contains(words), "{}", e.message);
+        }
     }
 
     #[test]
