@@ -50,7 +50,7 @@ pub trait PlanningBackend: Send + Sync + 'static {
     /// for a measurement.
     fn validate_joints(&self, joints: &BTreeMap<String, f64>) -> Result<(), ErrorMsg>;
     /// Where the hand holds `object` (as it stood when grasped) after the succeeded grasp
-    /// `step`, with the robot at the measured `joints`: the object moved as the hand moved
-    /// from the step's grasp pose.
+    /// `step`, with the robot at the measured `joints` (which [`Self::validate_joints`]
+    /// passed): the object moved as the hand moved from the step's grasp pose.
     fn hold_at_joints(&self, object: &ObjectMsg, step: &StepMsg, joints: &BTreeMap<String, f64>) -> Result<HoldMsg, ErrorMsg>;
 }

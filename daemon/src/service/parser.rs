@@ -220,12 +220,7 @@ impl TargetPhrase {
     fn with_place(words: Vec<String>, nested: bool) -> Option<Self> {
         let place = split_place(&words).and_then(|(object, place)| {
             let object = TargetPhrase::of_words(object)?;
-            let place = match place {
-                Place::Extreme(extreme) => Place::Extreme(extreme),
-                Place::Ranked(extreme, rank) => Place::Ranked(extreme, rank),
-                Place::Relative(relation, other) if nested => Place::Relative(relation, TargetPhrase::with_place(other, false)?),
-                Place::Relative(relation, other) => Place::Relative(relation, TargetPhrase::of_words(other)?),
-            };
+            let place = place.try_map(|other| if nested { TargetPhrase::with_place(other, false) } else { TargetPhrase::of_words(other) })?;
             Some(Box::new(PlacePhrase { object, place }))
         });
         Some(TargetPhrase { place, ..TargetPhrase::of_words(words)? })

@@ -40,7 +40,7 @@
 //! [`SIZE_TIE`] of it for a size) are all picked, and then, as for any ambiguous target, the
 //! most accessible one is taken and the others named.
 
-use clearway_proto::{ObjectMsg, PlaceExtreme, PlaceRelation, ShapeMsg};
+use clearway_proto::{ObjectMsg, ShapeMsg};
 
 /// How close (metres) two objects' measures may be and both count as the place said: two
 /// cups 1 cm apart in y are both "the left cup" as far as a camera can tell.
@@ -50,63 +50,27 @@ pub const PLACE_TIE_M: f64 = 0.02;
 /// size said: perception's sizes are good to a few per cent.
 pub const SIZE_TIE: f64 = 0.05;
 
-impl From<PlaceExtreme> for Extreme {
-    fn from(e: PlaceExtreme) -> Self {
-        match e {
-            PlaceExtreme::Left => Extreme::Left,
-            PlaceExtreme::Right => Extreme::Right,
-            PlaceExtreme::Front => Extreme::Front,
-            PlaceExtreme::Back => Extreme::Back,
-            PlaceExtreme::Nearest => Extreme::Nearest,
-            PlaceExtreme::Farthest => Extreme::Farthest,
-            PlaceExtreme::Largest => Extreme::Largest,
-            PlaceExtreme::Smallest => Extreme::Smallest,
-            PlaceExtreme::Tallest => Extreme::Tallest,
-            PlaceExtreme::Shortest => Extreme::Shortest,
-        }
-    }
-}
+/// An edge of the table or a size: the wire type of a structured command's place, which
+/// words are read into too.
+pub use clearway_proto::PlaceExtreme as Extreme;
 
-impl From<PlaceRelation> for Relation {
-    fn from(r: PlaceRelation) -> Self {
-        match r {
-            PlaceRelation::NextTo => Relation::NextTo,
-            PlaceRelation::Behind => Relation::Behind,
-            PlaceRelation::InFrontOf => Relation::InFrontOf,
-            PlaceRelation::LeftOf => Relation::LeftOf,
-            PlaceRelation::RightOf => Relation::RightOf,
-        }
-    }
-}
+/// A relation to another object: the wire type, as [`Extreme`] is.
+pub use clearway_proto::PlaceRelation as Relation;
 
-/// A place at an edge of what is on the table, as the robot sees it.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Extreme {
-    /// The greatest y: "on the left", "the leftmost".
-    Left,
-    /// The least y.
-    Right,
-    /// The least x: nearest the robot's edge of the table, "in front".
-    Front,
-    /// The greatest x: "at the back".
-    Back,
-    /// The least distance from the torso: "the nearest".
-    Nearest,
-    /// The greatest distance from the torso.
-    Farthest,
-    /// The greatest volume: "the largest", "the biggest".
-    Largest,
-    /// The least volume.
-    Smallest,
-    /// The greatest height.
-    Tallest,
-    /// The least height.
-    Shortest,
-}
-
-impl Extreme {
+/// What the service knows of an [`Extreme`]: its words, and the measure it picks by.
+pub trait ExtremeMeasure {
     /// The words it is said in, for messages.
-    pub fn words(self) -> &'static str {
+    fn words(self) -> &'static str;
+    /// Whether it is a size, said before the noun ("the largest cup"), rather than a place.
+    fn is_size(&self) -> bool;
+    /// The least measure that still counts as the best, `best`.
+    fn tie(self, best: f64) -> f64;
+    /// The measure the place maximises.
+    fn measure(self, o: &ObjectMsg) -> f64;
+}
+
+impl ExtremeMeasure for Extreme {
+    fn words(self) -> &'static str {
         match self {
             Extreme::Left => "on the left",
             Extreme::Right => "on the right",
@@ -121,12 +85,10 @@ impl Extreme {
         }
     }
 
-    /// Whether it is a size, said before the noun ("the largest cup"), rather than a place.
-    pub fn is_size(self) -> bool {
+    fn is_size(&self) -> bool {
         matches!(self, Extreme::Largest | Extreme::Smallest | Extreme::Tallest | Extreme::Shortest)
     }
 
-    /// The least measure that still counts as the best, `best`.
     fn tie(self, best: f64) -> f64 {
         if self.is_size() {
             best - SIZE_TIE * best.abs()
@@ -135,7 +97,6 @@ impl Extreme {
         }
     }
 
-    /// The measure the place maximises.
     fn measure(self, o: &ObjectMsg) -> f64 {
         let [x, y, _] = o.position;
         match self {
@@ -169,24 +130,19 @@ fn height(shape: &ShapeMsg) -> f64 {
     }
 }
 
-/// A place beside another object.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Relation {
-    /// Nearest to it, any side: "next to", "near", "beside", "by".
-    NextTo,
-    /// Farther from the robot: "behind".
-    Behind,
-    /// Nearer the robot: "in front of".
-    InFrontOf,
-    /// To the robot's left of it.
-    LeftOf,
-    /// To the robot's right of it.
-    RightOf,
+/// What the service knows of a [`Relation`]: its words, where it holds, and the same place
+/// with the robot as the other object.
+pub trait RelationTest {
+    /// The words it is said in, for messages.
+    fn words(self) -> &'static str;
+    /// Whether an object `d` (x, y) away from the other one is in this relation to it.
+    fn holds(self, d: [f64; 2]) -> bool;
+    /// The same place with the robot as the other object ("next to you" is the nearest).
+    fn to_the_robot(self) -> Option<Extreme>;
 }
 
-impl Relation {
-    /// The words it is said in, for messages.
-    pub fn words(self) -> &'static str {
+impl RelationTest for Relation {
+    fn words(self) -> &'static str {
         match self {
             Relation::NextTo => "next to",
             Relation::Behind => "behind",
@@ -196,7 +152,6 @@ impl Relation {
         }
     }
 
-    /// Whether an object `d` (x, y) away from the other one is in this relation to it.
     fn holds(self, d: [f64; 2]) -> bool {
         let [dx, dy] = d;
         match self {
@@ -208,7 +163,6 @@ impl Relation {
         }
     }
 
-    /// The same place with the robot as the other object ("next to you" is the nearest).
     fn to_the_robot(self) -> Option<Extreme> {
         match self {
             Relation::NextTo => Some(Extreme::Nearest),
@@ -241,6 +195,15 @@ impl<R> Place<R> {
             Place::Ranked(e, n) => Place::Ranked(*e, *n),
             Place::Relative(r, other) => Place::Relative(*r, f(other)),
         }
+    }
+
+    /// [`Self::map`] by a turn that may fail, taking the description: none when `f` gives none.
+    pub fn try_map<S>(self, f: impl FnOnce(R) -> Option<S>) -> Option<Place<S>> {
+        Some(match self {
+            Place::Extreme(e) => Place::Extreme(e),
+            Place::Ranked(e, n) => Place::Ranked(e, n),
+            Place::Relative(r, other) => Place::Relative(r, f(other)?),
+        })
     }
 }
 

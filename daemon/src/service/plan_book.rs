@@ -13,7 +13,6 @@ use clearway_proto::{
 
 use super::backend::{PlanRequest, StopFlag};
 use super::command::BusyArms;
-use super::hold::hold_of;
 use super::invalidation::{is_invalidated, touched_objects, Staleness};
 use super::world_model::WorldModel;
 
@@ -470,15 +469,17 @@ impl PlanBook {
         Some(msg)
     }
 
-    /// Applies one executor event to the plan and its effect to the world. Refused feedback
-    /// (unknown plan, wrong step, finished plan) changes nothing.
+    /// [`Self::apply_feedback_holding`] with the holds the grasps' waypoints give: the unit
+    /// tests' executors measure no joints.
+    #[cfg(test)]
     pub fn apply_feedback(&mut self, world: &mut WorldModel, feedback: &FeedbackMsg) -> Result<FeedbackOutcome, ErrorMsg> {
-        self.apply_feedback_holding(world, feedback, &|step, object| hold_of(step, object.position))
+        self.apply_feedback_holding(world, feedback, &|step, object| super::hold::hold_of(step, object.position))
     }
 
-    /// [`Self::apply_feedback`] with the hold that a succeeded grasp leaves given by
-    /// `hold_for` (the step, and its object as it stood when grasped): the server measures it
-    /// from the feedback's joints when the executor sent them.
+    /// Applies one executor event to the plan and its effect to the world; a succeeded grasp
+    /// leaves the hold that `hold_for` gives (the step, and its object as it stood when
+    /// grasped): the server measures it from the feedback's joints when the executor sent
+    /// them. Refused feedback (unknown plan, wrong step, finished plan) changes nothing.
     pub fn apply_feedback_holding(
         &mut self,
         world: &mut WorldModel,

@@ -192,7 +192,6 @@ impl PlanningBackend for PlannerBackend {
     }
 
     fn hold_at_joints(&self, object: &ObjectMsg, step: &StepMsg, joints: &BTreeMap<String, f64>) -> Result<HoldMsg, ErrorMsg> {
-        self.validate_joints(joints)?;
         let model = self.robot.model();
         // Mimic and fixed joints follow from the others: the hold names the variables only.
         let variables: BTreeMap<String, f64> = joints.iter().filter(|(name, _)| model.variable_id(name).is_some()).map(|(n, &v)| (n.clone(), v)).collect();

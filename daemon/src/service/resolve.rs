@@ -7,7 +7,7 @@ use std::fmt;
 use clearway_proto::{ErrorCode, ErrorMsg, ObjectMsg, TargetSpec, WorldMsg};
 
 use super::parser::{TargetPhrase, ARTICLES, COLOURS};
-use super::place_words::{at_extreme, at_rank, in_relation, ranked_words, Place, Relation};
+use super::place_words::{at_extreme, at_rank, in_relation, ranked_words, ExtremeMeasure, Place, Relation, RelationTest};
 
 /// Nouns that name no label: "the red object" matches every red object.
 const GENERIC_NOUNS: &[&str] = &["object", "objects", "thing", "item", "one"];
@@ -92,9 +92,9 @@ impl TargetQuery {
         let wrong = |message: &str| ErrorMsg { code: ErrorCode::InvalidValue, message: format!("the target's \"place\": {message}") };
         let place = match (place.extreme, place.rank, place.relation, &place.of) {
             (Some(_), Some(0), None, None) => return Err(wrong("\"rank\" counts from 1 (the extreme itself)")),
-            (Some(extreme), None | Some(1), None, None) => Place::Extreme(extreme.into()),
-            (Some(extreme), Some(rank), None, None) => Place::Ranked(extreme.into(), rank as usize),
-            (None, None, Some(relation), Some(other)) => Place::Relative(relation.into(), Self::from_spec(other)?),
+            (Some(extreme), None | Some(1), None, None) => Place::Extreme(extreme),
+            (Some(extreme), Some(rank), None, None) => Place::Ranked(extreme, rank as usize),
+            (None, None, Some(relation), Some(other)) => Place::Relative(relation, Self::from_spec(other)?),
             (Some(_), _, Some(_), _) => return Err(wrong("give an \"extreme\" or a \"relation\", not both")),
             (None, _, Some(_), None) => return Err(wrong("a \"relation\" names its other object in \"of\"")),
             (None, Some(_), Some(_), Some(_)) => return Err(wrong("\"rank\" goes with an \"extreme\", not a \"relation\"")),
@@ -349,18 +349,24 @@ fn place_failure(world: &WorldMsg, query: &TargetQuery) -> Option<String> {
 /// the noun that fits any, else, when the words say a place, the objects that fit the rest of
 /// them and stand there (see [`place_words`](super::place_words)).
 fn matching_among<'a>(objects: impl IntoIterator<Item = &'a ObjectMsg> + Clone, query: &TargetQuery) -> Vec<&'a ObjectMsg> {
-    let found = described_among(objects.clone(), query);
     match &query.place {
-        Some(place) if found.is_empty() || place.always => {
-            let all: Vec<&ObjectMsg> = objects.into_iter().collect();
-            let fitting = described_among(all.iter().copied(), &place.object);
-            match &place.place {
-                Place::Extreme(extreme) => at_extreme(&fitting, *extreme),
-                Place::Ranked(extreme, rank) => at_rank(&fitting, *extreme, *rank),
-                Place::Relative(relation, other) => in_relation(&fitting, *relation, &matching_among(all.iter().copied(), other)),
-            }
+        Some(place) if place.always => placed_among(objects, place),
+        Some(place) => {
+            let found = described_among(objects.clone(), query);
+            if found.is_empty() { placed_among(objects, place) } else { found }
         }
-        _ => found,
+        None => described_among(objects, query),
+    }
+}
+
+/// The objects of `objects` that fit `place`'s object and stand where it says.
+fn placed_among<'a>(objects: impl IntoIterator<Item = &'a ObjectMsg>, place: &PlaceQuery) -> Vec<&'a ObjectMsg> {
+    let all: Vec<&ObjectMsg> = objects.into_iter().collect();
+    let fitting = described_among(all.iter().copied(), &place.object);
+    match &place.place {
+        Place::Extreme(extreme) => at_extreme(&fitting, *extreme),
+        Place::Ranked(extreme, rank) => at_rank(&fitting, *extreme, *rank),
+        Place::Relative(relation, other) => in_relation(&fitting, *relation, &matching_among(all.iter().copied(), other)),
     }
 }
 

@@ -711,10 +711,10 @@ impl Shared {
             Ok(f) => f,
             Err(e) => return self.reject(&key, e).await,
         };
+        let about = Refused { plan_id: Some(&feedback.plan_id), executor: feedback.executor.as_deref() };
         // Measured joints come with a succeeded step, and must be the robot's, within limits:
         // a wrong report is refused whole, so the executor can send it again.
         if let Some(joints) = &feedback.joints {
-            let about = Refused { plan_id: Some(&feedback.plan_id), executor: feedback.executor.as_deref() };
             let wrong = if feedback.event != StepEvent::Succeeded {
                 Err(ErrorMsg {
                     code: ErrorCode::InvalidValue,
@@ -760,7 +760,6 @@ impl Shared {
                 (outcome, invalidated)
             })
         };
-        let about = Refused { plan_id: Some(&feedback.plan_id), executor: feedback.executor.as_deref() };
         let (outcome, invalidated) = match result {
             Ok(r) => r,
             Err(e) => return self.reject_about(&key, e, &about).await,

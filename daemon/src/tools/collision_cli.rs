@@ -26,14 +26,14 @@ use std::collections::BTreeMap;
 use std::io::Write;
 use std::path::PathBuf;
 
-use clearway_proto::scene::{ObjectMsg, ShapeMsg, TableMsg};
+use clearway_proto::scene::{ObjectMsg, TableMsg};
 use serde::{Deserialize, Deserializer};
 use serde_json::{json, Value};
 
 use crate::defaults::JUSTIN_URDF;
 use crate::planner::collision::{
     check_margin, AllowedContacts, CollisionError, CollisionPair, CollisionParams, EnvObject, Environment,
-    ObjectShape, RobotCollisionModel, TableBox, DEFAULT_MARGIN, DEFAULT_MATRIX_SAMPLES, DEFAULT_SEED, TABLE_NAME,
+    RobotCollisionModel, TableBox, DEFAULT_MARGIN, DEFAULT_MATRIX_SAMPLES, DEFAULT_SEED, TABLE_NAME,
 };
 use crate::planner::robot_model::{RobotModel, RobotModelError};
 
@@ -111,11 +111,7 @@ struct Query {
 
 /// A scene object as the collision checker sees it.
 pub fn env_object(o: &ObjectMsg) -> EnvObject {
-    let shape = match &o.shape {
-        ShapeMsg::Cylinder { radius, height } => ObjectShape::Cylinder { radius: *radius, height: *height },
-        ShapeMsg::Box { size, yaw } => ObjectShape::Box { size: *size, yaw: *yaw },
-    };
-    EnvObject { id: o.id.clone(), shape, position: o.position }
+    EnvObject { id: o.id.clone(), shape: crate::convert::object_from_msg(o).shape, position: o.position }
 }
 
 struct Session {
