@@ -194,9 +194,9 @@ def test_the_holding_arm_stays_where_its_grasp_left_it(fresh_daemon: DaemonClien
 def test_a_grasp_planned_heuristically_holds_where_the_executor_measured_the_arm(
     fresh_daemon: DaemonClients, validate: Callable[[str, Any], None]
 ) -> None:
-    """A plan with heuristic checks has no joints, so its grasp alone leaves no hold; an
-    executor that reports the joints it ended at gives one, and the other arm's next plan
-    takes the holding arm there. Joints the robot lacks are refused, and the step waits."""
+    """A plan with heuristic checks has no joints; an executor that reports the joints it
+    ended at gives the hold, and the other arm's next plan takes the holding arm there.
+    Joints the robot lacks are refused, and the step waits."""
     session, perception, commander = fresh_daemon.session, fresh_daemon.perception, fresh_daemon.commander
     keys = Keys(fresh_daemon.daemon.robot)
     fixture = load_fixture("free")
@@ -239,3 +239,39 @@ def test_a_grasp_planned_heuristically_holds_where_the_executor_measured_the_arm
     for w in cup["steps"][0]["waypoints"]:
         right = {j: v for j, v in w["joints"].items() if j.startswith("right_arm")}
         assert right == {j: v for j, v in lift["joints"].items() if j.startswith("right_arm")}, w["name"]
+
+
+def test_a_grasp_planned_heuristically_without_measured_joints_holds_where_ik_puts_the_arm(
+    fresh_daemon: DaemonClients, validate: Callable[[str, Any], None]
+) -> None:
+    """A plan with heuristic checks has no joints, and this executor reports none: the daemon
+    estimates the hold by the IK the full checks make, so the hold is the full plan's lift
+    posture, and the other arm's next plan takes the holding arm there."""
+    session, perception, commander = fresh_daemon.session, fresh_daemon.perception, fresh_daemon.commander
+    fixture = load_fixture("free")
+    publish_and_wait(perception, commander, fixture)
+    bottle = next(o for o in fixture["scene"]["objects"] if o["id"] == "bottle_1")
+    full = commander.command("grasp the bottle with the right hand", checks="full")
+    commander.cancel(full["plan_id"])
+    lift = {w["name"]: w for w in full["steps"][0]["waypoints"]}["lift"]
+    with ExecutorSim(session, scene=fixture, report_joints=False) as executor:
+        plan = commander.command("grasp the bottle with the right hand", checks="heuristic")
+        [step] = plan["steps"]
+        assert step["phi"] == full["steps"][0]["phi"] and all(not w["joints"] for w in step["waypoints"])
+        assert [r.outcome for r in executor.wait_for(1, timeout=60)] == ["done"]
+        wait_until(lambda: bool(commander.world().get("held")), 20, "the bottle in the hand")
+        world = commander.world()
+        validate("world", world)
+        [held] = world["held"]
+        arm = {j: v for j, v in lift["joints"].items() if j.startswith("right_arm_joint")}
+        assert held["arm"] == "right" and held["hold"]["joints"] == arm
+        grasp_tcp = {w["name"]: w for w in step["waypoints"]}["grasp"]["tcp"]["position"]
+        moved = [bottle["position"][i] + lift["tcp"]["position"][i] - grasp_tcp[i] for i in range(3)]
+        assert held["hold"]["position"] == [approx_abs(v, 2e-4) for v in moved]
+
+        cup = commander.command("grasp the cup", checks="full")
+        assert cup["status"] == "ok" and [s["arm"] for s in cup["steps"]] == ["left"]
+        for w in cup["steps"][0]["waypoints"]:
+            right = {j: v for j, v in w["joints"].items() if j.startswith("right_arm_joint")}
+            assert right == arm, w["name"]
+        assert [r.outcome for r in executor.wait_for(2, timeout=60)] == ["done", "done"]

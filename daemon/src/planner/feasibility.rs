@@ -181,6 +181,19 @@ pub struct GraspConfigs {
     pub lift: Vec<f64>,
 }
 
+/// Solves the grasp of `object` by `arm` from outward direction `u` as a sector's check
+/// does: pre-grasp from `rest`, grasp from pre-grasp and lift from grasp, each within the
+/// joint limits; none when one of them has no solution. Also what the service estimates a
+/// hold from when neither the plan nor the executor gave the arm's joints.
+pub fn solve_grasp(robot: &dyn RobotOracle, params: &PlannerParams, rest: &[f64], object: &Object, arm: Arm, u: &nalgebra::Vector2<f64>) -> Option<GraspConfigs> {
+    let poses: GraspPoses = grasp_poses(params, object, u);
+    let solve = |pose, seed: &[f64]| robot.solve_ik(arm, pose, seed).filter(|q| robot.within_limits(q));
+    let pregrasp = solve(&poses.pregrasp, rest)?;
+    let grasp = solve(&poses.grasp, &pregrasp)?;
+    let lift = solve(&poses.lift, &grasp)?;
+    Some(GraspConfigs { pregrasp, grasp, lift })
+}
+
 /// A configuration to check (prepared: it is checked against the perceived scene and again
 /// against each object moved near it) and whether the hand may touch the grasped object in it.
 #[derive(Debug, Clone, PartialEq)]
@@ -703,13 +716,9 @@ impl<'a> Evaluator<'a> {
     /// and the configurations the collision rules check (pre-grasp, the approach samples,
     /// grasp, lift).
     pub(crate) fn grasp_ik(&self, object: &Object, arm: Arm, u: &nalgebra::Vector2<f64>) -> (Option<GraspConfigs>, Vec<CheckedConfig>) {
-        let poses: GraspPoses = grasp_poses(self.params, object, u);
-        let solve = |pose, seed: &[f64]| {
-            self.robot.solve_ik(arm, pose, seed).filter(|q| self.robot.within_limits(q))
+        let Some(GraspConfigs { pregrasp, grasp, lift }) = solve_grasp(self.robot, self.params, &self.rest, object, arm, u) else {
+            return (None, Vec::new());
         };
-        let Some(pregrasp) = solve(&poses.pregrasp, &self.rest) else { return (None, Vec::new()) };
-        let Some(grasp) = solve(&poses.grasp, &pregrasp) else { return (None, Vec::new()) };
-        let Some(lift) = solve(&poses.lift, &grasp) else { return (None, Vec::new()) };
         let mut checked = vec![CheckedConfig::new(pregrasp.clone(), false)];
         let samples = self.params.approach_samples;
         for s in 1..samples - 1 {

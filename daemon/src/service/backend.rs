@@ -53,4 +53,10 @@ pub trait PlanningBackend: Send + Sync + 'static {
     /// `step`, with the robot at the measured `joints` (which [`Self::validate_joints`]
     /// passed): the object moved as the hand moved from the step's grasp pose.
     fn hold_at_joints(&self, object: &ObjectMsg, step: &StepMsg, joints: &BTreeMap<String, f64>) -> Result<HoldMsg, ErrorMsg>;
+    /// Where the hand holds `object` after the succeeded grasp `step` when neither the step
+    /// (planned with heuristic checks) nor the executor gives the arm's joints: at the
+    /// posture IK gives for the step's grasp, solved as the full checks solve it (pre-grasp
+    /// from rest, grasp, lift). An estimate, since the executor chose its own joints; an
+    /// error when IK finds no such posture.
+    fn hold_by_ik(&self, object: &ObjectMsg, step: &StepMsg) -> Result<HoldMsg, ErrorMsg>;
 }

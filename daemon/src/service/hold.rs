@@ -9,8 +9,8 @@
 use clearway_proto::{HoldMsg, StepMsg, WaypointName};
 
 /// The hold a succeeded grasp `step` leaves, for an object whose base centre was at
-/// `position` when grasped; none when the step has no joints (planned with heuristic checks)
-/// or no grasp waypoint.
+/// `position` when grasped; none when the step has no joints (planned with heuristic checks;
+/// the server then asks the backend's `hold_by_ik`) or no grasp waypoint.
 pub fn hold_of(step: &StepMsg, position: [f64; 3]) -> Option<HoldMsg> {
     let last = step.waypoints.last()?;
     let grasp = step.waypoints.iter().find(|w| w.name == WaypointName::Grasp)?;

@@ -15,6 +15,7 @@ use super::backend::{PlanRequest, PlanningBackend, StopFlag};
 use super::config::Config;
 use crate::convert;
 use crate::defaults::JUSTIN_URDF;
+use crate::planner::feasibility::solve_grasp;
 use crate::planner::grasp_frame::ObjectFrame;
 use crate::planner::grasp_poses::grasp_poses;
 use crate::planner::params::PlannerParams;
@@ -206,6 +207,26 @@ impl PlanningBackend for PlannerBackend {
         let moved = hand - grasp;
         Ok(HoldMsg { joints: variables, position: [0, 1, 2].map(|i| object.position[i] + moved[i]) })
     }
+
+    fn hold_by_ik(&self, object: &ObjectMsg, step: &StepMsg) -> Result<HoldMsg, ErrorMsg> {
+        let arm = convert::arm_from_msg(step.arm);
+        let grasped = convert::object_from_msg(object);
+        let frame = ObjectFrame::at(grasped.centre())
+            .ok_or_else(|| invalid(format!("object {:?} stands on the robot's axis: it has no grasp pose", object.id)))?;
+        let u = frame.approach_direction(arm, step.phi);
+        let rest = self.robot.rest_configuration();
+        let configs = solve_grasp(&self.robot, &self.params, &rest, &grasped, arm, &u).ok_or_else(|| {
+            invalid(format!(
+                "IK finds no posture of the {} arm for the grasp of {:?} at phi {:.4} rad where it stood",
+                step.arm.as_str(),
+                object.id,
+                step.phi
+            ))
+        })?;
+        let names = self.robot.variable_names();
+        let joints = self.robot.arm_variables(arm).into_iter().map(|v| (names[v].clone(), configs.lift[v])).collect();
+        self.hold_at_joints(object, step, &joints)
+    }
 }
 
 /// How far (radians, or metres for a prismatic joint) a measured joint may stand outside its
@@ -264,6 +285,11 @@ mod tests {
 
     /// The right arm's grasp of the bottle alone on the table, planned with full checks.
     fn planned_grasp(backend: &PlannerBackend) -> StepMsg {
+        planned_grasp_with(backend, clearway_proto::ChecksMode::Full)
+    }
+
+    /// The right arm's grasp of the bottle alone on the table, planned with `checks`.
+    fn planned_grasp_with(backend: &PlannerBackend, checks: clearway_proto::ChecksMode) -> StepMsg {
         let world = WorldMsg {
             robot: "justin".into(),
             revision: 1,
@@ -275,7 +301,7 @@ mod tests {
             target: "bottle_1".into(),
             alternatives: vec![],
             arms: vec![ArmName::Right],
-            checks: clearway_proto::ChecksMode::Full,
+            checks,
             words: Default::default(),
         };
         let plan = backend.plan(&world, &request, 1, &StopFlag::default()).unwrap();
@@ -301,6 +327,28 @@ mod tests {
         with_mimic.insert("torso_joint4a".into(), 0.0);
         let hold = backend.hold_at_joints(&bottle(), &step, &with_mimic).unwrap();
         assert_eq!(hold.joints, lift.joints);
+    }
+
+    #[test]
+    fn a_heuristic_grasp_without_joints_holds_where_the_full_checks_ik_puts_the_arm() {
+        let backend = PlannerBackend::new(&Config::default()).unwrap();
+        let full = planned_grasp(&backend);
+        let step = planned_grasp_with(&backend, clearway_proto::ChecksMode::Heuristic);
+        assert!(step.waypoints.iter().all(|w| w.joints.is_empty()) && step.sector == full.sector && step.phi == full.phi);
+        let hold = backend.hold_by_ik(&bottle(), &step).unwrap();
+        // The same three solves as the full checks': the full plan's lift, bit for bit, at
+        // the right arm's variables (the others stay at rest).
+        let at = |name: WaypointName| full.waypoints.iter().find(|w| w.name == name).unwrap();
+        let arm: BTreeMap<String, f64> = at(WaypointName::Lift).joints.iter().filter(|(n, _)| n.starts_with("right_arm_joint")).map(|(n, &v)| (n.clone(), v)).collect();
+        assert_eq!(arm.len(), 7);
+        assert_eq!(hold.joints, arm);
+        let rise = at(WaypointName::Lift).tcp.position[2] - at(WaypointName::Grasp).tcp.position[2];
+        let expected = [bottle().position[0], bottle().position[1], bottle().position[2] + rise];
+        assert!(hold.position.iter().zip(&expected).all(|(h, e)| (h - e).abs() < 2e-4), "{:?} against {expected:?}", hold.position);
+        // Where the arm cannot reach the object, there is no estimate.
+        let far = ObjectMsg { position: [1.6, -0.9, 0.0], ..bottle() };
+        let err = backend.hold_by_ik(&far, &step).unwrap_err();
+        assert!(err.message.contains("IK finds no posture of the right arm") && err.message.contains("\"bottle_1\""), "{}", err.message);
     }
 
     #[test]

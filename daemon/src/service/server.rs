@@ -730,16 +730,30 @@ impl Shared {
                 return self.reject_about(&key, e, &about).await;
             }
         }
-        // A grasp's hold is where the measured joints put the hand, when the executor sent them.
+        // A grasp's hold is where the measured joints put the hand, when the executor sent
+        // them; else the plan's last waypoint; else (a plan with heuristic checks has no
+        // joints) the posture IK gives for the step's grasp. That IK is the three solves of
+        // one sector (well under a millisecond), made under the world lock so that the hold
+        // and the world it is applied to are one.
+        let estimated = |step: &StepMsg, object: &ObjectMsg| match self.backend.hold_by_ik(object, step) {
+            Ok(hold) => {
+                info!(plan = %feedback.plan_id, step = feedback.step, "no joints for the grasp of {:?}: the hold is where IK puts the arm", object.id);
+                Some(hold)
+            }
+            Err(e) => {
+                warn!(plan = %feedback.plan_id, step = feedback.step, "the grasp of {:?} leaves no hold (the arm is taken at rest): {}", object.id, bounded(&e.message));
+                None
+            }
+        };
         let hold_for = |step: &StepMsg, object: &ObjectMsg| match &feedback.joints {
             Some(joints) => match self.backend.hold_at_joints(object, step, joints) {
                 Ok(hold) => Some(hold),
                 Err(e) => {
                     warn!(plan = %feedback.plan_id, step = feedback.step, "the hold at the measured joints is not known, the plan's is taken: {}", bounded(&e.message));
-                    hold_of(step, object.position)
+                    hold_of(step, object.position).or_else(|| estimated(step, object))
                 }
             },
-            None => hold_of(step, object.position),
+            None => hold_of(step, object.position).or_else(|| estimated(step, object)),
         };
         let rules = self.config.replan.staleness();
         let result = {

@@ -176,6 +176,11 @@ impl PlanningBackend for ScriptedBackend {
         let [x, y, z] = object.position;
         Ok(HoldMsg { joints: joints.clone(), position: [x, y, z + 0.1] })
     }
+
+    /// The scripted robot has no kinematics: no hold without joints.
+    fn hold_by_ik(&self, object: &ObjectMsg, _step: &StepMsg) -> Result<HoldMsg, ErrorMsg> {
+        Err(ErrorMsg { code: ErrorCode::InvalidValue, message: format!("the scripted robot solves no IK for {:?}", object.id) })
+    }
 }
 
 /// A port nobody listens on right now.
