@@ -173,6 +173,18 @@ def test_a_place_in_the_words_picks_the_object(perception: PerceptionPublisher, 
     [left_jar] = best(labelled("jar"), lambda o: o["position"][1])
     jar = next(o for o in objects if o["id"] == left_jar)
     cases["grasp the cup next to the jar on the left"] = best(labelled("cup"), lambda o: -math.dist(o["position"][:2], jar["position"][:2]))
+    # A size and a place together: the first picks the half it points to (the better half of
+    # the measure, and at least the extreme's ties), the last picks in it.
+    def half(candidates: list[dict[str, Any]], measure: Callable[[dict[str, Any]], float], size: bool) -> list[dict[str, Any]]:
+        top, least = max(map(measure, candidates)), min(map(measure, candidates))
+        tied = top - 0.05 * abs(top) if size else top - 0.02
+        return [o for o in candidates if measure(o) >= min(0.5 * (top + least), tied)]
+
+    cases["grasp the tallest cup on the right"] = best_size(half(labelled("cup"), lambda o: -o["position"][1], False), height)
+    cases["grasp the big jar on the left"] = best(half(labelled("jar"), volume, True), lambda o: o["position"][1])
+    left_jars = sorted(half(labelled("jar"), lambda o: o["position"][1], False), key=lambda o: (-volume(o), o["id"]))
+    cases["grasp the second largest jar on the left"] = {
+        o["id"] for o in left_jars[1:] if volume(o) >= volume(left_jars[1]) - 0.05 * volume(left_jars[1])}
     for text, meant in cases.items():
         plan = commander.command(text, checks="heuristic")
         assert plan["target"] in meant, (text, plan["target"], meant)

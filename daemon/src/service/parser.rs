@@ -19,7 +19,7 @@
 use clearway_proto::{ArmName, ErrorCode, Task};
 
 use super::follow_up::{take_follow_up, FollowUp};
-use super::place_words::{split_place, Place};
+use super::place_words::{split_place, split_second_place, Place, SecondPlace};
 use super::validate::is_invisible;
 use thiserror::Error;
 
@@ -204,6 +204,10 @@ pub struct PlacePhrase {
     pub object: TargetPhrase,
     /// Where it stands, and the words that name the other object of a relation.
     pub place: Place<TargetPhrase>,
+    /// A second place said with it, which picks first, as the half of the objects it points
+    /// to; `place` then picks among those ("the tallest cup on the right": the tallest of the
+    /// cups on the right; see [`split_second_place`]).
+    pub within: Option<SecondPlace<TargetPhrase>>,
 }
 
 impl TargetPhrase {
@@ -217,11 +221,33 @@ impl TargetPhrase {
 
     /// [`Self::of_words`] with the place the words may say; with `nested`, the other object
     /// of a relation may say its own ("the cup next to the jar on the left"), one level deep.
+    ///
+    /// A place said after the noun may come with a second one before it, a size or a side:
+    /// "the tallest cup on the right", "the big box on the left" (see [`split_second_place`]);
+    /// a rank said first may come with a place after the noun, the half it counts in ("the
+    /// second largest jar on the left"). Two places that both pick last ("the second largest
+    /// cup from the left") are not read.
     fn with_place(words: Vec<String>, nested: bool) -> Option<Self> {
+        let other = |other: Vec<String>| if nested { TargetPhrase::with_place(other, false) } else { TargetPhrase::of_words(other) };
         let place = split_place(&words).and_then(|(object, place)| {
-            let object = TargetPhrase::of_words(object)?;
-            let place = place.try_map(|other| if nested { TargetPhrase::with_place(other, false) } else { TargetPhrase::of_words(other) })?;
-            Some(Box::new(PlacePhrase { object, place }))
+            let place = place.try_map(other)?;
+            let second = match place {
+                // A rank said first ("the second largest jar ..."): a place after the noun
+                // ("... on the left", "... next to the bottle") is the half it counts in.
+                // A superlative before the noun would pick last too, and is not read.
+                Place::Ranked(..) => split_place(&object)
+                    .filter(|(_, p)| !matches!(p, Place::Ranked(..)))
+                    .filter(|_| !split_second_place(&object).is_some_and(|(_, _, picks_last)| picks_last))
+                    .map(|(rest, p)| (rest, p, false)),
+                _ => split_second_place(&object),
+            };
+            let Some((rest, second, picks_last)) = second else {
+                return Some(Box::new(PlacePhrase { object: TargetPhrase::of_words(object)?, place, within: None }));
+            };
+            let as_said = TargetPhrase::of_words(object)?;
+            let second = second.try_map(other)?;
+            let (place, within) = if picks_last { (second, place) } else { (place, second) };
+            Some(Box::new(PlacePhrase { object: TargetPhrase::of_words(rest)?, place, within: Some(SecondPlace { place: within, as_said }) }))
         });
         Some(TargetPhrase { place, ..TargetPhrase::of_words(words)? })
     }
@@ -722,6 +748,30 @@ mod tests {
         }
         // "left" as an attribute of the object, not a hand.
         assert_eq!(target("grasp the left cup"), phrase("cup", &[], &["left"]));
+    }
+
+    #[test]
+    fn a_size_or_side_before_the_noun_goes_with_a_place_after_it() {
+        use crate::service::place_words::{Extreme, Relation, SecondPlace};
+        let read = |text: &str| {
+            let place = parse_command(text).unwrap().target.place.unwrap();
+            (place.object, place.place, place.within)
+        };
+        // A superlative picks last, among the half the other place points to.
+        let (object, place, within) = read("grasp the tallest cup on the right");
+        assert_eq!((object, place), (phrase("cup", &[], &[]), Place::Extreme(Extreme::Tallest)));
+        assert_eq!(within, Some(SecondPlace { place: Place::Extreme(Extreme::Right), as_said: phrase("cup", &[], &["tallest"]) }));
+        // A plain adjective picks the half first.
+        let (object, place, within) = read("grasp the big white box on the left");
+        assert_eq!((object, place), (phrase("box", &["white"], &[]), Place::Extreme(Extreme::Left)));
+        assert_eq!(within.map(|w| w.place), Some(Place::Extreme(Extreme::Largest)));
+        let (_, place, within) = read("grasp the second largest jar next to the green bottle");
+        assert_eq!(place, Place::Ranked(Extreme::Largest, 2));
+        assert_eq!(within.map(|w| w.place), Some(Place::Relative(Relation::NextTo, phrase("bottle", &["green"], &[]))));
+        // Two places that both pick last: only the rank is read.
+        let (object, place, within) = read("grasp the second largest cup from the left");
+        assert_eq!((object, place, within), (phrase("cup", &[], &["largest"]), Place::Ranked(Extreme::Left, 2), None));
+        assert_eq!(read("grasp the cup on the left").2, None);
     }
 
     #[test]

@@ -34,6 +34,11 @@
 //! "highest", "lowest", "tiniest"), or a superlative alone, "the tallest". Largest and smallest
 //! are by the volume of the object's shape, tallest and shortest by its height.
 //!
+//! A size or a side before the noun may go with a place after it ([`split_second_place`]):
+//! one picks the half of the objects it points to ([`in_half`], [`in_relation_half`]), the
+//! other the extreme among those. "The tallest cup on the right" is the tallest of the cups in
+//! the right half; "the big box on the left" the leftmost of the bigger half of the boxes.
+//!
 //! A structured command's target says the same with a `place` (`clearway_proto::PlaceSpec`).
 //!
 //! Objects within [`PLACE_TIE_M`] of the best one by the place's measure (within
@@ -205,6 +210,18 @@ impl<R> Place<R> {
             Place::Relative(r, other) => Place::Relative(r, f(other)?),
         })
     }
+}
+
+/// A second place said with a target's first ([`split_second_place`]), which picks first, as
+/// the half of the objects it points to, and the object's words with it as they stand, which
+/// come first: with an object labelled "big box", "the big box on the left" is the leftmost
+/// such object.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct SecondPlace<R> {
+    /// The place.
+    pub place: Place<R>,
+    /// The object's words with the place's unread ("big box").
+    pub as_said: R,
 }
 
 /// The ordinals read, from "second" on.
@@ -397,6 +414,23 @@ pub fn split_place(tokens: &[String]) -> Option<(Vec<String>, Place<Vec<String>>
     }
 }
 
+/// A second place, said before the noun of an object whose place was said after it: "the
+/// tallest cup on the right", "the big box on the left", "the second largest jar next to the
+/// bottle". Returns the object's words without it, the place, and whether it picks last: a
+/// superlative or a rank picks among the objects in the half that the other place points to
+/// ("the tallest of the cups on the right"), a plain adjective picks the half the other place
+/// then picks in ("of the big boxes, the one on the left"). A relation is never said before
+/// the noun.
+pub fn split_second_place(tokens: &[String]) -> Option<(Vec<String>, Place<Vec<String>>, bool)> {
+    let (object, place) = split_place(tokens)?;
+    let picks_last = match &place {
+        Place::Ranked(..) => true,
+        Place::Extreme(_) => tokens.iter().any(|t| superlative(&t.to_lowercase())),
+        Place::Relative(..) => return None,
+    };
+    Some((object, place, picks_last))
+}
+
 /// [`split_place`] of words that start with an ordinal, `rank`: "second cup from the left"
 /// (also "from the right", "front", "back"), "third largest jar", "second nearest" (any
 /// object); "first" is the extreme itself. Other words after an ordinal say no place.
@@ -430,9 +464,33 @@ pub fn at_extreme<'a>(objects: &[&'a ObjectMsg], extreme: Extreme) -> Vec<&'a Ob
     objects.iter().copied().filter(|o| extreme.measure(o) >= extreme.tie(best)).collect()
 }
 
-/// Of `objects`, those in `relation` to one of `others` and nearest to it (within
-/// [`PLACE_TIE_M`] of the nearest); the others themselves are not candidates.
-pub fn in_relation<'a>(objects: &[&'a ObjectMsg], relation: Relation, others: &[&ObjectMsg]) -> Vec<&'a ObjectMsg> {
+/// Of `objects`, the half that `extreme` points to: those whose measure is at least midway
+/// between the least and the best, and at least those at the extreme itself ([`at_extreme`]).
+/// A place said together with another picks this way first (see [`split_second_place`]):
+/// "the tallest cup on the right" is the tallest of the cups in the right half of where cups
+/// stand.
+pub fn in_half<'a>(objects: &[&'a ObjectMsg], extreme: Extreme) -> Vec<&'a ObjectMsg> {
+    let measures = objects.iter().map(|o| extreme.measure(o));
+    let best = measures.clone().fold(f64::NEG_INFINITY, f64::max);
+    let least = measures.fold(f64::INFINITY, f64::min);
+    let bound = (0.5 * (least + best)).min(extreme.tie(best));
+    objects.iter().copied().filter(|o| extreme.measure(o) >= bound).collect()
+}
+
+/// Of `objects`, the nearer half of those in `relation` to one of `others`: their gap to
+/// it at most midway between the least and the largest gap, and at least those
+/// [`in_relation`] picks. The half a relation said with another place points to.
+pub fn in_relation_half<'a>(objects: &[&'a ObjectMsg], relation: Relation, others: &[&ObjectMsg]) -> Vec<&'a ObjectMsg> {
+    let gaps = relation_gaps(objects, relation, others);
+    let best = gaps.iter().map(|&(_, g)| g).fold(f64::INFINITY, f64::min);
+    let worst = gaps.iter().map(|&(_, g)| g).fold(f64::NEG_INFINITY, f64::max);
+    let bound = (0.5 * (best + worst)).max(best + PLACE_TIE_M);
+    gaps.into_iter().filter(|&(_, g)| g <= bound).map(|(o, _)| o).collect()
+}
+
+/// Of `objects`, those in `relation` to one of `others`, each with its gap to the nearest
+/// such other; the others themselves are not candidates.
+fn relation_gaps<'a>(objects: &[&'a ObjectMsg], relation: Relation, others: &[&ObjectMsg]) -> Vec<(&'a ObjectMsg, f64)> {
     let gap = |o: &ObjectMsg| -> Option<f64> {
         others
             .iter()
@@ -442,7 +500,13 @@ pub fn in_relation<'a>(objects: &[&'a ObjectMsg], relation: Relation, others: &[
             .map(|[dx, dy]| dx.hypot(dy))
             .reduce(f64::min)
     };
-    let gaps: Vec<(&ObjectMsg, f64)> = objects.iter().filter_map(|&o| gap(o).map(|g| (o, g))).collect();
+    objects.iter().filter_map(|&o| gap(o).map(|g| (o, g))).collect()
+}
+
+/// Of `objects`, those in `relation` to one of `others` and nearest to it (within
+/// [`PLACE_TIE_M`] of the nearest); the others themselves are not candidates.
+pub fn in_relation<'a>(objects: &[&'a ObjectMsg], relation: Relation, others: &[&ObjectMsg]) -> Vec<&'a ObjectMsg> {
+    let gaps = relation_gaps(objects, relation, others);
     let best = gaps.iter().map(|&(_, g)| g).fold(f64::INFINITY, f64::min);
     gaps.into_iter().filter(|&(_, g)| g <= best + PLACE_TIE_M).map(|(o, _)| o).collect()
 }
@@ -601,6 +665,38 @@ mod tests {
         assert_eq!(ids(at_extreme(&all, Extreme::Smallest)), ["low"]);
         assert_eq!(ids(at_extreme(&all, Extreme::Tallest)), ["tall"]);
         assert_eq!(ids(at_extreme(&all, Extreme::Shortest)), ["low"]);
+    }
+
+    #[test]
+    fn a_second_place_before_the_noun_says_whether_it_picks_last() {
+        let second = |text: &str| split_second_place(&words(text)).map(|(object, place, last)| (object.join(" "), place.map(|o| o.join(" ")), last));
+        assert_eq!(second("tallest cup"), Some(("cup".into(), Place::Extreme(Extreme::Tallest), true)));
+        assert_eq!(second("big white box"), Some(("white box".into(), Place::Extreme(Extreme::Largest), false)));
+        assert_eq!(second("left cup"), Some(("cup".into(), Place::Extreme(Extreme::Left), false)));
+        assert_eq!(second("leftmost cup"), Some(("cup".into(), Place::Extreme(Extreme::Left), true)));
+        assert_eq!(second("second largest jar"), Some(("jar".into(), Place::Ranked(Extreme::Largest, 2), true)));
+        assert_eq!(second("red cup"), None);
+        assert_eq!(second("big left cup"), None, "two adjectives say no place");
+    }
+
+    #[test]
+    fn a_half_is_the_better_half_and_at_least_the_extreme() {
+        let objects = [at("a", 0.5, 0.3), at("b", 0.9, -0.2), at("c", 0.6, 0.29), at("d", 0.4, 0.06), at("e", 0.7, 0.04)];
+        let all: Vec<&ObjectMsg> = objects.iter().collect();
+        // y from -0.20 to 0.30: the left half is y >= 0.05.
+        assert_eq!(ids(in_half(&all, Extreme::Left)), ["a", "c", "d"]);
+        assert_eq!(ids(in_half(&all, Extreme::Right)), ["b", "e"]);
+        // Two objects: the better one, and one within the tie of it.
+        assert_eq!(ids(in_half(&all[..2], Extreme::Left)), ["a"]);
+        assert_eq!(ids(in_half(&[&objects[0], &objects[2]], Extreme::Left)), ["a", "c"], "1 cm apart: both");
+        let box_ = at("box", 0.6, 0.0);
+        let near = [at("n1", 0.6, 0.08), at("n2", 0.6, -0.1), at("n3", 0.45, 0.0), at("far", 0.6, 0.5), at("back", 0.9, 0.0)];
+        let near: Vec<&ObjectMsg> = near.iter().collect();
+        // Gaps 0.08, 0.10, 0.15, 0.50, 0.30: the nearer half is within 0.29.
+        assert_eq!(ids(in_relation_half(&near, Relation::NextTo, &[&box_])), ["n1", "n2", "n3"]);
+        // In a direction, only the quarter counts: n1 and far are to the box's left.
+        assert_eq!(ids(in_relation_half(&near, Relation::LeftOf, &[&box_])), ["n1"]);
+        assert!(in_relation_half(&near[..1], Relation::Behind, &[&box_]).is_empty());
     }
 
     #[test]

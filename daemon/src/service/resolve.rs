@@ -7,7 +7,7 @@ use std::fmt;
 use clearway_proto::{ErrorCode, ErrorMsg, ObjectMsg, TargetSpec, WorldMsg};
 
 use super::parser::{TargetPhrase, ARTICLES, COLOURS};
-use super::place_words::{at_extreme, at_rank, in_relation, ranked_words, ExtremeMeasure, Place, Relation, RelationTest};
+use super::place_words::{at_extreme, at_rank, in_half, in_relation, in_relation_half, ranked_words, ExtremeMeasure, Place, Relation, RelationTest, SecondPlace};
 
 /// Nouns that name no label: "the red object" matches every red object.
 const GENERIC_NOUNS: &[&str] = &["object", "objects", "thing", "item", "one"];
@@ -40,19 +40,41 @@ pub struct PlaceQuery {
     pub object: TargetQuery,
     /// Where it stands; a relation's other object by its own description.
     pub place: Place<TargetQuery>,
+    /// A second place said with it, which picks first, as a half: `place` picks among the
+    /// objects in the half this one points to (see [`split_second_place`]).
+    ///
+    /// [`split_second_place`]: super::place_words::split_second_place
+    pub within: Option<SecondPlace<TargetQuery>>,
     /// Whether the place always applies (a structured command's), rather than only when the
     /// words as they stand fit nothing (a sentence's).
     pub always: bool,
 }
 
+impl PlaceQuery {
+    /// What the object's words and the second place say, as the words of `place` see them:
+    /// "cup on the right" of "the tallest cup on the right".
+    fn object_said(&self) -> String {
+        match &self.within {
+            Some(within) => place_said(self.object.to_string(), &within.place),
+            None => self.object.to_string(),
+        }
+    }
+}
+
 impl fmt::Display for PlaceQuery {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match &self.place {
-            Place::Extreme(extreme) if extreme.is_size() => write!(f, "{} {}", extreme.words(), self.object),
-            Place::Extreme(extreme) => write!(f, "{} {}", self.object, extreme.words()),
-            Place::Ranked(extreme, rank) => write!(f, "{}", ranked_words(*extreme, *rank, &self.object.to_string())),
-            Place::Relative(relation, other) => write!(f, "{} {} {other}", self.object, relation.words()),
-        }
+        write!(f, "{}", place_said(self.object_said(), &self.place))
+    }
+}
+
+/// An object said with a place: "largest cup", "cup on the left", "second cup from the
+/// left", "cup next to jar".
+fn place_said(object: String, place: &Place<TargetQuery>) -> String {
+    match place {
+        Place::Extreme(extreme) if extreme.is_size() => format!("{} {object}", extreme.words()),
+        Place::Extreme(extreme) => format!("{object} {}", extreme.words()),
+        Place::Ranked(extreme, rank) => ranked_words(*extreme, *rank, &object),
+        Place::Relative(relation, other) => format!("{object} {} {other}", relation.words()),
     }
 }
 
@@ -66,7 +88,14 @@ impl TargetQuery {
         let place = phrase
             .place
             .as_ref()
-            .map(|p| Box::new(PlaceQuery { object: Self::from_phrase(&p.object), place: p.place.map(Self::from_phrase), always: false }));
+            .map(|p| {
+                Box::new(PlaceQuery {
+                    object: Self::from_phrase(&p.object),
+                    place: p.place.map(Self::from_phrase),
+                    within: p.within.as_ref().map(|w| SecondPlace { place: w.place.map(Self::from_phrase), as_said: Self::from_phrase(&w.as_said) }),
+                    always: false,
+                })
+            });
         let mut query = TargetQuery { noun: Some(phrase.noun.clone()), modifiers: phrase.modifiers.clone(), place, ..Self::default() };
         if let [only] = phrase.colours.as_slice() {
             query.attributes.insert("color".into(), only.clone());
@@ -101,7 +130,7 @@ impl TargetQuery {
             (Some(_), _, None, Some(_)) => return Err(wrong("\"of\" goes with a \"relation\", not an \"extreme\"")),
             (None, _, None, _) => return Err(wrong("give an \"extreme\" (left, right, front, back, nearest, farthest, largest, smallest, tallest, shortest) or a \"relation\" (next_to, behind, in_front_of, left_of, right_of) with \"of\"")),
         };
-        Ok(TargetQuery { place: Some(Box::new(PlaceQuery { object: base.clone(), place, always: true })), ..base })
+        Ok(TargetQuery { place: Some(Box::new(PlaceQuery { object: base.clone(), place, within: None, always: true })), ..base })
     }
 
     /// Whether the query is a generic noun alone ("the object", "that one", "the thing"),
@@ -306,12 +335,28 @@ pub fn objects_still_fitting(world: &WorldMsg, query: &TargetQuery) -> Vec<Strin
 /// description fits nothing, or that nothing that fits stands there.
 fn place_failure(world: &WorldMsg, query: &TargetQuery) -> Option<String> {
     let place = query.place.as_ref()?;
-    let listed = |found: &[&ObjectMsg]| found.iter().map(|o| o.id.as_str()).collect::<Vec<_>>().join(", ");
-    let fitting = described_among(&world.objects, &place.object);
+    let all: Vec<&ObjectMsg> = world.objects.iter().collect();
+    let fitting = described_among(all.iter().copied(), &place.object);
     if fitting.is_empty() {
         return Some(format!("no object on the table matches \"{}\" (of \"{place}\")", place.object));
     }
-    match &place.place {
+    let Some(within) = &place.within else { return why_none_there(world, place, &place.object.to_string(), &fitting, &place.place) };
+    let as_said = described_among(all.iter().copied(), &within.as_said);
+    if !as_said.is_empty() {
+        return why_none_there(world, place, &within.as_said.to_string(), &as_said, &place.place);
+    }
+    let half = in_half_of(&all, &fitting, &within.place);
+    if half.is_empty() {
+        return why_none_there(world, place, &place.object.to_string(), &fitting, &within.place);
+    }
+    why_none_there(world, place, &place.object_said(), &half, &place.place)
+}
+
+/// Why none of `fitting` (the objects that fit `described`) stands at `at`, a part of
+/// `place`; none when the part cannot be the reason (an extreme always has an object).
+fn why_none_there(world: &WorldMsg, place: &PlaceQuery, described: &str, fitting: &[&ObjectMsg], at: &Place<TargetQuery>) -> Option<String> {
+    let listed = |found: &[&ObjectMsg]| found.iter().map(|o| o.id.as_str()).collect::<Vec<_>>().join(", ");
+    match at {
         Place::Relative(relation, other) => {
             let others = matching_among(&world.objects, other);
             if others.is_empty() {
@@ -325,22 +370,19 @@ fn place_failure(world: &WorldMsg, query: &TargetQuery) -> Option<String> {
                 _ => "a direction from an object is the quarter of the table around it that faces that way",
             };
             Some(format!(
-                "no object that fits \"{}\" ({}) stands {} \"{other}\" ({}): {why}",
-                place.object,
-                listed(&fitting),
+                "no object that fits \"{described}\" ({}) stands {} \"{other}\" ({}): {why}",
+                listed(fitting),
                 relation.words(),
                 listed(&others)
             ))
         }
         Place::Ranked(_, rank) => Some(format!(
-            "only {} object{} on the table fit \"{}\" ({}): \"{place}\" names none",
+            "only {} object{} on the table fit \"{described}\" ({}): \"{place}\" names none",
             fitting.len(),
             if fitting.len() == 1 { "" } else { "s" },
-            place.object,
-            listed(&fitting),
+            listed(fitting),
         ))
         .filter(|_| fitting.len() < *rank),
-        // An extreme always has an object when anything fits.
         Place::Extreme(_) => None,
     }
 }
@@ -359,14 +401,30 @@ fn matching_among<'a>(objects: impl IntoIterator<Item = &'a ObjectMsg> + Clone, 
     }
 }
 
-/// The objects of `objects` that fit `place`'s object and stand where it says.
+/// The objects of `objects` that fit `place`'s object and stand where it says (in the half
+/// its second place points to first, when it says one).
 fn placed_among<'a>(objects: impl IntoIterator<Item = &'a ObjectMsg>, place: &PlaceQuery) -> Vec<&'a ObjectMsg> {
     let all: Vec<&ObjectMsg> = objects.into_iter().collect();
-    let fitting = described_among(all.iter().copied(), &place.object);
+    let fitting = match &place.within {
+        None => described_among(all.iter().copied(), &place.object),
+        Some(within) => {
+            let as_said = described_among(all.iter().copied(), &within.as_said);
+            if as_said.is_empty() { in_half_of(&all, &described_among(all.iter().copied(), &place.object), &within.place) } else { as_said }
+        }
+    };
     match &place.place {
         Place::Extreme(extreme) => at_extreme(&fitting, *extreme),
         Place::Ranked(extreme, rank) => at_rank(&fitting, *extreme, *rank),
         Place::Relative(relation, other) => in_relation(&fitting, *relation, &matching_among(all.iter().copied(), other)),
+    }
+}
+
+/// Of `fitting` (some of `all`), the half that `place` points to: the better half by an
+/// extreme's measure (a rank's too), the nearer half of those in a relation.
+fn in_half_of<'a>(all: &[&'a ObjectMsg], fitting: &[&'a ObjectMsg], place: &Place<TargetQuery>) -> Vec<&'a ObjectMsg> {
+    match place {
+        Place::Extreme(extreme) | Place::Ranked(extreme, _) => in_half(fitting, *extreme),
+        Place::Relative(relation, other) => in_relation_half(fitting, *relation, &matching_among(all.iter().copied(), other)),
     }
 }
 
@@ -874,6 +932,41 @@ mod tests {
         }
         let e = resolve_target(&w, &query("grasp the largest mug"), no_rank).unwrap_err();
         assert!(e.message.starts_with("no object on the table matches \"mug\" (of \"largest mug\")"), "{}", e.message);
+    }
+
+    #[test]
+    fn a_size_and_a_place_together_pick_in_the_half_then_at_the_extreme() {
+        let mut w = spread_world();
+        // cup_1 small at the left (y 0.3), cup_3 tall (y 0.2), cup_2 wide at the right
+        // (y -0.2); the bottle T at (0.8, -0.25), the can 0 at (0.45, 0.1).
+        w.objects[2].shape = ShapeMsg::Cylinder { radius: 0.02, height: 0.08 }; // 101 cm^3
+        w.objects[4].shape = ShapeMsg::Cylinder { radius: 0.03, height: 0.2 }; // 565 cm^3
+        w.objects[4].position = [0.9, 0.2, 0.0];
+        w.objects[3].shape = ShapeMsg::Cylinder { radius: 0.05, height: 0.1 }; // 785 cm^3
+        for (text, want) in [
+            // The left half of the cups (y >= 0.05) is cup_1 and cup_3.
+            ("grasp the tallest cup on the left", "cup_3"),
+            ("grasp the smallest cup on the left", "cup_1"),
+            ("grasp the second largest cup on the left", "cup_1"),
+            // The bigger half (at least 443 cm^3) is cup_2 and cup_3: of those, the leftmost.
+            ("grasp the big cup on the left", "cup_3"),
+            ("grasp the big cup on the right", "cup_2"),
+            ("grasp the left cup at the back", "cup_3"),
+            // Behind the can, only cup_3 stands.
+            ("grasp the tallest cup behind the red can", "cup_3"),
+        ] {
+            assert_eq!(resolve_target(&w, &query(text), no_rank).map(|r| r.target), Ok(want.to_owned()), "{text}");
+        }
+        // The words as they stand come first: an object labelled "big cup" is what "the big
+        // cup" says, and the place picks among such objects.
+        let mut labelled = w.clone();
+        labelled.objects[2].label = "big cup".into();
+        assert_eq!(resolve_target(&labelled, &query("grasp the big cup on the right"), no_rank).unwrap().target, "cup_1");
+        // A half, or the place after it, that holds nothing says so.
+        let e = resolve_target(&w, &query("grasp the tallest bottle left of the red can"), no_rank).unwrap_err();
+        assert!(e.message.starts_with("no object that fits \"bottle\" (T) stands left of \"red can\" (0)"), "{}", e.message);
+        let e = resolve_target(&w, &query("grasp the small cup behind the green bottle"), no_rank).unwrap_err();
+        assert!(e.message.starts_with("no object that fits \"smallest cup\" (cup_1) stands behind \"green bottle\" (T)"), "{}", e.message);
     }
 
     #[test]
