@@ -516,7 +516,7 @@ impl PlanBook {
             }
             // An executor's name is shown in statuses and refusals beside object ids: the
             // same rules keep two names that look alike from being two executors.
-            super::validate::printable_name(&format!("feedback for plan {:?}: executor", feedback.plan_id), by)?;
+            super::validate::printable_name(format_args!("feedback for plan {:?}: executor", feedback.plan_id), by)?;
             if let Some(claimed) = record.executor.as_ref().filter(|claimed| *claimed != by) {
                 return Err(invalid(format!(
                     "plan {:?} is executed by executor {claimed:?}; feedback from executor {by:?} is refused: one executor runs a plan",

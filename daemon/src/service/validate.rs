@@ -9,7 +9,7 @@ fn invalid(message: String) -> ErrorMsg {
     ErrorMsg { code: ErrorCode::InvalidValue, message }
 }
 
-fn finite(what: &str, values: &[f64]) -> Result<(), ErrorMsg> {
+fn finite(what: impl std::fmt::Display, values: &[f64]) -> Result<(), ErrorMsg> {
     match values.iter().find(|v| !v.is_finite()) {
         Some(v) => Err(invalid(format!("{what} has a non-finite number ({v})"))),
         None => Ok(()),
@@ -50,7 +50,7 @@ pub(crate) fn is_invisible(c: char) -> bool {
 
 /// Checks a name (`what` says which) for length, invisible characters and composition: ids,
 /// labels, attributes and executor names all follow these rules.
-pub(crate) fn printable_name(what: &str, name: &str) -> Result<(), ErrorMsg> {
+pub(crate) fn printable_name(what: impl std::fmt::Display, name: &str) -> Result<(), ErrorMsg> {
     let chars = name.chars().count();
     if chars > MAX_NAME_CHARS {
         let head: String = name.chars().take(24).collect();
@@ -82,31 +82,33 @@ pub fn validate_object(object: &ObjectMsg) -> Result<(), ErrorMsg> {
             object.id
         )));
     }
-    printable_name(&format!("object {:?}: label", object.id), &object.label)?;
+    printable_name(format_args!("object {:?}: label", object.id), &object.label)?;
     if object.label.trim().is_empty() {
         return Err(invalid(format!("object {:?} has an empty label", object.id)));
     }
     for (key, value) in &object.attributes {
-        printable_name(&format!("object {:?}: attribute name", object.id), key)?;
-        printable_name(&format!("object {:?}: attribute {key:?}", object.id), value)?;
+        printable_name(format_args!("object {:?}: attribute name", object.id), key)?;
+        printable_name(format_args!("object {:?}: attribute {key:?}", object.id), value)?;
         if key.trim().is_empty() || value.trim().is_empty() {
             return Err(invalid(format!("object {:?}: attribute {key:?} = {value:?} needs a name and a value", object.id)));
         }
     }
-    let what = format!("object {:?}", object.id);
-    finite(&format!("{what} position"), &object.position)?;
+    // The context is formatted only for an error: a scene of a thousand valid objects makes
+    // none of these strings.
+    let what = format_args!("object {:?}", object.id);
+    finite(format_args!("{what} position"), &object.position)?;
     if let Some(stamp) = object.stamp {
-        finite(&format!("{what} stamp"), &[stamp])?;
+        finite(format_args!("{what} stamp"), &[stamp])?;
     }
     match &object.shape {
         ShapeMsg::Cylinder { radius, height } => {
-            finite(&format!("{what} shape"), &[*radius, *height])?;
+            finite(format_args!("{what} shape"), &[*radius, *height])?;
             if *radius <= 0.0 || *height <= 0.0 {
                 return Err(invalid(format!("{what}: cylinder radius {radius} and height {height} must be > 0")));
             }
         }
         ShapeMsg::Box { size, yaw } => {
-            finite(&format!("{what} shape"), &[size[0], size[1], size[2], *yaw])?;
+            finite(format_args!("{what} shape"), &[size[0], size[1], size[2], *yaw])?;
             if size.iter().any(|s| *s <= 0.0) {
                 return Err(invalid(format!("{what}: box size {size:?} must be > 0 on every axis")));
             }
