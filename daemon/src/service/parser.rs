@@ -238,16 +238,17 @@ impl TargetPhrase {
                 Place::Ranked(..) => split_place(&object)
                     .filter(|(_, p)| !matches!(p, Place::Ranked(..)))
                     .filter(|_| !split_second_place(&object).is_some_and(|(_, _, picks_last)| picks_last))
-                    .map(|(rest, p)| (rest, p, false)),
-                _ => split_second_place(&object),
+                    .map(|(rest, p)| (rest, p, false, false)),
+                _ => split_second_place(&object).map(|(rest, p, picks_last)| (rest, p, picks_last, !picks_last)),
             };
-            let Some((rest, second, picks_last)) = second else {
+            let Some((rest, second, picks_last, before_noun)) = second else {
                 return Some(Box::new(PlacePhrase { object: TargetPhrase::of_words(object)?, place, within: None }));
             };
             let as_said = TargetPhrase::of_words(object)?;
             let second = second.try_map(other)?;
             let (place, within) = if picks_last { (second, place) } else { (place, second) };
-            Some(Box::new(PlacePhrase { object: TargetPhrase::of_words(rest)?, place, within: Some(SecondPlace { place: within, as_said }) }))
+            let within = SecondPlace { place: within, as_said, before_noun };
+            Some(Box::new(PlacePhrase { object: TargetPhrase::of_words(rest)?, place, within: Some(within) }))
         });
         Some(TargetPhrase { place, ..TargetPhrase::of_words(words)? })
     }
@@ -760,7 +761,7 @@ mod tests {
         // A superlative picks last, among the half the other place points to.
         let (object, place, within) = read("grasp the tallest cup on the right");
         assert_eq!((object, place), (phrase("cup", &[], &[]), Place::Extreme(Extreme::Tallest)));
-        assert_eq!(within, Some(SecondPlace { place: Place::Extreme(Extreme::Right), as_said: phrase("cup", &[], &["tallest"]) }));
+        assert_eq!(within, Some(SecondPlace { place: Place::Extreme(Extreme::Right), as_said: phrase("cup", &[], &["tallest"]), before_noun: false }));
         // A plain adjective picks the half first.
         let (object, place, within) = read("grasp the big white box on the left");
         assert_eq!((object, place), (phrase("box", &["white"], &[]), Place::Extreme(Extreme::Left)));

@@ -222,6 +222,9 @@ pub struct SecondPlace<R> {
     pub place: Place<R>,
     /// The object's words with the place's unread ("big box").
     pub as_said: R,
+    /// Whether the place was said before the noun ("big" of "the big box on the left"), so
+    /// that messages say it in the words said.
+    pub before_noun: bool,
 }
 
 /// The ordinals read, from "second" on.

@@ -52,9 +52,11 @@ pub struct PlaceQuery {
 
 impl PlaceQuery {
     /// What the object's words and the second place say, as the words of `place` see them:
-    /// "cup on the right" of "the tallest cup on the right".
+    /// "cup on the right" of "the tallest cup on the right", "small cup" of "the small cup
+    /// behind the box".
     fn object_said(&self) -> String {
         match &self.within {
+            Some(within) if within.before_noun => within.as_said.to_string(),
             Some(within) => place_said(self.object.to_string(), &within.place),
             None => self.object.to_string(),
         }
@@ -92,7 +94,11 @@ impl TargetQuery {
                 Box::new(PlaceQuery {
                     object: Self::from_phrase(&p.object),
                     place: p.place.map(Self::from_phrase),
-                    within: p.within.as_ref().map(|w| SecondPlace { place: w.place.map(Self::from_phrase), as_said: Self::from_phrase(&w.as_said) }),
+                    within: p.within.as_ref().map(|w| SecondPlace {
+                        place: w.place.map(Self::from_phrase),
+                        as_said: Self::from_phrase(&w.as_said),
+                        before_noun: w.before_noun,
+                    }),
                     always: false,
                 })
             });
@@ -966,7 +972,7 @@ mod tests {
         let e = resolve_target(&w, &query("grasp the tallest bottle left of the red can"), no_rank).unwrap_err();
         assert!(e.message.starts_with("no object that fits \"bottle\" (T) stands left of \"red can\" (0)"), "{}", e.message);
         let e = resolve_target(&w, &query("grasp the small cup behind the green bottle"), no_rank).unwrap_err();
-        assert!(e.message.starts_with("no object that fits \"smallest cup\" (cup_1) stands behind \"green bottle\" (T)"), "{}", e.message);
+        assert!(e.message.starts_with("no object that fits \"small cup\" (cup_1) stands behind \"green bottle\" (T)"), "{}", e.message);
     }
 
     #[test]
