@@ -25,7 +25,7 @@ use thiserror::Error;
 
 /// The verbs (and verb phrases) the parser knows; all mean "grasp".
 pub const KNOWN_VERBS: &[&str] =
-    &["grasp", "grab", "pick up", "pick", "take", "get", "fetch", "bring me", "bring", "hand me", "lift"];
+    &["grasp", "grab", "pick up", "pick", "take", "get", "fetch", "bring me", "bring", "hand me", "give me", "pass me", "lift"];
 
 /// Colour words, read as the `color` attribute.
 pub const COLOURS: &[&str] = &[
@@ -528,9 +528,39 @@ fn tokenize_quoted(text: &str) -> Option<Vec<String>> {
     quoted.then_some(tokens)
 }
 
+/// Words of an address at most: "Justin", "hey robot", "OK Justin".
+const MAX_ADDRESS_WORDS: usize = 3;
+
+/// `text` without the address it may open with: a name and a comma before the command
+/// itself ("Justin, grasp the cup", "Hey robot, could you take the mug?"). What comes before
+/// the first comma is an address when it is at most [`MAX_ADDRESS_WORDS`] words, none of
+/// them the first word of a verb, and what follows starts with a verb, a modal ("could you")
+/// or a polite word. Whatever the robot is called, it is addressed so.
+fn without_address(text: &str) -> &str {
+    let Some((head, rest)) = text.split_once(',') else { return text };
+    let head_words = tokenize(head);
+    let starts = |word: &String| {
+        let word = word.to_lowercase();
+        starts_a_verb(&word) || MODALS.contains(&word.as_str()) || POLITE.contains(&word.as_str())
+    };
+    // "left arm, grasp the cup" opens with a hand, not an address.
+    let names_no_verb_nor_hand = |w: &String| {
+        let w = w.to_lowercase();
+        !starts_a_verb(&w) && arms_of(&w).is_none() && !LIMBS.contains(&w.as_str())
+    };
+    let is_address = (1..=MAX_ADDRESS_WORDS).contains(&head_words.len()) && head_words.iter().all(names_no_verb_nor_hand);
+    if is_address && tokenize(rest).first().is_some_and(starts) {
+        rest
+    } else {
+        text
+    }
+}
+
 /// Parses one sentence; case-insensitive, punctuation and politeness ignored. A target that
 /// is one quoted span is an object id ([`TargetPhrase::exact_id`]); other quotes are ignored.
+/// An address before the command ("Justin, ...") is dropped (see `without_address`).
 pub fn parse_command(text: &str) -> Result<ParsedCommand, ParseError> {
+    let text = without_address(text);
     // Composed, as world names are (see `validate`): "café" typed with a combining accent is
     // the café on the table.
     let composed: String;
@@ -749,6 +779,19 @@ mod tests {
         }
         // "left" as an attribute of the object, not a hand.
         assert_eq!(target("grasp the left cup"), phrase("cup", &[], &["left"]));
+    }
+
+    #[test]
+    fn an_address_before_the_command_is_dropped() {
+        for text in ["Justin, grasp the green bottle", "Hey robot, grasp the green bottle!", "OK Justin, could you grasp the green bottle?", "robot, please grasp the green bottle"] {
+            assert_eq!(target(text), phrase("bottle", &["green"], &[]), "{text}");
+        }
+        // Not an address: a verb before the comma, too many words, or no command after it.
+        assert_eq!(target("grasp the green bottle, please"), phrase("bottle", &["green"], &[]));
+        assert!(matches!(parse_command("the big red shiny cup, grasp it"), Err(ParseError::UnknownVerb { .. })));
+        assert!(matches!(parse_command("Justin, the green bottle"), Err(ParseError::UnknownVerb { verb }) if verb == "justin"));
+        assert_eq!(target("give me the green bottle"), phrase("bottle", &["green"], &[]));
+        assert_eq!(target("pass me the cup"), phrase("cup", &[], &[]));
     }
 
     #[test]
