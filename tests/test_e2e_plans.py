@@ -185,6 +185,9 @@ def test_a_place_in_the_words_picks_the_object(perception: PerceptionPublisher, 
     left_jars = sorted(half(labelled("jar"), lambda o: o["position"][1], False), key=lambda o: (-volume(o), o["id"]))
     cases["grasp the second largest jar on the left"] = {
         o["id"] for o in left_jars[1:] if volume(o) >= volume(left_jars[1]) - 0.05 * volume(left_jars[1])}
+    # A relative clause says the same, and an address before the command is dropped.
+    cases["Justin, grasp the cup that is on the left"] = cases["grasp the cup on the left"]
+    cases["fetch the jar that is black next to the green bottle"] = cases["fetch the black jar next to the green bottle"]
     for text, meant in cases.items():
         plan = commander.command(text, checks="heuristic")
         assert plan["target"] in meant, (text, plan["target"], meant)

@@ -591,6 +591,32 @@ pub fn parse_command(text: &str) -> Result<ParsedCommand, ParseError> {
     }
 }
 
+/// The target's words with a relative clause read into them: "the mug that is red" is "the
+/// red mug", "the cup which is on the left" is "the cup on the left", "the jar that's next to
+/// the bottle" is "the jar next to the bottle". Words that say a place stay after the noun,
+/// the others (attributes, sizes) go before it: "the jar that is black behind the box" is
+/// "the black jar behind the box".
+fn without_relative_clause(tokens: Vec<String>) -> Vec<String> {
+    let lower: Vec<String> = tokens.iter().map(|t| t.to_lowercase()).collect();
+    let clause = (1..lower.len()).find_map(|i| match (lower[i].as_str(), lower.get(i + 1).map(String::as_str)) {
+        ("that" | "which", Some("is" | "are")) => Some((i, i + 2)),
+        ("that's" | "which's" | "that\u{2019}s", _) => Some((i, i + 1)),
+        _ => None,
+    });
+    let Some((at, rest)) = clause.filter(|&(_, rest)| rest < tokens.len()) else { return tokens };
+    let (head, said) = (&tokens[..at], &tokens[rest..]);
+    // Where a place starts in the clause: "black" "next to the bottle".
+    let says_a_place = |words: &[String]| {
+        let mut probe = vec!["object".to_owned()];
+        probe.extend(words.iter().filter(|t| !ARTICLES.contains(&t.to_lowercase().as_str())).cloned());
+        split_place(&probe).is_some_and(|(object, _)| object == ["object"])
+    };
+    let place_at = (0..said.len()).find(|&j| says_a_place(&said[j..])).unwrap_or(said.len());
+    // The rest before the noun, after the head's article: "the" "red" "mug".
+    let article = head.iter().take_while(|t| ARTICLES.contains(&t.to_lowercase().as_str())).count();
+    head[..article].iter().chain(&said[..place_at]).chain(&head[article..]).chain(&said[place_at..]).cloned().collect()
+}
+
 /// Parses the tokens of one sentence.
 fn parse_tokens(mut tokens: Vec<String>) -> Result<ParsedCommand, ParseError> {
     let is = |t: &String, set: &[&str]| set.contains(&t.to_lowercase().as_str());
@@ -698,6 +724,7 @@ fn parse_tokens(mut tokens: Vec<String>) -> Result<ParsedCommand, ParseError> {
         }
         tokens.extend(phrase);
     }
+    let mut tokens = without_relative_clause(tokens);
     tokens.retain(|t| !is(t, ARTICLES));
     let Some(target) = TargetPhrase::with_place(tokens, true) else {
         return Err(ParseError::NoTarget { verb });
@@ -779,6 +806,24 @@ mod tests {
         }
         // "left" as an attribute of the object, not a hand.
         assert_eq!(target("grasp the left cup"), phrase("cup", &[], &["left"]));
+    }
+
+    #[test]
+    fn a_relative_clause_is_read_into_the_target() {
+        assert_eq!(target("pick up the mug that is red"), phrase("mug", &["red"], &[]));
+        assert_eq!(target("grasp the bottle which is green with the left hand"), phrase("bottle", &["green"], &[]));
+        let place = |text: &str| {
+            let place = parse_command(text).unwrap().target.place.unwrap();
+            (place.object, place.place)
+        };
+        use crate::service::place_words::{Extreme, Relation};
+        assert_eq!(place("grasp the cup which is on the left"), (phrase("cup", &[], &[]), Place::Extreme(Extreme::Left)));
+        assert_eq!(place("grasp the jar that's next to the green bottle"), (phrase("jar", &[], &[]), Place::Relative(Relation::NextTo, phrase("bottle", &["green"], &[]))));
+        assert_eq!(place("grasp the cup that is biggest"), (phrase("cup", &[], &[]), Place::Extreme(Extreme::Largest)));
+        assert_eq!(place("grasp the jar that is black behind the bottle"), (phrase("jar", &["black"], &[]), Place::Relative(Relation::Behind, phrase("bottle", &[], &[]))));
+        // "that" as an article, and a clause that says nothing, are left alone.
+        assert_eq!(target("grasp that cup"), phrase("cup", &[], &[]));
+        assert!(parse_command("grasp the cup that is").is_ok_and(|p| p.target.noun == "is"));
     }
 
     #[test]
