@@ -451,6 +451,23 @@ fn described_among<'a>(objects: impl IntoIterator<Item = &'a ObjectMsg> + Clone,
     Vec::new()
 }
 
+/// Pronouns a target may be said with, which name no object in a command of their own.
+const PRONOUNS: &[&str] = &["it", "them", "these", "those"];
+
+/// What an error adds for a target that is a pronoun alone ("grasp it"): each command is read
+/// by itself, so a pronoun refers to nothing; empty for other targets.
+fn pronoun_hint(query: &TargetQuery) -> &'static str {
+    let pronoun = query.modifiers.is_empty()
+        && query.attributes.is_empty()
+        && query.place.is_none()
+        && query.noun.as_deref().is_some_and(|n| PRONOUNS.contains(&n.to_lowercase().as_str()));
+    if pronoun {
+        " (each command is read on its own, so a pronoun refers to nothing: say the object, e.g. \"grasp the green bottle\")"
+    } else {
+        ""
+    }
+}
+
 /// "T (green bottle)": an object as error messages name it.
 fn describe_object(o: &ObjectMsg) -> String {
     let mut words: Vec<&str> = o.attributes.values().map(String::as_str).collect();
@@ -543,7 +560,12 @@ pub fn resolve_target(
             code: ErrorCode::UnknownTarget,
             message: match place_failure(world, query) {
                 Some(why) => format!("{why}{}; the table has: {}", held_matches(world, query), describe_objects(world)),
-                None => format!("no object on the table matches \"{query}\"{}; the table has: {}", held_matches(world, query), describe_objects(world)),
+                None => format!(
+                    "no object on the table matches \"{query}\"{}{}; the table has: {}",
+                    held_matches(world, query),
+                    pronoun_hint(query),
+                    describe_objects(world)
+                ),
             },
         }),
         1 => Ok(Resolution { target: candidates[0].clone(), alternatives: Vec::new() }),
@@ -938,6 +960,15 @@ mod tests {
         }
         let e = resolve_target(&w, &query("grasp the largest mug"), no_rank).unwrap_err();
         assert!(e.message.starts_with("no object on the table matches \"mug\" (of \"largest mug\")"), "{}", e.message);
+    }
+
+    #[test]
+    fn a_pronoun_alone_is_told_to_name_the_object() {
+        let e = resolve_target(&world(), &query("grasp it"), no_rank).unwrap_err();
+        assert_eq!(e.code, ErrorCode::UnknownTarget);
+        assert!(e.message.starts_with("no object on the table matches \"it\" (each command is read on its own, so a pronoun refers to nothing"), "{}", e.message);
+        let e = resolve_target(&world(), &query("grasp the vase"), no_rank).unwrap_err();
+        assert!(!e.message.contains("pronoun"), "{}", e.message);
     }
 
     #[test]
