@@ -201,6 +201,8 @@ def test_a_place_in_the_words_picks_the_object(perception: PerceptionPublisher, 
             "label": "jar", "attributes": {"color": "black"},
             "place": {"relation": "next_to", "of": {"label": "bottle", "attributes": {"color": "green"}}}},
         "grasp the largest jar": {"label": "jar", "place": {"extreme": "largest"}},
+        "grasp the tallest cup on the right": {"label": "cup", "place": {"extreme": "tallest", "within": {"extreme": "right"}}},
+        "grasp the second largest jar on the left": {"label": "jar", "place": {"extreme": "largest", "rank": 2, "within": {"extreme": "left"}}},
     }
     for text, target in structured.items():
         plan = commander.command({"task": "grasp", "target": target}, checks="heuristic")

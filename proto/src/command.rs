@@ -91,6 +91,13 @@ pub struct PlaceSpec {
     /// With `relation`: the other object.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub of: Option<Box<TargetSpec>>,
+    /// A second place, which picks first: this place then picks among the objects in the half
+    /// `within` points to. `{"extreme": "tallest", "within": {"extreme": "right"}}` is the
+    /// tallest of those in the right half of where they stand. A half is the objects at least
+    /// midway between the least and the best by its measure (for a relation, the nearer half of
+    /// the objects in it), and always holds the extreme one. It has no `within` of its own.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub within: Option<Box<PlaceSpec>>,
 }
 
 /// An edge of the table or a size.

@@ -4,7 +4,7 @@
 use std::collections::BTreeMap;
 use std::fmt;
 
-use clearway_proto::{ErrorCode, ErrorMsg, ObjectMsg, TargetSpec, WorldMsg};
+use clearway_proto::{ErrorCode, ErrorMsg, ObjectMsg, PlaceSpec, TargetSpec, WorldMsg};
 
 use super::parser::{TargetPhrase, ARTICLES, COLOURS};
 use super::place_words::{at_extreme, at_rank, in_half, in_relation, in_relation_half, ranked_words, ExtremeMeasure, Place, Relation, RelationTest, SecondPlace};
@@ -124,19 +124,32 @@ impl TargetQuery {
             ..Self::default()
         };
         let Some(place) = &spec.place else { return Ok(base) };
-        let wrong = |message: &str| ErrorMsg { code: ErrorCode::InvalidValue, message: format!("the target's \"place\": {message}") };
-        let place = match (place.extreme, place.rank, place.relation, &place.of) {
-            (Some(_), Some(0), None, None) => return Err(wrong("\"rank\" counts from 1 (the extreme itself)")),
+        let within = match place.within.as_deref() {
+            None => None,
+            Some(w) if w.within.is_some() => return Err(place_error("the target's \"place\"", "a \"within\" has no \"within\" of its own")),
+            // A structured place always applies: the words as they stand (`as_said`) are
+            // never tried first.
+            Some(w) => Some(SecondPlace { place: Self::place_of_spec(w, "the target's \"place\" \"within\"")?, as_said: base.clone(), before_noun: false }),
+        };
+        let place = Self::place_of_spec(place, "the target's \"place\"")?;
+        Ok(TargetQuery { place: Some(Box::new(PlaceQuery { object: base.clone(), place, within, always: true })), ..base })
+    }
+
+    /// A structured place read (`what` names it in errors): an extreme (with its rank) or a
+    /// relation with its other object; what it lacks otherwise.
+    fn place_of_spec(place: &PlaceSpec, what: &str) -> Result<Place<TargetQuery>, ErrorMsg> {
+        let wrong = |message: &str| Err(place_error(what, message));
+        Ok(match (place.extreme, place.rank, place.relation, &place.of) {
+            (Some(_), Some(0), None, None) => return wrong("\"rank\" counts from 1 (the extreme itself)"),
             (Some(extreme), None | Some(1), None, None) => Place::Extreme(extreme),
             (Some(extreme), Some(rank), None, None) => Place::Ranked(extreme, rank as usize),
             (None, None, Some(relation), Some(other)) => Place::Relative(relation, Self::from_spec(other)?),
-            (Some(_), _, Some(_), _) => return Err(wrong("give an \"extreme\" or a \"relation\", not both")),
-            (None, _, Some(_), None) => return Err(wrong("a \"relation\" names its other object in \"of\"")),
-            (None, Some(_), Some(_), Some(_)) => return Err(wrong("\"rank\" goes with an \"extreme\", not a \"relation\"")),
-            (Some(_), _, None, Some(_)) => return Err(wrong("\"of\" goes with a \"relation\", not an \"extreme\"")),
-            (None, _, None, _) => return Err(wrong("give an \"extreme\" (left, right, front, back, nearest, farthest, largest, smallest, tallest, shortest) or a \"relation\" (next_to, behind, in_front_of, left_of, right_of) with \"of\"")),
-        };
-        Ok(TargetQuery { place: Some(Box::new(PlaceQuery { object: base.clone(), place, within: None, always: true })), ..base })
+            (Some(_), _, Some(_), _) => return wrong("give an \"extreme\" or a \"relation\", not both"),
+            (None, _, Some(_), None) => return wrong("a \"relation\" names its other object in \"of\""),
+            (None, Some(_), Some(_), Some(_)) => return wrong("\"rank\" goes with an \"extreme\", not a \"relation\""),
+            (Some(_), _, None, Some(_)) => return wrong("\"of\" goes with a \"relation\", not an \"extreme\""),
+            (None, _, None, _) => return wrong("give an \"extreme\" (left, right, front, back, nearest, farthest, largest, smallest, tallest, shortest) or a \"relation\" (next_to, behind, in_front_of, left_of, right_of) with \"of\""),
+        })
     }
 
     /// Whether the query is a generic noun alone ("the object", "that one", "the thing"),
@@ -347,7 +360,7 @@ fn place_failure(world: &WorldMsg, query: &TargetQuery) -> Option<String> {
         return Some(format!("no object on the table matches \"{}\" (of \"{place}\")", place.object));
     }
     let Some(within) = &place.within else { return why_none_there(world, place, &place.object.to_string(), &fitting, &place.place) };
-    let as_said = described_among(all.iter().copied(), &within.as_said);
+    let as_said = if place.always { Vec::new() } else { described_among(all.iter().copied(), &within.as_said) };
     if !as_said.is_empty() {
         return why_none_there(world, place, &within.as_said.to_string(), &as_said, &place.place);
     }
@@ -414,7 +427,7 @@ fn placed_among<'a>(objects: impl IntoIterator<Item = &'a ObjectMsg>, place: &Pl
     let fitting = match &place.within {
         None => described_among(all.iter().copied(), &place.object),
         Some(within) => {
-            let as_said = described_among(all.iter().copied(), &within.as_said);
+            let as_said = if place.always { Vec::new() } else { described_among(all.iter().copied(), &within.as_said) };
             if as_said.is_empty() { in_half_of(&all, &described_among(all.iter().copied(), &place.object), &within.place) } else { as_said }
         }
     };
@@ -466,6 +479,11 @@ fn pronoun_hint(query: &TargetQuery) -> &'static str {
     } else {
         ""
     }
+}
+
+/// What is wrong with a structured place, `what` naming it.
+fn place_error(what: &str, message: &str) -> ErrorMsg {
+    ErrorMsg { code: ErrorCode::InvalidValue, message: format!("{what}: {message}") }
 }
 
 /// "T (green bottle)": an object as error messages name it.
@@ -1016,7 +1034,7 @@ mod tests {
             attributes: Default::default(),
             place: Some(place),
         };
-        let extreme = |e: PlaceExtreme, rank: Option<u32>| PlaceSpec { extreme: Some(e), rank, relation: None, of: None };
+        let extreme = |e: PlaceExtreme, rank: Option<u32>| PlaceSpec { extreme: Some(e), rank, relation: None, of: None, within: None };
         // Unlike a sentence's, the place applies although the fields alone fit objects: the
         // three cups would be ranked (`no_rank` panics) without it.
         let pick = |s: &TargetSpec| resolve_target(&w, &TargetQuery::from_spec(s).unwrap(), no_rank).map(|r| r.target);
@@ -1024,17 +1042,27 @@ mod tests {
         assert_eq!(pick(&spec(Some("cup"), extreme(PlaceExtreme::Left, Some(2)))), Ok("cup_3".into()));
         assert_eq!(pick(&spec(None, extreme(PlaceExtreme::Nearest, None))), Ok("0".into()), "a place alone: any object");
         let bottle = TargetSpec { id: None, label: Some("bottle".into()), attributes: Default::default(), place: None };
-        let next_to = PlaceSpec { extreme: None, rank: None, relation: Some(PlaceRelation::NextTo), of: Some(Box::new(bottle)) };
+        let next_to = PlaceSpec { extreme: None, rank: None, relation: Some(PlaceRelation::NextTo), of: Some(Box::new(bottle)), within: None };
         assert_eq!(pick(&spec(Some("cup"), next_to)), Ok("cup_2".into()));
         for (place, words) in [
             (extreme(PlaceExtreme::Left, Some(0)), "counts from 1"),
-            (PlaceSpec { extreme: Some(PlaceExtreme::Left), rank: None, relation: Some(PlaceRelation::Behind), of: None }, "not both"),
-            (PlaceSpec { extreme: None, rank: None, relation: Some(PlaceRelation::Behind), of: None }, "names its other object in \"of\""),
-            (PlaceSpec { extreme: None, rank: None, relation: None, of: None }, "give an \"extreme\""),
+            (PlaceSpec { extreme: Some(PlaceExtreme::Left), rank: None, relation: Some(PlaceRelation::Behind), of: None, within: None }, "not both"),
+            (PlaceSpec { extreme: None, rank: None, relation: Some(PlaceRelation::Behind), of: None, within: None }, "names its other object in \"of\""),
+            (PlaceSpec { extreme: None, rank: None, relation: None, of: None, within: None }, "give an \"extreme\""),
         ] {
             let e = TargetQuery::from_spec(&spec(Some("cup"), place)).unwrap_err();
             assert!(e.code == ErrorCode::InvalidValue && e.message.contains(words), "{}", e.message);
         }
+        // A second place picks the half first, as in a sentence: cup_3 (x 0.9) is in the back
+        // half of the cups and cup_1 (x 0.5) is not, so the leftmost there is cup_3.
+        let within = |place: PlaceSpec, first: PlaceSpec| PlaceSpec { within: Some(Box::new(first)), ..place };
+        assert_eq!(pick(&spec(Some("cup"), within(extreme(PlaceExtreme::Left, None), extreme(PlaceExtreme::Back, None)))), Ok("cup_3".into()));
+        assert_eq!(pick(&spec(Some("cup"), extreme(PlaceExtreme::Left, None))), Ok("cup_1".into()), "without it, the leftmost of all");
+        let nested = within(extreme(PlaceExtreme::Left, None), within(extreme(PlaceExtreme::Back, None), extreme(PlaceExtreme::Right, None)));
+        let e = TargetQuery::from_spec(&spec(Some("cup"), nested)).unwrap_err();
+        assert!(e.message.contains("a \"within\" has no \"within\" of its own"), "{}", e.message);
+        let e = TargetQuery::from_spec(&spec(Some("cup"), within(extreme(PlaceExtreme::Left, None), extreme(PlaceExtreme::Back, Some(0))))).unwrap_err();
+        assert!(e.message.starts_with("the target's \"place\" \"within\": \"rank\" counts from 1"), "{}", e.message);
     }
 
     #[test]
