@@ -18,7 +18,7 @@ import pytest
 import zenoh
 from conftest import DaemonClients, StatusLog, approx_abs, load_fixture, publish_and_wait, wait_until
 
-from clearway import ExecutorSim, FailureInjection
+from clearway import Commander, ExecutorSim, FailureInjection
 from clearway.keys import Keys
 
 
@@ -161,6 +161,18 @@ def test_the_execute_cli_runs_plans_and_reports_each_as_it_ends(fresh_daemon: Da
     assert err.strip().endswith("clearway: executed 1 plan(s)"), err
 
 
+def _assert_the_left_arms_plan_takes_the_right_arm_at(commander: Commander, joints: dict[str, float]) -> None:
+    """With the right hand holding, "grasp the cup" is planned for the left arm, and every
+    waypoint of it has the right arm at `joints`."""
+    cup = commander.command("grasp the cup", checks="full")
+    assert cup["status"] == "ok" and [s["arm"] for s in cup["steps"]] == ["left"]
+    def right_arm(values: dict[str, float]) -> dict[str, float]:
+        return {j: v for j, v in values.items() if j.startswith("right_arm")}
+
+    for w in cup["steps"][0]["waypoints"]:
+        assert right_arm(w["joints"]) == right_arm(joints), w["name"]
+
+
 def test_the_holding_arm_stays_where_its_grasp_left_it(fresh_daemon: DaemonClients, validate: Callable[[str, Any], None]) -> None:
     """After a grasp the world keeps the holding arm's posture (the grasp's last waypoint)
     and where the object hangs; the other arm's next plan takes the holding arm there."""
@@ -183,11 +195,7 @@ def test_the_holding_arm_stays_where_its_grasp_left_it(fresh_daemon: DaemonClien
         # The executor reported the lift's joints: the hand is there to the IK's tolerance.
         assert held["hold"]["position"] == [approx_abs(v, 2e-4) for v in (bottle["position"][0], bottle["position"][1], bottle["position"][2] + rise)]
 
-        cup = commander.command("grasp the cup", checks="full")
-        assert cup["status"] == "ok" and [s["arm"] for s in cup["steps"]] == ["left"]
-        for w in cup["steps"][0]["waypoints"]:
-            right = {j: v for j, v in w["joints"].items() if j.startswith("right_arm")}
-            assert right == {j: v for j, v in held["hold"]["joints"].items() if j.startswith("right_arm")}, w["name"]
+        _assert_the_left_arms_plan_takes_the_right_arm_at(commander, held["hold"]["joints"])
         assert [r.outcome for r in executor.wait_for(2, timeout=60)] == ["done", "done"]
 
 
@@ -234,11 +242,7 @@ def test_a_grasp_planned_heuristically_holds_where_the_executor_measured_the_arm
     moved = [bottle["position"][i] + lift["tcp"]["position"][i] - grasp_tcp[i] for i in range(3)]
     assert held["hold"]["position"] == [approx_abs(v, 2e-4) for v in moved]
 
-    cup = commander.command("grasp the cup", checks="full")
-    assert cup["status"] == "ok" and [s["arm"] for s in cup["steps"]] == ["left"]
-    for w in cup["steps"][0]["waypoints"]:
-        right = {j: v for j, v in w["joints"].items() if j.startswith("right_arm")}
-        assert right == {j: v for j, v in lift["joints"].items() if j.startswith("right_arm")}, w["name"]
+    _assert_the_left_arms_plan_takes_the_right_arm_at(commander, lift["joints"])
 
 
 def test_a_grasp_planned_heuristically_without_measured_joints_holds_where_ik_puts_the_arm(
@@ -269,9 +273,5 @@ def test_a_grasp_planned_heuristically_without_measured_joints_holds_where_ik_pu
         moved = [bottle["position"][i] + lift["tcp"]["position"][i] - grasp_tcp[i] for i in range(3)]
         assert held["hold"]["position"] == [approx_abs(v, 2e-4) for v in moved]
 
-        cup = commander.command("grasp the cup", checks="full")
-        assert cup["status"] == "ok" and [s["arm"] for s in cup["steps"]] == ["left"]
-        for w in cup["steps"][0]["waypoints"]:
-            right = {j: v for j, v in w["joints"].items() if j.startswith("right_arm_joint")}
-            assert right == arm, w["name"]
+        _assert_the_left_arms_plan_takes_the_right_arm_at(commander, arm)
         assert [r.outcome for r in executor.wait_for(2, timeout=60)] == ["done", "done"]

@@ -19,7 +19,7 @@
 use clearway_proto::{ArmName, ErrorCode, Task};
 
 use super::follow_up::{take_follow_up, FollowUp};
-use super::place_words::{split_place, split_second_place, Place, SecondPlace};
+use super::place_words::{picks_last, split_place, split_second_place, Place, SecondPlace};
 use super::validate::is_invisible;
 use thiserror::Error;
 
@@ -235,10 +235,7 @@ impl TargetPhrase {
                 // A rank said first ("the second largest jar ..."): a place after the noun
                 // ("... on the left", "... next to the bottle") is the half it counts in.
                 // A superlative before the noun would pick last too, and is not read.
-                Place::Ranked(..) => split_place(&object)
-                    .filter(|(_, p)| !matches!(p, Place::Ranked(..)))
-                    .filter(|_| !split_second_place(&object).is_some_and(|(_, _, picks_last)| picks_last))
-                    .map(|(rest, p)| (rest, p, false, false)),
+                Place::Ranked(..) => split_place(&object).filter(|(_, p)| !picks_last(&object, p)).map(|(rest, p)| (rest, p, false, false)),
                 _ => split_second_place(&object).map(|(rest, p, picks_last)| (rest, p, picks_last, !picks_last)),
             };
             let Some((rest, second, picks_last, before_noun)) = second else {

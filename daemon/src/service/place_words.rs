@@ -425,13 +425,20 @@ pub fn split_place(tokens: &[String]) -> Option<(Vec<String>, Place<Vec<String>>
 /// then picks in ("of the big boxes, the one on the left"). A relation is never said before
 /// the noun.
 pub fn split_second_place(tokens: &[String]) -> Option<(Vec<String>, Place<Vec<String>>, bool)> {
-    let (object, place) = split_place(tokens)?;
-    let picks_last = match &place {
+    let (object, place) = split_place(tokens).filter(|(_, place)| !matches!(place, Place::Relative(..)))?;
+    let last = picks_last(tokens, &place);
+    Some((object, place, last))
+}
+
+/// Whether `place`, read from `tokens`, picks last when said with another place: a rank, or
+/// an extreme said as a superlative ("tallest", "leftmost"); a plain adjective ("big",
+/// "left") and a relation pick a half first.
+pub fn picks_last<R>(tokens: &[String], place: &Place<R>) -> bool {
+    match place {
         Place::Ranked(..) => true,
         Place::Extreme(_) => tokens.iter().any(|t| superlative(&t.to_lowercase())),
-        Place::Relative(..) => return None,
-    };
-    Some((object, place, picks_last))
+        Place::Relative(..) => false,
+    }
 }
 
 /// [`split_place`] of words that start with an ordinal, `rank`: "second cup from the left"

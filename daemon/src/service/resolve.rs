@@ -51,6 +51,16 @@ pub struct PlaceQuery {
 }
 
 impl PlaceQuery {
+    /// Of `all`, those that the object's words with the second place unread fit, which come
+    /// before the half ("big box" labels): none without a second place, and none for a
+    /// structured place, which always applies.
+    fn as_said_among<'a>(&self, all: &[&'a ObjectMsg]) -> Vec<&'a ObjectMsg> {
+        match &self.within {
+            Some(within) if !self.always => described_among(all.iter().copied(), &within.as_said),
+            _ => Vec::new(),
+        }
+    }
+
     /// What the object's words and the second place say, as the words of `place` see them:
     /// "cup on the right" of "the tallest cup on the right", "small cup" of "the small cup
     /// behind the box".
@@ -155,12 +165,13 @@ impl TargetQuery {
     /// Whether the query is a generic noun alone ("the object", "that one", "the thing"),
     /// which fits every object.
     pub fn names_nothing_particular(&self) -> bool {
-        self.place.is_none()
-            && self.id.is_none()
-            && self.label.is_none()
-            && self.attributes.is_empty()
-            && self.modifiers.is_empty()
-            && self.noun.as_deref().is_some_and(|n| GENERIC_NOUNS.contains(&n.to_lowercase().as_str()))
+        self.noun_alone().is_some_and(|n| GENERIC_NOUNS.contains(&n.as_str()))
+    }
+
+    /// The noun, lower case, when the query is a noun and nothing else ("object", "it").
+    fn noun_alone(&self) -> Option<String> {
+        let alone = self.place.is_none() && self.id.is_none() && self.label.is_none() && self.attributes.is_empty() && self.modifiers.is_empty();
+        self.noun.as_deref().filter(|_| alone).map(str::to_lowercase)
     }
 
     /// Whether the query is an id and nothing else (`grasp "the"`, `{"id": "the"}`).
@@ -360,7 +371,7 @@ fn place_failure(world: &WorldMsg, query: &TargetQuery) -> Option<String> {
         return Some(format!("no object on the table matches \"{}\" (of \"{place}\")", place.object));
     }
     let Some(within) = &place.within else { return why_none_there(world, place, &place.object.to_string(), &fitting, &place.place) };
-    let as_said = if place.always { Vec::new() } else { described_among(all.iter().copied(), &within.as_said) };
+    let as_said = place.as_said_among(&all);
     if !as_said.is_empty() {
         return why_none_there(world, place, &within.as_said.to_string(), &as_said, &place.place);
     }
@@ -424,12 +435,11 @@ fn matching_among<'a>(objects: impl IntoIterator<Item = &'a ObjectMsg> + Clone, 
 /// its second place points to first, when it says one).
 fn placed_among<'a>(objects: impl IntoIterator<Item = &'a ObjectMsg>, place: &PlaceQuery) -> Vec<&'a ObjectMsg> {
     let all: Vec<&ObjectMsg> = objects.into_iter().collect();
+    let as_said = place.as_said_among(&all);
     let fitting = match &place.within {
+        Some(within) if as_said.is_empty() => in_half_of(&all, &described_among(all.iter().copied(), &place.object), &within.place),
+        Some(_) => as_said,
         None => described_among(all.iter().copied(), &place.object),
-        Some(within) => {
-            let as_said = if place.always { Vec::new() } else { described_among(all.iter().copied(), &within.as_said) };
-            if as_said.is_empty() { in_half_of(&all, &described_among(all.iter().copied(), &place.object), &within.place) } else { as_said }
-        }
     };
     match &place.place {
         Place::Extreme(extreme) => at_extreme(&fitting, *extreme),
@@ -470,11 +480,7 @@ const PRONOUNS: &[&str] = &["it", "them", "these", "those"];
 /// What an error adds for a target that is a pronoun alone ("grasp it"): each command is read
 /// by itself, so a pronoun refers to nothing; empty for other targets.
 fn pronoun_hint(query: &TargetQuery) -> &'static str {
-    let pronoun = query.modifiers.is_empty()
-        && query.attributes.is_empty()
-        && query.place.is_none()
-        && query.noun.as_deref().is_some_and(|n| PRONOUNS.contains(&n.to_lowercase().as_str()));
-    if pronoun {
+    if query.noun_alone().is_some_and(|n| PRONOUNS.contains(&n.as_str())) {
         " (each command is read on its own, so a pronoun refers to nothing: say the object, e.g. \"grasp the green bottle\")"
     } else {
         ""
