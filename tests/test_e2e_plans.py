@@ -185,6 +185,13 @@ def test_a_place_in_the_words_picks_the_object(perception: PerceptionPublisher, 
     left_jars = sorted(half(labelled("jar"), lambda o: o["position"][1], False), key=lambda o: (-volume(o), o["id"]))
     cases["grasp the second largest jar on the left"] = {
         o["id"] for o in left_jars[1:] if volume(o) >= volume(left_jars[1]) - 0.05 * volume(left_jars[1])}
+    # Two adjectives before the noun: the one farther from the noun picks last, unless only
+    # the nearer one is a superlative.
+    cases["grasp the big left jar"] = best_size(half(labelled("jar"), lambda o: o["position"][1], False), volume)
+    cases["grasp the left big jar"] = best(half(labelled("jar"), volume, True), lambda o: o["position"][1])
+    cases["grasp the smallest back mug"] = best_size(half(labelled("mug"), lambda o: o["position"][0], False), lambda o: -volume(o))
+    cases["grasp the back small mug"] = best(half(labelled("mug"), lambda o: -volume(o), True), lambda o: o["position"][0])
+    assert cases["grasp the smallest back mug"] != cases["grasp the back small mug"], "the order of the adjectives matters here"
     # A relative clause says the same, and an address before the command is dropped.
     cases["Justin, grasp the cup that is on the left"] = cases["grasp the cup on the left"]
     cases["fetch the jar that is black next to the green bottle"] = cases["fetch the black jar next to the green bottle"]

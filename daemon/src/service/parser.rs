@@ -19,7 +19,7 @@
 use clearway_proto::{ArmName, ErrorCode, Task};
 
 use super::follow_up::{take_follow_up, FollowUp};
-use super::place_words::{picks_last, split_place, split_second_place, Place, SecondPlace};
+use super::place_words::{picks_last, split_place, split_second_place, split_two_adjectives, Place, SecondPlace};
 use super::validate::is_invisible;
 use thiserror::Error;
 
@@ -226,7 +226,8 @@ impl TargetPhrase {
     /// "the tallest cup on the right", "the big box on the left" (see [`split_second_place`]);
     /// a rank said first may come with a place after the noun, the half it counts in ("the
     /// second largest jar on the left"). Two places that both pick last ("the second largest
-    /// cup from the left") are not read.
+    /// cup from the left") are not read. Two adjectives before the noun combine the same way
+    /// ("the big left cup", see [`split_two_adjectives`]).
     fn with_place(words: Vec<String>, nested: bool) -> Option<Self> {
         let other = |other: Vec<String>| if nested { TargetPhrase::with_place(other, false) } else { TargetPhrase::of_words(other) };
         let place = split_place(&words).and_then(|(object, place)| {
@@ -246,6 +247,12 @@ impl TargetPhrase {
             let (place, within) = if picks_last { (second, place) } else { (place, second) };
             let within = SecondPlace { place: within, as_said, before_noun };
             Some(Box::new(PlacePhrase { object: TargetPhrase::of_words(rest)?, place, within: Some(within) }))
+        });
+        // Or two adjectives before the noun ("the big left cup").
+        let place = place.or_else(|| {
+            let two = split_two_adjectives(&words)?;
+            let within = SecondPlace { place: Place::Extreme(two.half), as_said: TargetPhrase::of_words(two.as_said)?, before_noun: true };
+            Some(Box::new(PlacePhrase { object: TargetPhrase::of_words(two.object)?, place: Place::Extreme(two.last), within: Some(within) }))
         });
         Some(TargetPhrase { place, ..TargetPhrase::of_words(words)? })
     }
@@ -858,6 +865,15 @@ mod tests {
         let (object, place, within) = read("grasp the second largest cup from the left");
         assert_eq!((object, place, within), (phrase("cup", &[], &["largest"]), Place::Ranked(Extreme::Left, 2), None));
         assert_eq!(read("grasp the cup on the left").2, None);
+        // Two adjectives before the noun: the farther one picks last, a superlative always.
+        let (object, place, within) = read("grasp the big left cup");
+        assert_eq!((object, place), (phrase("cup", &[], &[]), Place::Extreme(Extreme::Largest)));
+        assert_eq!(within, Some(SecondPlace { place: Place::Extreme(Extreme::Left), as_said: phrase("cup", &[], &["left"]), before_noun: true }));
+        let (object, place, within) = read("grasp the small rightmost red cup with the left hand");
+        assert_eq!((object, place), (phrase("cup", &["red"], &[]), Place::Extreme(Extreme::Right)));
+        assert_eq!(within, Some(SecondPlace { place: Place::Extreme(Extreme::Smallest), as_said: phrase("cup", &["red"], &["small"]), before_noun: true }));
+        assert_eq!(parse_command("grasp the small rightmost red cup with the left hand").unwrap().arms, Some(vec![ArmName::Left]));
+        assert_eq!(parse_command("grasp the left right cup").unwrap().target.place, None);
     }
 
     #[test]

@@ -38,6 +38,9 @@
 //! one picks the half of the objects it points to ([`in_half`], [`in_relation_half`]), the
 //! other the extreme among those. "The tallest cup on the right" is the tallest of the cups in
 //! the right half; "the big box on the left" the leftmost of the bigger half of the boxes.
+//! Two adjectives before the noun combine so too ([`split_two_adjectives`]): "the big left
+//! cup" is the largest of the cups in the left half, "the leftmost tall bottle" the leftmost
+//! of the taller half of the bottles.
 //!
 //! A structured command's target says the same with a `place` (`clearway_proto::PlaceSpec`).
 //!
@@ -72,6 +75,8 @@ pub trait ExtremeMeasure {
     fn tie(self, best: f64) -> f64;
     /// The measure the place maximises.
     fn measure(self, o: &ObjectMsg) -> f64;
+    /// The extreme at the other end of the same measure: "left" of "right".
+    fn opposite(self) -> Extreme;
 }
 
 impl ExtremeMeasure for Extreme {
@@ -115,6 +120,21 @@ impl ExtremeMeasure for Extreme {
             Extreme::Smallest => -volume(&o.shape),
             Extreme::Tallest => height(&o.shape),
             Extreme::Shortest => -height(&o.shape),
+        }
+    }
+
+    fn opposite(self) -> Extreme {
+        match self {
+            Extreme::Left => Extreme::Right,
+            Extreme::Right => Extreme::Left,
+            Extreme::Front => Extreme::Back,
+            Extreme::Back => Extreme::Front,
+            Extreme::Nearest => Extreme::Farthest,
+            Extreme::Farthest => Extreme::Nearest,
+            Extreme::Largest => Extreme::Smallest,
+            Extreme::Smallest => Extreme::Largest,
+            Extreme::Tallest => Extreme::Shortest,
+            Extreme::Shortest => Extreme::Tallest,
         }
     }
 }
@@ -400,21 +420,94 @@ pub fn split_place(tokens: &[String]) -> Option<(Vec<String>, Place<Vec<String>>
         }
     }
     // One adjective before the noun ("the far left can": "far" goes with the side).
-    if w.iter().any(|word| PLACE_PREPOSITIONS.contains(word)) {
-        return None;
-    }
-    let far_side = |i: usize| w[i] == "far" && side(&w[i + 1..]).is_some();
-    let places: Vec<usize> = (0..n.saturating_sub(1)).filter(|&i| adjective(w[i]).is_some() && !far_side(i)).collect();
-    if let [at] = places.as_slice() {
-        let extreme = adjective(w[*at])?;
-        let object: Vec<String> =
-            tokens.iter().enumerate().filter(|&(i, _)| i != *at && !(far_side(i) && i + 1 == *at)).map(|(_, t)| t.clone()).collect();
-        return Some((object, Place::Extreme(extreme)));
+    if let [one] = adjectives_before_noun(&w)?.as_slice() {
+        return Some((without(tokens, one), Place::Extreme(one.extreme)));
     }
     match w.as_slice() {
         [only] if superlative(only) => Some((vec!["object".to_owned()], Place::Extreme(adjective(only)?))),
         _ => None,
     }
+}
+
+/// A place adjective said before the noun: where its words are, and what it says.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+struct AdjectiveAt {
+    /// Its first word's position.
+    at: usize,
+    /// Its words: two for "far left", else one.
+    len: usize,
+    extreme: Extreme,
+}
+
+/// The place adjectives before the noun (the last word) of `w` (lower case): "far" with a
+/// side after it is part of that side ("the far left can"). None when a word puts a place
+/// after the object's words ("on", "of", ...), where adjectives say no place ("the cup on the
+/// left hand side").
+fn adjectives_before_noun(w: &[&str]) -> Option<Vec<AdjectiveAt>> {
+    if w.iter().any(|word| PLACE_PREPOSITIONS.contains(word)) {
+        return None;
+    }
+    let mut found = Vec::new();
+    let mut i = 0;
+    while i + 1 < w.len() {
+        if w[i] == "far" && side(&w[i + 1..]).is_some() {
+            // The side is never the noun: "the far left" says no place.
+            if let Some(extreme) = adjective(w[i + 1]).filter(|_| i + 2 < w.len()) {
+                found.push(AdjectiveAt { at: i, len: 2, extreme });
+            }
+            i += 2;
+            continue;
+        }
+        if let Some(extreme) = adjective(w[i]) {
+            found.push(AdjectiveAt { at: i, len: 1, extreme });
+        }
+        i += 1;
+    }
+    Some(found)
+}
+
+/// `tokens` without the words of `adjective`.
+fn without(tokens: &[String], adjective: &AdjectiveAt) -> Vec<String> {
+    let words = adjective.at..adjective.at + adjective.len;
+    tokens.iter().enumerate().filter(|(i, _)| !words.contains(i)).map(|(_, t)| t.clone()).collect()
+}
+
+/// Two places said as adjectives before the noun, read by [`split_two_adjectives`].
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct TwoAdjectives {
+    /// The object's words without either ("cup" of "the big left cup").
+    pub object: Vec<String>,
+    /// The place that picks last, among the objects in the half the other points to.
+    pub last: Extreme,
+    /// The place that picks the half.
+    pub half: Extreme,
+    /// The object's words with the half's adjective ("left cup"), which come first as a
+    /// second place's words do (see [`SecondPlace::as_said`]).
+    pub as_said: Vec<String>,
+}
+
+/// Two places said as adjectives before the noun: "the big left cup", "the leftmost tall
+/// bottle", "the far left small jar". A superlative picks last; of two superlatives or two
+/// plain adjectives, the one farther from the noun picks last, as English reads it ("the big
+/// left cup" is the big one of the cups on the left). So "the big left cup" is the largest
+/// of the cups in the left half, and "the big leftmost cup" the leftmost of the bigger half.
+/// Two ends of one measure ("the left right cup", "the big small box") say no place, nor do
+/// more than two adjectives, nor an ordinal first (a rank is read by [`split_place`]).
+pub fn split_two_adjectives(tokens: &[String]) -> Option<TwoAdjectives> {
+    let lower: Vec<String> = tokens.iter().map(|t| t.to_lowercase()).collect();
+    let w: Vec<&str> = lower.iter().map(String::as_str).collect();
+    if w.first().is_some_and(|first| ordinal(first).is_some()) {
+        return None;
+    }
+    let [far, near] = adjectives_before_noun(&w)?[..] else { return None };
+    if far.extreme.opposite() == near.extreme {
+        return None;
+    }
+    let is_superlative = |a: &AdjectiveAt| superlative(w[a.at + a.len - 1]);
+    let near_picks_last = is_superlative(&near) && !is_superlative(&far);
+    let (last, half) = if near_picks_last { (near, far) } else { (far, near) };
+    let object = without(&without(tokens, &near), &far);
+    Some(TwoAdjectives { object, last: last.extreme, half: half.extreme, as_said: without(tokens, &last) })
 }
 
 /// A second place, said before the noun of an object whose place was said after it: "the
@@ -686,7 +779,37 @@ mod tests {
         assert_eq!(second("leftmost cup"), Some(("cup".into(), Place::Extreme(Extreme::Left), true)));
         assert_eq!(second("second largest jar"), Some(("jar".into(), Place::Ranked(Extreme::Largest, 2), true)));
         assert_eq!(second("red cup"), None);
-        assert_eq!(second("big left cup"), None, "two adjectives say no place");
+        assert_eq!(second("big left cup"), None, "two adjectives are read by split_two_adjectives");
+    }
+
+    #[test]
+    fn two_adjectives_before_the_noun_pick_a_half_then_the_extreme() {
+        use Extreme::*;
+        let two = |text: &str| {
+            split_two_adjectives(&words(text)).map(|t| (t.object.join(" "), t.last, t.half, t.as_said.join(" ")))
+        };
+        let read = |object: &str, last: Extreme, half: Extreme, as_said: &str| Some((object.to_owned(), last, half, as_said.to_owned()));
+        for (text, want) in [
+            // Two plain adjectives, or two superlatives: the one farther from the noun picks last.
+            ("big left cup", read("cup", Largest, Left, "left cup")),
+            ("left big cup", read("cup", Left, Largest, "big cup")),
+            ("leftmost tallest jar", read("jar", Left, Tallest, "tallest jar")),
+            // A superlative picks last, wherever it stands.
+            ("tallest left cup", read("cup", Tallest, Left, "left cup")),
+            ("big leftmost cup", read("cup", Left, Largest, "big cup")),
+            // Other words stay with the noun; "far" goes with a side.
+            ("small red back cup", read("red cup", Smallest, Back, "red back cup")),
+            ("far left small Jar", read("Jar", Left, Smallest, "small Jar")),
+            ("small far right jar", read("jar", Smallest, Right, "far right jar")),
+            ("Nearest Tall Bottle", read("Bottle", Nearest, Tallest, "Tall Bottle")),
+        ] {
+            assert_eq!(two(text), want, "{text}");
+        }
+        // Two ends of one measure, one or three adjectives, an ordinal first, a place after
+        // the noun, or the noun itself an adjective: no two places.
+        for text in ["left right cup", "big small box", "tall short jar", "far near cup", "left cup", "big left tall cup", "second big left cup", "big left cup on right", "big left", "far left", "cup"] {
+            assert_eq!(two(text), None, "{text}");
+        }
     }
 
     #[test]

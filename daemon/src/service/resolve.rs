@@ -1015,6 +1015,16 @@ mod tests {
             ("grasp the left cup at the back", "cup_3"),
             // Behind the can, only cup_3 stands.
             ("grasp the tallest cup behind the red can", "cup_3"),
+            // Two adjectives before the noun, the farther or the superlative picking last.
+            // The left half is cup_1 and cup_3, the right half (y <= 0.05) cup_2, the bigger
+            // half cup_2 and cup_3, the smaller cup_1, the back half (x >= 0.7) cup_2 and cup_3.
+            ("grasp the big left cup", "cup_3"),
+            ("grasp the left big cup", "cup_3"),
+            ("grasp the far left big cup", "cup_3"),
+            ("grasp the big leftmost cup", "cup_3"),
+            ("grasp the tallest right cup", "cup_2"),
+            ("grasp the small back cup", "cup_3"),
+            ("grasp the back small cup", "cup_1"),
         ] {
             assert_eq!(resolve_target(&w, &query(text), no_rank).map(|r| r.target), Ok(want.to_owned()), "{text}");
         }
@@ -1028,6 +1038,9 @@ mod tests {
         assert!(e.message.starts_with("no object that fits \"bottle\" (T) stands left of \"red can\" (0)"), "{}", e.message);
         let e = resolve_target(&w, &query("grasp the small cup behind the green bottle"), no_rank).unwrap_err();
         assert!(e.message.starts_with("no object that fits \"small cup\" (cup_1) stands behind \"green bottle\" (T)"), "{}", e.message);
+        // Two ends of one measure say no place: the words are taken as they stand.
+        let e = resolve_target(&w, &query("grasp the left right cup"), no_rank).unwrap_err();
+        assert!(e.message.starts_with("no object on the table matches \"left right cup\""), "{}", e.message);
     }
 
     #[test]
