@@ -223,3 +223,32 @@ def test_a_place_in_the_words_picks_the_object(perception: PerceptionPublisher, 
         commander.command("grasp the mug behind the white box")
     assert info.value.code == "unknown_target"
     assert "stands behind" in info.value.message and all(m in info.value.message for m in mugs), info.value.message
+
+
+def test_the_ways_people_say_a_grasp_name_the_same_object(perception: PerceptionPublisher, commander: Commander) -> None:
+    """Wishes, thanks, manner, "use the left hand to", an id said aloud and partitives, sent
+    over Zenoh as plain text: each names the object and the hand that the plain command does."""
+    fixture = load_fixture("clutter-20")
+    publish_and_wait(perception, commander, fixture)
+    objects = fixture["scene"]["objects"]
+    mugs = [o for o in objects if o["label"] == "mug"]
+    volume = lambda o: math.pi * o["shape"]["radius"] ** 2 * o["shape"]["height"]  # noqa: E731
+    biggest_mug = max(mugs, key=volume)["id"]
+    cases = {
+        "I want the green bottle": ("bottle_1", None),
+        "I'd like you to pick up the green bottle with the left hand, thank you": ("bottle_1", "left"),
+        "use the left hand to grasp the green bottle": ("bottle_1", "left"),
+        "carefully pick up bottle 1 from the table, thanks": ("bottle_1", None),
+        "hold the biggest of the mugs": (biggest_mug, None),
+    }
+    for text, (target, arm) in cases.items():
+        plan = commander.command(text, checks="heuristic")
+        assert plan["target"] == target, (text, plan["target"])
+        if arm is not None:
+            assert plan["arms"] == [arm] and all(step["arm"] == arm for step in plan["steps"]), (text, plan["arms"])
+    # A partitive over several objects is as ambiguous as their plural: the same pick, and the
+    # others named.
+    plural = commander.command("grasp the cups", checks="heuristic")
+    one_of = commander.command("grasp one of the cups", checks="heuristic")
+    cups = {o["id"] for o in objects if o["label"] == "cup"}
+    assert one_of["target"] == plural["target"] and {one_of["target"], *one_of["alternatives"]} == cups

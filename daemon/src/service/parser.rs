@@ -4,6 +4,12 @@
 //! the words before it are colours and other attributes). No grammar library covers this
 //! closed, tiny command language better than a few lines of token matching.
 //!
+//! Around the command, a wish is read as one ("I want the cup" is "get the cup", "I'd like
+//! you to grasp the cup" is "grasp the cup"), and thanks and manner words ("quickly",
+//! "carefully") are dropped; so is "from the table" after the object, where every object
+//! stands. A partitive picks one of the objects it says ("one of the cups", "the biggest of
+//! the mugs"), and an id said aloud ("cup 3") is matched by the resolver.
+//!
 //! A hand phrase is a preposition and a hand ("with the left arm", "using both hands"); a
 //! side and a limb without one ("grasp the bottle left hand") is a hand only where it stands
 //! apart from the object, so "grasp the left arm" and "grasp the one arm bandit" name objects.
@@ -19,13 +25,15 @@
 use clearway_proto::{ArmName, ErrorCode, Task};
 
 use super::follow_up::{take_follow_up, FollowUp};
-use super::place_words::{picks_last, split_place, split_second_place, split_two_adjectives, Place, SecondPlace};
+use super::place_words::{picks_last, picks_one_of, split_place, split_second_place, split_two_adjectives, Place, SecondPlace};
 use super::validate::is_invisible;
 use thiserror::Error;
 
 /// The verbs (and verb phrases) the parser knows; all mean "grasp".
-pub const KNOWN_VERBS: &[&str] =
-    &["grasp", "grab", "pick up", "pick", "take", "get", "fetch", "bring me", "bring", "hand me", "give me", "pass me", "lift"];
+pub const KNOWN_VERBS: &[&str] = &[
+    "grasp", "grab", "pick up", "pick", "take", "get", "fetch", "bring me", "bring", "hand me", "give me", "pass me", "lift", "hold",
+    "seize", "retrieve", "collect",
+];
 
 /// Colour words, read as the `color` attribute.
 pub const COLOURS: &[&str] = &[
@@ -34,10 +42,15 @@ pub const COLOURS: &[&str] = &[
 ];
 
 /// Words before a noun that name nothing, dropped from the target.
-pub(crate) const ARTICLES: &[&str] = &["the", "a", "an", "this", "that", "my", "your", "some"];
-const POLITE: &[&str] = &["please", "kindly", "pls", "now"];
+pub(crate) const ARTICLES: &[&str] = &["the", "a", "an", "this", "that", "my", "your", "some", "any"];
+/// Politeness and thanks, dropped wherever they stand ("thank you" too, see `parse_tokens`).
+const POLITE: &[&str] = &["please", "kindly", "pls", "now", "thanks", "thx", "cheers"];
+/// How to move, which the plan does not take: dropped wherever they stand. The executor
+/// decides speeds; a grasp is planned the one way.
+const MANNER: &[&str] = &["quickly", "carefully", "gently", "slowly", "safely", "gingerly"];
 const MODALS: &[&str] = &["could", "can", "would", "will"];
-const PREPOSITIONS: &[&str] = &["with", "using", "by", "in"];
+/// Words before a hand phrase: "with the left hand", "use the right arm (to grasp ...)".
+const PREPOSITIONS: &[&str] = &["with", "using", "use", "by", "in"];
 /// Words that may stand before a hand besides the articles: "with its left arm".
 const POSSESSIVES: &[&str] = &["its", "his", "her", "their", "our"];
 /// Words that name both arms as allowed when a limb follows: "with both hands", "with one arm".
@@ -595,6 +608,47 @@ pub fn parse_command(text: &str) -> Result<ParsedCommand, ParseError> {
     }
 }
 
+/// Opening words that say what the speaker wants, dropped: "I want", "I need", "I'd like",
+/// "I would like", "we need". When a verb follows, with "you to" ("I'd like you to grasp
+/// the cup"), it is the command's; otherwise the wish is for the object ("I want the green
+/// bottle"), which is "get the green bottle".
+fn without_wish(tokens: &mut Vec<String>) {
+    let lower: Vec<String> = tokens.iter().take(3).map(|t| t.to_lowercase().replace('\u{2019}', "'")).collect();
+    let w: Vec<&str> = lower.iter().map(String::as_str).collect();
+    let len = match w.as_slice() {
+        ["i" | "we", "want" | "need", ..] | ["i'd" | "we'd", "like" | "love", ..] => 2,
+        ["i" | "we", "would", "like" | "love"] => 3,
+        _ => return,
+    };
+    tokens.drain(..len);
+    if tokens.len() >= 2 && tokens[0].eq_ignore_ascii_case("you") && tokens[1].eq_ignore_ascii_case("to") {
+        tokens.drain(..2);
+    }
+    if tokens.first().is_none_or(|t| !starts_a_verb(&t.to_lowercase())) {
+        tokens.insert(0, "get".to_owned());
+    }
+}
+
+/// The target's words without a partitive: "one of the cups" is "cups" (any cup), "the
+/// biggest of the mugs" is "the biggest mugs", "the second of the jars from the left" is
+/// "the second jars from the left"; a plural noun fits its singular labels. The words before
+/// "of" must be a quantifier ("one", "any", "either") or words that pick one (a
+/// superlative, an ordinal, see [`picks_one_of`]) with articles.
+fn without_partitive(tokens: Vec<String>) -> Vec<String> {
+    const QUANTIFIERS: &[&str] = &["one", "any", "either"];
+    let Some(of) = tokens.iter().position(|t| t.eq_ignore_ascii_case("of")) else { return tokens };
+    // "any" is an article before a noun ("any cup") and a quantifier before "of".
+    let head: Vec<String> =
+        tokens[..of].iter().map(|t| t.to_lowercase()).filter(|t| t == "any" || !ARTICLES.contains(&t.as_str())).collect();
+    let quantifier = matches!(head.as_slice(), [q] if QUANTIFIERS.contains(&q.as_str()));
+    let picks = !head.is_empty() && head.iter().all(|t| picks_one_of(t));
+    if !(quantifier || picks) || of + 1 == tokens.len() {
+        return tokens;
+    }
+    let kept_head = if quantifier { &[][..] } else { &tokens[..of] };
+    kept_head.iter().chain(&tokens[of + 1..]).cloned().collect()
+}
+
 /// The target's words with a relative clause read into them: "the mug that is red" is "the
 /// red mug", "the cup which is on the left" is "the cup on the left", "the jar that's next to
 /// the bottle" is "the jar next to the bottle". Words that say a place stay after the noun,
@@ -624,11 +678,16 @@ fn without_relative_clause(tokens: Vec<String>) -> Vec<String> {
 /// Parses the tokens of one sentence.
 fn parse_tokens(mut tokens: Vec<String>) -> Result<ParsedCommand, ParseError> {
     let is = |t: &String, set: &[&str]| set.contains(&t.to_lowercase().as_str());
-    // Politeness anywhere; "could you" / "can you" at the front; "for me" at the end.
-    tokens.retain(|t| !is(t, POLITE));
+    // Politeness and manner anywhere; "could you" / "can you" and a wish ("I'd like") at the
+    // front; "for me" at the end.
+    tokens.retain(|t| !is(t, POLITE) && !is(t, MANNER));
+    while let Some(at) = (1..tokens.len()).find(|&i| tokens[i - 1].eq_ignore_ascii_case("thank") && tokens[i].eq_ignore_ascii_case("you")) {
+        tokens.drain(at - 1..=at);
+    }
     if tokens.len() >= 2 && is(&tokens[0], MODALS) && tokens[1].eq_ignore_ascii_case("you") {
         tokens.drain(0..2);
     }
+    without_wish(&mut tokens);
     if tokens.len() >= 2
         && tokens[tokens.len() - 2].eq_ignore_ascii_case("for")
         && tokens[tokens.len() - 1].eq_ignore_ascii_case("me")
@@ -642,6 +701,10 @@ fn parse_tokens(mut tokens: Vec<String>) -> Result<ParsedCommand, ParseError> {
     }
     // An unknown verb is the first thing to report, so a bad hand waits for the verb.
     let arms = take_hand_phrases(&mut tokens);
+    // "use the left hand to grasp the cup": the hand phrase is gone, and "to" goes with it.
+    if tokens.len() >= 2 && tokens[0].eq_ignore_ascii_case("to") && starts_a_verb(&tokens[1].to_lowercase()) {
+        tokens.remove(0);
+    }
     let first = tokens.first().map(|t| t.to_lowercase()).unwrap_or_default();
     let second = tokens.get(1).map(|t| t.to_lowercase()).unwrap_or_default();
     let used = verb_length(&first, &second);
@@ -728,8 +791,14 @@ fn parse_tokens(mut tokens: Vec<String>) -> Result<ParsedCommand, ParseError> {
         }
         tokens.extend(phrase);
     }
-    let mut tokens = without_relative_clause(tokens);
+    let mut tokens = without_relative_clause(without_partitive(tokens));
     tokens.retain(|t| !is(t, ARTICLES));
+    // "pick up the cup from the table": every object stands on it.
+    if let [.., on, table] = tokens.as_slice() {
+        if is(on, &["on", "from", "off", "at"]) && table.eq_ignore_ascii_case("table") && tokens.len() > 2 {
+            tokens.truncate(tokens.len() - 2);
+        }
+    }
     let Some(target) = TargetPhrase::with_place(tokens, true) else {
         return Err(ParseError::NoTarget { verb });
     };
@@ -753,6 +822,66 @@ mod tests {
             exact_id: false,
             place: None,
         }
+    }
+
+    #[test]
+    fn wishes_thanks_and_manner_are_read_around_the_command() {
+        let bottle = || phrase("bottle", &["green"], &[]);
+        for text in [
+            "pick up the green bottle, thanks",
+            "grasp the green bottle thank you",
+            "thanks, grasp the green bottle",
+            "I want the green bottle",
+            "I need the green bottle",
+            "I'd like the green bottle",
+            "I\u{2019}d like the green bottle",
+            "I would like you to pick up the green bottle",
+            "we'd love the green bottle",
+            "grasp the green bottle quickly",
+            "carefully pick up the green bottle",
+            "hold the green bottle",
+            "retrieve the green bottle",
+            "pick up the green bottle from the table",
+            "grasp the green bottle on the table",
+        ] {
+            let parsed = parse_command(text).unwrap_or_else(|e| panic!("{text}: {e}"));
+            assert_eq!((parsed.target, parsed.arms), (bottle(), None), "{text}");
+        }
+        // A wish with its own verb keeps it, and the hand; "use the left hand to" is a hand.
+        for text in ["I want you to grasp the green bottle with the left hand", "use the left hand to grasp the green bottle", "use your left arm to pick up the green bottle"] {
+            let parsed = parse_command(text).unwrap_or_else(|e| panic!("{text}: {e}"));
+            assert_eq!((parsed.target, parsed.arms), (bottle(), Some(vec![ArmName::Left])), "{text}");
+        }
+        // Words that only look like these stay: a wish elsewhere, a table as the object.
+        assert!(matches!(parse_command("you want the bottle"), Err(ParseError::UnknownVerb { verb }) if verb == "you"));
+        assert_eq!(target("grasp the table"), phrase("table", &[], &[]));
+        assert_eq!(target("grasp the cup next to the table"), phrase("table", &[], &["cup", "next", "to"]));
+        assert!(matches!(parse_command("I want"), Err(ParseError::NoTarget { verb }) if verb == "get"));
+    }
+
+    #[test]
+    fn partitives_pick_one_of_the_objects_said() {
+        use crate::service::place_words::Extreme;
+        for (text, want) in [
+            ("grasp one of the cups", phrase("cups", &[], &[])),
+            ("grasp any of the red cups", phrase("cups", &["red"], &[])),
+            ("grasp either of the mugs", phrase("mugs", &[], &[])),
+            ("grasp any cup", phrase("cup", &[], &[])),
+        ] {
+            assert_eq!(target(text), want, "{text}");
+        }
+        let place = |text: &str| {
+            let place = parse_command(text).unwrap().target.place.unwrap();
+            (place.object, place.place)
+        };
+        assert_eq!(place("grasp the biggest of the mugs"), (phrase("mugs", &[], &[]), Place::Extreme(Extreme::Largest)));
+        assert_eq!(place("grasp the leftmost of the black jars"), (phrase("jars", &["black"], &[]), Place::Extreme(Extreme::Left)));
+        assert_eq!(place("grasp the second of the cups from the left"), (phrase("cups", &[], &[]), Place::Ranked(Extreme::Left, 2)));
+        assert_eq!(place("grasp the third largest of the jars"), (phrase("jars", &[], &[]), Place::Ranked(Extreme::Largest, 3)));
+        // Other words before "of" are the object's: a label may hold "of".
+        assert_eq!(target("grasp the cup of the day"), phrase("day", &[], &["cup", "of"]));
+        assert_eq!(target("grasp each of the cups"), phrase("cups", &[], &["each", "of"]));
+        assert_eq!(target("grasp the big of the cups"), phrase("cups", &[], &["big", "of"]));
     }
 
     #[test]

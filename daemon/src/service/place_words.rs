@@ -310,6 +310,13 @@ fn superlative(word: &str) -> bool {
     )
 }
 
+/// Whether `word` (lower case) may stand before "of the ..." to pick one of them: a
+/// superlative ("the biggest of the mugs") or an ordinal ("the second of the cups from the
+/// left").
+pub fn picks_one_of(word: &str) -> bool {
+    superlative(word) || ordinal(word).is_some()
+}
+
 /// A side that starts `w` ("left", "left-hand", "left hand"), and how many words it takes.
 fn side(w: &[&str]) -> Option<(Extreme, usize)> {
     let extreme = match *w.first()? {
@@ -369,6 +376,11 @@ fn extreme_phrase(w: &[&str]) -> Option<Extreme> {
     };
     let k = usize::from(matches!(w.first(), Some(&("on" | "at" | "to" | "towards" | "in"))));
     let rest = &w[k.min(w.len())..];
+    // "on the far left", "at the far back": an edge is as far as it goes.
+    let rest = match rest {
+        ["far", tail @ ..] if k > 0 && (side(tail).is_some() || matches!(tail.first(), Some(&("back" | "rear")))) => tail,
+        _ => rest,
+    };
     // A side may go without a preposition ("the cup left"), the front and the back not.
     if side(rest).is_some() || k > 0 {
         if let Some(extreme) = edge(rest) {
@@ -662,6 +674,9 @@ mod tests {
             ("cup next to you", extreme("cup", Nearest)),
             ("cup left of you", extreme("cup", Left)),
             ("cup to left of table", extreme("cup", Left)),
+            ("object on far right", extreme("object", Right)),
+            ("cup at far left side of table", extreme("cup", Left)),
+            ("jar at far back", extreme("jar", Back)),
             ("biggest red cup", extreme("red cup", Largest)),
             ("tall bottle", extreme("bottle", Tallest)),
             ("smallest", extreme("object", Smallest)),
@@ -717,7 +732,7 @@ mod tests {
 
     #[test]
     fn words_that_say_no_place() {
-        for text in ["cup", "red cup", "left", "cup next to", "cup behind", "cup on", "cup on shelf", "salt and pepper shaker", "left right cup", "cup behind you", "cup next to table", "cup of left side"] {
+        for text in ["cup far", "cup on far", "cup on far front", "cup", "red cup", "left", "cup next to", "cup behind", "cup on", "cup on shelf", "salt and pepper shaker", "left right cup", "cup behind you", "cup next to table", "cup of left side"] {
             assert_eq!(split(text), None, "{text}");
         }
     }

@@ -224,6 +224,19 @@ impl TargetQuery {
         };
         (ends_label && self.modifiers_fit(object, &label_words, NounPlace::LabelEnd))
             || (names_otherwise && self.modifiers_fit(object, &label_words, NounPlace::Elsewhere))
+            || (reading != NounReading::ExactId && self.says_id_aloud(object, &label_words))
+    }
+
+    /// Whether the noun and the word before it say `object`'s id as speech gives it: "bottle
+    /// 1" for `bottle_1`, "cup 3" for `cup-3` or `cup3` (a number as the noun, the id's other
+    /// part before it, any case), and the other words fit the object.
+    fn says_id_aloud(&self, object: &ObjectMsg, label_words: &[String]) -> bool {
+        let (Some(number), Some((head, others))) = (&self.noun, self.modifiers.split_last()) else { return false };
+        if !number.bytes().all(|b| b.is_ascii_digit()) {
+            return false;
+        }
+        let spoken = ["_", "-", ""].iter().any(|joint| same_text(&object.id, &format!("{head}{joint}{number}")));
+        spoken && TargetQuery { modifiers: others.to_vec(), noun: None, ..self.clone() }.modifiers_fit(object, label_words, NounPlace::Elsewhere)
     }
 
     /// Whether the modifiers fit `object`, whose lower-case label is `label_words`: each
@@ -669,6 +682,28 @@ mod tests {
         assert_eq!(resolve_target(&w, &query("take the red object"), no_rank).unwrap().target, "0");
         let spec = TargetSpec { id: None, label: Some("Cup".into()), attributes: [("color".into(), "BLUE".into())].into(), place: None };
         assert_eq!(resolve_target(&w, &TargetQuery::from_spec(&spec).unwrap(), no_rank).unwrap().target, "cup_2");
+    }
+
+    #[test]
+    fn an_id_said_aloud_names_its_object() {
+        let mut w = world();
+        w.objects.push(obj("Mug-4", "mug", "red"));
+        w.objects.push(obj("jar7", "jar", "black"));
+        for (text, want) in [
+            ("grasp cup 2", "cup_2"),
+            ("pick up Cup 3 with the left hand", "cup_3"),
+            ("grasp the blue cup 2", "cup_2"),
+            ("grasp mug 4", "Mug-4"),
+            ("grasp the red mug 4", "Mug-4"),
+            ("grasp jar 7", "jar7"),
+        ] {
+            assert_eq!(resolve_target(&w, &query(text), no_rank).map(|r| r.target), Ok(want.to_owned()), "{text}");
+        }
+        // The other words must fit too, and the number must be the id's.
+        for text in ["grasp the white cup 2", "grasp cup 7", "grasp bottle 2", "grasp cup two"] {
+            let e = resolve_target(&w, &query(text), no_rank).unwrap_err();
+            assert_eq!(e.code, ErrorCode::UnknownTarget, "{text}");
+        }
     }
 
     #[test]
