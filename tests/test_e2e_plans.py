@@ -151,6 +151,7 @@ def test_a_place_in_the_words_picks_the_object(perception: PerceptionPublisher, 
         "take the nearest jar": best(labelled("jar"), lambda o: -math.hypot(*o["position"][:2])),
         "fetch the black jar next to the green bottle": best(labelled("jar", "black"), gap),
         "grasp the glass at the back": best(labelled("glass"), lambda o: o["position"][0]),
+        "grasp the glass farthest from the green bottle": best(labelled("glass"), lambda o: -gap(o)),
     }
     def volume(o: dict[str, Any]) -> float:
         shape = o["shape"]
@@ -208,6 +209,8 @@ def test_a_place_in_the_words_picks_the_object(perception: PerceptionPublisher, 
             "label": "jar", "attributes": {"color": "black"},
             "place": {"relation": "next_to", "of": {"label": "bottle", "attributes": {"color": "green"}}}},
         "grasp the largest jar": {"label": "jar", "place": {"extreme": "largest"}},
+        "grasp the glass farthest from the green bottle": {
+            "label": "glass", "place": {"relation": "far_from", "of": {"label": "bottle", "attributes": {"color": "green"}}}},
         "grasp the tallest cup on the right": {"label": "cup", "place": {"extreme": "tallest", "within": {"extreme": "right"}}},
         "grasp the second largest jar on the left": {"label": "jar", "place": {"extreme": "largest", "rank": 2, "within": {"extreme": "left"}}},
     }

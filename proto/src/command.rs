@@ -127,7 +127,7 @@ pub enum PlaceExtreme {
 }
 
 /// A relation to another object, in the quarter of the table around it that faces that way
-/// (`next_to`: any side).
+/// (`next_to` and `far_from`: any side).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
 #[serde(rename_all = "snake_case")]
 pub enum PlaceRelation {
@@ -141,6 +141,8 @@ pub enum PlaceRelation {
     LeftOf,
     /// To the robot's right of it.
     RightOf,
+    /// Farthest from it (from the nearest of them, when the other description fits several).
+    FarFrom,
 }
 
 /// One of the robot's two arms.

@@ -304,8 +304,12 @@ fn tokenize(text: &str) -> Vec<String> {
     };
     let text: String = folded.chars().filter(|&c| c != SOFT_HYPHEN).collect();
     text.split(|c: char| c.is_whitespace() || is_invisible(c) || c == ',' || c == ';')
-        // A lone "&" or "+" joins objects as "and" does ("the cup & the can").
-        .map(|t| if t == "&" || t == "+" { "and" } else { t })
+        // A lone "&" or "+" joins objects as "and" does ("the cup & the can"); "w/" is "with".
+        .map(|t| match t {
+            "&" | "+" => "and",
+            "w/" | "W/" => "with",
+            t => t,
+        })
         .map(|t| t.trim_matches(|c: char| !(c.is_alphanumeric() || c == '_' || c == '-')))
         .filter(|t| !t.is_empty())
         .map(str::to_owned)
@@ -847,6 +851,7 @@ mod tests {
             let parsed = parse_command(text).unwrap_or_else(|e| panic!("{text}: {e}"));
             assert_eq!((parsed.target, parsed.arms), (bottle(), None), "{text}");
         }
+        assert_eq!(parse_command("grasp the green bottle w/ the left hand").unwrap().arms, Some(vec![ArmName::Left]));
         // A wish with its own verb keeps it, and the hand; "use the left hand to" is a hand.
         for text in ["I want you to grasp the green bottle with the left hand", "use the left hand to grasp the green bottle", "use your left arm to pick up the green bottle"] {
             let parsed = parse_command(text).unwrap_or_else(|e| panic!("{text}: {e}"));

@@ -14,7 +14,8 @@
 //!   glass"; or a superlative alone, "the leftmost", meaning any object;
 //! - a relation to another object, after the object's words: "next to", "near", "beside",
 //!   "by", "close to", "nearest to", "behind", "in front of", "(to / on the) left of", "(to /
-//!   on the) right of", then that object's description. "you", "yourself" and "the robot" as
+//!   on the) right of", "farthest / furthest (away) from", "far from", then that object's
+//!   description. "you", "yourself" and "the robot" as
 //!   the other object are the robot: "next to you" is the nearest, "left of you" the leftmost.
 //!   The other object may be said by its own place, one level deep: "the cup next to the jar
 //!   on the left" is next to the leftmost jar.
@@ -23,7 +24,7 @@
 //! that faces that way: "behind the box" is farther from the robot than the box by more than
 //! it is off to a side. Of the objects in the relation, the one nearest to the other object is
 //! meant (to the nearest one, when the other description fits several objects: "the cup next
-//! to a jar").
+//! to a jar"); for "farthest from", the one farthest from it (from the nearest of them).
 //!
 //! A rank counts from an edge: "the second cup from the left" (also "from the right", "from
 //! the front", "from the back"), "the third largest jar", "the second nearest mug" (an ordinal,
@@ -174,13 +175,14 @@ impl RelationTest for Relation {
             Relation::InFrontOf => "in front of",
             Relation::LeftOf => "left of",
             Relation::RightOf => "right of",
+            Relation::FarFrom => "farthest from",
         }
     }
 
     fn holds(self, d: [f64; 2]) -> bool {
         let [dx, dy] = d;
         match self {
-            Relation::NextTo => true,
+            Relation::NextTo | Relation::FarFrom => true,
             Relation::Behind => dx > dy.abs(),
             Relation::InFrontOf => -dx > dy.abs(),
             Relation::LeftOf => dy > dx.abs(),
@@ -194,6 +196,7 @@ impl RelationTest for Relation {
             Relation::InFrontOf => Some(Extreme::Front),
             Relation::LeftOf => Some(Extreme::Left),
             Relation::RightOf => Some(Extreme::Right),
+            Relation::FarFrom => Some(Extreme::Farthest),
             // Behind the robot is off the table.
             Relation::Behind => None,
         }
@@ -331,11 +334,27 @@ fn side(w: &[&str]) -> Option<(Extreme, usize)> {
 /// takes no place adjective ("the cup on the left hand side" is no "left ... side").
 const PLACE_PREPOSITIONS: &[&str] = &["on", "in", "at", "to", "towards", "of", "from"];
 
-/// A relation that starts `w` (lower case), and how many words it takes.
+/// Words that only stress a relation after them: "directly behind", "just left of", "right
+/// next to".
+const INTENSIFIERS: &[&str] = &["directly", "just", "immediately", "right", "straight", "exactly"];
+
+/// A relation that starts `w` (lower case), and how many words it takes; an intensifier
+/// before it is taken with it ("right next to"), unless the words say a relation without it
+/// ("right of").
 fn relation_at(w: &[&str]) -> Option<(Relation, usize)> {
+    plain_relation_at(w).or_else(|| match w {
+        [first, rest @ ..] if INTENSIFIERS.contains(first) => plain_relation_at(rest).map(|(relation, len)| (relation, len + 1)),
+        _ => None,
+    })
+}
+
+/// [`relation_at`] without an intensifier.
+fn plain_relation_at(w: &[&str]) -> Option<(Relation, usize)> {
     match w {
         ["next" | "close" | "closest" | "nearest" | "near", "to", ..] => Some((Relation::NextTo, 2)),
         ["near" | "beside" | "by" | "alongside", ..] => Some((Relation::NextTo, 1)),
+        ["farthest" | "furthest", "away", "from", ..] => Some((Relation::FarFrom, 3)),
+        ["farthest" | "furthest" | "far", "from", ..] => Some((Relation::FarFrom, 2)),
         ["behind", ..] => Some((Relation::Behind, 1)),
         ["in", "front", "of", ..] => Some((Relation::InFrontOf, 3)),
         _ => {
@@ -604,8 +623,10 @@ pub fn in_relation_half<'a>(objects: &[&'a ObjectMsg], relation: Relation, other
 }
 
 /// Of `objects`, those in `relation` to one of `others`, each with its gap to the nearest
-/// such other; the others themselves are not candidates.
+/// such other, the least gap the best; the others themselves are not candidates. For
+/// [`Relation::FarFrom`] the gap is that distance negated, so that the farthest is the best.
 fn relation_gaps<'a>(objects: &[&'a ObjectMsg], relation: Relation, others: &[&ObjectMsg]) -> Vec<(&'a ObjectMsg, f64)> {
+    let sign = if relation == Relation::FarFrom { -1.0 } else { 1.0 };
     let gap = |o: &ObjectMsg| -> Option<f64> {
         others
             .iter()
@@ -615,7 +636,7 @@ fn relation_gaps<'a>(objects: &[&'a ObjectMsg], relation: Relation, others: &[&O
             .map(|[dx, dy]| dx.hypot(dy))
             .reduce(f64::min)
     };
-    objects.iter().filter_map(|&o| gap(o).map(|g| (o, g))).collect()
+    objects.iter().filter_map(|&o| gap(o).map(|g| (o, sign * g))).collect()
 }
 
 /// Of `objects`, those in `relation` to one of `others` and nearest to it (within
@@ -725,6 +746,17 @@ mod tests {
             ("can on right side of white box", relative("can", RightOf, "white box")),
             ("can on left hand side of T", relative("can", LeftOf, "T")),
             ("jar closest to red mug", relative("jar", NextTo, "red mug")),
+            ("glass furthest from bottle", relative("glass", FarFrom, "bottle")),
+            ("glass farthest away from white box", relative("glass", FarFrom, "white box")),
+            ("cup far from T", relative("cup", FarFrom, "T")),
+            ("jar directly behind bottle", relative("jar", Behind, "bottle")),
+            ("jar just left of bottle", relative("jar", LeftOf, "bottle")),
+            ("jar right next to bottle", relative("jar", NextTo, "bottle")),
+            ("jar right behind bottle", relative("jar", Behind, "bottle")),
+            ("jar immediately in front of box", relative("jar", InFrontOf, "box")),
+            ("jar directly to right of box", relative("jar", RightOf, "box")),
+            ("jar right of box", relative("jar", RightOf, "box")),
+            ("cup farthest from you", extreme("cup", Extreme::Farthest)),
         ] {
             assert_eq!(split(text), want, "{text}");
         }
@@ -871,5 +903,20 @@ mod tests {
         let cups: Vec<&ObjectMsg> = cups.iter().collect();
         let jars: Vec<&ObjectMsg> = jars.iter().collect();
         assert_eq!(ids(in_relation(&cups, Relation::NextTo, &jars)), ["cup_2"]);
+    }
+
+    #[test]
+    fn far_from_picks_the_object_farthest_from_the_nearest_other() {
+        let box_ = at("box", 0.6, 0.0);
+        let objects = [at("a", 0.6, 0.1), at("b", 0.9, 0.3), at("c", 0.4, -0.4), at("d", 0.4, -0.39), at("e", 0.8, 0.0)];
+        let all: Vec<&ObjectMsg> = objects.iter().collect();
+        // Distances from the box: a 0.10, b 0.42, c 0.447, d 0.438 (1 cm from c: both), e 0.20.
+        assert_eq!(ids(in_relation(&all, Relation::FarFrom, &[&box_])), ["c", "d"]);
+        // The farther half: at least midway between 0.10 and 0.447.
+        assert_eq!(ids(in_relation_half(&all, Relation::FarFrom, &[&box_])), ["b", "c", "d"]);
+        // From two boxes, an object is as far as it is from the nearer one: c and d stand
+        // next to the second box, so b is the farthest.
+        let second = at("box_2", 0.4, -0.45);
+        assert_eq!(ids(in_relation(&all, Relation::FarFrom, &[&box_, &second])), ["b"]);
     }
 }

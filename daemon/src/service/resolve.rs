@@ -158,7 +158,7 @@ impl TargetQuery {
             (None, _, Some(_), None) => return wrong("a \"relation\" names its other object in \"of\""),
             (None, Some(_), Some(_), Some(_)) => return wrong("\"rank\" goes with an \"extreme\", not a \"relation\""),
             (Some(_), _, None, Some(_)) => return wrong("\"of\" goes with a \"relation\", not an \"extreme\""),
-            (None, _, None, _) => return wrong("give an \"extreme\" (left, right, front, back, nearest, farthest, largest, smallest, tallest, shortest) or a \"relation\" (next_to, behind, in_front_of, left_of, right_of) with \"of\""),
+            (None, _, None, _) => return wrong("give an \"extreme\" (left, right, front, back, nearest, farthest, largest, smallest, tallest, shortest) or a \"relation\" (next_to, behind, in_front_of, left_of, right_of, far_from) with \"of\""),
         })
     }
 
@@ -410,6 +410,7 @@ fn why_none_there(world: &WorldMsg, place: &PlaceQuery, described: &str, fitting
             }
             let why = match relation {
                 Relation::NextTo => "an object is not next to itself",
+                Relation::FarFrom => "an object is not far from itself",
                 _ => "a direction from an object is the quarter of the table around it that faces that way",
             };
             Some(format!(
@@ -983,6 +984,8 @@ mod tests {
             ("grasp the white cup on the right", "cup_3"),
             ("grasp the cup behind the red can", "cup_3"),
             ("grasp the cup to the left of the can", "cup_1"),
+            ("grasp the cup farthest from the green bottle", "cup_1"),
+            ("grasp the object furthest away from the blue cup", "cup_1"),
             ("grasp the farthest", "cup_3"),
             ("grasp the object closest to you", "0"),
             ("grasp the second cup from the left", "cup_3"),
