@@ -153,6 +153,9 @@ def test_a_place_in_the_words_picks_the_object(perception: PerceptionPublisher, 
         "grasp the glass at the back": best(labelled("glass"), lambda o: o["position"][0]),
         "grasp the glass farthest from the green bottle": best(labelled("glass"), lambda o: -gap(o)),
     }
+    jars = labelled("jar")
+    middle = [sum(o["position"][i] for o in jars) / len(jars) for i in (0, 1)]
+    cases["grasp the middle jar"] = best(jars, lambda o: -math.dist(o["position"][:2], middle))
     def volume(o: dict[str, Any]) -> float:
         shape = o["shape"]
         if shape["type"] == "cylinder":
@@ -209,6 +212,7 @@ def test_a_place_in_the_words_picks_the_object(perception: PerceptionPublisher, 
             "label": "jar", "attributes": {"color": "black"},
             "place": {"relation": "next_to", "of": {"label": "bottle", "attributes": {"color": "green"}}}},
         "grasp the largest jar": {"label": "jar", "place": {"extreme": "largest"}},
+        "grasp the middle jar": {"label": "jar", "place": {"extreme": "middle"}},
         "grasp the glass farthest from the green bottle": {
             "label": "glass", "place": {"relation": "far_from", "of": {"label": "bottle", "attributes": {"color": "green"}}}},
         "grasp the tallest cup on the right": {"label": "cup", "place": {"extreme": "tallest", "within": {"extreme": "right"}}},

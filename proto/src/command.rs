@@ -124,6 +124,9 @@ pub enum PlaceExtreme {
     Tallest,
     /// The least height.
     Shortest,
+    /// The least distance from the middle of where the objects that fit the rest of the
+    /// description stand (the mean of their positions): "the middle cup" of a row.
+    Middle,
 }
 
 /// A relation to another object, in the quarter of the table around it that faces that way

@@ -9,9 +9,11 @@
 //! The words are read in these forms (articles dropped, any case):
 //! - an extreme, after the object's words: "on / at / to the left (hand) (side) (of the table)", the
 //!   same with "right", "in / at the front", "in / at the back" or "rear", "nearest / closest
-//!   (to you)", "farthest / furthest (away) (from you)"; or as one adjective before the noun:
-//!   "the left cup", "the rightmost jar", "the far left can", "the nearest mug", "the front
-//!   glass"; or a superlative alone, "the leftmost", meaning any object;
+//!   (to you)", "farthest / furthest (away) (from you)", "in the middle / centre"; or as one
+//!   adjective before the noun: "the left cup", "the rightmost jar", "the far left can", "the
+//!   nearest mug", "the front glass", "the middle cup"; or a superlative alone, "the
+//!   leftmost", meaning any object. The middle is that of where the objects that fit the rest
+//!   of the words stand (the mean of their positions): the middle cup of a row of cups;
 //! - a relation to another object, after the object's words: "next to", "near", "beside",
 //!   "by", "close to", "nearest to", "behind", "in front of", "(to / on the) left of", "(to /
 //!   on the) right of", "farthest / furthest (away) from", "far from", then that object's
@@ -27,7 +29,7 @@
 //! to a jar"); for "farthest from", the one farthest from it (from the nearest of them).
 //!
 //! A rank counts from an edge: "the second cup from the left" (also "from the right", "from
-//! the front", "from the back"), "the third largest jar", "the second nearest mug" (an ordinal,
+//! the front", "from the back", "from the middle"), "the third largest jar", "the second nearest mug" (an ordinal,
 //! "second" to "tenth" or "2nd" to "10th", first; "first" is the edge itself).
 //!
 //! Sizes pick the same way, as one adjective before the noun: "the largest / biggest /
@@ -74,8 +76,8 @@ pub trait ExtremeMeasure {
     fn is_size(&self) -> bool;
     /// The least measure that still counts as the best, `best`.
     fn tie(self, best: f64) -> f64;
-    /// The measure the place maximises.
-    fn measure(self, o: &ObjectMsg) -> f64;
+    /// The measure the place maximises among `objects` (the middle is theirs).
+    fn measure_among(self, objects: &[&ObjectMsg]) -> impl Fn(&ObjectMsg) -> f64;
     /// The extreme at the other end of the same measure: "left" of "right".
     fn opposite(self) -> Extreme;
 }
@@ -93,6 +95,7 @@ impl ExtremeMeasure for Extreme {
             Extreme::Smallest => "smallest",
             Extreme::Tallest => "tallest",
             Extreme::Shortest => "shortest",
+            Extreme::Middle => "in the middle",
         }
     }
 
@@ -108,20 +111,13 @@ impl ExtremeMeasure for Extreme {
         }
     }
 
-    fn measure(self, o: &ObjectMsg) -> f64 {
-        let [x, y, _] = o.position;
-        match self {
-            Extreme::Left => y,
-            Extreme::Right => -y,
-            Extreme::Front => -x,
-            Extreme::Back => x,
-            Extreme::Nearest => -x.hypot(y),
-            Extreme::Farthest => x.hypot(y),
-            Extreme::Largest => volume(&o.shape),
-            Extreme::Smallest => -volume(&o.shape),
-            Extreme::Tallest => height(&o.shape),
-            Extreme::Shortest => -height(&o.shape),
-        }
+    fn measure_among(self, objects: &[&ObjectMsg]) -> impl Fn(&ObjectMsg) -> f64 {
+        let middle = (self == Extreme::Middle).then(|| {
+            let n = objects.len().max(1) as f64;
+            let sum = objects.iter().fold([0.0, 0.0], |[sx, sy], o| [sx + o.position[0], sy + o.position[1]]);
+            [sum[0] / n, sum[1] / n]
+        });
+        move |o| measure(self, o, middle)
     }
 
     fn opposite(self) -> Extreme {
@@ -136,6 +132,30 @@ impl ExtremeMeasure for Extreme {
             Extreme::Smallest => Extreme::Largest,
             Extreme::Tallest => Extreme::Shortest,
             Extreme::Shortest => Extreme::Tallest,
+            // No end is the other of the middle.
+            Extreme::Middle => Extreme::Middle,
+        }
+    }
+}
+
+/// `o`'s measure for `extreme`; `middle` is where the objects stand on average, for
+/// [`Extreme::Middle`].
+fn measure(extreme: Extreme, o: &ObjectMsg, middle: Option<[f64; 2]>) -> f64 {
+    let [x, y, _] = o.position;
+    match extreme {
+        Extreme::Left => y,
+        Extreme::Right => -y,
+        Extreme::Front => -x,
+        Extreme::Back => x,
+        Extreme::Nearest => -x.hypot(y),
+        Extreme::Farthest => x.hypot(y),
+        Extreme::Largest => volume(&o.shape),
+        Extreme::Smallest => -volume(&o.shape),
+        Extreme::Tallest => height(&o.shape),
+        Extreme::Shortest => -height(&o.shape),
+        Extreme::Middle => {
+            let [mx, my] = middle.expect("the middle is measured among objects");
+            -(x - mx).hypot(y - my)
         }
     }
 }
@@ -276,6 +296,7 @@ pub fn ranked_words(extreme: Extreme, n: usize, object: &str) -> String {
         Extreme::Back => format!("{nth} {object} from the back"),
         Extreme::Nearest => format!("{nth} nearest {object}"),
         Extreme::Farthest => format!("{nth} farthest {object}"),
+        Extreme::Middle => format!("{nth} {object} from the middle"),
         size => format!("{nth} {} {object}", size.words()),
     }
 }
@@ -299,17 +320,19 @@ fn adjective(word: &str) -> Option<Extreme> {
         "smallest" | "tiniest" | "small" | "little" | "smaller" => Extreme::Smallest,
         "tallest" | "highest" | "tall" | "taller" => Extreme::Tallest,
         "shortest" | "lowest" | "short" | "shorter" => Extreme::Shortest,
+        "middle" | "central" | "centre" | "center" => Extreme::Middle,
         _ => return None,
     })
 }
 
-/// Superlatives that may stand alone for "the object that is ...": "grasp the leftmost".
+/// Superlatives that may stand alone for "the object that is ...": "grasp the leftmost";
+/// "middle" picks one as they do.
 fn superlative(word: &str) -> bool {
     matches!(
         word,
         "leftmost" | "left-most" | "rightmost" | "right-most" | "frontmost" | "front-most" | "backmost" | "rearmost" | "nearest"
             | "closest" | "farthest" | "furthest" | "largest" | "biggest" | "smallest" | "tiniest" | "tallest" | "highest"
-            | "shortest" | "lowest"
+            | "shortest" | "lowest" | "middle" | "central" | "centre" | "center"
     )
 }
 
@@ -407,6 +430,9 @@ fn extreme_phrase(w: &[&str]) -> Option<Extreme> {
         }
     }
     match rest {
+        // "in the middle", "at the centre": of where the objects that fit stand, not of the
+        // table ("in the middle of the table" says no place).
+        ["middle" | "centre" | "center"] if k > 0 => Some(Extreme::Middle),
         ["nearest" | "closest", tail @ ..] if k == 0 && robot_after(tail, &["to"]) => Some(Extreme::Nearest),
         ["farthest" | "furthest", tail @ ..] if k == 0 => {
             let tail = tail.strip_prefix(&["away"]).unwrap_or(tail);
@@ -573,7 +599,8 @@ fn split_rank(tokens: &[String], w: &[&str], rank: usize) -> Option<(Vec<String>
     let place = |extreme: Extreme| if rank == 1 { Place::Extreme(extreme) } else { Place::Ranked(extreme, rank) };
     // "from the left", "from the left side of the table", "from the back".
     if let Some(from) = w.iter().position(|word| *word == "from") {
-        return edge(&w[from + 1..]).map(|extreme| (object_or_any(&tokens[1..from]), place(extreme)));
+        let middle = |tail: &[&str]| matches!(tail, ["middle" | "centre" | "center"]).then_some(Extreme::Middle);
+        return edge(&w[from + 1..]).or_else(|| middle(&w[from + 1..])).map(|extreme| (object_or_any(&tokens[1..from]), place(extreme)));
     }
     // "third largest jar", "second nearest cup", "second leftmost".
     let extreme = w.get(1).filter(|word| superlative(word)).and_then(|word| adjective(word))?;
@@ -584,18 +611,20 @@ fn split_rank(tokens: &[String], w: &[&str], rank: usize) -> Option<(Vec<String>
 /// after it that the measure cannot tell from it (as [`at_extreme`]); none when fewer than
 /// `rank` objects are given.
 pub fn at_rank<'a>(objects: &[&'a ObjectMsg], extreme: Extreme, rank: usize) -> Vec<&'a ObjectMsg> {
+    let measure = extreme.measure_among(objects);
     let mut order = objects.to_vec();
-    order.sort_by(|a, b| extreme.measure(b).total_cmp(&extreme.measure(a)).then_with(|| a.id.cmp(&b.id)));
+    order.sort_by(|a, b| measure(b).total_cmp(&measure(a)).then_with(|| a.id.cmp(&b.id)));
     let Some(nth) = order.get(rank.saturating_sub(1)) else { return Vec::new() };
-    let least = extreme.tie(extreme.measure(nth));
-    order[rank - 1..].iter().copied().filter(|o| extreme.measure(o) >= least).collect()
+    let least = extreme.tie(measure(nth));
+    order[rank - 1..].iter().copied().filter(|o| measure(o) >= least).collect()
 }
 
 /// Of `objects`, those at `extreme`: the best by its measure and those within [`PLACE_TIE_M`]
 /// of it ([`SIZE_TIE`] for a size).
 pub fn at_extreme<'a>(objects: &[&'a ObjectMsg], extreme: Extreme) -> Vec<&'a ObjectMsg> {
-    let best = objects.iter().map(|o| extreme.measure(o)).fold(f64::NEG_INFINITY, f64::max);
-    objects.iter().copied().filter(|o| extreme.measure(o) >= extreme.tie(best)).collect()
+    let measure = extreme.measure_among(objects);
+    let best = objects.iter().map(|o| measure(o)).fold(f64::NEG_INFINITY, f64::max);
+    objects.iter().copied().filter(|o| measure(o) >= extreme.tie(best)).collect()
 }
 
 /// Of `objects`, the half that `extreme` points to: those whose measure is at least midway
@@ -604,11 +633,12 @@ pub fn at_extreme<'a>(objects: &[&'a ObjectMsg], extreme: Extreme) -> Vec<&'a Ob
 /// "the tallest cup on the right" is the tallest of the cups in the right half of where cups
 /// stand.
 pub fn in_half<'a>(objects: &[&'a ObjectMsg], extreme: Extreme) -> Vec<&'a ObjectMsg> {
-    let measures = objects.iter().map(|o| extreme.measure(o));
+    let measure = extreme.measure_among(objects);
+    let measures = objects.iter().map(|o| measure(o));
     let best = measures.clone().fold(f64::NEG_INFINITY, f64::max);
     let least = measures.fold(f64::INFINITY, f64::min);
     let bound = (0.5 * (least + best)).min(extreme.tie(best));
-    objects.iter().copied().filter(|o| extreme.measure(o) >= bound).collect()
+    objects.iter().copied().filter(|o| measure(o) >= bound).collect()
 }
 
 /// Of `objects`, the nearer half of those in `relation` to one of `others`: their gap to
@@ -702,6 +732,11 @@ mod tests {
             ("tall bottle", extreme("bottle", Tallest)),
             ("smallest", extreme("object", Smallest)),
             ("shortest one", extreme("one", Shortest)),
+            ("middle cup", extreme("cup", Middle)),
+            ("central red jar", extreme("red jar", Middle)),
+            ("cup in middle", extreme("cup", Middle)),
+            ("cup at centre", extreme("cup", Middle)),
+            ("middle", extreme("object", Middle)),
         ] {
             assert_eq!(split(text), want, "{text}");
         }
@@ -719,6 +754,7 @@ mod tests {
             ("third largest jar", ranked("jar", Largest, 3)),
             ("second nearest", ranked("object", Nearest, 2)),
             ("second leftmost cup", ranked("cup", Left, 2)),
+            ("second cup from middle", ranked("cup", Middle, 2)),
             ("second cup", None),
             ("second cup from shelf", None),
             ("second big cup", None),
@@ -764,7 +800,7 @@ mod tests {
 
     #[test]
     fn words_that_say_no_place() {
-        for text in ["cup far", "cup on far", "cup on far front", "cup", "red cup", "left", "cup next to", "cup behind", "cup on", "cup on shelf", "salt and pepper shaker", "left right cup", "cup behind you", "cup next to table", "cup of left side"] {
+        for text in ["cup in middle of table", "cup middle", "cup far", "cup on far", "cup on far front", "cup", "red cup", "left", "cup next to", "cup behind", "cup on", "cup on shelf", "salt and pepper shaker", "left right cup", "cup behind you", "cup next to table", "cup of left side"] {
             assert_eq!(split(text), None, "{text}");
         }
     }
@@ -787,6 +823,20 @@ mod tests {
         assert_eq!(ids(at_extreme(&all, Extreme::Front)), ["d"]);
         assert_eq!(ids(at_extreme(&all, Extreme::Nearest)), ["d"]);
         assert_eq!(ids(at_extreme(&all, Extreme::Farthest)), ["b"]);
+    }
+
+    #[test]
+    fn the_middle_is_that_of_where_the_objects_stand() {
+        // A row across the table: the middle one, whatever the row's place on the table.
+        let row = [at("a", 0.5, 0.6), at("b", 0.52, 0.45), at("c", 0.55, 0.3)];
+        let all: Vec<&ObjectMsg> = row.iter().collect();
+        assert_eq!(ids(at_extreme(&all, Extreme::Middle)), ["b"]);
+        // Four in a row: the two inner ones are equally near.
+        let four = [at("a", 0.6, 0.3), at("b", 0.6, 0.1), at("c", 0.6, -0.1), at("d", 0.6, -0.3)];
+        let all: Vec<&ObjectMsg> = four.iter().collect();
+        assert_eq!(ids(at_extreme(&all, Extreme::Middle)), ["b", "c"]);
+        assert_eq!(ids(at_rank(&all, Extreme::Middle, 3)), ["a", "d"]);
+        assert_eq!(ranked_words(Extreme::Middle, 2, "cup"), "second cup from the middle");
     }
 
     #[test]

@@ -158,7 +158,7 @@ impl TargetQuery {
             (None, _, Some(_), None) => return wrong("a \"relation\" names its other object in \"of\""),
             (None, Some(_), Some(_), Some(_)) => return wrong("\"rank\" goes with an \"extreme\", not a \"relation\""),
             (Some(_), _, None, Some(_)) => return wrong("\"of\" goes with a \"relation\", not an \"extreme\""),
-            (None, _, None, _) => return wrong("give an \"extreme\" (left, right, front, back, nearest, farthest, largest, smallest, tallest, shortest) or a \"relation\" (next_to, behind, in_front_of, left_of, right_of, far_from) with \"of\""),
+            (None, _, None, _) => return wrong("give an \"extreme\" (left, right, front, back, nearest, farthest, largest, smallest, tallest, shortest, middle) or a \"relation\" (next_to, behind, in_front_of, left_of, right_of, far_from) with \"of\""),
         })
     }
 
@@ -985,6 +985,9 @@ mod tests {
             ("grasp the cup behind the red can", "cup_3"),
             ("grasp the cup to the left of the can", "cup_1"),
             ("grasp the cup farthest from the green bottle", "cup_1"),
+            // The cups stand around (0.7, 0.03): cup_3 at (0.9, 0.0) is nearest.
+            ("grasp the middle cup", "cup_3"),
+            ("grasp the cup in the centre", "cup_3"),
             ("grasp the object furthest away from the blue cup", "cup_1"),
             ("grasp the farthest", "cup_3"),
             ("grasp the object closest to you", "0"),
