@@ -612,6 +612,25 @@ pub fn parse_command(text: &str) -> Result<ParsedCommand, ParseError> {
     }
 }
 
+/// Word forms said in two parts, joined: "left most" is "leftmost" (so "right", "front",
+/// "back" and "rear"), "orange-coloured" and "orange coloured" are "orange".
+fn joined_word_forms(tokens: &mut Vec<String>) {
+    let mut i = 0;
+    while i < tokens.len() {
+        let lower = tokens[i].to_lowercase();
+        let next = tokens.get(i + 1).map(|t| t.to_lowercase());
+        if matches!(lower.as_str(), "left" | "right" | "front" | "back" | "rear") && next.as_deref() == Some("most") {
+            tokens[i] = format!("{lower}most");
+            tokens.remove(i + 1);
+        } else if let Some(colour) = ["-coloured", "-colored"].iter().find_map(|s| lower.strip_suffix(s)).filter(|c| COLOURS.contains(c)) {
+            tokens[i] = colour.to_owned();
+        } else if COLOURS.contains(&lower.as_str()) && matches!(next.as_deref(), Some("coloured" | "colored")) {
+            tokens.remove(i + 1);
+        }
+        i += 1;
+    }
+}
+
 /// Opening words that say what the speaker wants, dropped: "I want", "I need", "I'd like",
 /// "I would like", "we need". When a verb follows, with "you to" ("I'd like you to grasp
 /// the cup"), it is the command's; otherwise the wish is for the object ("I want the green
@@ -692,6 +711,7 @@ fn parse_tokens(mut tokens: Vec<String>) -> Result<ParsedCommand, ParseError> {
         tokens.drain(0..2);
     }
     without_wish(&mut tokens);
+    joined_word_forms(&mut tokens);
     if tokens.len() >= 2
         && tokens[tokens.len() - 2].eq_ignore_ascii_case("for")
         && tokens[tokens.len() - 1].eq_ignore_ascii_case("me")
@@ -852,6 +872,11 @@ mod tests {
             assert_eq!((parsed.target, parsed.arms), (bottle(), None), "{text}");
         }
         assert_eq!(parse_command("grasp the green bottle w/ the left hand").unwrap().arms, Some(vec![ArmName::Left]));
+        // Word forms in two parts.
+        assert_eq!(target("grasp the orange-coloured cup"), phrase("cup", &["orange"], &[]));
+        assert_eq!(target("grasp the Orange colored cup"), phrase("cup", &["orange"], &[]));
+        assert_eq!(target("grasp the left most cup"), phrase("cup", &[], &["leftmost"]));
+        assert_eq!(target("grasp the most cup"), phrase("cup", &[], &["most"]));
         // A wish with its own verb keeps it, and the hand; "use the left hand to" is a hand.
         for text in ["I want you to grasp the green bottle with the left hand", "use the left hand to grasp the green bottle", "use your left arm to pick up the green bottle"] {
             let parsed = parse_command(text).unwrap_or_else(|e| panic!("{text}: {e}"));

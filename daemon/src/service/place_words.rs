@@ -376,6 +376,8 @@ fn plain_relation_at(w: &[&str]) -> Option<(Relation, usize)> {
     match w {
         ["next" | "close" | "closest" | "nearest" | "near", "to", ..] => Some((Relation::NextTo, 2)),
         ["near" | "beside" | "by" | "alongside", ..] => Some((Relation::NextTo, 1)),
+        // "the cup nearest the bottle"; "the cup nearest" alone is an extreme.
+        ["nearest" | "closest", next, ..] if *next != "to" => Some((Relation::NextTo, 1)),
         ["farthest" | "furthest", "away", "from", ..] => Some((Relation::FarFrom, 3)),
         ["farthest" | "furthest" | "far", "from", ..] => Some((Relation::FarFrom, 2)),
         ["behind", ..] => Some((Relation::Behind, 1)),
@@ -450,8 +452,22 @@ pub fn split_place(tokens: &[String]) -> Option<(Vec<String>, Place<Vec<String>>
     let lower: Vec<String> = tokens.iter().map(|t| t.to_lowercase()).collect();
     let w: Vec<&str> = lower.iter().map(String::as_str).collect();
     let n = w.len();
+    // "the closest cup to the bottle" is "the cup closest to the bottle", and so for
+    // "farthest ... from".
+    let preposition = match w.first() {
+        Some(&("nearest" | "closest")) => Some("to"),
+        Some(&("farthest" | "furthest")) => Some("from"),
+        _ => None,
+    };
+    if let Some(at) = preposition.and_then(|p| w.iter().skip(2).position(|word| *word == p)).map(|at| at + 2) {
+        let moved: Vec<String> = tokens[1..at].iter().chain(&tokens[..1]).chain(&tokens[at..]).cloned().collect();
+        return split_place(&moved);
+    }
     if let Some(rank) = w.first().and_then(|first| ordinal(first)) {
         return split_rank(tokens, &w, rank);
+    }
+    if w.first() == Some(&"last") {
+        return split_last(tokens, &w);
     }
     // After the object's words: a relation to another object, or an extreme.
     for i in 1..n {
@@ -603,8 +619,29 @@ fn split_rank(tokens: &[String], w: &[&str], rank: usize) -> Option<(Vec<String>
         return edge(&w[from + 1..]).or_else(|| middle(&w[from + 1..])).map(|extreme| (object_or_any(&tokens[1..from]), place(extreme)));
     }
     // "third largest jar", "second nearest cup", "second leftmost".
-    let extreme = w.get(1).filter(|word| superlative(word)).and_then(|word| adjective(word))?;
-    Some((object_or_any(&tokens[2..]), place(extreme)))
+    if let Some(extreme) = w.get(1).filter(|word| superlative(word)).and_then(|word| adjective(word)) {
+        return Some((object_or_any(&tokens[2..]), place(extreme)));
+    }
+    // "the second cup on the left" counts from the left, "the first cup on the left" is the
+    // leftmost.
+    match split_place(&tokens[1..])? {
+        (object, Place::Extreme(extreme)) if !extreme.is_size() => Some((object, place(extreme))),
+        _ => None,
+    }
+}
+
+/// [`split_place`] of words that start with "last": "the last cup on the right" is the
+/// rightmost, "the last cup from the left" the rightmost too (the last counted from the
+/// left). "The last cup" alone says no place.
+fn split_last(tokens: &[String], w: &[&str]) -> Option<(Vec<String>, Place<Vec<String>>)> {
+    let object_or_any = |words: &[String]| if words.is_empty() { vec!["object".to_owned()] } else { words.to_vec() };
+    if let Some(from) = w.iter().position(|word| *word == "from") {
+        return edge(&w[from + 1..]).map(|extreme| (object_or_any(&tokens[1..from]), Place::Extreme(extreme.opposite())));
+    }
+    match split_place(&tokens[1..])? {
+        (object, Place::Extreme(extreme)) if !extreme.is_size() && extreme != Extreme::Middle => Some((object, Place::Extreme(extreme))),
+        _ => None,
+    }
 }
 
 /// Of `objects`, the `rank`-th at `extreme` by its measure (ties in id order), and those
@@ -755,6 +792,14 @@ mod tests {
             ("second nearest", ranked("object", Nearest, 2)),
             ("second leftmost cup", ranked("cup", Left, 2)),
             ("second cup from middle", ranked("cup", Middle, 2)),
+            ("second cup on left", ranked("cup", Left, 2)),
+            ("third red jar at back", ranked("red jar", Back, 3)),
+            ("first cup on left", extreme("cup", Left)),
+            ("last cup on right", extreme("cup", Right)),
+            ("last jar from left", extreme("jar", Right)),
+            ("last cup", None),
+            ("last cup in middle", None),
+            ("second cup next to bottle", None),
             ("second cup", None),
             ("second cup from shelf", None),
             ("second big cup", None),
@@ -785,6 +830,10 @@ mod tests {
             ("glass furthest from bottle", relative("glass", FarFrom, "bottle")),
             ("glass farthest away from white box", relative("glass", FarFrom, "white box")),
             ("cup far from T", relative("cup", FarFrom, "T")),
+            ("cup nearest bottle", relative("cup", NextTo, "bottle")),
+            ("closest cup to green bottle", relative("cup", NextTo, "green bottle")),
+            ("furthest glass from white box", relative("glass", FarFrom, "white box")),
+            ("closest cup to you", extreme("cup", Extreme::Nearest)),
             ("jar directly behind bottle", relative("jar", Behind, "bottle")),
             ("jar just left of bottle", relative("jar", LeftOf, "bottle")),
             ("jar right next to bottle", relative("jar", NextTo, "bottle")),

@@ -988,6 +988,11 @@ mod tests {
             // The cups stand around (0.7, 0.03): cup_3 at (0.9, 0.0) is nearest.
             ("grasp the middle cup", "cup_3"),
             ("grasp the cup in the centre", "cup_3"),
+            ("grasp the second cup on the left", "cup_3"),
+            ("grasp the last cup on the right", "cup_2"),
+            ("grasp the closest cup to the green bottle", "cup_2"),
+            ("grasp the cup nearest the red can", "cup_1"),
+            ("grasp the left most cup", "cup_1"),
             ("grasp the object furthest away from the blue cup", "cup_1"),
             ("grasp the farthest", "cup_3"),
             ("grasp the object closest to you", "0"),
