@@ -155,6 +155,20 @@ def test_a_place_in_the_words_picks_the_object(perception: PerceptionPublisher, 
     }
     jars = labelled("jar")
     middle = [sum(o["position"][i] for o in jars) / len(jars) for i in (0, 1)]
+
+    def off_the_line(o: dict[str, Any], a: dict[str, Any], b: dict[str, Any]) -> float:
+        """How far o stands from the line from a to b; infinite outside the square whose
+        diagonal joins them."""
+        (px, py), (ax, ay), (bx, by) = o["position"][:2], a["position"][:2], b["position"][:2]
+        length = math.hypot(bx - ax, by - ay)
+        t = ((px - ax) * (bx - ax) + (py - ay) * (by - ay)) / length
+        off = math.hypot(px - ax - (bx - ax) * t / length, py - ay - (by - ay) * t / length)
+        return off if off < min(t, length - t) else math.inf
+
+    [white_jar], [red_mug] = labelled("jar", "white"), labelled("mug", "red")
+    cases["grasp the jar between the white jar and the red mug"] = best(
+        [o for o in jars if o is not white_jar and off_the_line(o, white_jar, red_mug) < math.inf],
+        lambda o: -off_the_line(o, white_jar, red_mug))
     cases["grasp the middle jar"] = best(jars, lambda o: -math.dist(o["position"][:2], middle))
     def volume(o: dict[str, Any]) -> float:
         shape = o["shape"]
@@ -213,6 +227,9 @@ def test_a_place_in_the_words_picks_the_object(perception: PerceptionPublisher, 
             "place": {"relation": "next_to", "of": {"label": "bottle", "attributes": {"color": "green"}}}},
         "grasp the largest jar": {"label": "jar", "place": {"extreme": "largest"}},
         "grasp the middle jar": {"label": "jar", "place": {"extreme": "middle"}},
+        "grasp the jar between the white jar and the red mug": {"label": "jar", "place": {
+            "relation": "between", "of": {"label": "jar", "attributes": {"color": "white"}},
+            "and": {"label": "mug", "attributes": {"color": "red"}}}},
         "grasp the glass farthest from the green bottle": {
             "label": "glass", "place": {"relation": "far_from", "of": {"label": "bottle", "attributes": {"color": "green"}}}},
         "grasp the tallest cup on the right": {"label": "cup", "place": {"extreme": "tallest", "within": {"extreme": "right"}}},

@@ -91,6 +91,9 @@ pub struct PlaceSpec {
     /// With `relation`: the other object.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub of: Option<Box<TargetSpec>>,
+    /// With `relation` `between`: the second other object (`of` is the first).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub and: Option<Box<TargetSpec>>,
     /// A second place, which picks first: this place then picks among the objects in the half
     /// `within` points to. `{"extreme": "tallest", "within": {"extreme": "right"}}` is the
     /// tallest of those in the right half of where they stand. A half is the objects at least
@@ -146,6 +149,9 @@ pub enum PlaceRelation {
     RightOf,
     /// Farthest from it (from the nearest of them, when the other description fits several).
     FarFrom,
+    /// Between `of` and `and`: inside the square whose diagonal joins them, nearest to that
+    /// diagonal.
+    Between,
 }
 
 /// One of the robot's two arms.

@@ -758,11 +758,17 @@ fn parse_tokens(mut tokens: Vec<String>) -> Result<ParsedCommand, ParseError> {
     let mut phrases: Vec<Vec<String>> = Vec::new();
     let mut joiners: Vec<String> = Vec::new();
     let mut current = Vec::new();
+    // The "and" of "between the jar and the box" joins the two sides of one place.
+    let mut between = false;
     for token in tokens {
-        if is_conjunction(&token) {
+        if between && token.eq_ignore_ascii_case("and") {
+            between = false;
+            current.push(token);
+        } else if is_conjunction(&token) {
             phrases.push(std::mem::take(&mut current));
             joiners.push(token);
         } else {
+            between |= token.eq_ignore_ascii_case("between");
             current.push(token);
         }
     }
@@ -1064,6 +1070,14 @@ mod tests {
         let place = parse_command("Fetch the black jar next to the green bottle, please.").unwrap().target.place.unwrap();
         assert_eq!(place.object, phrase("jar", &["black"], &[]));
         assert_eq!(place.place, Place::Relative(Relation::NextTo, phrase("bottle", &["green"], &[])));
+        // The "and" of "between" joins the two sides of the place, not two targets.
+        let parsed = parse_command("grasp the red mug between the black jar and the white box with the left hand").unwrap();
+        assert_eq!((parsed.several, parsed.arms), (None, Some(vec![ArmName::Left])));
+        let place = parsed.target.place.unwrap();
+        assert_eq!(place.object, phrase("mug", &["red"], &[]));
+        assert_eq!(place.place, Place::Between(phrase("jar", &["black"], &[]), phrase("box", &["white"], &[])));
+        let parsed = parse_command("grasp the mug between the jar and the box and the can").unwrap();
+        assert!(matches!(parsed.several, Some(ParseError::SeveralTargets { phrases, .. }) if phrases == ["the mug between the jar and the box", "the can"]));
         let place = parse_command("grasp the leftmost").unwrap().target.place.unwrap();
         assert_eq!((place.object, place.place), (phrase("object", &[], &[]), Place::Extreme(Extreme::Left)));
         assert_eq!(parse_command("grasp the green bottle").unwrap().target.place, None);

@@ -17,7 +17,7 @@
 //! - a relation to another object, after the object's words: "next to", "near", "beside",
 //!   "by", "close to", "nearest to", "behind", "in front of", "(to / on the) left of", "(to /
 //!   on the) right of", "farthest / furthest (away) from", "far from", then that object's
-//!   description. "you", "yourself" and "the robot" as
+//!   description; or "(in) between", then two objects' descriptions joined by "and". "you", "yourself" and "the robot" as
 //!   the other object are the robot: "next to you" is the nearest, "left of you" the leftmost.
 //!   The other object may be said by its own place, one level deep: "the cup next to the jar
 //!   on the left" is next to the leftmost jar.
@@ -27,6 +27,8 @@
 //! it is off to a side. Of the objects in the relation, the one nearest to the other object is
 //! meant (to the nearest one, when the other description fits several objects: "the cup next
 //! to a jar"); for "farthest from", the one farthest from it (from the nearest of them).
+//! Between two objects is inside the square whose diagonal joins their centres (both angles
+//! at the ends under 45 degrees), and the one nearest to that diagonal is meant.
 //!
 //! A rank counts from an edge: "the second cup from the left" (also "from the right", "from
 //! the front", "from the back", "from the middle"), "the third largest jar", "the second nearest mug" (an ordinal,
@@ -196,13 +198,15 @@ impl RelationTest for Relation {
             Relation::LeftOf => "left of",
             Relation::RightOf => "right of",
             Relation::FarFrom => "farthest from",
+            Relation::Between => "between",
         }
     }
 
     fn holds(self, d: [f64; 2]) -> bool {
         let [dx, dy] = d;
         match self {
-            Relation::NextTo | Relation::FarFrom => true,
+            // Between holds of two objects, in `in_between`.
+            Relation::NextTo | Relation::FarFrom | Relation::Between => true,
             Relation::Behind => dx > dy.abs(),
             Relation::InFrontOf => -dx > dy.abs(),
             Relation::LeftOf => dy > dx.abs(),
@@ -217,8 +221,8 @@ impl RelationTest for Relation {
             Relation::LeftOf => Some(Extreme::Left),
             Relation::RightOf => Some(Extreme::Right),
             Relation::FarFrom => Some(Extreme::Farthest),
-            // Behind the robot is off the table.
-            Relation::Behind => None,
+            // Behind the robot is off the table, and between needs two objects.
+            Relation::Behind | Relation::Between => None,
         }
     }
 }
@@ -233,24 +237,28 @@ pub enum Place<R> {
     Ranked(Extreme, usize),
     /// Beside the object that `R` describes.
     Relative(Relation, R),
+    /// Between the two objects the `R`s describe: "the mug between the jar and the box".
+    Between(R, R),
 }
 
 impl<R> Place<R> {
     /// The same place with the other object's description turned by `f`.
-    pub fn map<S>(&self, f: impl FnOnce(&R) -> S) -> Place<S> {
+    pub fn map<S>(&self, mut f: impl FnMut(&R) -> S) -> Place<S> {
         match self {
             Place::Extreme(e) => Place::Extreme(*e),
             Place::Ranked(e, n) => Place::Ranked(*e, *n),
             Place::Relative(r, other) => Place::Relative(*r, f(other)),
+            Place::Between(a, b) => Place::Between(f(a), f(b)),
         }
     }
 
     /// [`Self::map`] by a turn that may fail, taking the description: none when `f` gives none.
-    pub fn try_map<S>(self, f: impl FnOnce(R) -> Option<S>) -> Option<Place<S>> {
+    pub fn try_map<S>(self, mut f: impl FnMut(R) -> Option<S>) -> Option<Place<S>> {
         Some(match self {
             Place::Extreme(e) => Place::Extreme(e),
             Place::Ranked(e, n) => Place::Ranked(e, n),
             Place::Relative(r, other) => Place::Relative(r, f(other)?),
+            Place::Between(a, b) => Place::Between(f(a)?, f(b)?),
         })
     }
 }
@@ -376,6 +384,8 @@ fn plain_relation_at(w: &[&str]) -> Option<(Relation, usize)> {
     match w {
         ["next" | "close" | "closest" | "nearest" | "near", "to", ..] => Some((Relation::NextTo, 2)),
         ["near" | "beside" | "by" | "alongside", ..] => Some((Relation::NextTo, 1)),
+        ["between", ..] => Some((Relation::Between, 1)),
+        ["in", "between", ..] => Some((Relation::Between, 2)),
         // "the cup nearest the bottle"; "the cup nearest" alone is an extreme.
         ["nearest" | "closest", next, ..] if *next != "to" => Some((Relation::NextTo, 1)),
         ["farthest" | "furthest", "away", "from", ..] => Some((Relation::FarFrom, 3)),
@@ -477,6 +487,17 @@ pub fn split_place(tokens: &[String]) -> Option<(Vec<String>, Place<Vec<String>>
         }
         if let Some((relation, len)) = relation_at(&w[i..]) {
             let other = &w[i + len..];
+            if relation == Relation::Between {
+                // "between the jar and the box": two objects, neither the robot nor the table.
+                let and = other.iter().position(|word| *word == "and").filter(|&at| at > 0 && at + 1 < other.len());
+                let Some(and) = and else { continue };
+                let (a, b) = (&other[..and], &other[and + 1..]);
+                if [a, b].iter().any(|o| THE_ROBOT.contains(o) || *o == ["table"]) {
+                    continue;
+                }
+                let at = i + len;
+                return Some((tokens[..i].to_vec(), Place::Between(tokens[at..at + and].to_vec(), tokens[at + and + 1..].to_vec())));
+            }
             if THE_ROBOT.contains(&other) || other == ["table"] {
                 // "next to you" is the nearest, "to the left of the table" the leftmost;
                 // behind the robot and next to the table (all is on it) are no place.
@@ -591,7 +612,7 @@ pub fn split_two_adjectives(tokens: &[String]) -> Option<TwoAdjectives> {
 /// then picks in ("of the big boxes, the one on the left"). A relation is never said before
 /// the noun.
 pub fn split_second_place(tokens: &[String]) -> Option<(Vec<String>, Place<Vec<String>>, bool)> {
-    let (object, place) = split_place(tokens).filter(|(_, place)| !matches!(place, Place::Relative(..)))?;
+    let (object, place) = split_place(tokens).filter(|(_, place)| !matches!(place, Place::Relative(..) | Place::Between(..)))?;
     let last = picks_last(tokens, &place);
     Some((object, place, last))
 }
@@ -603,7 +624,7 @@ pub fn picks_last<R>(tokens: &[String], place: &Place<R>) -> bool {
     match place {
         Place::Ranked(..) => true,
         Place::Extreme(_) => tokens.iter().any(|t| superlative(&t.to_lowercase())),
-        Place::Relative(..) => false,
+        Place::Relative(..) | Place::Between(..) => false,
     }
 }
 
@@ -678,15 +699,64 @@ pub fn in_half<'a>(objects: &[&'a ObjectMsg], extreme: Extreme) -> Vec<&'a Objec
     objects.iter().copied().filter(|o| measure(o) >= bound).collect()
 }
 
-/// Of `objects`, the nearer half of those in `relation` to one of `others`: their gap to
-/// it at most midway between the least and the largest gap, and at least those
-/// [`in_relation`] picks. The half a relation said with another place points to.
-pub fn in_relation_half<'a>(objects: &[&'a ObjectMsg], relation: Relation, others: &[&ObjectMsg]) -> Vec<&'a ObjectMsg> {
-    let gaps = relation_gaps(objects, relation, others);
+/// Of `objects`, those between one of `firsts` and one of `seconds` (another object),
+/// each with its distance from the line that joins them (from the nearest such line). An
+/// object is between two when it stands inside the square whose diagonal joins their
+/// centres: both angles at the ends under 45 degrees. The others themselves are not
+/// candidates.
+fn between_gaps<'a>(objects: &[&'a ObjectMsg], firsts: &[&ObjectMsg], seconds: &[&ObjectMsg]) -> Vec<(&'a ObjectMsg, f64)> {
+    let xy = |o: &ObjectMsg| nalgebra::Vector2::new(o.position[0], o.position[1]);
+    let gap = |o: &ObjectMsg| -> Option<f64> {
+        let p = xy(o);
+        let mut best: Option<f64> = None;
+        for a in firsts.iter().filter(|a| a.id != o.id) {
+            for b in seconds.iter().filter(|b| b.id != o.id && b.id != a.id) {
+                let (a, b) = (xy(a), xy(b));
+                let along = b - a;
+                let length = along.norm();
+                if length == 0.0 {
+                    continue;
+                }
+                let t = (p - a).dot(&along) / length;
+                let off = ((p - a) - along * (t / length)).norm();
+                if off < t.min(length - t) {
+                    best = Some(best.map_or(off, |g| g.min(off)));
+                }
+            }
+        }
+        best
+    };
+    objects.iter().filter_map(|&o| gap(o).map(|g| (o, g))).collect()
+}
+
+/// Of `objects`, those between one of `firsts` and one of `seconds` and nearest to the line
+/// joining them (within [`PLACE_TIE_M`] of the nearest).
+pub fn in_between<'a>(objects: &[&'a ObjectMsg], firsts: &[&ObjectMsg], seconds: &[&ObjectMsg]) -> Vec<&'a ObjectMsg> {
+    let gaps = between_gaps(objects, firsts, seconds);
+    let best = gaps.iter().map(|&(_, g)| g).fold(f64::INFINITY, f64::min);
+    gaps.into_iter().filter(|&(_, g)| g <= best + PLACE_TIE_M).map(|(o, _)| o).collect()
+}
+
+/// Of `objects`, the nearer half of those between one of `firsts` and one of `seconds` (as
+/// [`in_relation_half`] for a relation).
+pub fn in_between_half<'a>(objects: &[&'a ObjectMsg], firsts: &[&ObjectMsg], seconds: &[&ObjectMsg]) -> Vec<&'a ObjectMsg> {
+    nearer_half(between_gaps(objects, firsts, seconds))
+}
+
+/// Of objects with their gaps, those whose gap is at most midway between the least and the
+/// largest, and at least those within [`PLACE_TIE_M`] of the least.
+fn nearer_half(gaps: Vec<(&ObjectMsg, f64)>) -> Vec<&ObjectMsg> {
     let best = gaps.iter().map(|&(_, g)| g).fold(f64::INFINITY, f64::min);
     let worst = gaps.iter().map(|&(_, g)| g).fold(f64::NEG_INFINITY, f64::max);
     let bound = (0.5 * (best + worst)).max(best + PLACE_TIE_M);
     gaps.into_iter().filter(|&(_, g)| g <= bound).map(|(o, _)| o).collect()
+}
+
+/// Of `objects`, the nearer half of those in `relation` to one of `others`: their gap to
+/// it at most midway between the least and the largest gap, and at least those
+/// [`in_relation`] picks. The half a relation said with another place points to.
+pub fn in_relation_half<'a>(objects: &[&'a ObjectMsg], relation: Relation, others: &[&ObjectMsg]) -> Vec<&'a ObjectMsg> {
+    nearer_half(relation_gaps(objects, relation, others))
 }
 
 /// Of `objects`, those in `relation` to one of `others`, each with its gap to the nearest
@@ -834,6 +904,8 @@ mod tests {
             ("closest cup to green bottle", relative("cup", NextTo, "green bottle")),
             ("furthest glass from white box", relative("glass", FarFrom, "white box")),
             ("closest cup to you", extreme("cup", Extreme::Nearest)),
+            ("mug between jar and box", Some(("mug".to_owned(), Place::Between("jar".to_owned(), "box".to_owned())))),
+            ("red mug in between black jar and white box", Some(("red mug".to_owned(), Place::Between("black jar".to_owned(), "white box".to_owned())))),
             ("jar directly behind bottle", relative("jar", Behind, "bottle")),
             ("jar just left of bottle", relative("jar", LeftOf, "bottle")),
             ("jar right next to bottle", relative("jar", NextTo, "bottle")),
@@ -849,7 +921,7 @@ mod tests {
 
     #[test]
     fn words_that_say_no_place() {
-        for text in ["cup in middle of table", "cup middle", "cup far", "cup on far", "cup on far front", "cup", "red cup", "left", "cup next to", "cup behind", "cup on", "cup on shelf", "salt and pepper shaker", "left right cup", "cup behind you", "cup next to table", "cup of left side"] {
+        for text in ["mug between jar", "mug between and box", "mug between you and box", "mug between jar and table", "cup in middle of table", "cup middle", "cup far", "cup on far", "cup on far front", "cup", "red cup", "left", "cup next to", "cup behind", "cup on", "cup on shelf", "salt and pepper shaker", "left right cup", "cup behind you", "cup next to table", "cup of left side"] {
             assert_eq!(split(text), None, "{text}");
         }
     }
@@ -1002,6 +1074,29 @@ mod tests {
         let cups: Vec<&ObjectMsg> = cups.iter().collect();
         let jars: Vec<&ObjectMsg> = jars.iter().collect();
         assert_eq!(ids(in_relation(&cups, Relation::NextTo, &jars)), ["cup_2"]);
+    }
+
+    #[test]
+    fn between_is_inside_the_square_on_the_line_that_joins_two_objects() {
+        let (a, b) = (at("a", 0.5, 0.0), at("b", 0.9, 0.0));
+        let objects = [
+            at("on", 0.7, 0.05),
+            at("also", 0.72, -0.06),
+            at("wide", 0.7, 0.25),
+            at("near_a", 0.55, 0.1),
+            at("past_b", 1.0, 0.0),
+            at("half", 0.62, 0.11),
+        ];
+        let all: Vec<&ObjectMsg> = objects.iter().collect();
+        // Off the line by 0.05 and 0.06 (1 cm apart: both); 0.25 off is outside the square,
+        // and so are 0.1 off at 0.05 along and anything past b.
+        assert_eq!(ids(in_between(&all, &[&a], &[&b])), ["on", "also"]);
+        assert_eq!(ids(in_between(&all, &[&b], &[&a])), ["on", "also"], "either way round");
+        // The nearer half: at most midway between 0.05 and 0.11 off.
+        assert_eq!(ids(in_between_half(&all, &[&a], &[&b])), ["on", "also"]);
+        // Between an object and itself is nowhere; the ends themselves are not between.
+        assert!(in_between(&all, &[&a], &[&a]).is_empty());
+        assert!(in_between(&[&a, &b], &[&a], &[&b]).is_empty());
     }
 
     #[test]

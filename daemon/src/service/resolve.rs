@@ -7,7 +7,10 @@ use std::fmt;
 use clearway_proto::{ErrorCode, ErrorMsg, ObjectMsg, PlaceSpec, TargetSpec, WorldMsg};
 
 use super::parser::{TargetPhrase, ARTICLES, COLOURS};
-use super::place_words::{at_extreme, at_rank, in_half, in_relation, in_relation_half, ranked_words, ExtremeMeasure, Place, Relation, RelationTest, SecondPlace};
+use super::place_words::{
+    at_extreme, at_rank, in_between, in_between_half, in_half, in_relation, in_relation_half, ranked_words, ExtremeMeasure, Place, Relation,
+    RelationTest, SecondPlace,
+};
 
 /// Nouns that name no label: "the red object" matches every red object.
 const GENERIC_NOUNS: &[&str] = &["object", "objects", "thing", "item", "one"];
@@ -87,6 +90,7 @@ fn place_said(object: String, place: &Place<TargetQuery>) -> String {
         Place::Extreme(extreme) => format!("{object} {}", extreme.words()),
         Place::Ranked(extreme, rank) => ranked_words(*extreme, *rank, &object),
         Place::Relative(relation, other) => format!("{object} {} {other}", relation.words()),
+        Place::Between(first, second) => format!("{object} between {first} and {second}"),
     }
 }
 
@@ -149,6 +153,16 @@ impl TargetQuery {
     /// relation with its other object; what it lacks otherwise.
     fn place_of_spec(place: &PlaceSpec, what: &str) -> Result<Place<TargetQuery>, ErrorMsg> {
         let wrong = |message: &str| Err(place_error(what, message));
+        match (place.relation, &place.of, &place.and) {
+            (Some(Relation::Between), Some(first), Some(second)) if place.extreme.is_none() && place.rank.is_none() => {
+                return Ok(Place::Between(Self::from_spec(first)?, Self::from_spec(second)?));
+            }
+            (Some(Relation::Between), _, _) if place.extreme.is_none() && place.rank.is_none() => {
+                return wrong("\"between\" names its two other objects in \"of\" and \"and\"");
+            }
+            (relation, _, Some(_)) if relation != Some(Relation::Between) => return wrong("\"and\" goes with the relation \"between\" only"),
+            _ => {}
+        }
         Ok(match (place.extreme, place.rank, place.relation, &place.of) {
             (Some(_), Some(0), None, None) => return wrong("\"rank\" counts from 1 (the extreme itself)"),
             (Some(extreme), None | Some(1), None, None) => Place::Extreme(extreme),
@@ -158,7 +172,7 @@ impl TargetQuery {
             (None, _, Some(_), None) => return wrong("a \"relation\" names its other object in \"of\""),
             (None, Some(_), Some(_), Some(_)) => return wrong("\"rank\" goes with an \"extreme\", not a \"relation\""),
             (Some(_), _, None, Some(_)) => return wrong("\"of\" goes with a \"relation\", not an \"extreme\""),
-            (None, _, None, _) => return wrong("give an \"extreme\" (left, right, front, back, nearest, farthest, largest, smallest, tallest, shortest, middle) or a \"relation\" (next_to, behind, in_front_of, left_of, right_of, far_from) with \"of\""),
+            (None, _, None, _) => return wrong("give an \"extreme\" (left, right, front, back, nearest, farthest, largest, smallest, tallest, shortest, middle) or a \"relation\" (next_to, behind, in_front_of, left_of, right_of, far_from) with \"of\", or \"between\" with \"of\" and \"and\""),
         })
     }
 
@@ -427,6 +441,18 @@ fn why_none_there(world: &WorldMsg, place: &PlaceQuery, described: &str, fitting
             listed(fitting),
         ))
         .filter(|_| fitting.len() < *rank),
+        Place::Between(first, second) => {
+            let (firsts, seconds) = (matching_among(&world.objects, first), matching_among(&world.objects, second));
+            if let Some(missing) = [(first, &firsts), (second, &seconds)].iter().find(|(_, found)| found.is_empty()).map(|(said, _)| said) {
+                return Some(format!("no object on the table matches \"{missing}\", which the target is to be between (\"{place}\")"));
+            }
+            Some(format!(
+                "no object that fits \"{described}\" ({}) stands between \"{first}\" ({}) and \"{second}\" ({}): between two objects is inside the square whose diagonal joins them",
+                listed(fitting),
+                listed(&firsts),
+                listed(&seconds)
+            ))
+        }
         Place::Extreme(_) => None,
     }
 }
@@ -459,6 +485,9 @@ fn placed_among<'a>(objects: impl IntoIterator<Item = &'a ObjectMsg>, place: &Pl
         Place::Extreme(extreme) => at_extreme(&fitting, *extreme),
         Place::Ranked(extreme, rank) => at_rank(&fitting, *extreme, *rank),
         Place::Relative(relation, other) => in_relation(&fitting, *relation, &matching_among(all.iter().copied(), other)),
+        Place::Between(first, second) => {
+            in_between(&fitting, &matching_among(all.iter().copied(), first), &matching_among(all.iter().copied(), second))
+        }
     }
 }
 
@@ -468,6 +497,9 @@ fn in_half_of<'a>(all: &[&'a ObjectMsg], fitting: &[&'a ObjectMsg], place: &Plac
     match place {
         Place::Extreme(extreme) | Place::Ranked(extreme, _) => in_half(fitting, *extreme),
         Place::Relative(relation, other) => in_relation_half(fitting, *relation, &matching_among(all.iter().copied(), other)),
+        Place::Between(first, second) => {
+            in_between_half(fitting, &matching_among(all.iter().copied(), first), &matching_among(all.iter().copied(), second))
+        }
     }
 }
 
@@ -993,6 +1025,9 @@ mod tests {
             ("grasp the closest cup to the green bottle", "cup_2"),
             ("grasp the cup nearest the red can", "cup_1"),
             ("grasp the left most cup", "cup_1"),
+            // On the line from the can (0.45, 0.1) to the bottle (0.8, -0.25): cup_2.
+            ("grasp the cup between the red can and the green bottle", "cup_2"),
+            ("grasp the object in between T and the red can", "cup_2"),
             ("grasp the object furthest away from the blue cup", "cup_1"),
             ("grasp the farthest", "cup_3"),
             ("grasp the object closest to you", "0"),
@@ -1084,6 +1119,11 @@ mod tests {
         assert!(e.message.starts_with("no object that fits \"bottle\" (T) stands left of \"red can\" (0)"), "{}", e.message);
         let e = resolve_target(&w, &query("grasp the small cup behind the green bottle"), no_rank).unwrap_err();
         assert!(e.message.starts_with("no object that fits \"small cup\" (cup_1) stands behind \"green bottle\" (T)"), "{}", e.message);
+        // Between: nothing there, or an end that is nowhere.
+        let e = resolve_target(&w, &query("grasp the bottle between the red can and the blue cup"), no_rank).unwrap_err();
+        assert!(e.message.starts_with("no object that fits \"bottle\" (T) stands between \"red can\" (0) and \"blue cup\" (cup_2): between two objects is inside the square"), "{}", e.message);
+        let e = resolve_target(&w, &query("grasp the cup between the purple vase and the can"), no_rank).unwrap_err();
+        assert!(e.message.starts_with("no object on the table matches \"purple vase\", which the target is to be between (\"cup between purple vase and can\")"), "{}", e.message);
         // Two ends of one measure say no place: the words are taken as they stand.
         let e = resolve_target(&w, &query("grasp the left right cup"), no_rank).unwrap_err();
         assert!(e.message.starts_with("no object on the table matches \"left right cup\""), "{}", e.message);
@@ -1099,7 +1139,7 @@ mod tests {
             attributes: Default::default(),
             place: Some(place),
         };
-        let extreme = |e: PlaceExtreme, rank: Option<u32>| PlaceSpec { extreme: Some(e), rank, relation: None, of: None, within: None };
+        let extreme = |e: PlaceExtreme, rank: Option<u32>| PlaceSpec { extreme: Some(e), rank, relation: None, of: None, and: None, within: None };
         // Unlike a sentence's, the place applies although the fields alone fit objects: the
         // three cups would be ranked (`no_rank` panics) without it.
         let pick = |s: &TargetSpec| resolve_target(&w, &TargetQuery::from_spec(s).unwrap(), no_rank).map(|r| r.target);
@@ -1107,13 +1147,25 @@ mod tests {
         assert_eq!(pick(&spec(Some("cup"), extreme(PlaceExtreme::Left, Some(2)))), Ok("cup_3".into()));
         assert_eq!(pick(&spec(None, extreme(PlaceExtreme::Nearest, None))), Ok("0".into()), "a place alone: any object");
         let bottle = TargetSpec { id: None, label: Some("bottle".into()), attributes: Default::default(), place: None };
-        let next_to = PlaceSpec { extreme: None, rank: None, relation: Some(PlaceRelation::NextTo), of: Some(Box::new(bottle)), within: None };
-        assert_eq!(pick(&spec(Some("cup"), next_to)), Ok("cup_2".into()));
+        let next_to = PlaceSpec { extreme: None, rank: None, relation: Some(PlaceRelation::NextTo), of: Some(Box::new(bottle.clone())), and: None, within: None };
+        assert_eq!(pick(&spec(Some("cup"), next_to.clone())), Ok("cup_2".into()));
+        let can = TargetSpec { id: None, label: Some("can".into()), attributes: Default::default(), place: None };
+        let between = |first: Option<&TargetSpec>, second: Option<&TargetSpec>| PlaceSpec {
+            relation: Some(PlaceRelation::Between),
+            of: first.cloned().map(Box::new),
+            and: second.cloned().map(Box::new),
+            ..extreme(PlaceExtreme::Left, None)
+        };
+        let both = PlaceSpec { extreme: None, ..between(Some(&can), Some(&bottle)) };
+        assert_eq!(pick(&spec(Some("cup"), both)), Ok("cup_2".into()));
         for (place, words) in [
+            (PlaceSpec { extreme: None, ..between(Some(&can), None) }, "\"between\" names its two other objects in \"of\" and \"and\""),
+            (PlaceSpec { and: Some(Box::new(can.clone())), ..next_to }, "\"and\" goes with the relation \"between\" only"),
+            (between(Some(&can), Some(&bottle)), "not both"),
             (extreme(PlaceExtreme::Left, Some(0)), "counts from 1"),
-            (PlaceSpec { extreme: Some(PlaceExtreme::Left), rank: None, relation: Some(PlaceRelation::Behind), of: None, within: None }, "not both"),
-            (PlaceSpec { extreme: None, rank: None, relation: Some(PlaceRelation::Behind), of: None, within: None }, "names its other object in \"of\""),
-            (PlaceSpec { extreme: None, rank: None, relation: None, of: None, within: None }, "give an \"extreme\""),
+            (PlaceSpec { extreme: Some(PlaceExtreme::Left), rank: None, relation: Some(PlaceRelation::Behind), of: None, and: None, within: None }, "not both"),
+            (PlaceSpec { extreme: None, rank: None, relation: Some(PlaceRelation::Behind), of: None, and: None, within: None }, "names its other object in \"of\""),
+            (PlaceSpec { extreme: None, rank: None, relation: None, of: None, and: None, within: None }, "give an \"extreme\""),
         ] {
             let e = TargetQuery::from_spec(&spec(Some("cup"), place)).unwrap_err();
             assert!(e.code == ErrorCode::InvalidValue && e.message.contains(words), "{}", e.message);
