@@ -631,6 +631,30 @@ fn joined_word_forms(tokens: &mut Vec<String>) {
     }
 }
 
+/// "something red", "anything on the left", "whatever is green": the pronoun is the noun,
+/// after the words that describe it and before a place ("red something", "something on the
+/// left"); a verb "is" after "whatever" goes.
+fn something_last(tokens: &mut Vec<String>) {
+    let Some(first) = tokens.first().map(|t| t.to_lowercase()) else { return };
+    if !matches!(first.as_str(), "something" | "anything" | "whatever") {
+        return;
+    }
+    let pronoun = tokens.remove(0);
+    if tokens.first().is_some_and(|t| t.eq_ignore_ascii_case("is")) {
+        tokens.remove(0);
+    }
+    let place_at = (0..tokens.len()).find(|&j| says_a_place(&tokens[j..])).unwrap_or(tokens.len());
+    tokens.insert(place_at, pronoun);
+}
+
+/// Whether `words` (articles aside) say a place and nothing else: "on the left", "next to
+/// the bottle".
+fn says_a_place(words: &[String]) -> bool {
+    let mut probe = vec!["object".to_owned()];
+    probe.extend(words.iter().filter(|t| !ARTICLES.contains(&t.to_lowercase().as_str())).cloned());
+    split_place(&probe).is_some_and(|(object, _)| object == ["object"])
+}
+
 /// Opening words that say what the speaker wants, dropped: "I want", "I need", "I'd like",
 /// "I would like", "we need". When a verb follows, with "you to" ("I'd like you to grasp
 /// the cup"), it is the command's; otherwise the wish is for the object ("I want the green
@@ -679,23 +703,41 @@ fn without_partitive(tokens: Vec<String>) -> Vec<String> {
 /// "the black jar behind the box".
 fn without_relative_clause(tokens: Vec<String>) -> Vec<String> {
     let lower: Vec<String> = tokens.iter().map(|t| t.to_lowercase()).collect();
-    let clause = (1..lower.len()).find_map(|i| match (lower[i].as_str(), lower.get(i + 1).map(String::as_str)) {
+    let Some((at, rest)) = relative_clause_at(&lower).filter(|&(_, rest)| rest < tokens.len()) else { return tokens };
+    let (head, said) = (&tokens[..at], &tokens[rest..]);
+    // Where a place starts in each part of the clause: "black" "next to the bottle".
+    // What the clause says, one part per "and" ("orange" and "on the left"), but for the
+    // "and" of "between".
+    let mut parts: Vec<&[String]> = Vec::new();
+    let (mut start, mut between) = (0, false);
+    for (j, word) in said.iter().enumerate() {
+        let word = word.to_lowercase();
+        if word == "and" && !between {
+            parts.push(&said[start..j]);
+            start = j + 1;
+        }
+        between = (between || word == "between") && !(between && word == "and");
+    }
+    parts.push(&said[start..]);
+    let (mut before, mut after): (Vec<String>, Vec<String>) = (Vec::new(), Vec::new());
+    for part in parts {
+        let place_at = (0..part.len()).find(|&j| says_a_place(&part[j..])).unwrap_or(part.len());
+        before.extend_from_slice(&part[..place_at]);
+        after.extend_from_slice(&part[place_at..]);
+    }
+    // The rest before the noun, after the head's article: "the" "red" "mug".
+    let article = head.iter().take_while(|t| ARTICLES.contains(&t.to_lowercase().as_str())).count();
+    head[..article].iter().chain(&before).chain(&head[article..]).chain(&after).cloned().collect()
+}
+
+/// Where a relative clause opens in `lower` (lower-case words), and where what it says
+/// starts: "that is", "which are", "that's".
+fn relative_clause_at(lower: &[String]) -> Option<(usize, usize)> {
+    (1..lower.len()).find_map(|i| match (lower[i].as_str(), lower.get(i + 1).map(String::as_str)) {
         ("that" | "which", Some("is" | "are")) => Some((i, i + 2)),
         ("that's" | "which's" | "that\u{2019}s", _) => Some((i, i + 1)),
         _ => None,
-    });
-    let Some((at, rest)) = clause.filter(|&(_, rest)| rest < tokens.len()) else { return tokens };
-    let (head, said) = (&tokens[..at], &tokens[rest..]);
-    // Where a place starts in the clause: "black" "next to the bottle".
-    let says_a_place = |words: &[String]| {
-        let mut probe = vec!["object".to_owned()];
-        probe.extend(words.iter().filter(|t| !ARTICLES.contains(&t.to_lowercase().as_str())).cloned());
-        split_place(&probe).is_some_and(|(object, _)| object == ["object"])
-    };
-    let place_at = (0..said.len()).find(|&j| says_a_place(&said[j..])).unwrap_or(said.len());
-    // The rest before the noun, after the head's article: "the" "red" "mug".
-    let article = head.iter().take_while(|t| ARTICLES.contains(&t.to_lowercase().as_str())).count();
-    head[..article].iter().chain(&said[..place_at]).chain(&head[article..]).chain(&said[place_at..]).cloned().collect()
+    })
 }
 
 /// Parses the tokens of one sentence.
@@ -703,6 +745,14 @@ fn parse_tokens(mut tokens: Vec<String>) -> Result<ParsedCommand, ParseError> {
     let is = |t: &String, set: &[&str]| set.contains(&t.to_lowercase().as_str());
     // Politeness and manner anywhere; "could you" / "can you" and a wish ("I'd like") at the
     // front; "for me" at the end.
+    // "... please and thank you": the "and" before closing courtesies goes with them.
+    let mut end = tokens.len();
+    while end > 0 && (is(&tokens[end - 1], POLITE) || (end >= 2 && is(&tokens[end - 2], &["thank"]) && is(&tokens[end - 1], &["you"]))) {
+        end -= if is(&tokens[end - 1], POLITE) { 1 } else { 2 };
+    }
+    if end < tokens.len() && end > 0 && is(&tokens[end - 1], &["and"]) {
+        tokens.remove(end - 1);
+    }
     tokens.retain(|t| !is(t, POLITE) && !is(t, MANNER));
     while let Some(at) = (1..tokens.len()).find(|&i| tokens[i - 1].eq_ignore_ascii_case("thank") && tokens[i].eq_ignore_ascii_case("you")) {
         tokens.drain(at - 1..=at);
@@ -758,18 +808,28 @@ fn parse_tokens(mut tokens: Vec<String>) -> Result<ParsedCommand, ParseError> {
     let mut phrases: Vec<Vec<String>> = Vec::new();
     let mut joiners: Vec<String> = Vec::new();
     let mut current = Vec::new();
-    // The "and" of "between the jar and the box" joins the two sides of one place.
+    // The "and" of "between the jar and the box" joins the two sides of one place, and one
+    // in a relative clause before a word that starts no object ("the cup that is orange and
+    // on the left") joins what the clause says.
     let mut between = false;
-    for token in tokens {
-        if between && token.eq_ignore_ascii_case("and") {
+    let mut in_clause = false;
+    let starts_an_object = |t: Option<&String>| t.is_none_or(|t| is(t, ARTICLES) || starts_a_verb(&t.to_lowercase()));
+    let mut tokens = tokens.into_iter().peekable();
+    while let Some(token) = tokens.next() {
+        let and = token.eq_ignore_ascii_case("and");
+        if and && (between || (in_clause && !starts_an_object(tokens.peek()))) {
             between = false;
             current.push(token);
         } else if is_conjunction(&token) {
             phrases.push(std::mem::take(&mut current));
             joiners.push(token);
+            (between, in_clause) = (false, false);
         } else {
             between |= token.eq_ignore_ascii_case("between");
             current.push(token);
+            // A clause opens with its last two words ("that is") or its last one ("that's").
+            let last_two: Vec<String> = current.iter().rev().take(2).rev().map(|t| t.to_lowercase()).collect();
+            in_clause |= relative_clause_at(&[vec![String::new()], last_two].concat()).is_some();
         }
     }
     phrases.push(current);
@@ -823,6 +883,7 @@ fn parse_tokens(mut tokens: Vec<String>) -> Result<ParsedCommand, ParseError> {
     }
     let mut tokens = without_relative_clause(without_partitive(tokens));
     tokens.retain(|t| !is(t, ARTICLES));
+    something_last(&mut tokens);
     // "pick up the cup from the table": every object stands on it.
     if let [.., on, table] = tokens.as_slice() {
         if is(on, &["on", "from", "off", "at"]) && table.eq_ignore_ascii_case("table") && tokens.len() > 2 {
@@ -878,6 +939,15 @@ mod tests {
             assert_eq!((parsed.target, parsed.arms), (bottle(), None), "{text}");
         }
         assert_eq!(parse_command("grasp the green bottle w/ the left hand").unwrap().arms, Some(vec![ArmName::Left]));
+        // "and" before the closing courtesies goes with them; a real cut-off stays refused.
+        assert_eq!(target("grasp the green bottle please and thank you"), bottle());
+        assert_eq!(target("grasp the green bottle and thanks"), bottle());
+        assert!(matches!(parse_command("grasp the green bottle and"), Err(ParseError::DanglingConjunction { .. })));
+        // A pronoun before what describes it is the noun after it.
+        assert_eq!(target("grasp something red"), phrase("something", &["red"], &[]));
+        assert_eq!(target("grasp anything big"), phrase("anything", &[], &["big"]));
+        assert_eq!(target("grasp whatever is green"), phrase("whatever", &["green"], &[]));
+        assert_eq!(target("grasp something red on the left"), phrase("left", &["red"], &["something", "on"]));
         // Word forms in two parts.
         assert_eq!(target("grasp the orange-coloured cup"), phrase("cup", &["orange"], &[]));
         assert_eq!(target("grasp the Orange colored cup"), phrase("cup", &["orange"], &[]));
@@ -1078,6 +1148,16 @@ mod tests {
         assert_eq!(place.place, Place::Between(phrase("jar", &["black"], &[]), phrase("box", &["white"], &[])));
         let parsed = parse_command("grasp the mug between the jar and the box and the can").unwrap();
         assert!(matches!(parsed.several, Some(ParseError::SeveralTargets { phrases, .. }) if phrases == ["the mug between the jar and the box", "the can"]));
+        // A relative clause says several things joined by "and"; an "and" before an article
+        // or a verb joins targets.
+        for text in ["grasp the cup that is orange and on the left", "grasp the cup that is on the left and orange"] {
+            let parsed = parse_command(text).unwrap();
+            assert_eq!(parsed.several, None, "{text}");
+            let place = parsed.target.place.unwrap();
+            assert_eq!((place.object, place.place), (phrase("cup", &["orange"], &[]), Place::Extreme(Extreme::Left)), "{text}");
+        }
+        let parsed = parse_command("grasp the cup that is orange and the mug").unwrap();
+        assert!(matches!(parsed.several, Some(ParseError::SeveralTargets { phrases, .. }) if phrases == ["the cup that is orange", "the mug"]));
         let place = parse_command("grasp the leftmost").unwrap().target.place.unwrap();
         assert_eq!((place.object, place.place), (phrase("object", &[], &[]), Place::Extreme(Extreme::Left)));
         assert_eq!(parse_command("grasp the green bottle").unwrap().target.place, None);

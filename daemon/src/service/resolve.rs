@@ -13,7 +13,10 @@ use super::place_words::{
 };
 
 /// Nouns that name no label: "the red object" matches every red object.
-const GENERIC_NOUNS: &[&str] = &["object", "objects", "thing", "item", "one"];
+const GENERIC_NOUNS: &[&str] = &["object", "objects", "thing", "things", "item", "items", "one", "something", "anything", "whatever"];
+
+/// Words for the speaker, whom the daemon cannot place: "the jar next to me".
+const THE_SPEAKER: &[&str] = &["me", "us"];
 
 /// A target description, from a sentence or from a structured command.
 #[derive(Debug, Clone, PartialEq, Eq, Default)]
@@ -232,9 +235,13 @@ impl TargetQuery {
                 last_label_word_is(&lower) || same_text(&object.label, noun) || singular_forms(&lower).iter().any(|s| last_label_word_is(s))
             }
         };
+        // A colour alone names what has it: "grasp the green" is "the green one".
+        let has_colour = |c: &str| label_words.iter().any(|w| w == c) || object.attributes.values().any(|v| same_text(v, c) || folded(v).split_whitespace().any(|w| w == c));
         let names_otherwise = match reading {
             NounReading::ExactId => *noun == object.id,
-            NounReading::AsWritten | NounReading::Singular => GENERIC_NOUNS.contains(&lower.as_str()) || same_text(&object.id, noun),
+            NounReading::AsWritten | NounReading::Singular => {
+                GENERIC_NOUNS.contains(&lower.as_str()) || same_text(&object.id, noun) || (COLOURS.contains(&lower.as_str()) && has_colour(&lower))
+            }
         };
         (ends_label && self.modifiers_fit(object, &label_words, NounPlace::LabelEnd))
             || (names_otherwise && self.modifiers_fit(object, &label_words, NounPlace::Elsewhere))
@@ -416,6 +423,12 @@ fn why_none_there(world: &WorldMsg, place: &PlaceQuery, described: &str, fitting
     match at {
         Place::Relative(relation, other) => {
             let others = matching_among(&world.objects, other);
+            if others.is_empty() && other.noun_alone().is_some_and(|n| THE_SPEAKER.contains(&n.as_str())) {
+                return Some(format!(
+                    "\"{place}\" places the target by you, but the daemon does not know where you stand: place it by the robot (\"{} you\") or by an object on the table",
+                    relation.words()
+                ));
+            }
             if others.is_empty() {
                 return Some(format!(
                     "no object on the table matches \"{other}\", which the target is to be {} (\"{place}\")",
@@ -1027,6 +1040,10 @@ mod tests {
             ("grasp the left most cup", "cup_1"),
             // On the line from the can (0.45, 0.1) to the bottle (0.8, -0.25): cup_2.
             ("grasp the cup between the red can and the green bottle", "cup_2"),
+            ("grasp the green", "T"),
+            ("grasp something red", "0"),
+            ("grasp the white one on the left", "cup_1"),
+            ("grasp the blue", "cup_2"),
             ("grasp the object in between T and the red can", "cup_2"),
             ("grasp the object furthest away from the blue cup", "cup_1"),
             ("grasp the farthest", "cup_3"),
@@ -1119,6 +1136,9 @@ mod tests {
         assert!(e.message.starts_with("no object that fits \"bottle\" (T) stands left of \"red can\" (0)"), "{}", e.message);
         let e = resolve_target(&w, &query("grasp the small cup behind the green bottle"), no_rank).unwrap_err();
         assert!(e.message.starts_with("no object that fits \"small cup\" (cup_1) stands behind \"green bottle\" (T)"), "{}", e.message);
+        // The daemon cannot place the speaker.
+        let e = resolve_target(&w, &query("grasp the cup next to me"), no_rank).unwrap_err();
+        assert!(e.message.starts_with("\"cup next to me\" places the target by you, but the daemon does not know where you stand: place it by the robot (\"next to you\")"), "{}", e.message);
         // Between: nothing there, or an end that is nowhere.
         let e = resolve_target(&w, &query("grasp the bottle between the red can and the blue cup"), no_rank).unwrap_err();
         assert!(e.message.starts_with("no object that fits \"bottle\" (T) stands between \"red can\" (0) and \"blue cup\" (cup_2): between two objects is inside the square"), "{}", e.message);
