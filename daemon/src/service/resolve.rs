@@ -571,6 +571,44 @@ fn held_matches(world: &WorldMsg, query: &TargetQuery) -> String {
         .collect()
 }
 
+/// What comes near a sentence's target that fits nothing, for its error: the objects its noun
+/// alone fits when the other words rule them out ("grey mug": the mugs there), else the
+/// labels and ids that its noun may be a slip of ("botle": "bottle"); empty when neither.
+fn near_misses(world: &WorldMsg, query: &TargetQuery) -> String {
+    let Some(noun) = query.noun.as_ref().filter(|_| query.id.is_none() && query.place.is_none()) else { return String::new() };
+    if PRONOUNS.contains(&folded(noun).as_str()) {
+        return String::new();
+    }
+    let noun_alone = TargetQuery { noun: Some(noun.clone()), ..TargetQuery::default() };
+    let fitting = matching_among(&world.objects, &noun_alone);
+    if !fitting.is_empty() && !GENERIC_NOUNS.contains(&folded(noun).as_str()) {
+        return format!("; \"{noun}\" alone fits {}", describe_listed(fitting.into_iter()));
+    }
+    // A slip is a word of a label or an id within one edit (two for longer words); a word
+    // of one or two letters is too short to tell a slip from another word.
+    let said = folded(noun);
+    let allowed = match said.chars().count() {
+        0..=2 => return String::new(),
+        3 | 4 => 1,
+        _ => 2,
+    };
+    let mut words: Vec<String> = world.objects.iter().flat_map(|o| folded(&o.label).split_whitespace().map(str::to_owned).chain([o.id.clone()]).collect::<Vec<_>>()).collect();
+    words.sort();
+    words.dedup();
+    let mut slips: Vec<(usize, String)> = words
+        .into_iter()
+        .map(|w| (strsim::damerau_levenshtein(&said, &folded(&w)), w))
+        .filter(|&(d, _)| (1..=allowed).contains(&d))
+        .collect();
+    slips.sort();
+    let named: Vec<String> = slips.into_iter().take(3).map(|(_, w)| format!("{w:?}")).collect();
+    match named.split_last() {
+        None => String::new(),
+        Some((last, [])) => format!("; did you mean {last}?"),
+        Some((last, rest)) => format!("; did you mean {} or {last}?", rest.join(", ")),
+    }
+}
+
 /// Whether table object `id` may be moved (and so grasped).
 pub fn is_movable(world: &WorldMsg, id: &str) -> bool {
     world.objects.iter().any(|o| o.id == id && o.movable)
@@ -643,12 +681,12 @@ pub fn resolve_target(
             code: ErrorCode::UnknownTarget,
             message: match place_failure(world, query) {
                 Some(why) => format!("{why}{}; the table has: {}", held_matches(world, query), describe_objects(world)),
-                None => format!(
-                    "no object on the table matches \"{query}\"{}{}; the table has: {}",
-                    held_matches(world, query),
-                    pronoun_hint(query),
-                    describe_objects(world)
-                ),
+                None => {
+                    // A target in a hand is found: nothing else comes nearer.
+                    let held = held_matches(world, query);
+                    let near = if held.is_empty() { near_misses(world, query) } else { String::new() };
+                    format!("no object on the table matches \"{query}\"{held}{}{near}; the table has: {}", pronoun_hint(query), describe_objects(world))
+                }
             },
         }),
         1 => Ok(Resolution { target: candidates[0].clone(), alternatives: Vec::new() }),
@@ -762,6 +800,16 @@ mod tests {
         }
         let spec = TargetSpec { id: Some("T".into()), label: Some("cup".into()), attributes: Default::default(), place: None };
         assert_eq!(resolve_target(&world(), &TargetQuery::from_spec(&spec).unwrap(), no_rank).unwrap_err().code, ErrorCode::UnknownTarget);
+        // What comes near: the objects the noun alone fits, or the words it may be a slip of.
+        let message = |text: &str| resolve_target(&world(), &query(text), no_rank).unwrap_err().message;
+        assert!(message("grasp the purple cup").starts_with("no object on the table matches \"purple cup\"; \"cup\" alone fits cup_1 (white cup), cup_2 (blue cup), cup_3 (white cup); the table has:"), "{}", message("grasp the purple cup"));
+        assert!(message("grasp the botle").starts_with("no object on the table matches \"botle\"; did you mean \"bottle\"?; the table has:"), "{}", message("grasp the botle"));
+        assert!(message("grasp the green bottel").contains("; did you mean \"bottle\"?"), "{}", message("grasp the green bottel"));
+        assert!(message("grasp cup_7").contains("; did you mean \"cup_1\", \"cup_2\" or \"cup_3\"?"), "{}", message("grasp cup_7"));
+        assert!(message("grasp the cab").contains("; did you mean \"can\"?"), "{}", message("grasp the cab"));
+        for far_off in ["grasp the vase", "grasp it", "grasp the plate", "grasp X"] {
+            assert!(!message(far_off).contains("did you mean"), "{}", message(far_off));
+        }
         let mut empty = world();
         empty.objects.clear();
         assert!(resolve_target(&empty, &query("grasp the cup"), no_rank).unwrap_err().message.contains("empty"));
