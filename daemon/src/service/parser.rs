@@ -73,7 +73,7 @@ pub enum ParseError {
     #[error("the command is empty; say what to grasp, e.g. \"grasp the green bottle\"")]
     Empty,
     /// The sentence starts with a verb the parser does not know.
-    #[error("unknown verb {verb:?}; known verbs: {}", KNOWN_VERBS.join(", "))]
+    #[error("unknown verb {verb:?}{}; known verbs: {}", verb_slip(.verb), KNOWN_VERBS.join(", "))]
     UnknownVerb {
         /// The first word of the sentence.
         verb: String,
@@ -180,6 +180,22 @@ impl ParseError {
             }
             ParseError::TooLong { .. } => ErrorCode::PayloadTooLarge,
         }
+    }
+}
+
+/// " (did you mean \"grasp\"?)" for an unknown verb within one edit of known ones ("garsp",
+/// "fecth"; "grap" is near "grasp" and "grab"), or nothing: a word of three letters or fewer
+/// is left alone.
+fn verb_slip(verb: &str) -> String {
+    if verb.chars().count() <= 3 {
+        return String::new();
+    }
+    let near: Vec<String> =
+        KNOWN_VERBS.iter().filter(|known| !known.contains(' ') && strsim::damerau_levenshtein(verb, known) == 1).map(|known| format!("{known:?}")).collect();
+    match near.split_last() {
+        None => String::new(),
+        Some((last, [])) => format!(" (did you mean {last}?)"),
+        Some((last, rest)) => format!(" (did you mean {} or {last}?)", rest.join(", ")),
     }
 }
 
@@ -1190,6 +1206,14 @@ mod tests {
             assert!(message.contains(verb), "{message}");
         }
         assert_eq!(parse_command("Please DANCE").unwrap_err(), ParseError::UnknownVerb { verb: "dance".into() });
+        // A slip of a known verb says which.
+        for (text, meant) in [("grap the cup", "\"grasp\" or \"grab\""), ("garsp the cup", "\"grasp\""), ("fecth the cup", "\"fetch\""), ("tkae the cup", "\"take\"")] {
+            let message = parse_command(text).unwrap_err().to_string();
+            assert!(message.contains(&format!("(did you mean {meant}?); known verbs:")), "{message}");
+        }
+        for text in ["dance with the cup", "put the cup", "eat the cup"] {
+            assert!(!parse_command(text).unwrap_err().to_string().contains("did you mean"), "{text}");
+        }
     }
 
     #[test]
