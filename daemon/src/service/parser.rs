@@ -191,16 +191,16 @@ fn verb_slip(verb: &str) -> String {
         return String::new();
     }
     let near: Vec<String> =
-        KNOWN_VERBS.iter().filter(|known| !known.contains(' ') && strsim::damerau_levenshtein(verb, known) == 1).map(|known| format!("{known:?}")).collect();
-    match near.split_last() {
-        None => String::new(),
-        Some((last, [])) => format!(" (did you mean {last}?)"),
-        Some((last, rest)) => format!(" (did you mean {} or {last}?)", rest.join(", ")),
+        KNOWN_VERBS.iter().filter(|known| !known.contains(' ') && strsim::damerau_levenshtein(verb, known) == 1).map(|known| (*known).to_owned()).collect();
+    if near.is_empty() {
+        String::new()
+    } else {
+        format!(" (did you mean {}?)", quoted_list(near.into_iter(), "or"))
     }
 }
 
 /// `"a", "b" and "c"`, for error messages.
-fn quoted_list(items: impl Iterator<Item = String>, conjunction: &str) -> String {
+pub(crate) fn quoted_list(items: impl Iterator<Item = String>, conjunction: &str) -> String {
     let quoted: Vec<String> = items.map(|item| format!("{item:?}")).collect();
     match quoted.split_last() {
         Some((last, rest)) if !rest.is_empty() => format!("{} {conjunction} {last}", rest.join(", ")),

@@ -6,7 +6,7 @@ use std::fmt;
 
 use clearway_proto::{ErrorCode, ErrorMsg, ObjectMsg, PlaceSpec, TargetSpec, WorldMsg};
 
-use super::parser::{TargetPhrase, ARTICLES, COLOURS};
+use super::parser::{quoted_list, TargetPhrase, ARTICLES, COLOURS};
 use super::place_words::{
     at_extreme, at_rank, in_between, in_between_half, in_half, in_relation, in_relation_half, ranked_words, ExtremeMeasure, Place, Relation,
     RelationTest, SecondPlace,
@@ -601,12 +601,10 @@ fn near_misses(world: &WorldMsg, query: &TargetQuery) -> String {
         .filter(|&(d, _)| (1..=allowed).contains(&d))
         .collect();
     slips.sort();
-    let named: Vec<String> = slips.into_iter().take(3).map(|(_, w)| format!("{w:?}")).collect();
-    match named.split_last() {
-        None => String::new(),
-        Some((last, [])) => format!("; did you mean {last}?"),
-        Some((last, rest)) => format!("; did you mean {} or {last}?", rest.join(", ")),
+    if slips.is_empty() {
+        return String::new();
     }
+    format!("; did you mean {}?", quoted_list(slips.into_iter().take(3).map(|(_, w)| w), "or"))
 }
 
 /// Whether table object `id` may be moved (and so grasped).
