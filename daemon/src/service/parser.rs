@@ -721,20 +721,23 @@ fn without_relative_clause(tokens: Vec<String>) -> Vec<String> {
     let lower: Vec<String> = tokens.iter().map(|t| t.to_lowercase()).collect();
     let Some((at, rest)) = relative_clause_at(&lower).filter(|&(_, rest)| rest < tokens.len()) else { return tokens };
     let (head, said) = (&tokens[..at], &tokens[rest..]);
-    // Where a place starts in each part of the clause: "black" "next to the bottle".
     // What the clause says, one part per "and" ("orange" and "on the left"), but for the
     // "and" of "between".
     let mut parts: Vec<&[String]> = Vec::new();
     let (mut start, mut between) = (0, false);
     for (j, word) in said.iter().enumerate() {
-        let word = word.to_lowercase();
-        if word == "and" && !between {
-            parts.push(&said[start..j]);
-            start = j + 1;
+        match word.to_lowercase().as_str() {
+            "between" => between = true,
+            "and" if between => between = false,
+            "and" => {
+                parts.push(&said[start..j]);
+                start = j + 1;
+            }
+            _ => {}
         }
-        between = (between || word == "between") && !(between && word == "and");
     }
     parts.push(&said[start..]);
+    // Where a place starts in each part: "black" "next to the bottle".
     let (mut before, mut after): (Vec<String>, Vec<String>) = (Vec::new(), Vec::new());
     for part in parts {
         let place_at = (0..part.len()).find(|&j| says_a_place(&part[j..])).unwrap_or(part.len());
@@ -749,19 +752,25 @@ fn without_relative_clause(tokens: Vec<String>) -> Vec<String> {
 /// Where a relative clause opens in `lower` (lower-case words), and where what it says
 /// starts: "that is", "which are", "that's".
 fn relative_clause_at(lower: &[String]) -> Option<(usize, usize)> {
-    (1..lower.len()).find_map(|i| match (lower[i].as_str(), lower.get(i + 1).map(String::as_str)) {
-        ("that" | "which", Some("is" | "are")) => Some((i, i + 2)),
-        ("that's" | "which's" | "that\u{2019}s", _) => Some((i, i + 1)),
+    (1..lower.len()).find_map(|i| clause_opener(&lower[i], lower.get(i + 1).map(String::as_str)).map(|len| (i, i + len)))
+}
+
+/// How many words open a relative clause at `word` (lower case), `next` after it: two for
+/// "that is" and "which are", one for "that's"; none when no clause opens there.
+fn clause_opener(word: &str, next: Option<&str>) -> Option<usize> {
+    match (word, next) {
+        ("that" | "which", Some("is" | "are")) => Some(2),
+        ("that's" | "which's" | "that\u{2019}s", _) => Some(1),
         _ => None,
-    })
+    }
 }
 
 /// Parses the tokens of one sentence.
 fn parse_tokens(mut tokens: Vec<String>) -> Result<ParsedCommand, ParseError> {
     let is = |t: &String, set: &[&str]| set.contains(&t.to_lowercase().as_str());
     // Politeness and manner anywhere; "could you" / "can you" and a wish ("I'd like") at the
-    // front; "for me" at the end.
-    // "... please and thank you": the "and" before closing courtesies goes with them.
+    // front; "for me" at the end. First, the "and" of "... please and thank you" goes with
+    // the closing courtesies.
     let mut end = tokens.len();
     while end > 0 && (is(&tokens[end - 1], POLITE) || (end >= 2 && is(&tokens[end - 2], &["thank"]) && is(&tokens[end - 1], &["you"]))) {
         end -= if is(&tokens[end - 1], POLITE) { 1 } else { 2 };
@@ -842,10 +851,11 @@ fn parse_tokens(mut tokens: Vec<String>) -> Result<ParsedCommand, ParseError> {
             (between, in_clause) = (false, false);
         } else {
             between |= token.eq_ignore_ascii_case("between");
+            // A clause opens with this word ("that's") or the one before and this ("that is").
+            let lower = token.to_lowercase();
+            let previous = current.last().map(|t: &String| t.to_lowercase());
+            in_clause |= clause_opener(&lower, None) == Some(1) || previous.is_some_and(|p| clause_opener(&p, Some(&lower)) == Some(2));
             current.push(token);
-            // A clause opens with its last two words ("that is") or its last one ("that's").
-            let last_two: Vec<String> = current.iter().rev().take(2).rev().map(|t| t.to_lowercase()).collect();
-            in_clause |= relative_clause_at(&[vec![String::new()], last_two].concat()).is_some();
         }
     }
     phrases.push(current);

@@ -17,8 +17,9 @@
 //! - a relation to another object, after the object's words: "next to", "near", "beside",
 //!   "by", "close to", "nearest to", "behind", "in front of", "(to / on the) left of", "(to /
 //!   on the) right of", "farthest / furthest (away) from", "far from", then that object's
-//!   description; or "(in) between", then two objects' descriptions joined by "and". "you", "yourself" and "the robot" as
-//!   the other object are the robot: "next to you" is the nearest, "left of you" the leftmost.
+//!   description; or "(in) between", then two objects' descriptions joined by "and". "you",
+//!   "yourself" and "the robot" as the other object are the robot: "next to you" is the
+//!   nearest, "left of you" the leftmost.
 //!   The other object may be said by its own place, one level deep: "the cup next to the jar
 //!   on the left" is next to the leftmost jar.
 //!
@@ -31,8 +32,9 @@
 //! at the ends under 45 degrees), and the one nearest to that diagonal is meant.
 //!
 //! A rank counts from an edge: "the second cup from the left" (also "from the right", "from
-//! the front", "from the back", "from the middle"), "the third largest jar", "the second nearest mug" (an ordinal,
-//! "second" to "tenth" or "2nd" to "10th", first; "first" is the edge itself).
+//! the front", "from the back", "from the middle"), "the third largest jar", "the second
+//! nearest mug" (an ordinal, "second" to "tenth" or "2nd" to "10th", first; "first" is the
+//! edge itself); "the second cup on the left" counts from the left too.
 //!
 //! Sizes pick the same way, as one adjective before the noun: "the largest / biggest /
 //! smallest / tallest / shortest cup" (also "big", "large", "small", "little", "tall", "short",
@@ -632,7 +634,6 @@ pub fn picks_last<R>(tokens: &[String], place: &Place<R>) -> bool {
 /// (also "from the right", "front", "back"), "third largest jar", "second nearest" (any
 /// object); "first" is the extreme itself. Other words after an ordinal say no place.
 fn split_rank(tokens: &[String], w: &[&str], rank: usize) -> Option<(Vec<String>, Place<Vec<String>>)> {
-    let object_or_any = |words: &[String]| if words.is_empty() { vec!["object".to_owned()] } else { words.to_vec() };
     let place = |extreme: Extreme| if rank == 1 { Place::Extreme(extreme) } else { Place::Ranked(extreme, rank) };
     // "from the left", "from the left side of the table", "from the back".
     if let Some(from) = w.iter().position(|word| *word == "from") {
@@ -651,11 +652,20 @@ fn split_rank(tokens: &[String], w: &[&str], rank: usize) -> Option<(Vec<String>
     }
 }
 
+/// The object's words of a rank, or any object when there are none ("the second from the
+/// left").
+fn object_or_any(words: &[String]) -> Vec<String> {
+    if words.is_empty() {
+        vec!["object".to_owned()]
+    } else {
+        words.to_vec()
+    }
+}
+
 /// [`split_place`] of words that start with "last": "the last cup on the right" is the
 /// rightmost, "the last cup from the left" the rightmost too (the last counted from the
 /// left). "The last cup" alone says no place.
 fn split_last(tokens: &[String], w: &[&str]) -> Option<(Vec<String>, Place<Vec<String>>)> {
-    let object_or_any = |words: &[String]| if words.is_empty() { vec!["object".to_owned()] } else { words.to_vec() };
     if let Some(from) = w.iter().position(|word| *word == "from") {
         return edge(&w[from + 1..]).map(|extreme| (object_or_any(&tokens[1..from]), Place::Extreme(extreme.opposite())));
     }
@@ -732,7 +742,11 @@ fn between_gaps<'a>(objects: &[&'a ObjectMsg], firsts: &[&ObjectMsg], seconds: &
 /// Of `objects`, those between one of `firsts` and one of `seconds` and nearest to the line
 /// joining them (within [`PLACE_TIE_M`] of the nearest).
 pub fn in_between<'a>(objects: &[&'a ObjectMsg], firsts: &[&ObjectMsg], seconds: &[&ObjectMsg]) -> Vec<&'a ObjectMsg> {
-    let gaps = between_gaps(objects, firsts, seconds);
+    nearest(between_gaps(objects, firsts, seconds))
+}
+
+/// Of objects with their gaps, those within [`PLACE_TIE_M`] of the least gap.
+fn nearest(gaps: Vec<(&ObjectMsg, f64)>) -> Vec<&ObjectMsg> {
     let best = gaps.iter().map(|&(_, g)| g).fold(f64::INFINITY, f64::min);
     gaps.into_iter().filter(|&(_, g)| g <= best + PLACE_TIE_M).map(|(o, _)| o).collect()
 }
@@ -779,9 +793,7 @@ fn relation_gaps<'a>(objects: &[&'a ObjectMsg], relation: Relation, others: &[&O
 /// Of `objects`, those in `relation` to one of `others` and nearest to it (within
 /// [`PLACE_TIE_M`] of the nearest); the others themselves are not candidates.
 pub fn in_relation<'a>(objects: &[&'a ObjectMsg], relation: Relation, others: &[&ObjectMsg]) -> Vec<&'a ObjectMsg> {
-    let gaps = relation_gaps(objects, relation, others);
-    let best = gaps.iter().map(|&(_, g)| g).fold(f64::INFINITY, f64::min);
-    gaps.into_iter().filter(|&(_, g)| g <= best + PLACE_TIE_M).map(|(o, _)| o).collect()
+    nearest(relation_gaps(objects, relation, others))
 }
 
 #[cfg(test)]
