@@ -133,7 +133,7 @@ pub enum PlaceExtreme {
 }
 
 /// A relation to another object, in the quarter of the table around it that faces that way
-/// (`next_to` and `far_from`: any side).
+/// (`next_to` and `far_from`: any side; `between`: two objects, see its own).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
 #[serde(rename_all = "snake_case")]
 pub enum PlaceRelation {

@@ -646,8 +646,14 @@ fn split_rank(tokens: &[String], w: &[&str], rank: usize) -> Option<(Vec<String>
     }
     // "the second cup on the left" counts from the left, "the first cup on the left" is the
     // leftmost.
-    match split_place(&tokens[1..])? {
-        (object, Place::Extreme(extreme)) if !extreme.is_size() => Some((object, place(extreme))),
+    extreme_after_noun(&tokens[1..]).map(|(object, extreme)| (object, place(extreme)))
+}
+
+/// The object's words of `tokens` and the extreme said after them, when it is no size: "cup"
+/// and the left of "cup on the left" (after an ordinal, or "last").
+fn extreme_after_noun(tokens: &[String]) -> Option<(Vec<String>, Extreme)> {
+    match split_place(tokens)? {
+        (object, Place::Extreme(extreme)) if !extreme.is_size() => Some((object, extreme)),
         _ => None,
     }
 }
@@ -669,10 +675,7 @@ fn split_last(tokens: &[String], w: &[&str]) -> Option<(Vec<String>, Place<Vec<S
     if let Some(from) = w.iter().position(|word| *word == "from") {
         return edge(&w[from + 1..]).map(|extreme| (object_or_any(&tokens[1..from]), Place::Extreme(extreme.opposite())));
     }
-    match split_place(&tokens[1..])? {
-        (object, Place::Extreme(extreme)) if !extreme.is_size() && extreme != Extreme::Middle => Some((object, Place::Extreme(extreme))),
-        _ => None,
-    }
+    extreme_after_noun(&tokens[1..]).filter(|&(_, extreme)| extreme != Extreme::Middle).map(|(object, extreme)| (object, Place::Extreme(extreme)))
 }
 
 /// Of `objects`, the `rank`-th at `extreme` by its measure (ties in id order), and those
@@ -817,6 +820,10 @@ mod tests {
         Some((object.to_owned(), Place::Relative(r, other.to_owned())))
     }
 
+    fn between(object: &str, first: &str, second: &str) -> Option<(String, Place<String>)> {
+        Some((object.to_owned(), Place::Between(first.to_owned(), second.to_owned())))
+    }
+
     #[test]
     fn extremes_after_the_object_and_as_adjectives() {
         use Extreme::*;
@@ -916,8 +923,8 @@ mod tests {
             ("closest cup to green bottle", relative("cup", NextTo, "green bottle")),
             ("furthest glass from white box", relative("glass", FarFrom, "white box")),
             ("closest cup to you", extreme("cup", Extreme::Nearest)),
-            ("mug between jar and box", Some(("mug".to_owned(), Place::Between("jar".to_owned(), "box".to_owned())))),
-            ("red mug in between black jar and white box", Some(("red mug".to_owned(), Place::Between("black jar".to_owned(), "white box".to_owned())))),
+            ("mug between jar and box", between("mug", "jar", "box")),
+            ("red mug in between black jar and white box", between("red mug", "black jar", "white box")),
             ("jar directly behind bottle", relative("jar", Behind, "bottle")),
             ("jar just left of bottle", relative("jar", LeftOf, "bottle")),
             ("jar right next to bottle", relative("jar", NextTo, "bottle")),

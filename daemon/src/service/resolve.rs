@@ -156,26 +156,20 @@ impl TargetQuery {
     /// relation with its other object; what it lacks otherwise.
     fn place_of_spec(place: &PlaceSpec, what: &str) -> Result<Place<TargetQuery>, ErrorMsg> {
         let wrong = |message: &str| Err(place_error(what, message));
-        match (place.relation, &place.of, &place.and) {
-            (Some(Relation::Between), Some(first), Some(second)) if place.extreme.is_none() && place.rank.is_none() => {
-                return Ok(Place::Between(Self::from_spec(first)?, Self::from_spec(second)?));
-            }
-            (Some(Relation::Between), _, _) if place.extreme.is_none() && place.rank.is_none() => {
-                return wrong("\"between\" names its two other objects in \"of\" and \"and\"");
-            }
-            (relation, _, Some(_)) if relation != Some(Relation::Between) => return wrong("\"and\" goes with the relation \"between\" only"),
-            _ => {}
-        }
-        Ok(match (place.extreme, place.rank, place.relation, &place.of) {
-            (Some(_), Some(0), None, None) => return wrong("\"rank\" counts from 1 (the extreme itself)"),
-            (Some(extreme), None | Some(1), None, None) => Place::Extreme(extreme),
-            (Some(extreme), Some(rank), None, None) => Place::Ranked(extreme, rank as usize),
-            (None, None, Some(relation), Some(other)) => Place::Relative(relation, Self::from_spec(other)?),
-            (Some(_), _, Some(_), _) => return wrong("give an \"extreme\" or a \"relation\", not both"),
-            (None, _, Some(_), None) => return wrong("a \"relation\" names its other object in \"of\""),
-            (None, Some(_), Some(_), Some(_)) => return wrong("\"rank\" goes with an \"extreme\", not a \"relation\""),
-            (Some(_), _, None, Some(_)) => return wrong("\"of\" goes with a \"relation\", not an \"extreme\""),
-            (None, _, None, _) => return wrong("give an \"extreme\" (left, right, front, back, nearest, farthest, largest, smallest, tallest, shortest, middle) or a \"relation\" (next_to, behind, in_front_of, left_of, right_of, far_from) with \"of\", or \"between\" with \"of\" and \"and\""),
+        let between = Some(Relation::Between);
+        Ok(match (place.extreme, place.rank, place.relation, &place.of, &place.and) {
+            (None, None, Some(Relation::Between), Some(first), Some(second)) => Place::Between(Self::from_spec(first)?, Self::from_spec(second)?),
+            (None, None, Some(Relation::Between), _, _) => return wrong("\"between\" names its two other objects in \"of\" and \"and\""),
+            (_, _, relation, _, Some(_)) if relation != between => return wrong("\"and\" goes with the relation \"between\" only"),
+            (Some(_), Some(0), None, None, _) => return wrong("\"rank\" counts from 1 (the extreme itself)"),
+            (Some(extreme), None | Some(1), None, None, _) => Place::Extreme(extreme),
+            (Some(extreme), Some(rank), None, None, _) => Place::Ranked(extreme, rank as usize),
+            (None, None, Some(relation), Some(other), _) => Place::Relative(relation, Self::from_spec(other)?),
+            (Some(_), _, Some(_), _, _) => return wrong("give an \"extreme\" or a \"relation\", not both"),
+            (None, _, Some(_), None, _) => return wrong("a \"relation\" names its other object in \"of\""),
+            (None, Some(_), Some(_), Some(_), _) => return wrong("\"rank\" goes with an \"extreme\", not a \"relation\""),
+            (Some(_), _, None, Some(_), _) => return wrong("\"of\" goes with a \"relation\", not an \"extreme\""),
+            (None, _, None, _, _) => return wrong("give an \"extreme\" (left, right, front, back, nearest, farthest, largest, smallest, tallest, shortest, middle) or a \"relation\" (next_to, behind, in_front_of, left_of, right_of, far_from) with \"of\", or \"between\" with \"of\" and \"and\""),
         })
     }
 
@@ -236,11 +230,12 @@ impl TargetQuery {
             }
         };
         // A colour alone names what has it: "grasp the green" is "the green one".
-        let has_colour = |c: &str| label_words.iter().any(|w| w == c) || object.attributes.values().any(|v| same_text(v, c) || folded(v).split_whitespace().any(|w| w == c));
         let names_otherwise = match reading {
             NounReading::ExactId => *noun == object.id,
             NounReading::AsWritten | NounReading::Singular => {
-                GENERIC_NOUNS.contains(&lower.as_str()) || same_text(&object.id, noun) || (COLOURS.contains(&lower.as_str()) && has_colour(&lower))
+                GENERIC_NOUNS.contains(&lower.as_str())
+                    || same_text(&object.id, noun)
+                    || (COLOURS.contains(&lower.as_str()) && has_colour(object, &label_words, &lower))
             }
         };
         (ends_label && self.modifiers_fit(object, &label_words, NounPlace::LabelEnd))
@@ -257,24 +252,35 @@ impl TargetQuery {
             return false;
         }
         let spoken = ["_", "-", ""].iter().any(|joint| same_text(&object.id, &format!("{head}{joint}{number}")));
-        spoken && TargetQuery { modifiers: others.to_vec(), noun: None, ..self.clone() }.modifiers_fit(object, label_words, NounPlace::Elsewhere)
+        spoken && words_fit(others, object, label_words, NounPlace::Elsewhere)
     }
 
     /// Whether the modifiers fit `object`, whose lower-case label is `label_words`: each
     /// colour word is an attribute value, a word of one, or a word of the label; the other
     /// words are attribute words followed by label words that [`label_words_fit`].
     fn modifiers_fit(&self, object: &ObjectMsg, label_words: &[String], noun: NounPlace) -> bool {
-        let attribute_word = |m: &str| {
-            object.attributes.values().any(|v| same_text(v, m) || folded(v).split_whitespace().any(|w| w == m))
-        };
-        let is_colour = |w: &str| COLOURS.contains(&w);
-        let (colours, others): (Vec<&str>, Vec<&str>) = self.modifiers.iter().map(String::as_str).partition(|m| is_colour(m));
-        if !colours.iter().all(|c| attribute_word(c) || label_words.iter().any(|w| w == c)) {
-            return false;
-        }
-        (0..=others.len())
-            .any(|split| others[..split].iter().all(|m| attribute_word(m)) && label_words_fit(&others[split..], label_words, noun))
+        words_fit(&self.modifiers, object, label_words, noun)
     }
+}
+
+/// [`TargetQuery::modifiers_fit`] for the words `modifiers`.
+fn words_fit(modifiers: &[String], object: &ObjectMsg, label_words: &[String], noun: NounPlace) -> bool {
+    let (colours, others): (Vec<&str>, Vec<&str>) = modifiers.iter().map(String::as_str).partition(|m| COLOURS.contains(m));
+    if !colours.iter().all(|c| has_colour(object, label_words, c)) {
+        return false;
+    }
+    (0..=others.len()).any(|split| others[..split].iter().all(|m| attribute_word(object, m)) && label_words_fit(&others[split..], label_words, noun))
+}
+
+/// Whether `word` (lower case) is one of `object`'s attribute values or a word of one.
+fn attribute_word(object: &ObjectMsg, word: &str) -> bool {
+    object.attributes.values().any(|v| same_text(v, word) || folded(v).split_whitespace().any(|w| w == word))
+}
+
+/// Whether `object` (whose lower-case label is `label_words`) has the colour word `colour`:
+/// as an attribute word or a word of its label.
+fn has_colour(object: &ObjectMsg, label_words: &[String], colour: &str) -> bool {
+    attribute_word(object, colour) || label_words.iter().any(|w| w == colour)
 }
 
 /// Where the noun of a sentence stands in an object's label.
@@ -1178,21 +1184,19 @@ mod tests {
         labelled.objects[2].label = "big cup".into();
         assert_eq!(resolve_target(&labelled, &query("grasp the big cup on the right"), no_rank).unwrap().target, "cup_1");
         // A half, or the place after it, that holds nothing says so.
-        let e = resolve_target(&w, &query("grasp the tallest bottle left of the red can"), no_rank).unwrap_err();
-        assert!(e.message.starts_with("no object that fits \"bottle\" (T) stands left of \"red can\" (0)"), "{}", e.message);
-        let e = resolve_target(&w, &query("grasp the small cup behind the green bottle"), no_rank).unwrap_err();
-        assert!(e.message.starts_with("no object that fits \"small cup\" (cup_1) stands behind \"green bottle\" (T)"), "{}", e.message);
+        let fails_with = |text: &str, start: &str| {
+            let message = resolve_target(&w, &query(text), no_rank).unwrap_err().message;
+            assert!(message.starts_with(start), "{text}: {message}");
+        };
+        fails_with("grasp the tallest bottle left of the red can", "no object that fits \"bottle\" (T) stands left of \"red can\" (0)");
+        fails_with("grasp the small cup behind the green bottle", "no object that fits \"small cup\" (cup_1) stands behind \"green bottle\" (T)");
         // The daemon cannot place the speaker.
-        let e = resolve_target(&w, &query("grasp the cup next to me"), no_rank).unwrap_err();
-        assert!(e.message.starts_with("\"cup next to me\" places the target by you, but the daemon does not know where you stand: place it by the robot (\"next to you\")"), "{}", e.message);
+        fails_with("grasp the cup next to me", "\"cup next to me\" places the target by you, but the daemon does not know where you stand: place it by the robot (\"next to you\")");
         // Between: nothing there, or an end that is nowhere.
-        let e = resolve_target(&w, &query("grasp the bottle between the red can and the blue cup"), no_rank).unwrap_err();
-        assert!(e.message.starts_with("no object that fits \"bottle\" (T) stands between \"red can\" (0) and \"blue cup\" (cup_2): between two objects is inside the square"), "{}", e.message);
-        let e = resolve_target(&w, &query("grasp the cup between the purple vase and the can"), no_rank).unwrap_err();
-        assert!(e.message.starts_with("no object on the table matches \"purple vase\", which the target is to be between (\"cup between purple vase and can\")"), "{}", e.message);
+        fails_with("grasp the bottle between the red can and the blue cup", "no object that fits \"bottle\" (T) stands between \"red can\" (0) and \"blue cup\" (cup_2): between two objects is inside the square");
+        fails_with("grasp the cup between the purple vase and the can", "no object on the table matches \"purple vase\", which the target is to be between (\"cup between purple vase and can\")");
         // Two ends of one measure say no place: the words are taken as they stand.
-        let e = resolve_target(&w, &query("grasp the left right cup"), no_rank).unwrap_err();
-        assert!(e.message.starts_with("no object on the table matches \"left right cup\""), "{}", e.message);
+        fails_with("grasp the left right cup", "no object on the table matches \"left right cup\"");
     }
 
     #[test]
