@@ -170,6 +170,11 @@ def test_a_place_in_the_words_picks_the_object(perception: PerceptionPublisher, 
         [o for o in jars if o is not white_jar and off_the_line(o, white_jar, red_mug) < math.inf],
         lambda o: -off_the_line(o, white_jar, red_mug))
     cases["grasp the middle jar"] = best(jars, lambda o: -math.dist(o["position"][:2], middle))
+    # The middle of the table is the table top's, not that of where the jars stand.
+    table = commander.world()["table"]
+    table_middle = [0.5 * sum(table["x"]), 0.5 * sum(table["y"])]
+    cases["grasp the jar in the middle of the table"] = best(jars, lambda o: -math.dist(o["position"][:2], table_middle))
+    assert cases["grasp the jar in the middle of the table"] != cases["grasp the middle jar"], "the two middles differ here"
     def volume(o: dict[str, Any]) -> float:
         shape = o["shape"]
         if shape["type"] == "cylinder":
@@ -227,6 +232,7 @@ def test_a_place_in_the_words_picks_the_object(perception: PerceptionPublisher, 
             "place": {"relation": "next_to", "of": {"label": "bottle", "attributes": {"color": "green"}}}},
         "grasp the largest jar": {"label": "jar", "place": {"extreme": "largest"}},
         "grasp the middle jar": {"label": "jar", "place": {"extreme": "middle"}},
+        "grasp the jar in the middle of the table": {"label": "jar", "place": {"extreme": "table_middle"}},
         "grasp the jar between the white jar and the red mug": {"label": "jar", "place": {
             "relation": "between", "of": {"label": "jar", "attributes": {"color": "white"}},
             "and": {"label": "mug", "attributes": {"color": "red"}}}},
@@ -276,3 +282,28 @@ def test_the_ways_people_say_a_grasp_name_the_same_object(perception: Perception
     one_of = commander.command("grasp one of the cups", checks="heuristic")
     cups = {o["id"] for o in objects if o["label"] == "cup"}
     assert one_of["target"] == plural["target"] and {one_of["target"], *one_of["alternatives"]} == cups
+
+
+def test_a_kind_of_object_names_every_object_of_it(perception: PerceptionPublisher, commander: Commander) -> None:
+    """"Bring me a drink", "something to drink from", "a container" over Zenoh: the target and
+    the alternatives are exactly the objects whose labels are of that kind, and a kind with
+    nothing of it on the table is an error that says what it covers."""
+    fixture = load_fixture("clutter-20")
+    publish_and_wait(perception, commander, fixture)
+    objects = fixture["scene"]["objects"]
+    of_labels = lambda *labels: {o["id"] for o in objects if o["label"] in labels}  # noqa: E731
+    cases = {
+        "bring me a drink": of_labels("bottle", "can", "cup", "glass", "mug"),
+        "get me something to drink from": of_labels("cup", "glass", "mug"),
+        "grasp a container": of_labels("bottle", "can", "cup", "glass", "mug", "jar", "box"),
+        "grasp the black drinkware": {o["id"] for o in objects if o["label"] in ("cup", "glass", "mug") and o["attributes"]["color"] == "black"},
+    }
+    for text, ids in cases.items():
+        plan = commander.command(text, checks="heuristic")
+        assert {plan["target"], *plan["alternatives"]} == ids, text
+    # The plural of the kind picks the same object as the kind.
+    assert commander.command("grasp one of the drinks", checks="heuristic")["target"] == commander.command("bring me a drink", checks="heuristic")["target"]
+    with pytest.raises(DaemonError) as err:
+        commander.command("bring me something to eat", checks="heuristic")
+    assert err.value.code == "unknown_target"
+    assert '"food" names a kind of object (labels ending in apple, banana, ' in str(err.value), str(err.value)

@@ -130,6 +130,9 @@ pub enum PlaceExtreme {
     /// The least distance from the middle of where the objects that fit the rest of the
     /// description stand (the mean of their positions): "the middle cup" of a row.
     Middle,
+    /// The least distance from the middle of the table top: "the cup in the middle of the
+    /// table".
+    TableMiddle,
 }
 
 /// A relation to another object, in the quarter of the table around it that faces that way

@@ -6,6 +6,7 @@
 
 pub mod admission;
 pub mod backend;
+pub mod categories;
 pub mod command;
 pub mod config;
 pub mod planner_backend;

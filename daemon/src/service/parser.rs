@@ -24,6 +24,7 @@
 
 use clearway_proto::{ArmName, ErrorCode, Task};
 
+use super::categories::PURPOSES;
 use super::follow_up::{take_follow_up, FollowUp};
 use super::place_words::{picks_last, picks_one_of, split_place, split_second_place, split_two_adjectives, Place, SecondPlace};
 use super::validate::is_invisible;
@@ -649,18 +650,35 @@ fn joined_word_forms(tokens: &mut Vec<String>) {
 
 /// "something red", "anything on the left", "whatever is green": the pronoun is the noun,
 /// after the words that describe it and before a place ("red something", "something on the
-/// left"); a verb "is" after "whatever" goes.
+/// left"); a verb "is" after "whatever" goes. What it is for names a category in its stead:
+/// "something cold to drink" is "cold drink", "anything to drink from" is "drinkware" (see
+/// [`PURPOSES`]).
 fn something_last(tokens: &mut Vec<String>) {
     let Some(first) = tokens.first().map(|t| t.to_lowercase()) else { return };
     if !matches!(first.as_str(), "something" | "anything" | "whatever") {
         return;
     }
-    let pronoun = tokens.remove(0);
+    let mut noun = tokens.remove(0);
     if tokens.first().is_some_and(|t| t.eq_ignore_ascii_case("is")) {
         tokens.remove(0);
     }
+    if let Some((at, len, category)) = purpose_at(tokens) {
+        tokens.drain(at..at + len);
+        noun = category.to_owned();
+    }
     let place_at = (0..tokens.len()).find(|&j| says_a_place(&tokens[j..])).unwrap_or(tokens.len());
-    tokens.insert(place_at, pronoun);
+    tokens.insert(place_at, noun);
+}
+
+/// Where `tokens` say what something is for ("to drink from"), how many words that takes,
+/// and the category word it stands for.
+fn purpose_at(tokens: &[String]) -> Option<(usize, usize, &'static str)> {
+    let lower: Vec<String> = tokens.iter().map(|t| t.to_lowercase()).collect();
+    (0..lower.len()).filter(|&j| lower[j] == "to").find_map(|j| {
+        let rest = &lower[j + 1..];
+        let says = |words: &[&str]| words.len() <= rest.len() && words.iter().zip(rest).all(|(w, t)| w == t);
+        PURPOSES.iter().find(|(words, _)| says(words)).map(|(words, category)| (j, 1 + words.len(), *category))
+    })
 }
 
 /// Whether `words` (articles aside) say a place and nothing else: "on the left", "next to
@@ -974,6 +992,11 @@ mod tests {
         assert_eq!(target("grasp anything big"), phrase("anything", &[], &["big"]));
         assert_eq!(target("grasp whatever is green"), phrase("whatever", &["green"], &[]));
         assert_eq!(target("grasp something red on the left"), phrase("left", &["red"], &["something", "on"]));
+        // What it is for names a kind of object in its stead.
+        assert_eq!(target("get me something to drink"), phrase("drink", &[], &[]));
+        assert_eq!(target("grasp something cold to drink from"), phrase("drinkware", &[], &["cold"]));
+        assert_eq!(target("grasp anything to drink out of"), phrase("drinkware", &[], &[]));
+        assert_eq!(target("grasp anything orange to eat on the left"), phrase("left", &["orange"], &["food", "on"]));
         // Word forms in two parts.
         assert_eq!(target("grasp the orange-coloured cup"), phrase("cup", &["orange"], &[]));
         assert_eq!(target("grasp the Orange colored cup"), phrase("cup", &["orange"], &[]));

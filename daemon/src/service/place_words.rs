@@ -9,11 +9,13 @@
 //! The words are read in these forms (articles dropped, any case):
 //! - an extreme, after the object's words: "on / at / to the left (hand) (side) (of the table)", the
 //!   same with "right", "in / at the front", "in / at the back" or "rear", "nearest / closest
-//!   (to you)", "farthest / furthest (away) (from you)", "in the middle / centre"; or as one
+//!   (to you)", "farthest / furthest (away) (from you)", "in the middle / centre (of the
+//!   table)"; or as one
 //!   adjective before the noun: "the left cup", "the rightmost jar", "the far left can", "the
 //!   nearest mug", "the front glass", "the middle cup"; or a superlative alone, "the
 //!   leftmost", meaning any object. The middle is that of where the objects that fit the rest
-//!   of the words stand (the mean of their positions): the middle cup of a row of cups;
+//!   of the words stand (the mean of their positions): the middle cup of a row of cups; the
+//!   middle of the table is the middle of the table top (the one nearest to it);
 //! - a relation to another object, after the object's words: "next to", "near", "beside",
 //!   "by", "close to", "nearest to", "behind", "in front of", "(to / on the) left of", "(to /
 //!   on the) right of", "farthest / furthest (away) from", "far from", then that object's
@@ -32,7 +34,7 @@
 //! at the ends under 45 degrees), and the one nearest to that diagonal is meant.
 //!
 //! A rank counts from an edge: "the second cup from the left" (also "from the right", "from
-//! the front", "from the back", "from the middle"), "the third largest jar", "the second
+//! the front", "from the back", "from the middle (of the table)"), "the third largest jar", "the second
 //! nearest mug" (an ordinal, "second" to "tenth" or "2nd" to "10th", first; "first" is the
 //! edge itself); "the second cup on the left" counts from the left too.
 //!
@@ -55,7 +57,7 @@
 //! [`SIZE_TIE`] of it for a size) are all picked, and then, as for any ambiguous target, the
 //! most accessible one is taken and the others named.
 
-use clearway_proto::{ObjectMsg, ShapeMsg};
+use clearway_proto::{ObjectMsg, ShapeMsg, TableMsg};
 
 /// How close (metres) two objects' measures may be and both count as the place said: two
 /// cups 1 cm apart in y are both "the left cup" as far as a camera can tell.
@@ -80,8 +82,9 @@ pub trait ExtremeMeasure {
     fn is_size(&self) -> bool;
     /// The least measure that still counts as the best, `best`.
     fn tie(self, best: f64) -> f64;
-    /// The measure the place maximises among `objects` (the middle is theirs).
-    fn measure_among(self, objects: &[&ObjectMsg]) -> impl Fn(&ObjectMsg) -> f64;
+    /// The measure the place maximises among `objects` on `table` (the middle is theirs, the
+    /// middle of the table the table top's).
+    fn measure_among(self, objects: &[&ObjectMsg], table: &TableMsg) -> impl Fn(&ObjectMsg) -> f64;
     /// The extreme at the other end of the same measure: "left" of "right".
     fn opposite(self) -> Extreme;
 }
@@ -100,6 +103,7 @@ impl ExtremeMeasure for Extreme {
             Extreme::Tallest => "tallest",
             Extreme::Shortest => "shortest",
             Extreme::Middle => "in the middle",
+            Extreme::TableMiddle => "in the middle of the table",
         }
     }
 
@@ -115,12 +119,16 @@ impl ExtremeMeasure for Extreme {
         }
     }
 
-    fn measure_among(self, objects: &[&ObjectMsg]) -> impl Fn(&ObjectMsg) -> f64 {
-        let middle = (self == Extreme::Middle).then(|| {
-            let n = objects.len().max(1) as f64;
-            let sum = objects.iter().fold([0.0, 0.0], |[sx, sy], o| [sx + o.position[0], sy + o.position[1]]);
-            [sum[0] / n, sum[1] / n]
-        });
+    fn measure_among(self, objects: &[&ObjectMsg], table: &TableMsg) -> impl Fn(&ObjectMsg) -> f64 {
+        let middle = match self {
+            Extreme::Middle => {
+                let n = objects.len().max(1) as f64;
+                let sum = objects.iter().fold([0.0, 0.0], |[sx, sy], o| [sx + o.position[0], sy + o.position[1]]);
+                Some([sum[0] / n, sum[1] / n])
+            }
+            Extreme::TableMiddle => Some([0.5 * (table.x[0] + table.x[1]), 0.5 * (table.y[0] + table.y[1])]),
+            _ => None,
+        };
         move |o| measure(self, o, middle)
     }
 
@@ -138,12 +146,13 @@ impl ExtremeMeasure for Extreme {
             Extreme::Shortest => Extreme::Tallest,
             // No end is the other of the middle.
             Extreme::Middle => Extreme::Middle,
+            Extreme::TableMiddle => Extreme::TableMiddle,
         }
     }
 }
 
 /// `o`'s measure for `extreme`; `middle` is where the objects stand on average, for
-/// [`Extreme::Middle`].
+/// [`Extreme::Middle`], and the middle of the table top for [`Extreme::TableMiddle`].
 fn measure(extreme: Extreme, o: &ObjectMsg, middle: Option<[f64; 2]>) -> f64 {
     let [x, y, _] = o.position;
     match extreme {
@@ -157,8 +166,8 @@ fn measure(extreme: Extreme, o: &ObjectMsg, middle: Option<[f64; 2]>) -> f64 {
         Extreme::Smallest => -volume(&o.shape),
         Extreme::Tallest => height(&o.shape),
         Extreme::Shortest => -height(&o.shape),
-        Extreme::Middle => {
-            let [mx, my] = middle.expect("the middle is measured among objects");
+        Extreme::Middle | Extreme::TableMiddle => {
+            let [mx, my] = middle.expect("the middle is measured among objects or on the table");
             -(x - mx).hypot(y - my)
         }
     }
@@ -307,6 +316,7 @@ pub fn ranked_words(extreme: Extreme, n: usize, object: &str) -> String {
         Extreme::Nearest => format!("{nth} nearest {object}"),
         Extreme::Farthest => format!("{nth} farthest {object}"),
         Extreme::Middle => format!("{nth} {object} from the middle"),
+        Extreme::TableMiddle => format!("{nth} {object} from the middle of the table"),
         size => format!("{nth} {} {object}", size.words()),
     }
 }
@@ -444,9 +454,10 @@ fn extreme_phrase(w: &[&str]) -> Option<Extreme> {
         }
     }
     match rest {
-        // "in the middle", "at the centre": of where the objects that fit stand, not of the
-        // table ("in the middle of the table" says no place).
+        // "in the middle", "at the centre": of where the objects that fit stand; "in the
+        // middle of the table": of the table top.
         ["middle" | "centre" | "center"] if k > 0 => Some(Extreme::Middle),
+        ["middle" | "centre" | "center", "of", "table"] if k > 0 => Some(Extreme::TableMiddle),
         ["nearest" | "closest", tail @ ..] if k == 0 && robot_after(tail, &["to"]) => Some(Extreme::Nearest),
         ["farthest" | "furthest", tail @ ..] if k == 0 => {
             let tail = tail.strip_prefix(&["away"]).unwrap_or(tail);
@@ -637,7 +648,11 @@ fn split_rank(tokens: &[String], w: &[&str], rank: usize) -> Option<(Vec<String>
     let place = |extreme: Extreme| if rank == 1 { Place::Extreme(extreme) } else { Place::Ranked(extreme, rank) };
     // "from the left", "from the left side of the table", "from the back".
     if let Some(from) = w.iter().position(|word| *word == "from") {
-        let middle = |tail: &[&str]| matches!(tail, ["middle" | "centre" | "center"]).then_some(Extreme::Middle);
+        let middle = |tail: &[&str]| match tail {
+            ["middle" | "centre" | "center"] => Some(Extreme::Middle),
+            ["middle" | "centre" | "center", "of", "table"] => Some(Extreme::TableMiddle),
+            _ => None,
+        };
         return edge(&w[from + 1..]).or_else(|| middle(&w[from + 1..])).map(|extreme| (object_or_any(&tokens[1..from]), place(extreme)));
     }
     // "third largest jar", "second nearest cup", "second leftmost".
@@ -675,14 +690,14 @@ fn split_last(tokens: &[String], w: &[&str]) -> Option<(Vec<String>, Place<Vec<S
     if let Some(from) = w.iter().position(|word| *word == "from") {
         return edge(&w[from + 1..]).map(|extreme| (object_or_any(&tokens[1..from]), Place::Extreme(extreme.opposite())));
     }
-    extreme_after_noun(&tokens[1..]).filter(|&(_, extreme)| extreme != Extreme::Middle).map(|(object, extreme)| (object, Place::Extreme(extreme)))
+    extreme_after_noun(&tokens[1..]).filter(|&(_, extreme)| !matches!(extreme, Extreme::Middle | Extreme::TableMiddle)).map(|(object, extreme)| (object, Place::Extreme(extreme)))
 }
 
 /// Of `objects`, the `rank`-th at `extreme` by its measure (ties in id order), and those
 /// after it that the measure cannot tell from it (as [`at_extreme`]); none when fewer than
 /// `rank` objects are given.
-pub fn at_rank<'a>(objects: &[&'a ObjectMsg], extreme: Extreme, rank: usize) -> Vec<&'a ObjectMsg> {
-    let measure = extreme.measure_among(objects);
+pub fn at_rank<'a>(objects: &[&'a ObjectMsg], extreme: Extreme, rank: usize, table: &TableMsg) -> Vec<&'a ObjectMsg> {
+    let measure = extreme.measure_among(objects, table);
     let mut order = objects.to_vec();
     order.sort_by(|a, b| measure(b).total_cmp(&measure(a)).then_with(|| a.id.cmp(&b.id)));
     let Some(nth) = order.get(rank.saturating_sub(1)) else { return Vec::new() };
@@ -692,8 +707,8 @@ pub fn at_rank<'a>(objects: &[&'a ObjectMsg], extreme: Extreme, rank: usize) -> 
 
 /// Of `objects`, those at `extreme`: the best by its measure and those within [`PLACE_TIE_M`]
 /// of it ([`SIZE_TIE`] for a size).
-pub fn at_extreme<'a>(objects: &[&'a ObjectMsg], extreme: Extreme) -> Vec<&'a ObjectMsg> {
-    let measure = extreme.measure_among(objects);
+pub fn at_extreme<'a>(objects: &[&'a ObjectMsg], extreme: Extreme, table: &TableMsg) -> Vec<&'a ObjectMsg> {
+    let measure = extreme.measure_among(objects, table);
     let best = objects.iter().map(|o| measure(o)).fold(f64::NEG_INFINITY, f64::max);
     objects.iter().copied().filter(|o| measure(o) >= extreme.tie(best)).collect()
 }
@@ -703,8 +718,8 @@ pub fn at_extreme<'a>(objects: &[&'a ObjectMsg], extreme: Extreme) -> Vec<&'a Ob
 /// A place said together with another picks this way first (see [`split_second_place`]):
 /// "the tallest cup on the right" is the tallest of the cups in the right half of where cups
 /// stand.
-pub fn in_half<'a>(objects: &[&'a ObjectMsg], extreme: Extreme) -> Vec<&'a ObjectMsg> {
-    let measure = extreme.measure_among(objects);
+pub fn in_half<'a>(objects: &[&'a ObjectMsg], extreme: Extreme, table: &TableMsg) -> Vec<&'a ObjectMsg> {
+    let measure = extreme.measure_among(objects, table);
     let measures = objects.iter().map(|o| measure(o));
     let best = measures.clone().fold(f64::NEG_INFINITY, f64::max);
     let least = measures.fold(f64::INFINITY, f64::min);
@@ -862,6 +877,8 @@ mod tests {
             ("central red jar", extreme("red jar", Middle)),
             ("cup in middle", extreme("cup", Middle)),
             ("cup at centre", extreme("cup", Middle)),
+            ("cup in middle of table", extreme("cup", TableMiddle)),
+            ("jar at center of table", extreme("jar", TableMiddle)),
             ("middle", extreme("object", Middle)),
         ] {
             assert_eq!(split(text), want, "{text}");
@@ -881,6 +898,7 @@ mod tests {
             ("second nearest", ranked("object", Nearest, 2)),
             ("second leftmost cup", ranked("cup", Left, 2)),
             ("second cup from middle", ranked("cup", Middle, 2)),
+            ("third jar from centre of table", ranked("jar", TableMiddle, 3)),
             ("second cup on left", ranked("cup", Left, 2)),
             ("third red jar at back", ranked("red jar", Back, 3)),
             ("first cup on left", extreme("cup", Left)),
@@ -940,7 +958,7 @@ mod tests {
 
     #[test]
     fn words_that_say_no_place() {
-        for text in ["mug between jar", "mug between and box", "mug between you and box", "mug between jar and table", "cup in middle of table", "cup middle", "cup far", "cup on far", "cup on far front", "cup", "red cup", "left", "cup next to", "cup behind", "cup on", "cup on shelf", "salt and pepper shaker", "left right cup", "cup behind you", "cup next to table", "cup of left side"] {
+        for text in ["mug between jar", "mug between and box", "mug between you and box", "mug between jar and table", "cup middle of table", "cup middle", "cup far", "cup on far", "cup on far front", "cup", "red cup", "left", "cup next to", "cup behind", "cup on", "cup on shelf", "salt and pepper shaker", "left right cup", "cup behind you", "cup next to table", "cup of left side"] {
             assert_eq!(split(text), None, "{text}");
         }
     }
@@ -948,6 +966,9 @@ mod tests {
     fn at(id: &str, x: f64, y: f64) -> ObjectMsg {
         cylinder_at(id, "cup", x, y)
     }
+
+    /// The table the places are measured on: 0.3 to 1.1 m ahead, 0.8 m to either side.
+    const TABLE: TableMsg = TableMsg { x: [0.3, 1.1], y: [-0.8, 0.8], thickness: 0.05 };
 
     fn ids(objects: Vec<&ObjectMsg>) -> Vec<&str> {
         objects.into_iter().map(|o| o.id.as_str()).collect()
@@ -957,12 +978,12 @@ mod tests {
     fn extremes_pick_the_best_and_its_ties() {
         let objects = [at("a", 0.5, 0.3), at("b", 0.9, -0.2), at("c", 0.6, 0.29), at("d", 0.4, 0.0)];
         let all: Vec<&ObjectMsg> = objects.iter().collect();
-        assert_eq!(ids(at_extreme(&all, Extreme::Left)), ["a", "c"], "1 cm apart: both");
-        assert_eq!(ids(at_extreme(&all, Extreme::Right)), ["b"]);
-        assert_eq!(ids(at_extreme(&all, Extreme::Back)), ["b"]);
-        assert_eq!(ids(at_extreme(&all, Extreme::Front)), ["d"]);
-        assert_eq!(ids(at_extreme(&all, Extreme::Nearest)), ["d"]);
-        assert_eq!(ids(at_extreme(&all, Extreme::Farthest)), ["b"]);
+        assert_eq!(ids(at_extreme(&all, Extreme::Left, &TABLE)), ["a", "c"], "1 cm apart: both");
+        assert_eq!(ids(at_extreme(&all, Extreme::Right, &TABLE)), ["b"]);
+        assert_eq!(ids(at_extreme(&all, Extreme::Back, &TABLE)), ["b"]);
+        assert_eq!(ids(at_extreme(&all, Extreme::Front, &TABLE)), ["d"]);
+        assert_eq!(ids(at_extreme(&all, Extreme::Nearest, &TABLE)), ["d"]);
+        assert_eq!(ids(at_extreme(&all, Extreme::Farthest, &TABLE)), ["b"]);
     }
 
     #[test]
@@ -970,13 +991,26 @@ mod tests {
         // A row across the table: the middle one, whatever the row's place on the table.
         let row = [at("a", 0.5, 0.6), at("b", 0.52, 0.45), at("c", 0.55, 0.3)];
         let all: Vec<&ObjectMsg> = row.iter().collect();
-        assert_eq!(ids(at_extreme(&all, Extreme::Middle)), ["b"]);
+        assert_eq!(ids(at_extreme(&all, Extreme::Middle, &TABLE)), ["b"]);
         // Four in a row: the two inner ones are equally near.
         let four = [at("a", 0.6, 0.3), at("b", 0.6, 0.1), at("c", 0.6, -0.1), at("d", 0.6, -0.3)];
         let all: Vec<&ObjectMsg> = four.iter().collect();
-        assert_eq!(ids(at_extreme(&all, Extreme::Middle)), ["b", "c"]);
-        assert_eq!(ids(at_rank(&all, Extreme::Middle, 3)), ["a", "d"]);
+        assert_eq!(ids(at_extreme(&all, Extreme::Middle, &TABLE)), ["b", "c"]);
+        assert_eq!(ids(at_rank(&all, Extreme::Middle, 3, &TABLE)), ["a", "d"]);
         assert_eq!(ranked_words(Extreme::Middle, 2, "cup"), "second cup from the middle");
+    }
+
+    #[test]
+    fn the_middle_of_the_table_is_that_of_the_table_top() {
+        // The same row, off to the left: its middle is b, the table's middle (0.7, 0) nearest c.
+        let row = [at("a", 0.5, 0.6), at("b", 0.52, 0.45), at("c", 0.55, 0.3)];
+        let all: Vec<&ObjectMsg> = row.iter().collect();
+        assert_eq!(ids(at_extreme(&all, Extreme::TableMiddle, &TABLE)), ["c"]);
+        assert_eq!(ids(at_rank(&all, Extreme::TableMiddle, 2, &TABLE)), ["b"]);
+        let moved = TableMsg { y: [0.0, 1.2], ..TABLE };
+        assert_eq!(ids(at_extreme(&all, Extreme::TableMiddle, &moved)), ["a"]);
+        assert_eq!(ids(in_half(&all, Extreme::TableMiddle, &moved)), ["a", "b"]);
+        assert_eq!(ranked_words(Extreme::TableMiddle, 2, "cup"), "second cup from the middle of the table");
     }
 
     #[test]
@@ -984,11 +1018,11 @@ mod tests {
         let objects = [at("a", 0.5, 0.3), at("b", 0.9, -0.2), at("c", 0.6, 0.29), at("d", 0.4, 0.0), at("e", 0.7, -0.19)];
         let all: Vec<&ObjectMsg> = objects.iter().collect();
         // From the left: a (0.30), c (0.29), d (0.00), e (-0.19), b (-0.20).
-        assert_eq!(ids(at_rank(&all, Extreme::Left, 2)), ["c"]);
-        assert_eq!(ids(at_rank(&all, Extreme::Left, 3)), ["d"]);
-        assert_eq!(ids(at_rank(&all, Extreme::Left, 4)), ["e", "b"], "1 cm apart: both");
-        assert!(at_rank(&all, Extreme::Left, 6).is_empty());
-        assert_eq!(ids(at_rank(&all, Extreme::Back, 2)), ["e"]);
+        assert_eq!(ids(at_rank(&all, Extreme::Left, 2, &TABLE)), ["c"]);
+        assert_eq!(ids(at_rank(&all, Extreme::Left, 3, &TABLE)), ["d"]);
+        assert_eq!(ids(at_rank(&all, Extreme::Left, 4, &TABLE)), ["e", "b"], "1 cm apart: both");
+        assert!(at_rank(&all, Extreme::Left, 6, &TABLE).is_empty());
+        assert_eq!(ids(at_rank(&all, Extreme::Back, 2, &TABLE)), ["e"]);
     }
 
     #[test]
@@ -1001,10 +1035,10 @@ mod tests {
             shaped("low", ShapeMsg::Cylinder { radius: 0.03, height: 0.04 }),    // 113 cm^3, 4 cm
         ];
         let all: Vec<&ObjectMsg> = objects.iter().collect();
-        assert_eq!(ids(at_extreme(&all, Extreme::Largest)), ["wide", "box"], "2% apart: both");
-        assert_eq!(ids(at_extreme(&all, Extreme::Smallest)), ["low"]);
-        assert_eq!(ids(at_extreme(&all, Extreme::Tallest)), ["tall"]);
-        assert_eq!(ids(at_extreme(&all, Extreme::Shortest)), ["low"]);
+        assert_eq!(ids(at_extreme(&all, Extreme::Largest, &TABLE)), ["wide", "box"], "2% apart: both");
+        assert_eq!(ids(at_extreme(&all, Extreme::Smallest, &TABLE)), ["low"]);
+        assert_eq!(ids(at_extreme(&all, Extreme::Tallest, &TABLE)), ["tall"]);
+        assert_eq!(ids(at_extreme(&all, Extreme::Shortest, &TABLE)), ["low"]);
     }
 
     #[test]
@@ -1054,11 +1088,11 @@ mod tests {
         let objects = [at("a", 0.5, 0.3), at("b", 0.9, -0.2), at("c", 0.6, 0.29), at("d", 0.4, 0.06), at("e", 0.7, 0.04)];
         let all: Vec<&ObjectMsg> = objects.iter().collect();
         // y from -0.20 to 0.30: the left half is y >= 0.05.
-        assert_eq!(ids(in_half(&all, Extreme::Left)), ["a", "c", "d"]);
-        assert_eq!(ids(in_half(&all, Extreme::Right)), ["b", "e"]);
+        assert_eq!(ids(in_half(&all, Extreme::Left, &TABLE)), ["a", "c", "d"]);
+        assert_eq!(ids(in_half(&all, Extreme::Right, &TABLE)), ["b", "e"]);
         // Two objects: the better one, and one within the tie of it.
-        assert_eq!(ids(in_half(&all[..2], Extreme::Left)), ["a"]);
-        assert_eq!(ids(in_half(&[&objects[0], &objects[2]], Extreme::Left)), ["a", "c"], "1 cm apart: both");
+        assert_eq!(ids(in_half(&all[..2], Extreme::Left, &TABLE)), ["a"]);
+        assert_eq!(ids(in_half(&[&objects[0], &objects[2]], Extreme::Left, &TABLE)), ["a", "c"], "1 cm apart: both");
         let box_ = at("box", 0.6, 0.0);
         let near = [at("n1", 0.6, 0.08), at("n2", 0.6, -0.1), at("n3", 0.45, 0.0), at("far", 0.6, 0.5), at("back", 0.9, 0.0)];
         let near: Vec<&ObjectMsg> = near.iter().collect();

@@ -4,8 +4,9 @@
 use std::collections::BTreeMap;
 use std::fmt;
 
-use clearway_proto::{ErrorCode, ErrorMsg, ObjectMsg, PlaceSpec, TargetSpec, WorldMsg};
+use clearway_proto::{ErrorCode, ErrorMsg, ObjectMsg, PlaceSpec, TableMsg, TargetSpec, WorldMsg};
 
+use super::categories::{category_named, Category};
 use super::parser::{quoted_list, TargetPhrase, ARTICLES, COLOURS};
 use super::place_words::{
     at_extreme, at_rank, in_between, in_between_half, in_half, in_relation, in_relation_half, ranked_words, ExtremeMeasure, Place, Relation,
@@ -169,7 +170,7 @@ impl TargetQuery {
             (None, _, Some(_), None, _) => return wrong("a \"relation\" names its other object in \"of\""),
             (None, Some(_), Some(_), Some(_), _) => return wrong("\"rank\" goes with an \"extreme\", not a \"relation\""),
             (Some(_), _, None, Some(_), _) => return wrong("\"of\" goes with a \"relation\", not an \"extreme\""),
-            (None, _, None, _, _) => return wrong("give an \"extreme\" (left, right, front, back, nearest, farthest, largest, smallest, tallest, shortest, middle) or a \"relation\" (next_to, behind, in_front_of, left_of, right_of, far_from) with \"of\", or \"between\" with \"of\" and \"and\""),
+            (None, _, None, _, _) => return wrong("give an \"extreme\" (left, right, front, back, nearest, farthest, largest, smallest, tallest, shortest, middle, table_middle) or a \"relation\" (next_to, behind, in_front_of, left_of, right_of, far_from) with \"of\", or \"between\" with \"of\" and \"and\""),
         })
     }
 
@@ -228,10 +229,16 @@ impl TargetQuery {
             NounReading::Singular => {
                 last_label_word_is(&lower) || same_text(&object.label, noun) || singular_forms(&lower).iter().any(|s| last_label_word_is(s))
             }
+            // The category stands for the label's head noun: "coffee drink" fits "coffee mug".
+            NounReading::Category => {
+                let covered = |head: &String| category_of(&lower).is_some_and(|c| c.covers(head) || singular_forms(head).iter().any(|s| c.covers(s)));
+                label_words.last().is_some_and(covered)
+            }
         };
         // A colour alone names what has it: "grasp the green" is "the green one".
         let names_otherwise = match reading {
             NounReading::ExactId => *noun == object.id,
+            NounReading::Category => false,
             NounReading::AsWritten | NounReading::Singular => {
                 GENERIC_NOUNS.contains(&lower.as_str())
                     || same_text(&object.id, noun)
@@ -340,6 +347,14 @@ enum NounReading {
     AsWritten,
     /// The noun may also be a plural of the label's last word ("grasp the glasses" and a label "glass").
     Singular,
+    /// The noun may also name a kind of object that the label's last word is of ("bring me a
+    /// drink" and a label "water bottle"; see [`categories`](super::categories)).
+    Category,
+}
+
+/// The category `noun` (lower case) names, itself or as a plural ("drinks", "containers").
+fn category_of(noun: &str) -> Option<&'static Category> {
+    category_named(noun).or_else(|| singular_forms(noun).iter().find_map(|s| category_named(s)))
 }
 
 /// The singulars an English plural may stand for, loosely: "berries" -> "berry", "boxes" ->
@@ -384,7 +399,7 @@ pub struct Resolution {
 /// written over a plural reading ("grasp the glasses" means the glasses, not a glass, if the
 /// table has both).
 pub fn matching_objects(world: &WorldMsg, query: &TargetQuery) -> Vec<String> {
-    matching_among(&world.objects, query).into_iter().map(|o| o.id.clone()).collect()
+    matching_among(&world.objects, &world.table, query).into_iter().map(|o| o.id.clone()).collect()
 }
 
 /// Ids of the table objects that a replan may keep as the target of `query`: those that fit
@@ -415,7 +430,7 @@ fn place_failure(world: &WorldMsg, query: &TargetQuery) -> Option<String> {
     if !as_said.is_empty() {
         return why_none_there(world, place, &within.as_said.to_string(), &as_said, &place.place);
     }
-    let half = in_half_of(&all, &fitting, &within.place);
+    let half = in_half_of(&all, &world.table, &fitting, &within.place);
     if half.is_empty() {
         return why_none_there(world, place, &place.object.to_string(), &fitting, &within.place);
     }
@@ -428,7 +443,7 @@ fn why_none_there(world: &WorldMsg, place: &PlaceQuery, described: &str, fitting
     let listed = |found: &[&ObjectMsg]| found.iter().map(|o| o.id.as_str()).collect::<Vec<_>>().join(", ");
     match at {
         Place::Relative(relation, other) => {
-            let others = matching_among(&world.objects, other);
+            let others = matching_among(&world.objects, &world.table, other);
             if others.is_empty() && other.noun_alone().is_some_and(|n| THE_SPEAKER.contains(&n.as_str())) {
                 return Some(format!(
                     "\"{place}\" places the target by you, but the daemon does not know where you stand: place it by the robot (\"{} you\") or by an object on the table",
@@ -461,7 +476,7 @@ fn why_none_there(world: &WorldMsg, place: &PlaceQuery, described: &str, fitting
         ))
         .filter(|_| fitting.len() < *rank),
         Place::Between(first, second) => {
-            let (firsts, seconds) = (matching_among(&world.objects, first), matching_among(&world.objects, second));
+            let (firsts, seconds) = (matching_among(&world.objects, &world.table, first), matching_among(&world.objects, &world.table, second));
             if let Some(missing) = [(first, &firsts), (second, &seconds)].iter().find(|(_, found)| found.is_empty()).map(|(said, _)| said) {
                 return Some(format!("no object on the table matches \"{missing}\", which the target is to be between (\"{place}\")"));
             }
@@ -479,12 +494,12 @@ fn why_none_there(world: &WorldMsg, place: &PlaceQuery, described: &str, fitting
 /// The objects of `objects` that fit `query`: as its words stand, by the first reading of
 /// the noun that fits any, else, when the words say a place, the objects that fit the rest of
 /// them and stand there (see [`place_words`](super::place_words)).
-fn matching_among<'a>(objects: impl IntoIterator<Item = &'a ObjectMsg> + Clone, query: &TargetQuery) -> Vec<&'a ObjectMsg> {
+fn matching_among<'a>(objects: impl IntoIterator<Item = &'a ObjectMsg> + Clone, table: &TableMsg, query: &TargetQuery) -> Vec<&'a ObjectMsg> {
     match &query.place {
-        Some(place) if place.always => placed_among(objects, place),
+        Some(place) if place.always => placed_among(objects, table, place),
         Some(place) => {
             let found = described_among(objects.clone(), query);
-            if found.is_empty() { placed_among(objects, place) } else { found }
+            if found.is_empty() { placed_among(objects, table, place) } else { found }
         }
         None => described_among(objects, query),
     }
@@ -492,32 +507,32 @@ fn matching_among<'a>(objects: impl IntoIterator<Item = &'a ObjectMsg> + Clone, 
 
 /// The objects of `objects` that fit `place`'s object and stand where it says (in the half
 /// its second place points to first, when it says one).
-fn placed_among<'a>(objects: impl IntoIterator<Item = &'a ObjectMsg>, place: &PlaceQuery) -> Vec<&'a ObjectMsg> {
+fn placed_among<'a>(objects: impl IntoIterator<Item = &'a ObjectMsg>, table: &TableMsg, place: &PlaceQuery) -> Vec<&'a ObjectMsg> {
     let all: Vec<&ObjectMsg> = objects.into_iter().collect();
     let as_said = place.as_said_among(&all);
     let fitting = match &place.within {
-        Some(within) if as_said.is_empty() => in_half_of(&all, &described_among(all.iter().copied(), &place.object), &within.place),
+        Some(within) if as_said.is_empty() => in_half_of(&all, table, &described_among(all.iter().copied(), &place.object), &within.place),
         Some(_) => as_said,
         None => described_among(all.iter().copied(), &place.object),
     };
     match &place.place {
-        Place::Extreme(extreme) => at_extreme(&fitting, *extreme),
-        Place::Ranked(extreme, rank) => at_rank(&fitting, *extreme, *rank),
-        Place::Relative(relation, other) => in_relation(&fitting, *relation, &matching_among(all.iter().copied(), other)),
+        Place::Extreme(extreme) => at_extreme(&fitting, *extreme, table),
+        Place::Ranked(extreme, rank) => at_rank(&fitting, *extreme, *rank, table),
+        Place::Relative(relation, other) => in_relation(&fitting, *relation, &matching_among(all.iter().copied(), table, other)),
         Place::Between(first, second) => {
-            in_between(&fitting, &matching_among(all.iter().copied(), first), &matching_among(all.iter().copied(), second))
+            in_between(&fitting, &matching_among(all.iter().copied(), table, first), &matching_among(all.iter().copied(), table, second))
         }
     }
 }
 
 /// Of `fitting` (some of `all`), the half that `place` points to: the better half by an
 /// extreme's measure (a rank's too), the nearer half of those in a relation.
-fn in_half_of<'a>(all: &[&'a ObjectMsg], fitting: &[&'a ObjectMsg], place: &Place<TargetQuery>) -> Vec<&'a ObjectMsg> {
+fn in_half_of<'a>(all: &[&'a ObjectMsg], table: &TableMsg, fitting: &[&'a ObjectMsg], place: &Place<TargetQuery>) -> Vec<&'a ObjectMsg> {
     match place {
-        Place::Extreme(extreme) | Place::Ranked(extreme, _) => in_half(fitting, *extreme),
-        Place::Relative(relation, other) => in_relation_half(fitting, *relation, &matching_among(all.iter().copied(), other)),
+        Place::Extreme(extreme) | Place::Ranked(extreme, _) => in_half(fitting, *extreme, table),
+        Place::Relative(relation, other) => in_relation_half(fitting, *relation, &matching_among(all.iter().copied(), table, other)),
         Place::Between(first, second) => {
-            in_between_half(fitting, &matching_among(all.iter().copied(), first), &matching_among(all.iter().copied(), second))
+            in_between_half(fitting, &matching_among(all.iter().copied(), table, first), &matching_among(all.iter().copied(), table, second))
         }
     }
 }
@@ -526,7 +541,7 @@ fn in_half_of<'a>(all: &[&'a ObjectMsg], fitting: &[&'a ObjectMsg], place: &Plac
 /// the noun that fits any.
 fn described_among<'a>(objects: impl IntoIterator<Item = &'a ObjectMsg> + Clone, query: &TargetQuery) -> Vec<&'a ObjectMsg> {
     let readings: &[NounReading] = if query.noun.is_some() {
-        &[NounReading::ExactId, NounReading::AsWritten, NounReading::Singular]
+        &[NounReading::ExactId, NounReading::AsWritten, NounReading::Singular, NounReading::Category]
     } else {
         &[NounReading::AsWritten]
     };
@@ -568,7 +583,7 @@ fn describe_object(o: &ObjectMsg) -> String {
 /// error of a target not on the table (an object a plan grasped is in a hand, not gone); empty
 /// when no held object fits.
 fn held_matches(world: &WorldMsg, query: &TargetQuery) -> String {
-    let found = matching_among(world.held.iter().map(|h| &h.object), query);
+    let found = matching_among(world.held.iter().map(|h| &h.object), &world.table, query);
     world
         .held
         .iter()
@@ -577,18 +592,29 @@ fn held_matches(world: &WorldMsg, query: &TargetQuery) -> String {
         .collect()
 }
 
+/// How many of a category's members an error names.
+const CATEGORY_MEMBERS_SHOWN: usize = 8;
+
 /// What comes near a sentence's target that fits nothing, for its error: the objects its noun
-/// alone fits when the other words rule them out ("grey mug": the mugs there), else the
-/// labels and ids that its noun may be a slip of ("botle": "bottle"); empty when neither.
+/// alone fits when the other words rule them out ("grey mug": the mugs there), else what a
+/// category noun covers ("fruit": apples, bananas, ...), else the labels and ids that its noun
+/// may be a slip of ("botle": "bottle"); empty when none of these.
 fn near_misses(world: &WorldMsg, query: &TargetQuery) -> String {
     let Some(noun) = query.noun.as_ref().filter(|_| query.id.is_none() && query.place.is_none()) else { return String::new() };
     if PRONOUNS.contains(&folded(noun).as_str()) {
         return String::new();
     }
     let noun_alone = TargetQuery { noun: Some(noun.clone()), ..TargetQuery::default() };
-    let fitting = matching_among(&world.objects, &noun_alone);
+    let fitting = matching_among(&world.objects, &world.table, &noun_alone);
     if !fitting.is_empty() && !GENERIC_NOUNS.contains(&folded(noun).as_str()) {
         return format!("; \"{noun}\" alone fits {}", describe_listed(fitting.into_iter()));
+    }
+    // A kind of object: what it covers, as none of it is there.
+    if let Some(category) = category_of(&folded(noun)) {
+        let members: Vec<&str> = category.members().collect();
+        let shown = members.iter().take(CATEGORY_MEMBERS_SHOWN).map(|m| m.to_string()).collect::<Vec<_>>().join(", ");
+        let more = if members.len() > CATEGORY_MEMBERS_SHOWN { ", ..." } else { "" };
+        return format!("; \"{noun}\" names a kind of object (labels ending in {shown}{more}), and the table has none");
     }
     // A slip is a word of a label or an id within one edit (two for longer words); a word
     // of one or two letters is too short to tell a slip from another word.
@@ -659,7 +685,7 @@ pub fn resolve_target(
     // Objects fixed in place are never targets (a grasp lifts its object): "the red object"
     // among a red post and a red can is the can, and a description that fits only fixed
     // objects is refused as such.
-    let (movable, fixed): (Vec<&ObjectMsg>, Vec<&ObjectMsg>) = matching_among(&world.objects, query).into_iter().partition(|o| o.movable);
+    let (movable, fixed): (Vec<&ObjectMsg>, Vec<&ObjectMsg>) = matching_among(&world.objects, &world.table, query).into_iter().partition(|o| o.movable);
     if movable.is_empty() && !fixed.is_empty() {
         return Err(ErrorMsg {
             code: ErrorCode::FixedTarget,
@@ -792,6 +818,38 @@ mod tests {
             let e = resolve_target(&w, &query(text), no_rank).unwrap_err();
             assert_eq!(e.code, ErrorCode::UnknownTarget, "{text}");
         }
+    }
+
+    #[test]
+    fn a_category_names_the_objects_of_its_kind() {
+        let mut w = world();
+        w.objects.push(obj("jar_4", "jam jar", "red"));
+        w.objects.push(obj("mug_5", "coffee mug", "black"));
+        w.objects.push(obj("apples", "apples", "red"));
+        let found_in = |w: &WorldMsg, text: &str| matching_objects(w, &query(text));
+        let found = |text: &str| found_in(&w, text);
+        let ids = |list: &[&str]| list.iter().map(|s| s.to_string()).collect::<Vec<_>>();
+        // A drink is what holds one; drinkware is what one drinks from.
+        assert_eq!(found("bring me a drink"), ids(&["0", "T", "cup_1", "cup_2", "cup_3", "mug_5"]));
+        assert_eq!(found("grasp something to drink from"), ids(&["cup_1", "cup_2", "cup_3", "mug_5"]));
+        assert_eq!(found("grasp anything to drink out of"), ids(&["cup_1", "cup_2", "cup_3", "mug_5"]));
+        assert_eq!(found("grasp a container"), ids(&["0", "T", "cup_1", "cup_2", "cup_3", "jar_4", "mug_5"]));
+        // With colours, other words of the label, plurals, a place and a purpose.
+        assert_eq!(found("grasp the red drink"), ids(&["0"]));
+        assert_eq!(found("grasp the coffee drink"), ids(&["mug_5"]));
+        assert_eq!(found("grasp the jam container"), ids(&["jar_4"]));
+        assert_eq!(found("grasp one of the white containers"), ids(&["cup_1", "cup_3"]));
+        assert_eq!(found("get me something blue to drink"), ids(&["cup_2"]));
+        assert_eq!(found("grasp something to eat"), ids(&["apples"]));
+        assert_eq!(found("grasp the fruit"), ids(&["apples"]));
+        // A label as written wins over a category: an object labelled "drink" is the drink.
+        let mut labelled = w.clone();
+        labelled.objects.push(obj("d", "drink", "green"));
+        assert_eq!(found_in(&labelled, "grasp the drink"), ids(&["d"]));
+        // A kind with nothing of it on the table says what it covers.
+        let err = resolve_target(&world(), &query("grasp a tool"), no_rank).unwrap_err();
+        assert_eq!(err.code, ErrorCode::UnknownTarget);
+        assert!(err.message.starts_with("no object on the table matches \"tool\"; \"tool\" names a kind of object (labels ending in hammer, screwdriver, wrench, spanner, pliers, scissors, saw, drill, ...), and the table has none; the table has:"), "{}", err.message);
     }
 
     #[test]

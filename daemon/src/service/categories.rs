@@ -1,0 +1,110 @@
+//! Words for kinds of object rather than labels: "bring me a drink", "grasp a container",
+//! "something to eat". Perception labels an object by what it is ("water bottle", "mug");
+//! people ask by what it is for.
+//!
+//! A category covers the labels whose head noun (their last word, or its singular) is one of
+//! its members. The members are the usual tabletop labels; a label outside them is simply not
+//! covered, and it can still be named by its label.
+//!
+//! The choices, as a robot at a table would read the words:
+//! - a drink is whatever holds one: bottles, cans and cartons, and the cups, glasses and mugs
+//!   it is drunk from (the robot cannot see whether a cup is full);
+//! - drinkware ("something to drink from") is the cups, glasses and mugs alone;
+//! - a container is anything with room inside: boxes, jars, bowls, baskets, and every drink
+//!   container;
+//! - food ("something to eat") is the fruit and the usual snacks.
+//!
+//! A category is the loosest reading of a noun (see `resolve`): a label as written wins, so
+//! an object labelled "drink" is "the drink".
+
+/// A kind of object: the words that name it and the label head nouns it covers.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Category {
+    /// The category's words, the first as errors name it ("drink", "beverage").
+    pub names: &'static [&'static str],
+    /// The head nouns of the labels it covers, singular, in lists that categories share.
+    members: &'static [&'static [&'static str]],
+}
+
+impl Category {
+    /// Whether a label whose head noun is `head` (lower case) is of this kind.
+    pub fn covers(&self, head: &str) -> bool {
+        self.members.iter().any(|list| list.contains(&head))
+    }
+
+    /// The head nouns it covers, for error messages: "bottle, can, ...".
+    pub fn members(&self) -> impl Iterator<Item = &'static str> + '_ {
+        self.members.iter().flat_map(|list| list.iter().copied())
+    }
+}
+
+const DRINK_CONTAINERS: &[&str] = &["bottle", "can", "carton", "flask", "thermos", "jug", "pitcher", "canteen"];
+const DRINKWARE: &[&str] = &["cup", "glass", "mug", "tumbler", "goblet", "teacup", "beaker", "chalice"];
+const DRINKS: &[&str] = &["juice", "soda", "water", "coffee", "tea", "milk", "beer", "wine", "cola", "coke", "lemonade", "smoothie"];
+const OTHER_CONTAINERS: &[&str] = &[
+    "box", "jar", "bowl", "basket", "bucket", "tub", "pot", "tin", "crate", "canister", "bin", "case", "vase", "pan", "container",
+];
+const FRUIT: &[&str] = &[
+    "apple", "banana", "orange", "pear", "lemon", "lime", "peach", "plum", "apricot", "grape", "kiwi", "mango", "strawberry",
+    "cherry", "melon", "pineapple", "tangerine", "mandarin", "clementine", "nectarine", "avocado", "fruit",
+];
+const SNACKS: &[&str] = &[
+    "sandwich", "bread", "biscuit", "cookie", "cracker", "cake", "muffin", "donut", "doughnut", "chocolate", "candy", "snack",
+    "cheese", "yogurt", "yoghurt", "egg", "carrot", "tomato", "cucumber",
+];
+const UTENSILS: &[&str] = &["fork", "knife", "spoon", "teaspoon", "tablespoon", "spatula", "ladle", "whisk", "tongs", "chopsticks"];
+const TOOLS: &[&str] = &["hammer", "screwdriver", "wrench", "spanner", "pliers", "scissors", "saw", "drill", "chisel", "mallet"];
+const DISHES: &[&str] = &["plate", "bowl", "saucer", "dish", "platter", "cup", "mug"];
+
+/// Every category the command service reads.
+pub const CATEGORIES: &[Category] = &[
+    Category { names: &["drink", "beverage", "refreshment"], members: &[DRINK_CONTAINERS, DRINKWARE, DRINKS] },
+    Category { names: &["drinkware"], members: &[DRINKWARE] },
+    Category { names: &["container", "receptacle", "vessel"], members: &[OTHER_CONTAINERS, DRINK_CONTAINERS, DRINKWARE] },
+    Category { names: &["fruit"], members: &[FRUIT] },
+    Category { names: &["food", "snack"], members: &[FRUIT, SNACKS] },
+    Category { names: &["utensil", "cutlery", "silverware", "flatware"], members: &[UTENSILS] },
+    Category { names: &["tool"], members: &[TOOLS] },
+    Category { names: &["dish", "tableware", "crockery", "dishware"], members: &[DISHES] },
+];
+
+/// The category `word` (lower case, singular) names, if any.
+pub fn category_named(word: &str) -> Option<&'static Category> {
+    CATEGORIES.iter().find(|c| c.names.contains(&word))
+}
+
+/// What something is for, said after a pronoun, as the category word it stands for:
+/// "something to drink" (a drink), "something to drink from" or "out of" (drinkware),
+/// "something to eat" (food). Each is (the words after "to", the category word); longer
+/// ones first.
+pub const PURPOSES: &[(&[&str], &str)] =
+    &[(&["drink", "out", "of"], "drinkware"), (&["drink", "from"], "drinkware"), (&["drink"], "drink"), (&["eat"], "food")];
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_category_covers_its_members_and_nothing_else() {
+        let drink = category_named("drink").unwrap();
+        assert!(["bottle", "can", "cup", "glass", "mug", "juice"].iter().all(|h| drink.covers(h)));
+        assert!(!drink.covers("box") && !drink.covers("bottles"));
+        let drinkware = category_named("drinkware").unwrap();
+        assert!(drinkware.covers("mug") && !drinkware.covers("bottle"));
+        assert_eq!(category_named("beverage"), Some(drink));
+        assert!(category_named("container").unwrap().covers("jar"));
+        assert!(category_named("food").unwrap().covers("apple") && category_named("fruit").unwrap().covers("orange"));
+        assert_eq!(category_named("bottle"), None);
+    }
+
+    #[test]
+    fn no_word_names_two_categories() {
+        let mut names: Vec<&str> = CATEGORIES.iter().flat_map(|c| c.names.iter().copied()).collect();
+        let count = names.len();
+        names.sort();
+        names.dedup();
+        assert_eq!(names.len(), count);
+        // Every purpose stands for a category.
+        assert!(PURPOSES.iter().all(|(_, word)| category_named(word).is_some()));
+    }
+}
