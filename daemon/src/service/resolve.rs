@@ -6,7 +6,7 @@ use std::fmt;
 
 use clearway_proto::{ErrorCode, ErrorMsg, ObjectMsg, PlaceSpec, TableMsg, TargetSpec, WorldMsg};
 
-use super::categories::{category_named, Category};
+use super::categories::{category_named, Category, CATEGORIES};
 use super::parser::{quoted_list, TargetPhrase, ARTICLES, COLOURS};
 use super::place_words::{
     at_extreme, at_rank, in_between, in_between_half, in_half, in_relation, in_relation_half, ranked_words, ExtremeMeasure, Place, Relation,
@@ -616,8 +616,9 @@ fn near_misses(world: &WorldMsg, query: &TargetQuery) -> String {
         let more = if members.len() > CATEGORY_MEMBERS_SHOWN { ", ..." } else { "" };
         return format!("; \"{noun}\" names a kind of object (labels ending in {shown}{more}), and the table has none");
     }
-    // A slip is a word of a label or an id within one edit (two for longer words); a word
-    // of one or two letters is too short to tell a slip from another word.
+    // A slip is a word of a label, an id, or the word of a kind that something on the table
+    // is of, within one edit (two for longer words); a word of one or two letters is too
+    // short to tell a slip from another word.
     let said = folded(noun);
     let allowed = match said.chars().count() {
         0..=2 => return String::new(),
@@ -625,6 +626,11 @@ fn near_misses(world: &WorldMsg, query: &TargetQuery) -> String {
         _ => 2,
     };
     let mut words: Vec<String> = world.objects.iter().flat_map(|o| folded(&o.label).split_whitespace().map(str::to_owned).chain([o.id.clone()]).collect::<Vec<_>>()).collect();
+    let on_table = |c: &&Category| {
+        let kind = TargetQuery { noun: Some(c.names[0].to_owned()), ..TargetQuery::default() };
+        !described_among(&world.objects, &kind).is_empty()
+    };
+    words.extend(CATEGORIES.iter().filter(on_table).flat_map(|c| c.names.iter().map(|n| n.to_string())));
     words.sort();
     words.dedup();
     let mut slips: Vec<(usize, String)> = words
@@ -869,6 +875,9 @@ mod tests {
         assert!(message("grasp the green bottel").contains("; did you mean \"bottle\"?"), "{}", message("grasp the green bottel"));
         assert!(message("grasp cup_7").contains("; did you mean \"cup_1\", \"cup_2\" or \"cup_3\"?"), "{}", message("grasp cup_7"));
         assert!(message("grasp the cab").contains("; did you mean \"can\"?"), "{}", message("grasp the cab"));
+        // The word of a kind of object there, but not of one that nothing there is of.
+        assert!(message("grasp the drnk").contains("; did you mean \"drink\"?"), "{}", message("grasp the drnk"));
+        assert!(!message("grasp the frut").contains("did you mean"), "{}", message("grasp the frut"));
         for far_off in ["grasp the vase", "grasp it", "grasp the plate", "grasp X"] {
             assert!(!message(far_off).contains("did you mean"), "{}", message(far_off));
         }
