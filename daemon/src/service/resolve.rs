@@ -217,7 +217,7 @@ impl TargetQuery {
         if !self.attributes.iter().all(|(k, v)| Self::attribute_matches(object, k, v)) {
             return false;
         }
-        let label_words: Vec<String> = folded(&object.label).split_whitespace().map(str::to_owned).collect();
+        let label_words = name_words(&object.label);
         let Some(noun) = &self.noun else {
             return self.modifiers_fit(object, &label_words, NounPlace::Elsewhere);
         };
@@ -281,7 +281,7 @@ fn words_fit(modifiers: &[String], object: &ObjectMsg, label_words: &[String], n
 
 /// Whether `word` (lower case) is one of `object`'s attribute values or a word of one.
 fn attribute_word(object: &ObjectMsg, word: &str) -> bool {
-    object.attributes.values().any(|v| same_text(v, word) || folded(v).split_whitespace().any(|w| w == word))
+    object.attributes.values().any(|v| same_text(v, word) || name_words(v).iter().any(|w| w == word))
 }
 
 /// Whether `object` (whose lower-case label is `label_words`) has the colour word `colour`:
@@ -319,6 +319,14 @@ fn label_words_fit(said: &[&str], label: &[String], noun: NounPlace) -> bool {
         NounPlace::LabelEnd => words.ends_with(said),
         NounPlace::Elsewhere => words.windows(said.len()).any(|window| window == said),
     }
+}
+
+/// The words of a world name (a label or an attribute value) as a command says them: lower
+/// case (see [`folded`]), split at spaces and at underscores, which perception's class names
+/// use for spaces ("mustard_bottle", "003_cracker_box") and speech never says. Hyphens stay:
+/// "coca-cola" is one word as it is typed.
+fn name_words(name: &str) -> Vec<String> {
+    folded(name).split(|c: char| c.is_whitespace() || c == '_').filter(|w| !w.is_empty()).map(str::to_owned).collect()
 }
 
 /// Whether two words are the same but for case, in any script ("Tasse À Thé", "tasse à thé"),
@@ -625,7 +633,7 @@ fn near_misses(world: &WorldMsg, query: &TargetQuery) -> String {
         3 | 4 => 1,
         _ => 2,
     };
-    let mut words: Vec<String> = world.objects.iter().flat_map(|o| folded(&o.label).split_whitespace().map(str::to_owned).chain([o.id.clone()]).collect::<Vec<_>>()).collect();
+    let mut words: Vec<String> = world.objects.iter().flat_map(|o| name_words(&o.label).into_iter().chain([o.id.clone()])).collect();
     let on_table = |c: &&Category| {
         let kind = TargetQuery { noun: Some(c.names[0].to_owned()), ..TargetQuery::default() };
         !described_among(&world.objects, &kind).is_empty()
@@ -941,6 +949,25 @@ mod tests {
         let r = resolve_target(&w, &query("grasp the cups"), |_| vec![f64::NAN, 0.9, 0.8]).unwrap();
         assert_eq!(r.target, "cup_3");
         assert_eq!(r.alternatives, vec!["cup_2", "cup_1"]);
+    }
+
+    #[test]
+    fn class_names_with_underscores_are_said_with_spaces() {
+        let mut w = world();
+        w.objects.push(obj("ycb_6", "006_mustard_bottle", "yellow"));
+        w.objects.push(obj("ycb_3", "003_cracker_box", "red"));
+        w.objects.push(obj("tea", "tea_cup", "dark_green"));
+        let found = |text: &str| matching_objects(&w, &query(text));
+        assert_eq!(found("grasp the mustard bottle"), ["ycb_6"]);
+        assert_eq!(found("grasp the 006_mustard_bottle"), ["ycb_6"]);
+        assert_eq!(found("grasp the red cracker box"), ["ycb_3"]);
+        assert_eq!(found("grasp the dark tea cup"), ["tea"]);
+        assert_eq!(found("grasp the bottles"), ["T", "ycb_6"]);
+        // The head noun is the last word, for kinds too: a mustard bottle is a drink container.
+        assert!(found("grasp a container").contains(&"ycb_3".to_owned()));
+        // A slip is told against the words, not the class name.
+        let err = resolve_target(&w, &query("grasp the mustard botle"), no_rank).unwrap_err();
+        assert!(err.message.contains("; did you mean \"bottle\"?"), "{}", err.message);
     }
 
     #[test]
