@@ -8,7 +8,8 @@
 //!
 //! The choices, as a robot at a table would read the words:
 //! - a drink is whatever holds one: bottles, cans and cartons, and the cups, glasses and mugs
-//!   it is drunk from (the robot cannot see whether a cup is full);
+//!   it is drunk from (the robot cannot see whether a cup is full). Only the head noun is
+//!   read, so a "mustard bottle" counts too; "the water bottle" names the drink exactly;
 //! - drinkware ("something to drink from") is the cups, glasses and mugs alone;
 //! - a container is anything with room inside: boxes, jars, bowls, baskets, and every drink
 //!   container;
@@ -20,7 +21,8 @@
 /// A kind of object: the words that name it and the label head nouns it covers.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Category {
-    /// The category's words, the first as errors name it ("drink", "beverage").
+    /// The category's words ("drink", "beverage"); the first stands for it where one is
+    /// needed.
     pub names: &'static [&'static str],
     /// The head nouns of the labels it covers, singular, in lists that categories share.
     members: &'static [&'static [&'static str]],
@@ -42,7 +44,7 @@ const DRINK_CONTAINERS: &[&str] = &["bottle", "can", "carton", "flask", "thermos
 const DRINKWARE: &[&str] = &["cup", "glass", "mug", "tumbler", "goblet", "teacup", "beaker", "chalice"];
 const DRINKS: &[&str] = &["juice", "soda", "water", "coffee", "tea", "milk", "beer", "wine", "cola", "coke", "lemonade", "smoothie"];
 const OTHER_CONTAINERS: &[&str] = &[
-    "box", "jar", "bowl", "basket", "bucket", "tub", "pot", "tin", "crate", "canister", "bin", "case", "vase", "pan", "container",
+    "box", "jar", "bowl", "basket", "bucket", "tub", "pot", "tin", "crate", "canister", "bin", "case", "vase", "container",
 ];
 const FRUIT: &[&str] = &[
     "apple", "banana", "orange", "pear", "lemon", "lime", "peach", "plum", "apricot", "grape", "kiwi", "mango", "strawberry",

@@ -10,10 +10,9 @@
 //! - an extreme, after the object's words: "on / at / to the left (hand) (side) (of the table)", the
 //!   same with "right", "in / at the front", "in / at the back" or "rear", "nearest / closest
 //!   (to you)", "farthest / furthest (away) (from you)", "in the middle / centre (of the
-//!   table)"; or as one
-//!   adjective before the noun: "the left cup", "the rightmost jar", "the far left can", "the
-//!   nearest mug", "the front glass", "the middle cup"; or a superlative alone, "the
-//!   leftmost", meaning any object. The middle is that of where the objects that fit the rest
+//!   table)"; or as one adjective before the noun: "the left cup", "the rightmost jar", "the
+//!   far left can", "the nearest mug", "the front glass", "the middle cup"; or a superlative
+//!   alone, "the leftmost", meaning any object. The middle is that of where the objects that fit the rest
 //!   of the words stand (the mean of their positions): the middle cup of a row of cups; the
 //!   middle of the table is the middle of the table top (the one nearest to it);
 //! - a relation to another object, after the object's words: "next to", "near", "beside",
@@ -34,9 +33,9 @@
 //! at the ends under 45 degrees), and the one nearest to that diagonal is meant.
 //!
 //! A rank counts from an edge: "the second cup from the left" (also "from the right", "from
-//! the front", "from the back", "from the middle (of the table)"), "the third largest jar", "the second
-//! nearest mug" (an ordinal, "second" to "tenth" or "2nd" to "10th", first; "first" is the
-//! edge itself); "the second cup on the left" counts from the left too.
+//! the front", "from the back", "from the middle (of the table)"), "the third largest jar",
+//! "the second nearest mug" (an ordinal, "second" to "tenth" or "2nd" to "10th", first;
+//! "first" is the edge itself); "the second cup on the left" counts from the left too.
 //!
 //! Sizes pick the same way, as one adjective before the noun: "the largest / biggest /
 //! smallest / tallest / shortest cup" (also "big", "large", "small", "little", "tall", "short",

@@ -620,7 +620,7 @@ fn near_misses(world: &WorldMsg, query: &TargetQuery) -> String {
     // A kind of object: what it covers, as none of it is there.
     if let Some(category) = category_of(&folded(noun)) {
         let members: Vec<&str> = category.members().collect();
-        let shown = members.iter().take(CATEGORY_MEMBERS_SHOWN).map(|m| m.to_string()).collect::<Vec<_>>().join(", ");
+        let shown = members[..members.len().min(CATEGORY_MEMBERS_SHOWN)].join(", ");
         let more = if members.len() > CATEGORY_MEMBERS_SHOWN { ", ..." } else { "" };
         return format!("; \"{noun}\" names a kind of object (labels ending in {shown}{more}), and the table has none");
     }
@@ -963,7 +963,7 @@ mod tests {
         assert_eq!(found("grasp the red cracker box"), ["ycb_3"]);
         assert_eq!(found("grasp the dark tea cup"), ["tea"]);
         assert_eq!(found("grasp the bottles"), ["T", "ycb_6"]);
-        // The head noun is the last word, for kinds too: a mustard bottle is a drink container.
+        // The head noun is the last word, for kinds too: a cracker box is a container.
         assert!(found("grasp a container").contains(&"ycb_3".to_owned()));
         // A slip is told against the words, not the class name.
         let err = resolve_target(&w, &query("grasp the mustard botle"), no_rank).unwrap_err();
