@@ -256,7 +256,7 @@ def test_a_place_in_the_words_picks_the_object(perception: PerceptionPublisher, 
 
 
 def test_the_ways_people_say_a_grasp_name_the_same_object(perception: PerceptionPublisher, commander: Commander) -> None:
-    """Wishes, thanks, manner, "use the left hand to", an id said aloud and partitives, sent
+    """Wishes, request frames, thanks, manner, "use the left hand to", an id said aloud and partitives, sent
     over Zenoh as plain text: each names the object and the hand that the plain command does."""
     fixture = load_fixture("clutter-20")
     publish_and_wait(perception, commander, fixture)
@@ -270,6 +270,10 @@ def test_the_ways_people_say_a_grasp_name_the_same_object(perception: Perception
         "use the left hand to grasp the green bottle": ("bottle_1", "left"),
         "carefully pick up bottle 1 from the table, thanks": ("bottle_1", None),
         "hold the biggest of the mugs": (biggest_mug, None),
+        "would you mind grabbing the green bottle with the left hand": ("bottle_1", "left"),
+        "can I have the green bottle": ("bottle_1", None),
+        "go and get the green bottle": ("bottle_1", None),
+        "give the green bottle to me with the right hand": ("bottle_1", "right"),
     }
     for text, (target, arm) in cases.items():
         plan = commander.command(text, checks="heuristic")

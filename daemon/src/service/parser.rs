@@ -689,6 +689,80 @@ fn says_a_place(words: &[String]) -> bool {
     split_place(&probe).is_some_and(|(object, _)| object == ["object"])
 }
 
+/// The words a request is framed in around its verb, read away: "would you mind grabbing
+/// the cup" and "how about picking up the cup" (the gerund is the verb), "can I have the cup",
+/// "could I get the cup" and "may I have the cup" ("get the cup"), "let's grasp the cup", "go
+/// and get the cup", "go get the cup", "try to grasp the cup"; and "give the cup to me" is
+/// "give me the cup" (so "hand", "pass" and "bring").
+fn without_request_frame(tokens: &mut Vec<String>) {
+    let lower = |tokens: &[String], n: usize| -> Vec<String> { tokens.iter().take(n).map(|t| t.to_lowercase().replace('\u{2019}', "'")).collect() };
+    let w = lower(tokens, 3);
+    let w: Vec<&str> = w.iter().map(String::as_str).collect();
+    match w.as_slice() {
+        // "would you" is gone by now, as "could you" is.
+        ["would" | "do", "you", "mind", ..] => {
+            tokens.drain(..3);
+            verb_of_gerund(tokens);
+        }
+        ["mind", gerund, ..] if gerund.ends_with("ing") => {
+            tokens.remove(0);
+            verb_of_gerund(tokens);
+        }
+        ["how", "about", ..] => {
+            tokens.drain(..2);
+            verb_of_gerund(tokens);
+        }
+        ["can" | "could" | "may", "i" | "we", "have" | "get", ..] => {
+            tokens.drain(..2);
+            tokens[0] = "get".to_owned();
+        }
+        ["let's" | "lets", ..] => {
+            tokens.remove(0);
+        }
+        ["let", "us", ..] => {
+            tokens.drain(..2);
+        }
+        _ => {}
+    }
+    // "go and get", "go get", "try to grasp", "try and grasp": the verb after them is the command's.
+    loop {
+        let w = lower(tokens, 3);
+        let w: Vec<&str> = w.iter().map(String::as_str).collect();
+        let len = match w.as_slice() {
+            ["go" | "come" | "try", "and" | "to", next, ..] if starts_a_verb(next) => 2,
+            ["go" | "come", next, ..] if starts_a_verb(next) => 1,
+            _ => break,
+        };
+        tokens.drain(..len);
+    }
+    // "give the cup to me (with the left hand)": the one it is for said after the object,
+    // last or before a hand phrase ("next to me" is a place, and stays).
+    let w: Vec<String> = tokens.iter().map(|t| t.to_lowercase()).collect();
+    if !matches!(w.first().map(String::as_str), Some("give" | "hand" | "pass" | "bring")) {
+        return;
+    }
+    let said_last = |at: usize| w.get(at + 2).is_none_or(|next| PREPOSITIONS.contains(&next.as_str()) || next == "w/");
+    let for_the_speaker = |at: usize| w[at] == "to" && matches!(w[at + 1].as_str(), "me" | "us") && said_last(at) && !says_a_place(&tokens[at - 1..]);
+    if let Some(at) = (2..w.len().saturating_sub(1)).find(|&at| for_the_speaker(at)) {
+        tokens.drain(at..at + 2);
+        // The verbs are "give me", "hand me", "pass me" (and "bring me").
+        tokens.insert(1, "me".to_owned());
+    }
+}
+
+/// The first of `tokens` as its verb when it is a known verb's gerund: "grabbing" is
+/// "grab", "taking" is "take", "getting" is "get", "handing" is "hand" (of "hand me").
+fn verb_of_gerund(tokens: &mut [String]) {
+    let Some(first) = tokens.first().map(|t| t.to_lowercase()) else { return };
+    let Some(stem) = first.strip_suffix("ing").filter(|stem| !stem.is_empty()) else { return };
+    // "grasp"+"ing", "take" without its "e", "grab" with its last letter doubled.
+    let undoubled = stem.len() >= 2 && stem.as_bytes()[stem.len() - 1] == stem.as_bytes()[stem.len() - 2];
+    let candidates = [Some(stem.to_owned()), Some(format!("{stem}e")), undoubled.then(|| stem[..stem.len() - 1].to_owned())];
+    if let Some(verb) = candidates.into_iter().flatten().find(|v| starts_a_verb(v)) {
+        tokens[0] = verb;
+    }
+}
+
 /// Opening words that say what the speaker wants, dropped: "I want", "I need", "I'd like",
 /// "I would like", "we need". When a verb follows, with "you to" ("I'd like you to grasp
 /// the cup"), it is the command's; otherwise the wish is for the object ("I want the green
@@ -778,7 +852,7 @@ fn relative_clause_at(lower: &[String]) -> Option<(usize, usize)> {
 fn clause_opener(word: &str, next: Option<&str>) -> Option<usize> {
     match (word, next) {
         ("that" | "which", Some("is" | "are")) => Some(2),
-        ("that's" | "which's" | "that\u{2019}s", _) => Some(1),
+        ("that's" | "which's" | "that\u{2019}s" | "thats", _) => Some(1),
         _ => None,
     }
 }
@@ -803,6 +877,7 @@ fn parse_tokens(mut tokens: Vec<String>) -> Result<ParsedCommand, ParseError> {
     if tokens.len() >= 2 && is(&tokens[0], MODALS) && tokens[1].eq_ignore_ascii_case("you") {
         tokens.drain(0..2);
     }
+    without_request_frame(&mut tokens);
     without_wish(&mut tokens);
     joined_word_forms(&mut tokens);
     if tokens.len() >= 2
@@ -956,6 +1031,42 @@ mod tests {
             modifiers: modifiers.iter().map(|s| s.to_string()).collect(),
             exact_id: false,
             place: None,
+        }
+    }
+
+    #[test]
+    fn the_frame_of_a_request_is_read_away() {
+        let bottle = || phrase("bottle", &["green"], &[]);
+        for text in [
+            "go get the green bottle",
+            "please go and get the green bottle",
+            "come and fetch the green bottle",
+            "try to grasp the green bottle",
+            "would you mind grabbing the green bottle",
+            "would you mind getting the green bottle for me",
+            "do you mind picking up the green bottle",
+            "how about taking the green bottle",
+            "can I have the green bottle",
+            "could we get the green bottle please",
+            "may I have the green bottle",
+            "let's grasp the green bottle",
+            "let us pick the green bottle up",
+            "give the green bottle to me",
+            "pass the green bottle to us",
+            "bring the green bottle to me",
+            "get the bottle thats green",
+        ] {
+            let parsed = parse_command(text).unwrap_or_else(|e| panic!("{text}: {e}"));
+            assert_eq!((parsed.target, parsed.arms), (bottle(), None), "{text}");
+        }
+        let handed = parse_command("hand the green bottle to me with the left hand").unwrap();
+        assert_eq!((handed.target, handed.arms), (bottle(), Some(vec![ArmName::Left])));
+        // "next to me" is a place, and stays one (refused later, for want of where "me" is).
+        assert_eq!(target("bring the cup next to me"), target("bring me the cup next to me"));
+        assert_ne!(target("bring the cup next to me"), phrase("cup", &[], &[]));
+        // A gerund of no known verb, or no gerund, is left for the verb check.
+        for text in ["would you mind cooking the green bottle", "would you mind the green bottle", "go away"] {
+            assert!(matches!(parse_command(text), Err(ParseError::UnknownVerb { .. })), "{text}");
         }
     }
 
