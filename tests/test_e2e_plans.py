@@ -274,6 +274,7 @@ def test_the_ways_people_say_a_grasp_name_the_same_object(perception: Perception
         "can I have the green bottle": ("bottle_1", None),
         "go and get the green bottle": ("bottle_1", None),
         "give the green bottle to me with the right hand": ("bottle_1", "right"),
+        "grasp that green bottle over there": ("bottle_1", None),
     }
     for text, (target, arm) in cases.items():
         plan = commander.command(text, checks="heuristic")
@@ -286,6 +287,10 @@ def test_the_ways_people_say_a_grasp_name_the_same_object(perception: Perception
     one_of = commander.command("grasp one of the cups", checks="heuristic")
     cups = {o["id"] for o in objects if o["label"] == "cup"}
     assert one_of["target"] == plural["target"] and {one_of["target"], *one_of["alternatives"]} == cups
+    # So is a cup said by how easy it is to take, or at random: the most accessible, the same one.
+    for text in ("grasp the easiest cup to reach", "grasp a random cup", "grasp whichever cup is easiest"):
+        easy = commander.command(text, checks="heuristic")
+        assert (easy["target"], set(easy["alternatives"])) == (plural["target"], set(plural["alternatives"])), text
 
 
 def test_a_kind_of_object_names_every_object_of_it(perception: PerceptionPublisher, commander: Commander) -> None:

@@ -42,8 +42,23 @@ pub const COLOURS: &[&str] = &[
     "gray", "cyan", "magenta", "silver", "gold", "beige", "transparent",
 ];
 
-/// Words before a noun that name nothing, dropped from the target.
-pub(crate) const ARTICLES: &[&str] = &["the", "a", "an", "this", "that", "my", "your", "some", "any"];
+/// Words before a noun that name nothing, dropped from the target. "The only cup", "a random
+/// cup" and "whichever cup" pick as "the cup" does: the most accessible one when several fit
+/// (the others named), the same one every time for the same world.
+pub(crate) const ARTICLES: &[&str] =
+    &["the", "a", "an", "this", "that", "my", "your", "some", "any", "only", "single", "lone", "sole", "random", "arbitrary", "whichever"];
+
+/// Words that say how easy the object is to take, dropped: an ambiguous target is the most
+/// accessible one already ("the easiest cup to reach", "the most accessible cup", "whichever
+/// cup is easiest"). Each is a run of words, after an optional "is" or relative clause opener.
+const EASE: &[&[&str]] = &[&["easiest"], &["simplest"], &["most", "accessible"], &["most", "reachable"]];
+
+/// What an [`EASE`] word may say it is easy for, after it or after the noun ("the easiest
+/// cup to reach"), dropped with it.
+const EASE_FOR: &[&[&str]] = &[&["to", "reach"], &["to", "grasp"], &["to", "get"], &["to", "take"], &["to", "pick", "up"]];
+
+/// Words that point without saying where, dropped: "that bottle over there", "the cup here".
+const POINTING: &[&[&str]] = &[&["over", "there"], &["over", "here"], &["there"], &["here"]];
 /// Politeness and thanks, dropped wherever they stand ("thank you" too, see `parse_tokens`).
 const POLITE: &[&str] = &["please", "kindly", "pls", "now", "thanks", "thx", "cheers"];
 /// How to move, which the plan does not take: dropped wherever they stand. The executor
@@ -629,8 +644,38 @@ pub fn parse_command(text: &str) -> Result<ParsedCommand, ParseError> {
     }
 }
 
+/// The target's words without those that say how easy it is to take ([`EASE`]) or point
+/// without saying where ([`POINTING`]), with the "is" or clause opener before them.
+fn without_ease_or_pointing(tokens: Vec<String>) -> Vec<String> {
+    let lower: Vec<String> = tokens.iter().map(|t| t.to_lowercase()).collect();
+    let run_at = |i: usize, run: &[&str]| run.len() <= lower.len() - i && run.iter().zip(&lower[i..]).all(|(r, w)| r == w);
+    let mut kept = Vec::with_capacity(tokens.len());
+    let mut i = 0;
+    let mut eased = false;
+    while i < tokens.len() {
+        if let Some(run) = EASE_FOR.iter().find(|run| eased && run_at(i, run)) {
+            i += run.len();
+        } else if let Some(run) = EASE.iter().chain(POINTING).find(|run| run_at(i, run)) {
+            eased |= EASE.contains(run);
+            // "that is" or "is" said before it goes too ("whichever cup is easiest").
+            let before: Vec<String> = kept.iter().rev().take(2).rev().map(|t: &String| t.to_lowercase()).collect();
+            let opener = match before.as_slice() {
+                [a, b] if clause_opener(a, Some(b)) == Some(2) => 2,
+                [.., b] if clause_opener(b, None) == Some(1) || b == "is" => 1,
+                _ => 0,
+            };
+            kept.truncate(kept.len() - opener);
+            i += run.len();
+        } else {
+            kept.push(tokens[i].clone());
+            i += 1;
+        }
+    }
+    kept
+}
+
 /// Word forms said in two parts, joined: "left most" is "leftmost" (so "right", "front",
-/// "back" and "rear"), "orange-coloured" and "orange coloured" are "orange".
+/// "back" and "rear"), "orange-coloured", "orange coloured" and "orange in colour" are "orange".
 fn joined_word_forms(tokens: &mut Vec<String>) {
     let mut i = 0;
     while i < tokens.len() {
@@ -643,6 +688,12 @@ fn joined_word_forms(tokens: &mut Vec<String>) {
             tokens[i] = colour.to_owned();
         } else if COLOURS.contains(&lower.as_str()) && matches!(next.as_deref(), Some("coloured" | "colored")) {
             tokens.remove(i + 1);
+        } else if COLOURS.contains(&lower.as_str())
+            && next.as_deref() == Some("in")
+            && tokens.get(i + 2).is_some_and(|t| matches!(t.to_lowercase().as_str(), "colour" | "color"))
+        {
+            // "green in colour".
+            tokens.drain(i + 1..i + 3);
         }
         i += 1;
     }
@@ -1000,7 +1051,7 @@ fn parse_tokens(mut tokens: Vec<String>) -> Result<ParsedCommand, ParseError> {
         }
         tokens.extend(phrase);
     }
-    let mut tokens = without_relative_clause(without_partitive(tokens));
+    let mut tokens = without_relative_clause(without_partitive(without_ease_or_pointing(tokens)));
     tokens.retain(|t| !is(t, ARTICLES));
     something_last(&mut tokens);
     // "pick up the cup from the table": every object stands on it.
@@ -1032,6 +1083,27 @@ mod tests {
             exact_id: false,
             place: None,
         }
+    }
+
+    #[test]
+    fn words_that_single_out_nothing_are_dropped() {
+        for text in ["grasp the only green bottle", "grasp that green bottle over there", "grasp the bottle that is green in colour", "grasp the green bottle here", "grasp the lone green bottle"] {
+            assert_eq!(target(text), phrase("bottle", &["green"], &[]), "{text}");
+        }
+        // How easy it is to take: the most accessible of several is taken anyway.
+        for text in [
+            "grasp the easiest cup to reach",
+            "grasp whichever cup is easiest",
+            "grasp whichever cup is easiest to reach",
+            "grasp the most accessible cup",
+            "grasp a random cup",
+            "grasp the cup that is easiest to pick up",
+        ] {
+            assert_eq!(target(text), phrase("cup", &[], &[]), "{text}");
+        }
+        assert_eq!(target("grasp the cup here on the left"), target("grasp the cup on the left"));
+        // "to reach" alone says nothing of ease, and stays.
+        assert_eq!(target("grasp the cup to reach"), phrase("reach", &[], &["cup", "to"]));
     }
 
     #[test]
