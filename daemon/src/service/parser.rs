@@ -75,8 +75,10 @@ const ANY_ARM: &[&str] = &["both", "either", "any", "one", "two"];
 const LIMBS: &[&str] = &["hand", "hands", "arm", "arms", "gripper", "grippers"];
 /// Words that name a limb the robot lacks: a hand phrase with one is refused, not guessed.
 const UNKNOWN_LIMBS: &[&str] = &["foot", "feet", "leg", "legs", "toe", "toes", "paw", "paws"];
-/// Words before a limb that mean "whichever hand is free": "with a free hand".
-const FREE_WORDS: &[&str] = &["free", "spare", "empty", "available"];
+/// Words before a limb that leave the hand to the planner: "with a free hand" (whichever is
+/// free, which the daemon knows), "with the nearest arm", "with the best hand" (the planner
+/// takes the arm that reaches the object best, as for "either hand").
+const FREE_WORDS: &[&str] = &["free", "spare", "empty", "available", "nearest", "closest", "nearer", "closer", "best", "better", "suitable"];
 /// Words that join two hands of one hand phrase: "with the left and the right hand".
 const HAND_CONJUNCTIONS: &[&str] = &["and", "or"];
 /// What a hand phrase may say, for error messages.
@@ -405,7 +407,20 @@ fn read_hand_group(words: &[String], start: usize, bare_side_ends: impl Fn(usize
         Some(arms) if is_limb(word(k + 1)) => group(Some(arms), k + 2),
         Some(arms) if arm_of(word(k)).is_some() && bare_side_ends(k + 1) => group(Some(arms), k + 1),
         Some(_) => None,
-        None if is_limb(word(k)) => group(Some(vec![ArmName::Right, ArmName::Left]), k + 1),
+        // "the arm on the left", "the hand to your right": the side said after the limb.
+        None if is_limb(word(k)) => {
+            let mut side = k + 1;
+            if matches!(word(side), "on" | "to") {
+                side += 1;
+                while ARTICLES.contains(&word(side)) || POSSESSIVES.contains(&word(side)) {
+                    side += 1;
+                }
+                if let Some(arm) = arm_of(word(side)) {
+                    return group(Some(vec![arm]), side + 1);
+                }
+            }
+            group(Some(vec![ArmName::Right, ArmName::Left]), k + 1)
+        }
         None if UNKNOWN_LIMBS.contains(&word(k)) => group(None, k + 1),
         // "with the middle hand", "with your third arm": a word that is no side, then a limb.
         None if !word(k).is_empty() && is_any_limb(word(k + 1)) => group(None, k + 2),
@@ -686,6 +701,19 @@ fn joined_word_forms(tokens: &mut Vec<String>) {
             tokens.remove(i + 1);
         } else if let Some(colour) = ["-coloured", "-colored"].iter().find_map(|s| lower.strip_suffix(s)).filter(|c| COLOURS.contains(c)) {
             tokens[i] = colour.to_owned();
+        } else if let Some(side) = lower.strip_suffix("-handed").or_else(|| (next.as_deref() == Some("handed")).then_some(lower.as_str())) {
+            // "left-handed", "right handed", "one-handed", "two-handed": a hand phrase.
+            let hand: &[&str] = match side {
+                "left" | "right" | "one" => &["with", side, "hand"],
+                "two" | "both" => &["with", "both", "hands"],
+                _ => {
+                    i += 1;
+                    continue;
+                }
+            };
+            let said = if lower.ends_with("-handed") { 1 } else { 2 };
+            tokens.splice(i..i + said, hand.iter().map(|w| w.to_string()));
+            i += hand.len() - 1;
         } else if COLOURS.contains(&lower.as_str()) && matches!(next.as_deref(), Some("coloured" | "colored")) {
             tokens.remove(i + 1);
         } else if COLOURS.contains(&lower.as_str())
@@ -1268,6 +1296,12 @@ mod tests {
             ("grasp the bottle left hand", Some(vec![ArmName::Left])),
             ("grasp the bottle with both hands", Some(vec![ArmName::Right, ArmName::Left])),
             ("grasp the bottle with either arm", Some(vec![ArmName::Right, ArmName::Left])),
+            // The side after the limb, and "-handed".
+            ("grasp the bottle using the arm on the left", Some(vec![ArmName::Left])),
+            ("grasp the bottle with the hand to your right", Some(vec![ArmName::Right])),
+            ("grasp the green bottle left-handed", Some(vec![ArmName::Left])),
+            ("grasp the green bottle right handed", Some(vec![ArmName::Right])),
+            ("grasp the bottle two-handed", Some(vec![ArmName::Right, ArmName::Left])),
             ("grasp the bottle", None),
         ];
         for (text, arms) in cases {
@@ -1590,11 +1624,20 @@ mod tests {
     #[test]
     fn a_free_hand_is_either_hand() {
         let both = Some(vec![ArmName::Right, ArmName::Left]);
-        for text in ["grasp the green bottle with a free hand", "grasp the green bottle with any free hand", "grasp the green bottle using the spare arm"] {
+        for text in [
+            "grasp the green bottle with a free hand",
+            "grasp the green bottle with any free hand",
+            "grasp the green bottle using the spare arm",
+            "grasp the green bottle with the nearest hand",
+            "grasp the green bottle with the best arm",
+        ] {
             let parsed = parse_command(text).unwrap_or_else(|e| panic!("{text}: {e}"));
             assert_eq!((parsed.target, parsed.arms), (phrase("bottle", &["green"], &[]), both.clone()), "{text}");
         }
         assert_eq!(target("grasp the free sample"), phrase("sample", &[], &["free"]));
+        // Not in a hand phrase, "nearest" is a place of the object.
+        assert_eq!(target("grasp the nearest cup"), phrase("cup", &[], &["nearest"]));
+        assert_eq!(target("grasp the red handed cup"), phrase("cup", &["red"], &["handed"]));
     }
 
     #[test]
