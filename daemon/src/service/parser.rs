@@ -702,16 +702,19 @@ fn joined_word_forms(tokens: &mut Vec<String>) {
         } else if let Some(colour) = ["-coloured", "-colored"].iter().find_map(|s| lower.strip_suffix(s)).filter(|c| COLOURS.contains(c)) {
             tokens[i] = colour.to_owned();
         } else if let Some(side) = lower.strip_suffix("-handed").or_else(|| (next.as_deref() == Some("handed")).then_some(lower.as_str())) {
-            // "left-handed", "right handed", "one-handed", "two-handed": a hand phrase.
+            // "left-handed", "right handed", "one-handed", "two-handed" after the object: a
+            // hand phrase ("the left-handed scissors" are an object).
+            let said = if lower.ends_with("-handed") { 1 } else { 2 };
+            let after = tokens.get(i + said).map(|t| t.to_lowercase());
+            let ends_the_object = after.as_deref().is_none_or(|w| PREPOSITIONS.contains(&w) || matches!(w, "and" | "or" | "for" | "then"));
             let hand: &[&str] = match side {
-                "left" | "right" | "one" => &["with", side, "hand"],
-                "two" | "both" => &["with", "both", "hands"],
+                "left" | "right" | "one" if ends_the_object => &["with", side, "hand"],
+                "two" | "both" if ends_the_object => &["with", "both", "hands"],
                 _ => {
                     i += 1;
                     continue;
                 }
             };
-            let said = if lower.ends_with("-handed") { 1 } else { 2 };
             tokens.splice(i..i + said, hand.iter().map(|w| w.to_string()));
             i += hand.len() - 1;
         } else if COLOURS.contains(&lower.as_str()) && matches!(next.as_deref(), Some("coloured" | "colored")) {
@@ -1638,6 +1641,8 @@ mod tests {
         // Not in a hand phrase, "nearest" is a place of the object.
         assert_eq!(target("grasp the nearest cup"), phrase("cup", &[], &["nearest"]));
         assert_eq!(target("grasp the red handed cup"), phrase("cup", &["red"], &["handed"]));
+        assert_eq!(parse_command("grasp the left-handed scissors").unwrap().arms, None);
+        assert_eq!(target("grasp the left-handed scissors"), phrase("scissors", &[], &["left-handed"]));
     }
 
     #[test]
