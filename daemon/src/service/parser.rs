@@ -57,8 +57,9 @@ const EASE: &[&[&str]] = &[&["easiest"], &["simplest"], &["most", "accessible"],
 /// cup to reach"), dropped with it.
 const EASE_FOR: &[&[&str]] = &[&["to", "reach"], &["to", "grasp"], &["to", "get"], &["to", "take"], &["to", "pick", "up"]];
 
-/// Words that point without saying where, dropped: "that bottle over there", "the cup here".
-const POINTING: &[&[&str]] = &[&["over", "there"], &["over", "here"], &["there"], &["here"]];
+/// Words that point without saying where, or only stress what follows, dropped: "that bottle
+/// over there", "the cup here", "the jar at the very back", "the cup all the way on the left".
+const POINTING: &[&[&str]] = &[&["over", "there"], &["over", "here"], &["there"], &["here"], &["very"], &["really"], &["all", "the", "way"]];
 /// Politeness and thanks, dropped wherever they stand ("thank you" too, see `parse_tokens`).
 const POLITE: &[&str] = &["please", "kindly", "pls", "now", "thanks", "thx", "cheers"];
 /// How to move, which the plan does not take: dropped wherever they stand. The executor
@@ -690,7 +691,9 @@ fn without_ease_or_pointing(tokens: Vec<String>) -> Vec<String> {
 }
 
 /// Word forms said in two parts, joined: "left most" is "leftmost" (so "right", "front",
-/// "back" and "rear"), "orange-coloured", "orange coloured" and "orange in colour" are "orange".
+/// "back" and "rear"); "orange-coloured", "orange coloured", "orange in colour", "orangeish"
+/// and "orange-ish" are "orange", and so are "coloured orange", "painted orange", "in orange"
+/// and "with an orange colour"; "left-handed" after the object is "with the left hand".
 fn joined_word_forms(tokens: &mut Vec<String>) {
     let mut i = 0;
     while i < tokens.len() {
@@ -725,6 +728,23 @@ fn joined_word_forms(tokens: &mut Vec<String>) {
         {
             // "green in colour".
             tokens.drain(i + 1..i + 3);
+        } else if let Some(colour) = ["-ish", "ish"].iter().find_map(|s| lower.strip_suffix(s)).filter(|c| COLOURS.contains(c)) {
+            // "greenish", "green-ish": near enough, as colours are told by a camera.
+            tokens[i] = colour.to_owned();
+        } else if matches!(lower.as_str(), "coloured" | "colored" | "painted" | "in") && next.as_deref().is_some_and(|n| COLOURS.contains(&n)) {
+            // "the bottle coloured green", "the mug in blue": the colour alone.
+            tokens.remove(i);
+            continue;
+        } else if lower == "with" {
+            // "the bottle with the green colour": the colour alone (no hand phrase).
+            let rest: Vec<String> = tokens[i + 1..].iter().take(3).map(|t| t.to_lowercase()).collect();
+            let article = usize::from(rest.first().is_some_and(|w| ARTICLES.contains(&w.as_str())));
+            if let [colour, word] = &rest[article..(article + 2).min(rest.len())] {
+                if COLOURS.contains(&colour.as_str()) && matches!(word.as_str(), "colour" | "color") {
+                    let colour = tokens[i + 1 + article].clone();
+                    tokens.splice(i..i + 3 + article, [colour]);
+                }
+            }
         }
         i += 1;
     }
@@ -1133,6 +1153,12 @@ mod tests {
             assert_eq!(target(text), phrase("cup", &[], &[]), "{text}");
         }
         assert_eq!(target("grasp the cup here on the left"), target("grasp the cup on the left"));
+        assert_eq!(target("grasp the cup all the way on the left"), target("grasp the cup on the left"));
+        assert_eq!(target("grasp the jar at the very back"), target("grasp the jar at the back"));
+        // Colours said around the noun, or near enough (resolved in `resolve`'s tests).
+        assert_eq!(target("grasp the greenish bottle"), phrase("bottle", &["green"], &[]));
+        assert_eq!(target("grasp the bottle with a green colour"), target("grasp the bottle green"));
+        assert_eq!(parse_command("grasp the bottle with a green colour with the left hand").unwrap().arms, Some(vec![ArmName::Left]));
         // "to reach" alone says nothing of ease, and stays.
         assert_eq!(target("grasp the cup to reach"), phrase("reach", &[], &["cup", "to"]));
     }

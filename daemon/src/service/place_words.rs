@@ -422,14 +422,37 @@ fn plain_relation_at(w: &[&str]) -> Option<(Relation, usize)> {
 /// the table)".
 fn edge(w: &[&str]) -> Option<Extreme> {
     let (extreme, tail) = match side(w) {
-        Some((extreme, len)) => (extreme, w[len..].strip_prefix(&["side"]).unwrap_or(&w[len..])),
+        Some((extreme, len)) => (extreme, &w[len..]),
         None => match w {
             ["front", tail @ ..] => (Extreme::Front, tail),
             ["back" | "rear", tail @ ..] => (Extreme::Back, tail),
             _ => return None,
         },
     };
+    // "the left side", "the front edge", "the back end" (of the table).
+    let tail = match tail {
+        ["side" | "edge" | "end", rest @ ..] => rest,
+        _ => tail,
+    };
     (tail.is_empty() || THE_TABLE.contains(&tail)).then_some(extreme)
+}
+
+/// The edge of the table `w` (lower case) names, with or without a preposition: "back", "to
+/// the left". ("Forward" is left unread: the robot's forward is the speaker's back when they
+/// face it across the table.)
+fn towards_an_edge(w: &[&str]) -> Option<Extreme> {
+    let is_edge = |e: &Extreme| matches!(e, Extreme::Left | Extreme::Right | Extreme::Front | Extreme::Back);
+    edge(w).or_else(|| extreme_phrase(w).filter(is_edge))
+}
+
+/// The middle that `w` (lower case, articles dropped) names: "middle" (of where the objects
+/// stand) or "middle of table", also "centre" and "center".
+fn middle_of(w: &[&str]) -> Option<Extreme> {
+    match w {
+        ["middle" | "centre" | "center"] => Some(Extreme::Middle),
+        ["middle" | "centre" | "center", "of", "table"] => Some(Extreme::TableMiddle),
+        _ => None,
+    }
 }
 
 /// An extreme that `w` (lower case) says from its start to its end: "on left", "at back of
@@ -455,9 +478,10 @@ fn extreme_phrase(w: &[&str]) -> Option<Extreme> {
     match rest {
         // "in the middle", "at the centre": of where the objects that fit stand; "in the
         // middle of the table": of the table top.
-        ["middle" | "centre" | "center"] if k > 0 => Some(Extreme::Middle),
-        ["middle" | "centre" | "center", "of", "table"] if k > 0 => Some(Extreme::TableMiddle),
+        _ if k > 0 && middle_of(rest).is_some() => middle_of(rest),
         ["nearest" | "closest", tail @ ..] if k == 0 && robot_after(tail, &["to"]) => Some(Extreme::Nearest),
+        // "furthest back", "farthest to the left": as far as it goes that way.
+        ["farthest" | "furthest", tail @ ..] if k == 0 && towards_an_edge(tail).is_some() => towards_an_edge(tail),
         ["farthest" | "furthest", tail @ ..] if k == 0 => {
             let tail = tail.strip_prefix(&["away"]).unwrap_or(tail);
             robot_after(tail, &["from"]).then_some(Extreme::Farthest)
@@ -509,6 +533,16 @@ pub fn split_place(tokens: &[String]) -> Option<(Vec<String>, Place<Vec<String>>
                 }
                 let at = i + len;
                 return Some((tokens[..i].to_vec(), Place::Between(tokens[at..at + and].to_vec(), tokens[at + and + 1..].to_vec())));
+            }
+            // "closest to the front", "nearest the left edge": that edge; "farthest from the
+            // back" the other one; "closest to the middle (of the table)" that middle.
+            let towards = match relation {
+                Relation::NextTo => edge(other).or_else(|| middle_of(other)),
+                Relation::FarFrom => edge(other).map(|e| e.opposite()),
+                _ => None,
+            };
+            if let Some(extreme) = towards {
+                return Some((tokens[..i].to_vec(), Place::Extreme(extreme)));
             }
             if THE_ROBOT.contains(&other) || other == ["table"] {
                 // "next to you" is the nearest, "to the left of the table" the leftmost;
@@ -647,12 +681,7 @@ fn split_rank(tokens: &[String], w: &[&str], rank: usize) -> Option<(Vec<String>
     let place = |extreme: Extreme| if rank == 1 { Place::Extreme(extreme) } else { Place::Ranked(extreme, rank) };
     // "from the left", "from the left side of the table", "from the back".
     if let Some(from) = w.iter().position(|word| *word == "from") {
-        let middle = |tail: &[&str]| match tail {
-            ["middle" | "centre" | "center"] => Some(Extreme::Middle),
-            ["middle" | "centre" | "center", "of", "table"] => Some(Extreme::TableMiddle),
-            _ => None,
-        };
-        return edge(&w[from + 1..]).or_else(|| middle(&w[from + 1..])).map(|extreme| (object_or_any(&tokens[1..from]), place(extreme)));
+        return edge(&w[from + 1..]).or_else(|| middle_of(&w[from + 1..])).map(|extreme| (object_or_any(&tokens[1..from]), place(extreme)));
     }
     // "third largest jar", "second nearest cup", "second leftmost".
     if let Some(extreme) = w.get(1).filter(|word| superlative(word)).and_then(|word| adjective(word)) {
@@ -879,6 +908,14 @@ mod tests {
             ("cup in middle of table", extreme("cup", TableMiddle)),
             ("jar at center of table", extreme("jar", TableMiddle)),
             ("middle", extreme("object", Middle)),
+            // Towards an edge, as far as it goes, by its edge or end.
+            ("jar closest to front", extreme("jar", Front)),
+            ("jar nearest left edge of table", extreme("jar", Left)),
+            ("jar farthest from back", extreme("jar", Front)),
+            ("cup closest to middle of table", extreme("cup", TableMiddle)),
+            ("jar furthest back", extreme("jar", Back)),
+            ("cup farthest to left", extreme("cup", Left)),
+            ("cup at back end of table", extreme("cup", Back)),
         ] {
             assert_eq!(split(text), want, "{text}");
         }

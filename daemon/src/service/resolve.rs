@@ -186,6 +186,18 @@ impl TargetQuery {
         self.noun.as_deref().filter(|_| alone).map(str::to_lowercase)
     }
 
+    /// The query without the shade words said right before a colour ("dark" of "dark blue
+    /// mug"), none when it has none.
+    fn without_shades(&self) -> Option<TargetQuery> {
+        let colour_at = |i: usize| {
+            self.modifiers.get(i).is_some_and(|m| COLOURS.contains(&m.as_str()))
+                || (i == self.modifiers.len() && (self.attributes.contains_key("color") || self.noun.as_deref().is_some_and(|n| COLOURS.contains(&n))))
+        };
+        let shade = |i: usize| SHADES.contains(&self.modifiers[i].as_str()) && colour_at(i + 1);
+        let kept: Vec<String> = (0..self.modifiers.len()).filter(|&i| !shade(i)).map(|i| self.modifiers[i].clone()).collect();
+        (kept.len() < self.modifiers.len()).then(|| TargetQuery { modifiers: kept, ..self.clone() })
+    }
+
     /// Whether the query is an id and nothing else (`grasp "the"`, `{"id": "the"}`).
     pub fn names_an_id_alone(&self) -> bool {
         self.id.is_some() && self.label.is_none() && self.attributes.is_empty() && self.noun.is_none() && self.modifiers.is_empty()
@@ -201,8 +213,13 @@ impl TargetQuery {
             && self.modifiers.is_empty()
     }
 
-    fn attribute_matches(object: &ObjectMsg, key: &str, value: &str) -> bool {
-        let get = |k: &str| object.attributes.get(k).is_some_and(|v| same_text(v, value));
+    /// Whether `object`'s attribute `key` is `value`. A sentence's colour (a query with a
+    /// noun) is also a word of the object's colour: "blue" of "dark blue", which "the dark
+    /// blue cup" then says with "dark"; a structured command's attribute is the whole value.
+    fn attribute_matches(&self, object: &ObjectMsg, key: &str, value: &str) -> bool {
+        let sentence_colour = self.noun.is_some() && matches!(key, "color" | "colour");
+        let fits = |v: &String| same_text(v, value) || (sentence_colour && name_words(v).iter().any(|w| *w == folded(value)));
+        let get = |k: &str| object.attributes.get(k).is_some_and(fits);
         get(key) || (key == "color" && get("colour")) || (key == "colour" && get("color"))
     }
 
@@ -214,7 +231,7 @@ impl TargetQuery {
         if self.label.as_ref().is_some_and(|l| !same_text(l, &object.label)) {
             return false;
         }
-        if !self.attributes.iter().all(|(k, v)| Self::attribute_matches(object, k, v)) {
+        if !self.attributes.iter().all(|(k, v)| self.attribute_matches(object, k, v)) {
             return false;
         }
         let label_words = name_words(&object.label);
@@ -546,7 +563,8 @@ fn in_half_of<'a>(all: &[&'a ObjectMsg], table: &TableMsg, fitting: &[&'a Object
 }
 
 /// The objects of `objects` that fit `query`'s words as they stand, by the first reading of
-/// the noun that fits any.
+/// the noun that fits any; when none does, the same without the shades of its colours ("dark
+/// blue mug" is a blue mug unless some object's attributes say "dark").
 fn described_among<'a>(objects: impl IntoIterator<Item = &'a ObjectMsg> + Clone, query: &TargetQuery) -> Vec<&'a ObjectMsg> {
     let readings: &[NounReading] = if query.noun.is_some() {
         &[NounReading::ExactId, NounReading::AsWritten, NounReading::Singular, NounReading::Category]
@@ -559,8 +577,14 @@ fn described_among<'a>(objects: impl IntoIterator<Item = &'a ObjectMsg> + Clone,
             return found;
         }
     }
-    Vec::new()
+    match query.without_shades() {
+        Some(plain) => described_among(objects, &plain),
+        None => Vec::new(),
+    }
 }
+
+/// Words for the shade of a colour: "light green", "dark blue".
+const SHADES: &[&str] = &["light", "dark", "pale", "bright", "deep", "pastel"];
 
 /// Pronouns a target may be said with, which name no object in a command of their own.
 const PRONOUNS: &[&str] = &["it", "them", "these", "those"];
@@ -949,6 +973,33 @@ mod tests {
         let r = resolve_target(&w, &query("grasp the cups"), |_| vec![f64::NAN, 0.9, 0.8]).unwrap();
         assert_eq!(r.target, "cup_3");
         assert_eq!(r.alternatives, vec!["cup_2", "cup_1"]);
+    }
+
+    #[test]
+    fn a_shade_of_a_colour_is_that_colour_unless_an_object_has_the_shade() {
+        let mut w = world();
+        let found = |w: &WorldMsg, text: &str| matching_objects(w, &query(text));
+        assert_eq!(found(&w, "grasp the dark blue cup"), ["cup_2"]);
+        assert_eq!(found(&w, "grasp the light green bottle"), ["T"]);
+        // A shade alone is no colour, and an object with the shade is the one meant.
+        assert!(found(&w, "grasp the dark cup").is_empty());
+        w.objects.push(obj("cup_4", "cup", "light blue"));
+        assert_eq!(found(&w, "grasp the light blue cup"), ["cup_4"]);
+        assert_eq!(found(&w, "grasp the dark blue cup"), ["cup_2", "cup_4"]);
+        assert_eq!(found(&w, "grasp the blue cups"), ["cup_2", "cup_4"]);
+        w.objects.push(obj("cup_5", "cup", "dark blue"));
+        assert_eq!(found(&w, "grasp the dark blue cup"), ["cup_5"]);
+        // Colours said around the noun, or near enough.
+        for text in [
+            "grasp the greenish bottle",
+            "grasp the green-ish bottle",
+            "grasp the bottle coloured green",
+            "grasp the bottle in green",
+            "grasp the bottle with a green colour",
+            "grasp the bottle painted green",
+        ] {
+            assert_eq!(found(&w, text), ["T"], "{text}");
+        }
     }
 
     #[test]
