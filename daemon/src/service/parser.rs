@@ -64,7 +64,7 @@ const POINTING: &[&[&str]] = &[&["over", "there"], &["over", "here"], &["there"]
 const POLITE: &[&str] = &["please", "kindly", "pls", "now", "thanks", "thx", "cheers"];
 /// How to move, which the plan does not take: dropped wherever they stand. The executor
 /// decides speeds; a grasp is planned the one way.
-const MANNER: &[&str] = &["quickly", "carefully", "gently", "slowly", "safely", "gingerly"];
+const MANNER: &[&str] = &["quickly", "carefully", "gently", "slowly", "safely", "gingerly", "again"];
 const MODALS: &[&str] = &["could", "can", "would", "will"];
 /// Words before a hand phrase: "with the left hand", "use the right arm (to grasp ...)".
 const PREPOSITIONS: &[&str] = &["with", "using", "use", "by", "in"];
@@ -131,6 +131,18 @@ pub enum ParseError {
         /// The object phrases as written, in order.
         phrases: Vec<String>,
     },
+    /// "grasp all the cups", "grasp two cups", "grasp every jar": a count or "all" of a kind
+    /// of object; one command plans one grasp.
+    #[error(
+        "a command grasps one object, but {phrase:?} asks for more than one; say which one (\"{verb} the {} on the left\"), or \"{verb} {}\" to let the robot choose",
+        singular_said(.phrase), with_article(&singular_said(.phrase))
+    )]
+    SeveralOfAKind {
+        /// The verb given, for the suggested commands.
+        verb: String,
+        /// The object phrase as written ("all the cups").
+        phrase: String,
+    },
     /// "grasp the jar or", "grasp and the mug": a conjunction with no object on one side, as
     /// a speech transcript cut off mid-sentence leaves it. What was cut off may have changed
     /// the command, so it is refused rather than planned for the words that came through.
@@ -193,12 +205,32 @@ impl ParseError {
             ParseError::UnknownHand { .. }
             | ParseError::ConflictingHands { .. }
             | ParseError::SeveralTargets { .. }
+            | ParseError::SeveralOfAKind { .. }
             | ParseError::AlternativeTargets { .. }
             | ParseError::DanglingConjunction { .. } => {
                 ErrorCode::InvalidValue
             }
             ParseError::TooLong { .. } => ErrorCode::PayloadTooLarge,
         }
+    }
+}
+
+/// Words that ask for more than one object of a kind: "all the cups", "both jars", "two
+/// mugs", "every glass".
+const MANY: &[&str] = &["all", "every", "each", "both", "two", "three", "four", "five", "six", "seven", "eight", "nine", "ten", "several", "many"];
+
+/// "a cup", "an apple".
+fn with_article(noun: &str) -> String {
+    let article = if noun.starts_with(['a', 'e', 'i', 'o', 'u']) { "an" } else { "a" };
+    format!("{article} {noun}")
+}
+
+/// The last word of an object phrase asking for several, as one: "cup" of "all the cups".
+fn singular_said(phrase: &str) -> String {
+    let last = phrase.split_whitespace().last().unwrap_or("object").to_lowercase();
+    match last.strip_suffix("es").filter(|stem| stem.ends_with('x') || stem.ends_with("ss") || stem.ends_with("sh") || stem.ends_with("ch")) {
+        Some(stem) => stem.to_owned(),
+        None => last.strip_suffix('s').filter(|stem| !stem.is_empty() && !stem.ends_with('s')).unwrap_or(&last).to_owned(),
     }
 }
 
@@ -323,7 +355,7 @@ pub struct ParsedCommand {
 }
 
 /// Words that go with a conjunction and name nothing ("either the jar or ...", "and then").
-const CONJUNCTION_FILLERS: &[&str] = &["either", "then", "also"];
+const CONJUNCTION_FILLERS: &[&str] = &["either", "both", "then", "also"];
 
 /// The soft hyphen only marks where a word may break, so it is dropped: "bot\u{ad}tle" is "bottle".
 const SOFT_HYPHEN: char = '\u{AD}';
@@ -658,6 +690,31 @@ pub fn parse_command(text: &str) -> Result<ParsedCommand, ParseError> {
         Err(_) if quoted.several.is_some() => Ok(quoted),
         unquoted => unquoted,
     }
+}
+
+/// Words that introduce an object's id or label said last, dropped: "the item called
+/// bottle_1", "the object with id T", "the jar labelled jar_3".
+const NAMING: &[&[&str]] = &[
+    &["with", "the", "id"],
+    &["with", "id"],
+    &["with", "the", "name"],
+    &["with", "name"],
+    &["whose", "id", "is"],
+    &["called"],
+    &["named"],
+    &["labelled"],
+    &["labeled"],
+    &["tagged"],
+];
+
+/// The target's words without a [`NAMING`] run before its last word.
+fn without_naming(mut tokens: Vec<String>) -> Vec<String> {
+    let lower: Vec<String> = tokens.iter().map(|t| t.to_lowercase()).collect();
+    let n = lower.len();
+    if let Some(run) = NAMING.iter().find(|run| run.len() + 1 < n && run.iter().zip(&lower[n - 1 - run.len()..]).all(|(r, w)| r == w)) {
+        tokens.drain(n - 1 - run.len()..n - 1);
+    }
+    tokens
 }
 
 /// The target's words without those that say how easy it is to take ([`EASE`]) or point
@@ -1021,10 +1078,22 @@ fn parse_tokens(mut tokens: Vec<String>) -> Result<ParsedCommand, ParseError> {
     if tokens.first().is_some_and(|t| t.eq_ignore_ascii_case("me") || t.eq_ignore_ascii_case("us")) {
         tokens.remove(0);
     }
-    // One object per command: "the red can and the green bottle" names two, "the jar or the
-    // mug" offers a choice (unless the world has a "red can and green bottle" or a "this or
-    // that"); a stray "and" or "or" is dropped.
-    let is_conjunction = |t: &String| t.eq_ignore_ascii_case("and") || t.eq_ignore_ascii_case("or");
+    // "all the cups", "two mugs": more than one of a kind.
+    let head: Vec<String> = tokens.iter().map(|t| t.to_lowercase()).skip_while(|t| ARTICLES.contains(&t.as_str())).take(2).collect();
+    let many = match head.as_slice() {
+        [count, next, ..] => MANY.contains(&count.as_str()) || (count.parse::<u32>().is_ok_and(|n| n >= 2) && next.ends_with('s')),
+        _ => false,
+    };
+    // Told when no object has all these words (a "seven up can" may).
+    let several_of_a_kind = many.then(|| ParseError::SeveralOfAKind { verb: verb.clone(), phrase: tokens.join(" ") });
+    // "grasp the cup then": a closing "then" is a filler.
+    while tokens.len() > 1 && tokens.last().is_some_and(|t| t.eq_ignore_ascii_case("then")) {
+        tokens.pop();
+    }
+    // One object per command: "the red can and the green bottle" names two (so does "the cup,
+    // then the bottle"), "the jar or the mug" offers a choice (unless the world has a "red
+    // can and green bottle" or a "this or that"); a stray "and" or "or" is dropped.
+    let is_conjunction = |t: &String| ["and", "or", "then"].iter().any(|c| t.eq_ignore_ascii_case(c));
     let mut phrases: Vec<Vec<String>> = Vec::new();
     let mut joiners: Vec<String> = Vec::new();
     let mut current = Vec::new();
@@ -1088,13 +1157,15 @@ fn parse_tokens(mut tokens: Vec<String>) -> Result<ParsedCommand, ParseError> {
         })
         .collect();
     let either = kept.iter().skip(1).any(|(_, joiner)| joiner.as_deref().is_some_and(|j| j.eq_ignore_ascii_case("or")));
-    let several = (kept.len() > 1).then(|| {
-        if either {
-            ParseError::AlternativeTargets { verb: verb.clone(), phrases: written }
-        } else {
-            ParseError::SeveralTargets { verb: verb.clone(), phrases: written }
-        }
-    });
+    let several = (kept.len() > 1)
+        .then(|| {
+            if either {
+                ParseError::AlternativeTargets { verb: verb.clone(), phrases: written }
+            } else {
+                ParseError::SeveralTargets { verb: verb.clone(), phrases: written }
+            }
+        })
+        .or(several_of_a_kind);
     let mut tokens: Vec<String> = Vec::new();
     for (at, (phrase, joiner)) in kept.into_iter().enumerate() {
         if at > 0 {
@@ -1102,7 +1173,7 @@ fn parse_tokens(mut tokens: Vec<String>) -> Result<ParsedCommand, ParseError> {
         }
         tokens.extend(phrase);
     }
-    let mut tokens = without_relative_clause(without_partitive(without_ease_or_pointing(tokens)));
+    let mut tokens = without_relative_clause(without_partitive(without_ease_or_pointing(without_naming(tokens))));
     tokens.retain(|t| !is(t, ARTICLES));
     something_last(&mut tokens);
     // "pick up the cup from the table": every object stands on it.
@@ -1584,6 +1655,30 @@ mod tests {
         // A hand the robot lacks is the first thing to report.
         let error = parse_command("grasp the cup with the left hand with the right foot").unwrap_err();
         assert!(matches!(error, ParseError::UnknownHand { .. }), "{error:?}");
+    }
+
+    #[test]
+    fn several_of_a_kind_and_objects_in_sequence_are_told_for_the_world_to_decide() {
+        let several = |text: &str| parse_command(text).unwrap_or_else(|e| panic!("{text}: {e}")).several;
+        for (text, phrase) in [("grasp all the cups", "all the cups"), ("grasp two mugs", "two mugs"), ("pick up every jar", "every jar"), ("grasp 3 glasses", "3 glasses"), ("grasp both boxes", "both boxes")] {
+            let err = several(text).unwrap_or_else(|| panic!("{text}"));
+            assert!(matches!(&err, ParseError::SeveralOfAKind { phrase: p, .. } if p == phrase), "{text}: {err:?}");
+            assert_eq!(err.code(), ErrorCode::InvalidValue);
+        }
+        let message = several("grasp all the apples").unwrap().to_string();
+        assert!(message.contains("\"all the apples\" asks for more than one; say which one (\"grasp the apple on the left\"), or \"grasp an apple\""), "{message}");
+        assert!(several("grasp every glass").unwrap().to_string().contains("\"grasp a glass\""));
+        // One of a kind, an id or a number that is no count says one object.
+        for text in ["grasp the cup", "grasp 3", "grasp cup 3", "grasp one cup", "grasp the 2 litre bottle"] {
+            assert_eq!(several(text), None, "{text}");
+        }
+        // "then" joins objects in sequence; a closing "then" is a filler, and "both" of "both
+        // the cup and the bottle" goes with the conjunction.
+        for text in ["grasp the cup, then the bottle", "grasp the cup and then the bottle", "grasp both the cup and the bottle"] {
+            let phrases = vec!["the cup".to_owned(), "the bottle".to_owned()];
+            assert_eq!(several(text), Some(ParseError::SeveralTargets { verb: "grasp".into(), phrases }), "{text}");
+        }
+        assert_eq!(parse_command("grasp the green bottle then").unwrap().target, phrase("bottle", &["green"], &[]));
     }
 
     #[test]

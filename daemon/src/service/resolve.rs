@@ -271,10 +271,13 @@ impl TargetQuery {
     /// 1" for `bottle_1`, "cup 3" for `cup-3` or `cup3` (a number as the noun, the id's other
     /// part before it, any case), and the other words fit the object.
     fn says_id_aloud(&self, object: &ObjectMsg, label_words: &[String]) -> bool {
-        let (Some(number), Some((head, others))) = (&self.noun, self.modifiers.split_last()) else { return false };
-        if !number.bytes().all(|b| b.is_ascii_digit()) {
-            return false;
-        }
+        let Some(number) = self.noun.as_deref().and_then(number_said) else { return false };
+        // "cup number 3", "cup no 3".
+        let words = match self.modifiers.as_slice() {
+            [rest @ .., marker] if matches!(marker.to_lowercase().as_str(), "number" | "no" | "nr" | "num") => rest,
+            all => all,
+        };
+        let Some((head, others)) = words.split_last() else { return false };
         let spoken = ["_", "-", ""].iter().any(|joint| same_text(&object.id, &format!("{head}{joint}{number}")));
         spoken && words_fit(others, object, label_words, NounPlace::Elsewhere)
     }
@@ -285,6 +288,18 @@ impl TargetQuery {
     fn modifiers_fit(&self, object: &ObjectMsg, label_words: &[String], noun: NounPlace) -> bool {
         words_fit(&self.modifiers, object, label_words, noun)
     }
+}
+
+/// The number `word` says, in digits: "3" or "three" (up to twenty, as ids are said aloud).
+fn number_said(word: &str) -> Option<String> {
+    const WORDS: &[&str] = &[
+        "zero", "one", "two", "three", "four", "five", "six", "seven", "eight", "nine", "ten", "eleven", "twelve", "thirteen",
+        "fourteen", "fifteen", "sixteen", "seventeen", "eighteen", "nineteen", "twenty",
+    ];
+    if !word.is_empty() && word.bytes().all(|b| b.is_ascii_digit()) {
+        return Some(word.to_owned());
+    }
+    WORDS.iter().position(|w| word.eq_ignore_ascii_case(w)).map(|n| n.to_string())
 }
 
 /// [`TargetQuery::modifiers_fit`] for the words `modifiers`.
@@ -848,11 +863,20 @@ mod tests {
             ("grasp mug 4", "Mug-4"),
             ("grasp the red mug 4", "Mug-4"),
             ("grasp jar 7", "jar7"),
+            ("grasp cup number 2", "cup_2"),
+            ("grasp cup no 3", "cup_3"),
+            ("grasp cup three", "cup_3"),
+            ("grasp the blue cup number two", "cup_2"),
+            // Said by a word that names it.
+            ("grasp the object with id cup_2", "cup_2"),
+            ("grasp the item called T", "T"),
+            ("grasp the cup labelled cup_3", "cup_3"),
+            ("grasp the thing whose id is 0", "0"),
         ] {
             assert_eq!(resolve_target(&w, &query(text), no_rank).map(|r| r.target), Ok(want.to_owned()), "{text}");
         }
         // The other words must fit too, and the number must be the id's.
-        for text in ["grasp the white cup 2", "grasp cup 7", "grasp bottle 2", "grasp cup two"] {
+        for text in ["grasp the white cup 2", "grasp cup 7", "grasp bottle 2", "grasp cup twenty", "grasp the bottle called cup_2"] {
             let e = resolve_target(&w, &query(text), no_rank).unwrap_err();
             assert_eq!(e.code, ErrorCode::UnknownTarget, "{text}");
         }
