@@ -287,6 +287,14 @@ def test_the_ways_people_say_a_grasp_name_the_same_object(perception: Perception
     one_of = commander.command("grasp one of the cups", checks="heuristic")
     cups = {o["id"] for o in objects if o["label"] == "cup"}
     assert one_of["target"] == plural["target"] and {one_of["target"], *one_of["alternatives"]} == cups
+    # A correction keeps the object said last; the objects not meant are left out.
+    [red_mug] = [o["id"] for o in objects if o["label"] == "mug" and o["attributes"]["color"] == "red"]
+    assert commander.command("grasp the green bottle, I mean the red mug", checks="heuristic")["target"] == red_mug
+    not_orange = {o["id"] for o in objects if o["label"] == "cup" and o["attributes"]["color"] != "orange"}
+    assert not_orange and not_orange != cups
+    for text in ("grasp a cup that is not orange", "grasp any cup except the orange ones", "grasp the non-orange cup"):
+        plan = commander.command(text, checks="heuristic")
+        assert {plan["target"], *plan["alternatives"]} == not_orange, (text, plan["target"], plan["alternatives"])
     # So is a cup said by how easy it is to take, or at random: the most accessible, the same one.
     for text in ("grasp the easiest cup to reach", "grasp a random cup", "grasp whichever cup is easiest"):
         easy = commander.command(text, checks="heuristic")

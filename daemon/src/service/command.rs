@@ -85,7 +85,7 @@ fn check_target_fields(spec: &clearway_proto::TargetSpec) -> Result<(), ErrorMsg
 fn from_text(text: &str, arms: Option<Vec<ArmName>>, checks: Option<ChecksMode>) -> Result<CommandInput, ErrorMsg> {
     let parsed = parse_command(text).map_err(parse_error)?;
     Ok(CommandInput {
-        target: TargetQuery::from_phrase(&parsed.target),
+        target: TargetQuery::from_phrase(&parsed.target).excluding(parsed.except.iter().map(TargetQuery::from_phrase).collect()),
         arms: settle_arms(text_and_field_arms(parsed.arms, arms)?)?,
         checks: checks.unwrap_or_default(),
         several: parsed.several.map(parse_error),

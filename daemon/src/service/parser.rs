@@ -66,6 +66,11 @@ const POLITE: &[&str] = &["please", "kindly", "pls", "now", "thanks", "thx", "ch
 /// decides speeds; a grasp is planned the one way.
 const MANNER: &[&str] = &["quickly", "carefully", "gently", "slowly", "safely", "gingerly", "again"];
 const MODALS: &[&str] = &["could", "can", "would", "will"];
+/// Sounds of hesitation, dropped anywhere: "grasp the, uh, green bottle".
+const HESITATIONS: &[&str] = &["um", "uh", "uhm", "umm", "er", "erm", "hmm", "ehm"];
+/// Words that open what is said before the command, dropped at the start: "okay, now grasp
+/// the cup", "so grasp the cup", "actually, grasp the jar".
+const OPENERS: &[&str] = &["ok", "okay", "alright", "so", "well", "hey", "oh", "actually", "and"];
 /// Words before a hand phrase: "with the left hand", "use the right arm (to grasp ...)".
 const PREPOSITIONS: &[&str] = &["with", "using", "use", "by", "in"];
 /// Words that may stand before a hand besides the articles: "with its left arm".
@@ -352,6 +357,9 @@ pub struct ParsedCommand {
     /// conjunctions included, names one object ("the salt and pepper shaker": a label with
     /// these words in this order), which only the world can tell.
     pub several: Option<ParseError>,
+    /// Objects said not to be meant: "the cup but not the orange one", "any jar except the
+    /// black ones", "the non-orange cup" (see [`take_exceptions`]).
+    pub except: Vec<TargetPhrase>,
 }
 
 /// Words that go with a conjunction and name nothing ("either the jar or ...", "and then").
@@ -692,6 +700,71 @@ pub fn parse_command(text: &str) -> Result<ParsedCommand, ParseError> {
     }
 }
 
+/// Words that take back the object said before them: "the green bottle, I mean the red mug",
+/// "the cup, sorry, the jar", "the box, or rather the can".
+const CORRECTIONS: &[&[&str]] = &[&["i", "mean"], &["i", "meant"], &["sorry"], &["or", "rather"], &["rather"], &["actually"], &["make", "that"], &["correction"]];
+
+/// Keeps the target's words after the last correction ([`CORRECTIONS`]) that has object
+/// words on both sides of it.
+fn take_correction(tokens: &mut Vec<String>) {
+    let lower: Vec<String> = tokens.iter().map(|t| t.to_lowercase()).collect();
+    let names_something = |words: &[String]| words.iter().any(|w| !ARTICLES.contains(&w.as_str()));
+    let at = |i: usize| CORRECTIONS.iter().find(|run| run.len() <= lower.len() - i && run.iter().zip(&lower[i..]).all(|(r, w)| r == w)).map(|run| run.len());
+    let last = (1..lower.len()).rev().find_map(|i| at(i).filter(|&len| names_something(&lower[..i]) && names_something(&lower[i + len..])).map(|len| i + len));
+    if let Some(keep_from) = last {
+        tokens.drain(..keep_from);
+    }
+}
+
+/// Words that start the objects not meant, said after the target: "but not", "except
+/// (for)", "other than", "apart from", "not", "that is not", "that isn't".
+const EXCEPTIONS: &[&[&str]] = &[
+    &["but", "not"],
+    &["except", "for"],
+    &["except"],
+    &["excluding"],
+    &["other", "than"],
+    &["apart", "from"],
+    &["that", "is", "not"],
+    &["which", "is", "not"],
+    &["that", "are", "not"],
+    &["that", "isn't"],
+    &["that's", "not"],
+    &["which", "isn't"],
+    &["not"],
+];
+
+/// Takes the objects not meant out of the target's words: those after the first
+/// [`EXCEPTIONS`] run that follows an object word, one per "and" or "or" ("except the
+/// orange and the yellow ones"); and "non-orange" (also "not-orange") before the noun says
+/// "not orange".
+fn take_exceptions(tokens: &mut Vec<String>) -> Vec<TargetPhrase> {
+    let mut except = Vec::new();
+    // "non-orange cup".
+    tokens.retain(|t| {
+        let lower = t.to_lowercase();
+        match ["non-", "not-"].iter().find_map(|p| lower.strip_prefix(p)).filter(|rest| !rest.is_empty()) {
+            Some(rest) => {
+                except.extend(TargetPhrase::of_words(vec![rest.to_owned()]));
+                false
+            }
+            None => true,
+        }
+    });
+    let lower: Vec<String> = tokens.iter().map(|t| t.to_lowercase().replace('\u{2019}', "'")).collect();
+    let run_at = |i: usize| EXCEPTIONS.iter().find(|run| run.len() <= lower.len() - i && run.iter().zip(&lower[i..]).all(|(r, w)| r == w)).map(|run| run.len());
+    let object_before = |i: usize| lower[..i].iter().any(|w| !ARTICLES.contains(&w.as_str()));
+    let Some((at, len)) = (1..lower.len()).find_map(|i| run_at(i).filter(|&len| object_before(i) && i + len < lower.len()).map(|len| (i, len))) else {
+        return except;
+    };
+    let said: Vec<String> = tokens.drain(at..).skip(len).collect();
+    for part in said.split(|t| t.eq_ignore_ascii_case("and") || t.eq_ignore_ascii_case("or")) {
+        let words: Vec<String> = part.iter().filter(|t| !ARTICLES.contains(&t.to_lowercase().as_str())).cloned().collect();
+        except.extend(TargetPhrase::with_place(words, true));
+    }
+    except
+}
+
 /// Words that introduce an object's id or label said last, dropped: "the item called
 /// bottle_1", "the object with id T", "the jar labelled jar_3".
 const NAMING: &[&[&str]] = &[
@@ -1029,7 +1102,10 @@ fn parse_tokens(mut tokens: Vec<String>) -> Result<ParsedCommand, ParseError> {
     if end < tokens.len() && end > 0 && is(&tokens[end - 1], &["and"]) {
         tokens.remove(end - 1);
     }
-    tokens.retain(|t| !is(t, POLITE) && !is(t, MANNER));
+    tokens.retain(|t| !is(t, POLITE) && !is(t, MANNER) && !is(t, HESITATIONS));
+    while tokens.len() > 1 && is(&tokens[0], OPENERS) {
+        tokens.remove(0);
+    }
     while let Some(at) = (1..tokens.len()).find(|&i| tokens[i - 1].eq_ignore_ascii_case("thank") && tokens[i].eq_ignore_ascii_case("you")) {
         tokens.drain(at - 1..=at);
     }
@@ -1078,6 +1154,10 @@ fn parse_tokens(mut tokens: Vec<String>) -> Result<ParsedCommand, ParseError> {
     if tokens.first().is_some_and(|t| t.eq_ignore_ascii_case("me") || t.eq_ignore_ascii_case("us")) {
         tokens.remove(0);
     }
+    // "the green bottle, I mean the red mug": the last word is the one meant.
+    take_correction(&mut tokens);
+    // "the cup but not the orange one": the objects not meant, apart.
+    let except = take_exceptions(&mut tokens);
     // "all the cups", "two mugs": more than one of a kind.
     let head: Vec<String> = tokens.iter().map(|t| t.to_lowercase()).skip_while(|t| ARTICLES.contains(&t.as_str())).take(2).collect();
     let many = match head.as_slice() {
@@ -1185,7 +1265,7 @@ fn parse_tokens(mut tokens: Vec<String>) -> Result<ParsedCommand, ParseError> {
     let Some(target) = TargetPhrase::with_place(tokens, true) else {
         return Err(ParseError::NoTarget { verb });
     };
-    Ok(ParsedCommand { task: Task::Grasp, target, arms, several })
+    Ok(ParsedCommand { task: Task::Grasp, target, arms, several, except })
 }
 
 #[cfg(test)]
@@ -1655,6 +1735,42 @@ mod tests {
         // A hand the robot lacks is the first thing to report.
         let error = parse_command("grasp the cup with the left hand with the right foot").unwrap_err();
         assert!(matches!(error, ParseError::UnknownHand { .. }), "{error:?}");
+    }
+
+    #[test]
+    fn a_correction_keeps_the_object_said_last() {
+        for text in ["grasp the green bottle, I mean the red mug", "grasp the green bottle, sorry, the red mug", "grasp the can or rather the red mug", "grasp the jar, actually the red mug"] {
+            let parsed = parse_command(text).unwrap_or_else(|e| panic!("{text}: {e}"));
+            assert_eq!((parsed.target, parsed.several), (phrase("mug", &["red"], &[]), None), "{text}");
+        }
+        // Without an object on both sides it is no correction.
+        assert_eq!(target("grasp the sorry bottle"), phrase("bottle", &[], &["sorry"]));
+        assert_eq!(target("actually grasp the red mug"), phrase("mug", &["red"], &[]));
+        // Openers and hesitations.
+        for text in ["okay now grasp the red mug", "so grasp the red mug", "um grasp the red mug", "grasp the, uh, red mug", "well, er, grasp the red mug"] {
+            assert_eq!(target(text), phrase("mug", &["red"], &[]), "{text}");
+        }
+    }
+
+    #[test]
+    fn objects_not_meant_are_taken_apart() {
+        let except = |text: &str| {
+            let parsed = parse_command(text).unwrap_or_else(|e| panic!("{text}: {e}"));
+            (parsed.target, parsed.except)
+        };
+        let cup = || phrase("cup", &[], &[]);
+        let orange = |noun: &str| phrase(noun, &["orange"], &[]);
+        assert_eq!(except("grasp the cup but not the orange one"), (cup(), vec![orange("one")]));
+        assert_eq!(except("grasp any cup except the orange ones"), (cup(), vec![orange("ones")]));
+        assert_eq!(except("grasp a cup that is not orange"), (cup(), vec![phrase("orange", &[], &[])]));
+        assert_eq!(except("grasp the cup that isn't orange"), (cup(), vec![phrase("orange", &[], &[])]));
+        assert_eq!(except("grasp the non-orange cup"), (cup(), vec![phrase("orange", &[], &[])]));
+        assert_eq!(except("grasp a cup other than the orange ones with the left hand").1, vec![orange("ones")]);
+        let two = except("grasp a mug except the red and the blue ones");
+        assert_eq!(two, (phrase("mug", &[], &[]), vec![phrase("red", &[], &[]), phrase("ones", &["blue"], &[])]));
+        // "not" with nothing after it, or before any object word, excepts nothing.
+        assert_eq!(except("grasp the cup not").1, vec![]);
+        assert_eq!(except("grasp the knot").1, vec![]);
     }
 
     #[test]

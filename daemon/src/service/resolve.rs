@@ -14,7 +14,7 @@ use super::place_words::{
 };
 
 /// Nouns that name no label: "the red object" matches every red object.
-const GENERIC_NOUNS: &[&str] = &["object", "objects", "thing", "things", "item", "items", "one", "something", "anything", "whatever"];
+const GENERIC_NOUNS: &[&str] = &["object", "objects", "thing", "things", "item", "items", "one", "ones", "something", "anything", "whatever"];
 
 /// Words for the speaker, whom the daemon cannot place: "the jar next to me".
 const THE_SPEAKER: &[&str] = &["me", "us"];
@@ -38,6 +38,9 @@ pub struct TargetQuery {
     /// no object as they stand: "the cup on the left" is the leftmost cup unless an object's
     /// label or attributes have all these words.
     pub place: Option<Box<PlaceQuery>>,
+    /// Objects not meant (sentences): "the cup but not the orange one" leaves out what
+    /// "orange one" fits, before any place picks ("the leftmost cup except the orange ones").
+    pub except: Vec<TargetQuery>,
 }
 
 /// A target by where it stands: the object's description and its place.
@@ -128,6 +131,19 @@ impl TargetQuery {
         }
         query.modifiers.retain(|m| !GENERIC_NOUNS.contains(&m.as_str()));
         query
+    }
+
+    /// The query with `except` as the objects not meant, its place's object and second place
+    /// too (a place picks among the objects meant).
+    pub fn excluding(mut self, except: Vec<TargetQuery>) -> Self {
+        if let Some(place) = &mut self.place {
+            place.object.except.clone_from(&except);
+            if let Some(within) = &mut place.within {
+                within.as_said.except.clone_from(&except);
+            }
+        }
+        self.except = except;
+        self
     }
 
     /// From a structured command's target; its place, if it has one, always applies. Errors
@@ -421,7 +437,11 @@ impl fmt::Display for TargetQuery {
         if let Some(id) = &self.id {
             words.push(format!("id {id}"));
         }
-        write!(f, "{}", words.join(" "))
+        write!(f, "{}", words.join(" "))?;
+        if !self.except.is_empty() {
+            write!(f, " except {}", self.except.iter().map(|e| e.to_string()).collect::<Vec<_>>().join(" and "))?;
+        }
+        Ok(())
     }
 }
 
@@ -577,10 +597,21 @@ fn in_half_of<'a>(all: &[&'a ObjectMsg], table: &TableMsg, fitting: &[&'a Object
     }
 }
 
+/// The objects of `objects` that fit `query`'s words as they stand ([`described_as_said`])
+/// and none of the objects not meant (`query.except`).
+fn described_among<'a>(objects: impl IntoIterator<Item = &'a ObjectMsg> + Clone, query: &TargetQuery) -> Vec<&'a ObjectMsg> {
+    let found = described_as_said(objects.clone(), query);
+    if query.except.is_empty() {
+        return found;
+    }
+    let excluded: Vec<&ObjectMsg> = query.except.iter().flat_map(|e| described_among(objects.clone(), e)).collect();
+    found.into_iter().filter(|o| !excluded.iter().any(|x| std::ptr::eq(*x, *o))).collect()
+}
+
 /// The objects of `objects` that fit `query`'s words as they stand, by the first reading of
 /// the noun that fits any; when none does, the same without the shades of its colours ("dark
 /// blue mug" is a blue mug unless some object's attributes say "dark").
-fn described_among<'a>(objects: impl IntoIterator<Item = &'a ObjectMsg> + Clone, query: &TargetQuery) -> Vec<&'a ObjectMsg> {
+fn described_as_said<'a>(objects: impl IntoIterator<Item = &'a ObjectMsg> + Clone, query: &TargetQuery) -> Vec<&'a ObjectMsg> {
     let readings: &[NounReading] = if query.noun.is_some() {
         &[NounReading::ExactId, NounReading::AsWritten, NounReading::Singular, NounReading::Category]
     } else {
@@ -593,7 +624,7 @@ fn described_among<'a>(objects: impl IntoIterator<Item = &'a ObjectMsg> + Clone,
         }
     }
     match query.without_shades() {
-        Some(plain) => described_among(objects, &plain),
+        Some(plain) => described_as_said(objects, &plain),
         None => Vec::new(),
     }
 }
@@ -1024,6 +1055,30 @@ mod tests {
         ] {
             assert_eq!(found(&w, text), ["T"], "{text}");
         }
+    }
+
+    #[test]
+    fn objects_not_meant_are_left_out_before_a_place_picks() {
+        let w = world();
+        let meant = |text: &str| {
+            let parsed = parse_command(text).unwrap();
+            let q = TargetQuery::from_phrase(&parsed.target).excluding(parsed.except.iter().map(TargetQuery::from_phrase).collect());
+            matching_objects(&w, &q)
+        };
+        assert_eq!(meant("grasp a cup that is not white"), ["cup_2"]);
+        assert_eq!(meant("grasp the cup but not the blue one"), ["cup_1", "cup_3"]);
+        assert_eq!(meant("grasp anything except the cups"), ["0", "T"]);
+        assert_eq!(meant("grasp the non-white cup"), ["cup_2"]);
+        assert!(meant("grasp a cup except the cups").is_empty());
+        // A place picks among the objects meant.
+        let mut row = world();
+        for (o, y) in row.objects.iter_mut().zip([0.0, 0.1, 0.4, 0.3, 0.2]) {
+            o.position[1] = y;
+        }
+        let parsed = parse_command("grasp the leftmost cup except the white ones").unwrap();
+        let q = TargetQuery::from_phrase(&parsed.target).excluding(parsed.except.iter().map(TargetQuery::from_phrase).collect());
+        assert_eq!(matching_objects(&row, &q), ["cup_2"]);
+        assert_eq!(q.to_string(), "cup except white ones on the left");
     }
 
     #[test]
