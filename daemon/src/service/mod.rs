@@ -21,6 +21,7 @@ pub mod parser;
 pub mod payload;
 pub mod place_words;
 pub mod plan_book;
+pub mod request_words;
 pub mod resolve;
 pub mod server;
 #[cfg(test)]

@@ -26,6 +26,7 @@ use clearway_proto::{ArmName, ErrorCode, Task};
 
 use super::categories::PURPOSES;
 use super::follow_up::{take_follow_up, FollowUp};
+use super::request_words::{take_correction, take_exceptions, without_ease_or_pointing, without_naming, without_request_frame};
 use super::place_words::{picks_last, picks_one_of, split_place, split_second_place, split_two_adjectives, Place, SecondPlace};
 use super::validate::is_invisible;
 use thiserror::Error;
@@ -48,18 +49,6 @@ pub const COLOURS: &[&str] = &[
 pub(crate) const ARTICLES: &[&str] =
     &["the", "a", "an", "this", "that", "my", "your", "some", "any", "only", "single", "lone", "sole", "random", "arbitrary", "whichever"];
 
-/// Words that say how easy the object is to take, dropped: an ambiguous target is the most
-/// accessible one already ("the easiest cup to reach", "the most accessible cup", "whichever
-/// cup is easiest"). Each is a run of words, after an optional "is" or relative clause opener.
-const EASE: &[&[&str]] = &[&["easiest"], &["simplest"], &["most", "accessible"], &["most", "reachable"]];
-
-/// What an [`EASE`] word may say it is easy for, after it or after the noun ("the easiest
-/// cup to reach"), dropped with it.
-const EASE_FOR: &[&[&str]] = &[&["to", "reach"], &["to", "grasp"], &["to", "get"], &["to", "take"], &["to", "pick", "up"]];
-
-/// Words that point without saying where, or only stress what follows, dropped: "that bottle
-/// over there", "the cup here", "the jar at the very back", "the cup all the way on the left".
-const POINTING: &[&[&str]] = &[&["over", "there"], &["over", "here"], &["there"], &["here"], &["very"], &["really"], &["all", "the", "way"]];
 /// Politeness and thanks, dropped wherever they stand ("thank you" too, see `parse_tokens`).
 const POLITE: &[&str] = &["please", "kindly", "pls", "now", "thanks", "thx", "cheers"];
 /// How to move, which the plan does not take: dropped wherever they stand. The executor
@@ -72,7 +61,7 @@ const HESITATIONS: &[&str] = &["um", "uh", "uhm", "umm", "er", "erm", "hmm", "eh
 /// the cup", "so grasp the cup", "actually, grasp the jar".
 const OPENERS: &[&str] = &["ok", "okay", "alright", "so", "well", "hey", "oh", "actually", "and"];
 /// Words before a hand phrase: "with the left hand", "use the right arm (to grasp ...)".
-const PREPOSITIONS: &[&str] = &["with", "using", "use", "by", "in"];
+pub(crate) const PREPOSITIONS: &[&str] = &["with", "using", "use", "by", "in"];
 /// Words that may stand before a hand besides the articles: "with its left arm".
 const POSSESSIVES: &[&str] = &["its", "his", "her", "their", "our"];
 /// Words that name both arms as allowed when a limb follows: "with both hands", "with one arm".
@@ -298,7 +287,7 @@ pub struct PlacePhrase {
 impl TargetPhrase {
     /// The phrase of `words` (articles dropped): the last is the noun, colour words before it
     /// are colours and the others modifiers. `None` for no words.
-    fn of_words(mut words: Vec<String>) -> Option<Self> {
+    pub(crate) fn of_words(mut words: Vec<String>) -> Option<Self> {
         let noun = words.pop()?;
         let (colours, modifiers) = words.into_iter().map(|t| t.to_lowercase()).partition(|t| COLOURS.contains(&t.as_str()));
         Some(TargetPhrase { noun, colours, modifiers, exact_id: false, place: None })
@@ -313,7 +302,7 @@ impl TargetPhrase {
     /// second largest jar on the left"). Two places that both pick last ("the second largest
     /// cup from the left") are not read. Two adjectives before the noun combine the same way
     /// ("the big left cup", see [`split_two_adjectives`]).
-    fn with_place(words: Vec<String>, nested: bool) -> Option<Self> {
+    pub(crate) fn with_place(words: Vec<String>, nested: bool) -> Option<Self> {
         let other = |other: Vec<String>| if nested { TargetPhrase::with_place(other, false) } else { TargetPhrase::of_words(other) };
         let place = split_place(&words).and_then(|(object, place)| {
             let place = place.try_map(other)?;
@@ -358,7 +347,7 @@ pub struct ParsedCommand {
     /// these words in this order), which only the world can tell.
     pub several: Option<ParseError>,
     /// Objects said not to be meant: "the cup but not the orange one", "any jar except the
-    /// black ones", "the non-orange cup" (see [`take_exceptions`]).
+    /// black ones", "the non-orange cup" (see `request_words::take_exceptions`).
     pub except: Vec<TargetPhrase>,
 }
 
@@ -422,7 +411,8 @@ fn verb_length(first: &str, second: &str) -> usize {
     }
 }
 
-fn starts_a_verb(word: &str) -> bool {
+/// Whether `word` (lower case) is the first word of a known verb ("pick" of "pick up").
+pub(crate) fn starts_a_verb(word: &str) -> bool {
     KNOWN_VERBS.iter().any(|verb| verb.split(' ').next() == Some(word))
 }
 
@@ -700,126 +690,6 @@ pub fn parse_command(text: &str) -> Result<ParsedCommand, ParseError> {
     }
 }
 
-/// Words that take back the object said before them: "the green bottle, I mean the red mug",
-/// "the cup, sorry, the jar", "the box, or rather the can".
-const CORRECTIONS: &[&[&str]] = &[&["i", "mean"], &["i", "meant"], &["sorry"], &["or", "rather"], &["rather"], &["actually"], &["make", "that"], &["correction"]];
-
-/// Keeps the target's words after the last correction ([`CORRECTIONS`]) that has object
-/// words on both sides of it.
-fn take_correction(tokens: &mut Vec<String>) {
-    let lower: Vec<String> = tokens.iter().map(|t| t.to_lowercase()).collect();
-    let names_something = |words: &[String]| words.iter().any(|w| !ARTICLES.contains(&w.as_str()));
-    let at = |i: usize| CORRECTIONS.iter().find(|run| run.len() <= lower.len() - i && run.iter().zip(&lower[i..]).all(|(r, w)| r == w)).map(|run| run.len());
-    let last = (1..lower.len()).rev().find_map(|i| at(i).filter(|&len| names_something(&lower[..i]) && names_something(&lower[i + len..])).map(|len| i + len));
-    if let Some(keep_from) = last {
-        tokens.drain(..keep_from);
-    }
-}
-
-/// Words that start the objects not meant, said after the target: "but not", "except
-/// (for)", "other than", "apart from", "not", "that is not", "that isn't".
-const EXCEPTIONS: &[&[&str]] = &[
-    &["but", "not"],
-    &["except", "for"],
-    &["except"],
-    &["excluding"],
-    &["other", "than"],
-    &["apart", "from"],
-    &["that", "is", "not"],
-    &["which", "is", "not"],
-    &["that", "are", "not"],
-    &["that", "isn't"],
-    &["that's", "not"],
-    &["which", "isn't"],
-    &["not"],
-];
-
-/// Takes the objects not meant out of the target's words: those after the first
-/// [`EXCEPTIONS`] run that follows an object word, one per "and" or "or" ("except the
-/// orange and the yellow ones"); and "non-orange" (also "not-orange") before the noun says
-/// "not orange".
-fn take_exceptions(tokens: &mut Vec<String>) -> Vec<TargetPhrase> {
-    let mut except = Vec::new();
-    // "non-orange cup".
-    tokens.retain(|t| {
-        let lower = t.to_lowercase();
-        match ["non-", "not-"].iter().find_map(|p| lower.strip_prefix(p)).filter(|rest| !rest.is_empty()) {
-            Some(rest) => {
-                except.extend(TargetPhrase::of_words(vec![rest.to_owned()]));
-                false
-            }
-            None => true,
-        }
-    });
-    let lower: Vec<String> = tokens.iter().map(|t| t.to_lowercase().replace('\u{2019}', "'")).collect();
-    let run_at = |i: usize| EXCEPTIONS.iter().find(|run| run.len() <= lower.len() - i && run.iter().zip(&lower[i..]).all(|(r, w)| r == w)).map(|run| run.len());
-    let object_before = |i: usize| lower[..i].iter().any(|w| !ARTICLES.contains(&w.as_str()));
-    let Some((at, len)) = (1..lower.len()).find_map(|i| run_at(i).filter(|&len| object_before(i) && i + len < lower.len()).map(|len| (i, len))) else {
-        return except;
-    };
-    let said: Vec<String> = tokens.drain(at..).skip(len).collect();
-    for part in said.split(|t| t.eq_ignore_ascii_case("and") || t.eq_ignore_ascii_case("or")) {
-        let words: Vec<String> = part.iter().filter(|t| !ARTICLES.contains(&t.to_lowercase().as_str())).cloned().collect();
-        except.extend(TargetPhrase::with_place(words, true));
-    }
-    except
-}
-
-/// Words that introduce an object's id or label said last, dropped: "the item called
-/// bottle_1", "the object with id T", "the jar labelled jar_3".
-const NAMING: &[&[&str]] = &[
-    &["with", "the", "id"],
-    &["with", "id"],
-    &["with", "the", "name"],
-    &["with", "name"],
-    &["whose", "id", "is"],
-    &["called"],
-    &["named"],
-    &["labelled"],
-    &["labeled"],
-    &["tagged"],
-];
-
-/// The target's words without a [`NAMING`] run before its last word.
-fn without_naming(mut tokens: Vec<String>) -> Vec<String> {
-    let lower: Vec<String> = tokens.iter().map(|t| t.to_lowercase()).collect();
-    let n = lower.len();
-    if let Some(run) = NAMING.iter().find(|run| run.len() + 1 < n && run.iter().zip(&lower[n - 1 - run.len()..]).all(|(r, w)| r == w)) {
-        tokens.drain(n - 1 - run.len()..n - 1);
-    }
-    tokens
-}
-
-/// The target's words without those that say how easy it is to take ([`EASE`]) or point
-/// without saying where ([`POINTING`]), with the "is" or clause opener before them.
-fn without_ease_or_pointing(tokens: Vec<String>) -> Vec<String> {
-    let lower: Vec<String> = tokens.iter().map(|t| t.to_lowercase()).collect();
-    let run_at = |i: usize, run: &[&str]| run.len() <= lower.len() - i && run.iter().zip(&lower[i..]).all(|(r, w)| r == w);
-    let mut kept = Vec::with_capacity(tokens.len());
-    let mut i = 0;
-    let mut eased = false;
-    while i < tokens.len() {
-        if let Some(run) = EASE_FOR.iter().find(|run| eased && run_at(i, run)) {
-            i += run.len();
-        } else if let Some(run) = EASE.iter().chain(POINTING).find(|run| run_at(i, run)) {
-            eased |= EASE.contains(run);
-            // "that is" or "is" said before it goes too ("whichever cup is easiest").
-            let before: Vec<String> = kept.iter().rev().take(2).rev().map(|t: &String| t.to_lowercase()).collect();
-            let opener = match before.as_slice() {
-                [a, b] if clause_opener(a, Some(b)) == Some(2) => 2,
-                [.., b] if clause_opener(b, None) == Some(1) || b == "is" => 1,
-                _ => 0,
-            };
-            kept.truncate(kept.len() - opener);
-            i += run.len();
-        } else {
-            kept.push(tokens[i].clone());
-            i += 1;
-        }
-    }
-    kept
-}
-
 /// Word forms said in two parts, joined: "left most" is "leftmost" (so "right", "front",
 /// "back" and "rear"); "orange-coloured", "orange coloured", "orange in colour", "orangeish"
 /// and "orange-ish" are "orange", and so are "coloured orange", "painted orange", "in orange"
@@ -915,84 +785,10 @@ fn purpose_at(tokens: &[String]) -> Option<(usize, usize, &'static str)> {
 
 /// Whether `words` (articles aside) say a place and nothing else: "on the left", "next to
 /// the bottle".
-fn says_a_place(words: &[String]) -> bool {
+pub(crate) fn says_a_place(words: &[String]) -> bool {
     let mut probe = vec!["object".to_owned()];
     probe.extend(words.iter().filter(|t| !ARTICLES.contains(&t.to_lowercase().as_str())).cloned());
     split_place(&probe).is_some_and(|(object, _)| object == ["object"])
-}
-
-/// The words a request is framed in around its verb, read away: "would you mind grabbing
-/// the cup" and "how about picking up the cup" (the gerund is the verb), "can I have the cup",
-/// "could I get the cup" and "may I have the cup" ("get the cup"), "let's grasp the cup", "go
-/// and get the cup", "go get the cup", "try to grasp the cup"; and "give the cup to me" is
-/// "give me the cup" (so "hand", "pass" and "bring").
-fn without_request_frame(tokens: &mut Vec<String>) {
-    let lower = |tokens: &[String], n: usize| -> Vec<String> { tokens.iter().take(n).map(|t| t.to_lowercase().replace('\u{2019}', "'")).collect() };
-    let w = lower(tokens, 3);
-    let w: Vec<&str> = w.iter().map(String::as_str).collect();
-    match w.as_slice() {
-        // "would you" is gone by now, as "could you" is.
-        ["would" | "do", "you", "mind", ..] => {
-            tokens.drain(..3);
-            verb_of_gerund(tokens);
-        }
-        ["mind", gerund, ..] if gerund.ends_with("ing") => {
-            tokens.remove(0);
-            verb_of_gerund(tokens);
-        }
-        ["how", "about", ..] => {
-            tokens.drain(..2);
-            verb_of_gerund(tokens);
-        }
-        ["can" | "could" | "may", "i" | "we", "have" | "get", ..] => {
-            tokens.drain(..2);
-            tokens[0] = "get".to_owned();
-        }
-        ["let's" | "lets", ..] => {
-            tokens.remove(0);
-        }
-        ["let", "us", ..] => {
-            tokens.drain(..2);
-        }
-        _ => {}
-    }
-    // "go and get", "go get", "try to grasp", "try and grasp": the verb after them is the command's.
-    loop {
-        let w = lower(tokens, 3);
-        let w: Vec<&str> = w.iter().map(String::as_str).collect();
-        let len = match w.as_slice() {
-            ["go" | "come" | "try", "and" | "to", next, ..] if starts_a_verb(next) => 2,
-            ["go" | "come", next, ..] if starts_a_verb(next) => 1,
-            _ => break,
-        };
-        tokens.drain(..len);
-    }
-    // "give the cup to me (with the left hand)": the one it is for said after the object,
-    // last or before a hand phrase ("next to me" is a place, and stays).
-    let w: Vec<String> = tokens.iter().map(|t| t.to_lowercase()).collect();
-    if !matches!(w.first().map(String::as_str), Some("give" | "hand" | "pass" | "bring")) {
-        return;
-    }
-    let said_last = |at: usize| w.get(at + 2).is_none_or(|next| PREPOSITIONS.contains(&next.as_str()) || next == "w/");
-    let for_the_speaker = |at: usize| w[at] == "to" && matches!(w[at + 1].as_str(), "me" | "us") && said_last(at) && !says_a_place(&tokens[at - 1..]);
-    if let Some(at) = (2..w.len().saturating_sub(1)).find(|&at| for_the_speaker(at)) {
-        tokens.drain(at..at + 2);
-        // The verbs are "give me", "hand me", "pass me" (and "bring me").
-        tokens.insert(1, "me".to_owned());
-    }
-}
-
-/// The first of `tokens` as its verb when it is a known verb's gerund: "grabbing" is
-/// "grab", "taking" is "take", "getting" is "get", "handing" is "hand" (of "hand me").
-fn verb_of_gerund(tokens: &mut [String]) {
-    let Some(first) = tokens.first().map(|t| t.to_lowercase()) else { return };
-    let Some(stem) = first.strip_suffix("ing").filter(|stem| !stem.is_empty()) else { return };
-    // "grasp"+"ing", "take" without its "e", "grab" with its last letter doubled.
-    let undoubled = stem.len() >= 2 && stem.as_bytes()[stem.len() - 1] == stem.as_bytes()[stem.len() - 2];
-    let candidates = [Some(stem.to_owned()), Some(format!("{stem}e")), undoubled.then(|| stem[..stem.len() - 1].to_owned())];
-    if let Some(verb) = candidates.into_iter().flatten().find(|v| starts_a_verb(v)) {
-        tokens[0] = verb;
-    }
 }
 
 /// Opening words that say what the speaker wants, dropped: "I want", "I need", "I'd like",
@@ -1081,7 +877,7 @@ fn relative_clause_at(lower: &[String]) -> Option<(usize, usize)> {
 
 /// How many words open a relative clause at `word` (lower case), `next` after it: two for
 /// "that is" and "which are", one for "that's"; none when no clause opens there.
-fn clause_opener(word: &str, next: Option<&str>) -> Option<usize> {
+pub(crate) fn clause_opener(word: &str, next: Option<&str>) -> Option<usize> {
     match (word, next) {
         ("that" | "which", Some("is" | "are")) => Some(2),
         ("that's" | "which's" | "that\u{2019}s" | "thats", _) => Some(1),
