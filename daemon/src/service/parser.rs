@@ -655,6 +655,18 @@ fn without_address(text: &str) -> &str {
     }
 }
 
+/// Whether `word` (lower case) may be the robot addressed before the verb without a comma:
+/// one plain word that is no verb, side, limb, article, pronoun or request word ("justin",
+/// "robot"; not "left" of "left grasp ...", nor "go" of "go get").
+fn names_the_robot(word: &str) -> bool {
+    const NOT_A_NAME: &[&str] = &["i", "we", "you", "me", "us", "it", "go", "come", "try", "let", "let's", "lets", "and", "or", "then", "to", "not"];
+    word.chars().all(char::is_alphabetic)
+        && !starts_a_verb(word)
+        && arms_of(word).is_none()
+        && !is_any_limb(word)
+        && ![ARTICLES, POLITE, MODALS, MANNER, OPENERS, PREPOSITIONS, POSSESSIVES, NOT_A_NAME].iter().any(|set| set.contains(&word))
+}
+
 /// Parses one sentence; case-insensitive, punctuation and politeness ignored. A target that
 /// is one quoted span is an object id ([`TargetPhrase::exact_id`]); other quotes are ignored.
 /// An address before the command ("Justin, ...") is dropped (see `without_address`).
@@ -900,6 +912,11 @@ fn parse_tokens(mut tokens: Vec<String>) -> Result<ParsedCommand, ParseError> {
     }
     tokens.retain(|t| !is(t, POLITE) && !is(t, MANNER) && !is(t, HESITATIONS));
     while tokens.len() > 1 && is(&tokens[0], OPENERS) {
+        tokens.remove(0);
+    }
+    // "justin pick up the cup", "robot grasp the jar": an address without its comma, as
+    // speech transcripts leave it (see `without_address`).
+    if tokens.len() > 2 && names_the_robot(&tokens[0].to_lowercase()) && starts_a_verb(&tokens[1].to_lowercase()) {
         tokens.remove(0);
     }
     while let Some(at) = (1..tokens.len()).find(|&i| tokens[i - 1].eq_ignore_ascii_case("thank") && tokens[i].eq_ignore_ascii_case("you")) {
@@ -1542,6 +1559,12 @@ mod tests {
         // Without an object on both sides it is no correction.
         assert_eq!(target("grasp the sorry bottle"), phrase("bottle", &[], &["sorry"]));
         assert_eq!(target("actually grasp the red mug"), phrase("mug", &["red"], &[]));
+        // An address without its comma, but no hand or frame word taken for one.
+        for text in ["justin pick up the red mug", "robot grasp the red mug", "hey robot, grasp the red mug", "hey robot grasp the red mug"] {
+            assert_eq!(target(text), phrase("mug", &["red"], &[]), "{text}");
+        }
+        assert_eq!(parse_command("left grasp the red mug"), Err(ParseError::UnknownVerb { verb: "left".into() }));
+        assert_eq!(parse_command("left hand grasp the red mug").unwrap().arms, Some(vec![ArmName::Left]));
         // Openers and hesitations.
         for text in ["okay now grasp the red mug", "so grasp the red mug", "um grasp the red mug", "grasp the, uh, red mug", "well, er, grasp the red mug"] {
             assert_eq!(target(text), phrase("mug", &["red"], &[]), "{text}");
