@@ -1590,6 +1590,8 @@ mod tests {
         // "not" with nothing after it, or before any object word, excepts nothing.
         assert_eq!(except("grasp the cup not").1, vec![]);
         assert_eq!(except("grasp the knot").1, vec![]);
+        assert_eq!(except("grasp the non-stick pan"), (phrase("pan", &[], &["non-stick"]), vec![]));
+        assert_eq!(except("grasp the jars which aren't black").1, vec![phrase("black", &[], &[])]);
     }
 
     #[test]

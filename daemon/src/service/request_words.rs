@@ -7,7 +7,7 @@
 //! Each function takes the words of one sentence (any case; the parser calls them in the order
 //! `parse_tokens` gives) and leaves the words that name the object.
 
-use super::parser::{clause_opener, says_a_place, starts_a_verb, TargetPhrase, ARTICLES, PREPOSITIONS};
+use super::parser::{clause_opener, says_a_place, starts_a_verb, TargetPhrase, ARTICLES, COLOURS, PREPOSITIONS};
 
 /// The length of the first of `runs` that the lower-case `words` have at `i`.
 fn run_at(words: &[String], i: usize, runs: &[&[&str]]) -> Option<usize> {
@@ -94,13 +94,16 @@ fn verb_of_gerund(tokens: &mut [String]) {
     let Some(first) = tokens.first().map(|t| t.to_lowercase()) else { return };
     let Some(stem) = first.strip_suffix("ing").filter(|stem| !stem.is_empty()) else { return };
     // "grasp"+"ing", "take" without its "e", "grab" with its last letter doubled.
-    let undoubled = stem.len() >= 2 && stem.as_bytes()[stem.len() - 1] == stem.as_bytes()[stem.len() - 2];
-    let candidates = [Some(stem.to_owned()), Some(format!("{stem}e")), undoubled.then(|| stem[..stem.len() - 1].to_owned())];
+    let mut last = stem.chars().rev();
+    let undoubled = match (last.next(), last.next()) {
+        (Some(a), Some(b)) if a == b => Some(stem[..stem.len() - a.len_utf8()].to_owned()),
+        _ => None,
+    };
+    let candidates = [Some(stem.to_owned()), Some(format!("{stem}e")), undoubled];
     if let Some(verb) = candidates.into_iter().flatten().find(|v| starts_a_verb(v)) {
         tokens[0] = verb;
     }
 }
-
 
 /// Words that take back the object said before them: "the green bottle, I mean the red mug",
 /// "the cup, sorry, the jar", "the box, or rather the can".
@@ -130,22 +133,25 @@ const EXCEPTIONS: &[&[&str]] = &[
     &["that", "is", "not"],
     &["which", "is", "not"],
     &["that", "are", "not"],
+    &["which", "are", "not"],
     &["that", "isn't"],
+    &["that", "aren't"],
     &["that's", "not"],
     &["which", "isn't"],
+    &["which", "aren't"],
     &["not"],
 ];
 
 /// Takes the objects not meant out of the target's words: those after the first
 /// [`EXCEPTIONS`] run that follows an object word, one per "and" or "or" ("except the
 /// orange and the yellow ones"); and "non-orange" (also "not-orange") before the noun says
-/// "not orange".
+/// "not orange", for a colour ("non-stick" is a word of a label).
 pub(super) fn take_exceptions(tokens: &mut Vec<String>) -> Vec<TargetPhrase> {
     let mut except = Vec::new();
     // "non-orange cup".
     tokens.retain(|t| {
         let lower = t.to_lowercase();
-        match ["non-", "not-"].iter().find_map(|p| lower.strip_prefix(p)).filter(|rest| !rest.is_empty()) {
+        match ["non-", "not-"].iter().find_map(|p| lower.strip_prefix(p)).filter(|rest| COLOURS.contains(rest)) {
             Some(rest) => {
                 except.extend(TargetPhrase::of_words(vec![rest.to_owned()]));
                 false
