@@ -318,6 +318,10 @@ def test_a_kind_of_object_names_every_object_of_it(perception: PerceptionPublish
     for text, ids in cases.items():
         plan = commander.command(text, checks="heuristic")
         assert {plan["target"], *plan["alternatives"]} == ids, text
+    # The structured form says the same with "kind" and "except".
+    structured = {"task": "grasp", "target": {"kind": "drinkware", "except": [{"attributes": {"color": "black"}}]}}
+    plan = commander.command(structured, checks="heuristic")
+    assert {plan["target"], *plan["alternatives"]} == cases["get me something to drink from"] - cases["grasp the black drinkware"]
     # The plural of the kind picks the same object as the kind.
     assert commander.command("grasp one of the drinks", checks="heuristic")["target"] == commander.command("bring me a drink", checks="heuristic")["target"]
     with pytest.raises(DaemonError) as err:

@@ -54,8 +54,8 @@ pub enum Task {
     Grasp,
 }
 
-/// Names the target: by id, or by label and attributes.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+/// Names the target: by id, or by label (or kind) and attributes.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct TargetSpec {
     /// The object's id; when given, label and attributes must match it if also given.
@@ -67,6 +67,15 @@ pub struct TargetSpec {
     /// Attributes the object must have ({"color": "green"}).
     #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
     pub attributes: BTreeMap<String, String>,
+    /// A kind of object instead of a label: every object whose label's last word is of it
+    /// ("drink", "drinkware", "container", "fruit", "food", "utensil", "tool", "dish"; a
+    /// sentence says "bring me a drink").
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub kind: Option<String>,
+    /// Objects not meant, left out before the place picks: `[{"attributes": {"color":
+    /// "orange"}}]` ("the cup but not the orange one").
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub except: Vec<TargetSpec>,
     /// Where the object stands, or how big it is, among the objects the fields above fit:
     /// `{"extreme": "left"}`, `{"extreme": "largest", "rank": 2}`, `{"relation": "next_to",
     /// "of": {"label": "bottle"}}`. A sentence says the same in words ("the cup on the left").

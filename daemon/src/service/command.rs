@@ -70,15 +70,18 @@ fn check_target_fields(spec: &clearway_proto::TargetSpec) -> Result<(), ErrorMsg
         Some("the target's \"id\"".to_owned())
     } else if spec.label.as_deref().is_some_and(blank) {
         Some("the target's \"label\"".to_owned())
+    } else if spec.kind.as_deref().is_some_and(blank) {
+        Some("the target's \"kind\"".to_owned())
     } else {
         spec.attributes.iter().find(|(k, v)| blank(k) || blank(v)).map(|(k, v)| format!("the target's attribute {k:?}: {v:?}"))
     };
     match field {
         Some(field) => Err(ErrorMsg { code: ErrorCode::InvalidValue, message: format!("{field} is blank; give a value or leave it out") }),
-        None => match spec.place.as_ref().and_then(|p| p.of.as_deref()) {
-            Some(other) => check_target_fields(other),
-            None => Ok(()),
-        },
+        // The other objects of its place, and the objects not meant, are targets too.
+        None => {
+            let others = spec.place.iter().flat_map(|p| p.of.as_deref().into_iter().chain(p.and.as_deref()));
+            others.chain(&spec.except).try_for_each(check_target_fields)
+        }
     }
 }
 
@@ -294,6 +297,9 @@ mod tests {
             (br#"{"task": "grasp", "target": {"id": "T", "label": "  "}}"#, "the target's \"label\" is blank"),
             (br#"{"task": "grasp", "target": {"label": "cup", "attributes": {"color": ""}}}"#, "the target's attribute \"color\": \"\" is blank"),
             (br#"{"task": "grasp", "target": {"attributes": {" ": "red"}}}"#, "the target's attribute \" \": \"red\" is blank"),
+            (br#"{"task": "grasp", "target": {"kind": " "}}"#, "the target's \"kind\" is blank"),
+            (br#"{"task": "grasp", "target": {"label": "cup", "except": [{"label": ""}]}}"#, "the target's \"label\" is blank"),
+            (br#"{"task": "grasp", "target": {"label": "cup", "place": {"relation": "between", "of": {"label": "jar"}, "and": {"id": ""}}}}"#, "the target's \"id\" is blank"),
         ] {
             let err = decode_command(payload, 1000).unwrap_err();
             assert_eq!(err.code, ErrorCode::InvalidValue);

@@ -26,6 +26,9 @@ pub struct TargetQuery {
     pub id: Option<String>,
     /// Exact label, case-insensitive (structured commands).
     pub label: Option<String>,
+    /// A kind of object the label's last word must be of (structured commands; a sentence
+    /// says it as its noun).
+    pub kind: Option<&'static Category>,
     /// Attributes that must match, values case-insensitive.
     pub attributes: BTreeMap<String, String>,
     /// A word that is the object's id or label (case-insensitive; sentences).
@@ -151,12 +154,22 @@ impl TargetQuery {
     pub fn from_spec(spec: &TargetSpec) -> Result<Self, ErrorMsg> {
         // Composed, as world names are (see `validate`).
         let composed = |s: &String| -> String { unicode_normalization::UnicodeNormalization::nfc(s.as_str()).collect() };
+        let kind = match spec.kind.as_deref().map(|k| folded(k.trim())) {
+            None => None,
+            Some(k) => Some(category_of(&k).ok_or_else(|| {
+                let known = CATEGORIES.iter().map(|c| format!("{:?}", c.names[0])).collect::<Vec<_>>().join(", ");
+                ErrorMsg { code: ErrorCode::InvalidValue, message: format!("the target's \"kind\": no kind of object is called {k:?}; the kinds are {known}") }
+            })?),
+        };
+        let except = spec.except.iter().map(Self::from_spec).collect::<Result<Vec<_>, _>>()?;
         let base = TargetQuery {
             id: spec.id.as_ref().map(composed),
             label: spec.label.as_ref().map(composed),
+            kind,
             attributes: spec.attributes.iter().map(|(k, v)| (composed(k), composed(v))).collect(),
             ..Self::default()
-        };
+        }
+        .excluding(except);
         let Some(place) = &spec.place else { return Ok(base) };
         let within = match place.within.as_deref() {
             None => None,
@@ -198,7 +211,13 @@ impl TargetQuery {
 
     /// The noun, lower case, when the query is a noun and nothing else ("object", "it").
     fn noun_alone(&self) -> Option<String> {
-        let alone = self.place.is_none() && self.id.is_none() && self.label.is_none() && self.attributes.is_empty() && self.modifiers.is_empty();
+        let alone = self.place.is_none()
+            && self.id.is_none()
+            && self.label.is_none()
+            && self.kind.is_none()
+            && self.attributes.is_empty()
+            && self.modifiers.is_empty()
+            && self.except.is_empty();
         self.noun.as_deref().filter(|_| alone).map(str::to_lowercase)
     }
 
@@ -216,14 +235,17 @@ impl TargetQuery {
 
     /// Whether the query is an id and nothing else (`grasp "the"`, `{"id": "the"}`).
     pub fn names_an_id_alone(&self) -> bool {
-        self.id.is_some() && self.label.is_none() && self.attributes.is_empty() && self.noun.is_none() && self.modifiers.is_empty()
+        self.id.is_some() && self.label.is_none() && self.kind.is_none() && self.attributes.is_empty() && self.noun.is_none() && self.modifiers.is_empty()
     }
 
-    /// Whether the query says anything at all (a place alone does: "the leftmost").
+    /// Whether the query says anything at all (a place alone does: "the leftmost", and so do
+    /// the objects not meant alone: `{"except": [...]}`).
     pub fn is_empty(&self) -> bool {
         self.place.is_none()
             && self.id.is_none()
             && self.label.is_none()
+            && self.kind.is_none()
+            && self.except.is_empty()
             && self.attributes.is_empty()
             && self.noun.is_none()
             && self.modifiers.is_empty()
@@ -245,6 +267,9 @@ impl TargetQuery {
             return false;
         }
         if self.label.as_ref().is_some_and(|l| !same_text(l, &object.label)) {
+            return false;
+        }
+        if self.kind.is_some_and(|kind| !name_words(&object.label).last().is_some_and(|head| kind.covers(head) || singular_forms(head).iter().any(|s| kind.covers(s)))) {
             return false;
         }
         if !self.attributes.iter().all(|(k, v)| self.attribute_matches(object, k, v)) {
@@ -432,6 +457,7 @@ impl fmt::Display for TargetQuery {
         }
         let mut words: Vec<String> = self.modifiers.clone();
         words.extend(self.attributes.values().cloned());
+        words.extend(self.kind.map(|k| k.names[0].to_owned()));
         words.extend(self.label.iter().cloned());
         words.extend(self.noun.iter().cloned());
         if let Some(id) = &self.id {
@@ -878,7 +904,7 @@ mod tests {
         assert_eq!(resolve_target(&w, &query("pick up cup_2"), no_rank).unwrap().target, "cup_2");
         assert_eq!(resolve_target(&w, &query("take the blue cup"), no_rank).unwrap().target, "cup_2");
         assert_eq!(resolve_target(&w, &query("take the red object"), no_rank).unwrap().target, "0");
-        let spec = TargetSpec { id: None, label: Some("Cup".into()), attributes: [("color".into(), "BLUE".into())].into(), place: None };
+        let spec = TargetSpec { id: None, label: Some("Cup".into()), attributes: [("color".into(), "BLUE".into())].into(), place: None, ..Default::default() };
         assert_eq!(resolve_target(&w, &TargetQuery::from_spec(&spec).unwrap(), no_rank).unwrap().target, "cup_2");
     }
 
@@ -953,7 +979,7 @@ mod tests {
         for listed in ["T (green bottle)", "0 (red can)", "cup_2 (blue cup)"] {
             assert!(err.message.contains(listed), "{}", err.message);
         }
-        let spec = TargetSpec { id: Some("T".into()), label: Some("cup".into()), attributes: Default::default(), place: None };
+        let spec = TargetSpec { id: Some("T".into()), label: Some("cup".into()), attributes: Default::default(), place: None, ..Default::default() };
         assert_eq!(resolve_target(&world(), &TargetQuery::from_spec(&spec).unwrap(), no_rank).unwrap_err().code, ErrorCode::UnknownTarget);
         // What comes near: the objects the noun alone fits, or the words it may be a slip of.
         let message = |text: &str| resolve_target(&world(), &query(text), no_rank).unwrap_err().message;
@@ -983,7 +1009,7 @@ mod tests {
             assert_eq!(err.code, ErrorCode::UnknownTarget, "{text}");
             assert!(err.message.contains("; the left hand holds T (green bottle); the table has: 0 (red can)"), "{text}: {}", err.message);
         }
-        let spec = TargetSpec { id: Some("T".into()), label: None, attributes: Default::default(), place: None };
+        let spec = TargetSpec { id: Some("T".into()), label: None, attributes: Default::default(), place: None, ..Default::default() };
         let by_id = resolve_target(&w, &TargetQuery::from_spec(&spec).unwrap(), no_rank).unwrap_err();
         assert!(by_id.message.contains("case and all); the left hand holds T (green bottle); the table"), "{}", by_id.message);
         // What the hands hold and does not fit is not named.
@@ -1265,8 +1291,30 @@ mod tests {
         assert_eq!(resolve_target(&w, &query("grasp \"ﬁ_0\""), no_rank).unwrap().target, "ﬁ_0");
         assert_eq!(resolve_target(&w, &query("grasp \"fi_0\""), no_rank).unwrap_err().code, ErrorCode::UnknownTarget);
         assert_eq!(resolve_target(&w, &query("ｇｒａｓｐ ｔｈｅ ｂｌｕｅ ｃｕｐ"), no_rank).unwrap().target, "cup_2");
-        let spec = TargetSpec { id: None, label: Some("ＣＵＰ".into()), attributes: [("color".to_owned(), "ｂｌｕｅ".to_owned())].into_iter().collect(), place: None };
+        let spec = TargetSpec { id: None, label: Some("ＣＵＰ".into()), attributes: [("color".to_owned(), "ｂｌｕｅ".to_owned())].into_iter().collect(), place: None, ..Default::default() };
         assert_eq!(resolve_target(&w, &TargetQuery::from_spec(&spec).unwrap(), no_rank).unwrap().target, "cup_2");
+    }
+
+    #[test]
+    fn a_structured_target_may_say_a_kind_and_objects_not_meant() {
+        let mut w = world();
+        w.objects.push(obj("jar_4", "jam jar", "red"));
+        let spec = |json: serde_json::Value| TargetQuery::from_spec(&serde_json::from_value(json).unwrap());
+        let found = |json: serde_json::Value| matching_objects(&w, &spec(json).unwrap());
+        assert_eq!(found(serde_json::json!({"kind": "drinkware"})), ["cup_1", "cup_2", "cup_3"]);
+        assert_eq!(found(serde_json::json!({"kind": "Containers", "attributes": {"color": "red"}})), ["0", "jar_4"]);
+        assert_eq!(found(serde_json::json!({"kind": "drinkware", "except": [{"attributes": {"color": "white"}}]})), ["cup_2"]);
+        assert_eq!(found(serde_json::json!({"label": "cup", "except": [{"id": "cup_1"}, {"id": "cup_2"}]})), ["cup_3"]);
+        // The place picks among the objects meant; "except" alone names all the others.
+        let leftmost = serde_json::json!({"label": "cup", "except": [{"id": "cup_1"}], "place": {"extreme": "left"}});
+        let q = spec(leftmost).unwrap();
+        assert_eq!(q.except.len(), 1);
+        assert!(q.place.as_ref().is_some_and(|p| p.object.except.len() == 1));
+        assert_eq!(found(serde_json::json!({"except": [{"label": "cup"}]})), ["0", "T", "jar_4"]);
+        let err = spec(serde_json::json!({"kind": "beverages please"})).unwrap_err();
+        assert_eq!(err.code, ErrorCode::InvalidValue);
+        assert!(err.message.starts_with("the target's \"kind\": no kind of object is called \"beverages please\"; the kinds are \"drink\", \"drinkware\", \"container\""), "{}", err.message);
+        assert!(spec(serde_json::json!({"label": "cup", "except": [{"kind": "toy"}]})).is_err());
     }
 
     /// A structured target is read composed, as world names are.
@@ -1277,6 +1325,7 @@ mod tests {
             label: Some("tasse".into()),
             attributes: [("colo\u{302}r".to_owned(), "gru\u{308}n".to_owned())].into_iter().collect(),
             place: None,
+            ..Default::default()
         };
         let query = TargetQuery::from_spec(&spec).unwrap();
         assert_eq!(query.id.as_deref(), Some("café"));
@@ -1432,6 +1481,7 @@ mod tests {
             label: label.map(str::to_owned),
             attributes: Default::default(),
             place: Some(place),
+            ..Default::default()
         };
         let extreme = |e: PlaceExtreme, rank: Option<u32>| PlaceSpec { extreme: Some(e), rank, relation: None, of: None, and: None, within: None };
         // Unlike a sentence's, the place applies although the fields alone fit objects: the
@@ -1440,10 +1490,10 @@ mod tests {
         assert_eq!(pick(&spec(Some("cup"), extreme(PlaceExtreme::Left, None))), Ok("cup_1".into()));
         assert_eq!(pick(&spec(Some("cup"), extreme(PlaceExtreme::Left, Some(2)))), Ok("cup_3".into()));
         assert_eq!(pick(&spec(None, extreme(PlaceExtreme::Nearest, None))), Ok("0".into()), "a place alone: any object");
-        let bottle = TargetSpec { id: None, label: Some("bottle".into()), attributes: Default::default(), place: None };
+        let bottle = TargetSpec { id: None, label: Some("bottle".into()), attributes: Default::default(), place: None, ..Default::default() };
         let next_to = PlaceSpec { extreme: None, rank: None, relation: Some(PlaceRelation::NextTo), of: Some(Box::new(bottle.clone())), and: None, within: None };
         assert_eq!(pick(&spec(Some("cup"), next_to.clone())), Ok("cup_2".into()));
-        let can = TargetSpec { id: None, label: Some("can".into()), attributes: Default::default(), place: None };
+        let can = TargetSpec { id: None, label: Some("can".into()), attributes: Default::default(), place: None, ..Default::default() };
         let between = |first: Option<&TargetSpec>, second: Option<&TargetSpec>| PlaceSpec {
             relation: Some(PlaceRelation::Between),
             of: first.cloned().map(Box::new),
