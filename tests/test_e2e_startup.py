@@ -3,6 +3,7 @@ connects to it, and configurations refused before they can break a command."""
 
 from __future__ import annotations
 
+import copy
 import os
 import subprocess
 import time
@@ -86,6 +87,7 @@ def test_configurations_that_would_break_every_command_are_refused_at_start(tmp_
         "{replan: {ready_timeout_s: 1.9}}": "replan.ready_timeout_s: invalid type: floating point",
         "{replan: {executor_silence_s: -300}}": "replan.executor_silence_s: invalid value: integer `-300`",
         "[{name: 'rollin'}]": "it must be an object",
+        "{commands: {kinds: {toy: ['rubber duck']}}}": "commands.kinds: the head noun \"rubber duck\" is not one word",
     }
     for text, key in cases.items():
         path = tmp_path / "c.json5"
@@ -111,3 +113,30 @@ def test_endpoints_zenoh_cannot_open_are_refused_in_plain_words() -> None:
         assert out.returncode == 1, out.stderr
         assert f"Error: zenoh open the session failed: {message}\n" in out.stderr, out.stderr
         assert ".rs:" not in out.stderr.split("Error:", 1)[1], "Rust source locations are noise to a user"
+
+
+def test_a_site_s_kinds_of_object_are_read_in_commands(tmp_path) -> None:
+    """A config's commands.kinds adds a kind ("toy") and a word to a built-in one ("drink"):
+    over Zenoh, "grasp the toy" and "bring me a drink" name the objects of those words."""
+    config = tmp_path / "kinds.json5"
+    config.write_text("{commands: {kinds: {toy: ['duck'], drink: ['flute']}}}")
+    port = free_port()
+    daemon = DaemonProcess(listen=[endpoint(port)], extra_args=["--config", str(config)]).start()
+    session = open_session(connect=[endpoint(port)])
+    try:
+        commander = Commander(session, "justin", timeout=60.0)
+        perception = PerceptionPublisher(session, "justin")
+        scene = copy.deepcopy(load_fixture("free")["scene"])
+        base = scene["objects"][0]
+        for oid, label, y in (("duck_1", "rubber duck", 0.25), ("flute_1", "flute", -0.25)):
+            scene["objects"].append({**copy.deepcopy(base), "id": oid, "label": label, "position": [base["position"][0], y, base["position"][2]]})
+        before = commander.world()["revision"]
+        perception.publish_scene(scene)
+        wait_until(lambda: commander.world()["revision"] > before)
+        assert commander.command("grasp the toy", checks="heuristic")["target"] == "duck_1"
+        drink = commander.command("bring me a drink", checks="heuristic")
+        assert "flute_1" in {drink["target"], *drink["alternatives"]}
+        perception.close()
+    finally:
+        session.close()
+        assert daemon.stop() == 0

@@ -70,9 +70,118 @@ pub const CATEGORIES: &[Category] = &[
     Category { names: &["dish", "tableware", "crockery", "dishware"], members: &[DISHES] },
 ];
 
-/// The category `word` (lower case, singular) names, if any.
+/// The category `word` (lower case, singular) names among the built-in ones, if any.
 pub fn category_named(word: &str) -> Option<&'static Category> {
     CATEGORIES.iter().find(|c| c.names.contains(&word))
+}
+
+/// A kind of object as a daemon reads it: a built-in [`Category`] with the head nouns a site
+/// added to it, or a kind the site named itself.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Kind {
+    names: Vec<String>,
+    members: Vec<String>,
+}
+
+impl Kind {
+    /// The word that stands for it ("drink").
+    pub fn name(&self) -> &str {
+        &self.names[0]
+    }
+
+    /// The words that name it ("drink", "beverage", "refreshment").
+    pub fn names(&self) -> &[String] {
+        &self.names
+    }
+
+    /// Whether a label whose head noun is `head` (lower case) is of this kind.
+    pub fn covers(&self, head: &str) -> bool {
+        self.members.iter().any(|m| m == head)
+    }
+
+    /// The head nouns it covers, built-in ones first.
+    pub fn members(&self) -> &[String] {
+        &self.members
+    }
+}
+
+/// The kinds a query was read with, shared by all of its parts: the built-in ones unless the
+/// command service gives a site's.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct SharedKinds(pub std::sync::Arc<Kinds>);
+
+impl Default for SharedKinds {
+    fn default() -> Self {
+        SharedKinds(Kinds::built_in())
+    }
+}
+
+/// The kinds of object a daemon reads: the built-in ones ([`CATEGORIES`]) with the words of
+/// the config's `commands.kinds`, which add head nouns to a kind (by any of its names) or
+/// name a new kind. Perception's labels differ from site to site, so the lists are the site's
+/// to extend.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Kinds {
+    kinds: Vec<Kind>,
+}
+
+impl Kinds {
+    /// The built-in kinds alone, shared.
+    pub fn built_in() -> std::sync::Arc<Kinds> {
+        static BUILT_IN: std::sync::LazyLock<std::sync::Arc<Kinds>> = std::sync::LazyLock::new(|| {
+            let kinds = CATEGORIES
+                .iter()
+                .map(|c| Kind { names: c.names.iter().map(|n| n.to_string()).collect(), members: c.members().map(str::to_owned).collect() })
+                .collect();
+            std::sync::Arc::new(Kinds { kinds })
+        });
+        BUILT_IN.clone()
+    }
+
+    /// The built-in kinds with a site's words: `extra` maps a kind's name to head nouns. Names
+    /// and nouns are single words, compared in lower case; errors name the one that is not.
+    pub fn with_site_words(extra: &std::collections::BTreeMap<String, Vec<String>>) -> Result<Kinds, String> {
+        let mut kinds = Kinds::built_in().as_ref().clone();
+        let word = |w: &str, what: &str| -> Result<String, String> {
+            let lower = w.trim().to_lowercase();
+            if lower.is_empty() || lower.chars().any(|c| c.is_whitespace() || c == '_') {
+                Err(format!("{what} {w:?} is not one word (a head noun is a label's last word, as a command says it)"))
+            } else {
+                Ok(lower)
+            }
+        };
+        for (name, members) in extra {
+            let name = word(name, "the kind")?;
+            if members.is_empty() {
+                return Err(format!("the kind {name:?} lists no head nouns"));
+            }
+            let members = members.iter().map(|m| word(m, "the head noun")).collect::<Result<Vec<_>, _>>()?;
+            let at = match kinds.kinds.iter().position(|k| k.names.contains(&name)) {
+                Some(at) => at,
+                None => {
+                    kinds.kinds.push(Kind { names: vec![name], members: Vec::new() });
+                    kinds.kinds.len() - 1
+                }
+            };
+            let kind = &mut kinds.kinds[at];
+            for m in members {
+                if !kind.members.contains(&m) {
+                    kind.members.push(m);
+                }
+            }
+        }
+        Ok(kinds)
+    }
+
+    /// The kind `word` (lower case, singular) names, if any.
+    pub fn named(&self, word: &str) -> Option<&Kind> {
+        self.kinds.iter().find(|k| k.names.iter().any(|n| n == word))
+    }
+
+    /// Every kind, built-in ones first.
+    pub fn iter(&self) -> impl Iterator<Item = &Kind> {
+        self.kinds.iter()
+    }
 }
 
 /// What something is for, said after a pronoun, as the category word it stands for:
@@ -97,6 +206,24 @@ mod tests {
         assert!(category_named("container").unwrap().covers("jar"));
         assert!(category_named("food").unwrap().covers("apple") && category_named("fruit").unwrap().covers("orange"));
         assert_eq!(category_named("bottle"), None);
+    }
+
+    #[test]
+    fn a_site_adds_words_to_a_kind_or_names_its_own() {
+        let extra = [("Beverage".to_owned(), vec!["smoothie_cup".to_owned()])].into_iter().collect();
+        assert!(Kinds::with_site_words(&extra).unwrap_err().contains("\"smoothie_cup\" is not one word"));
+        let extra = [("beverage".to_owned(), vec!["Flute".to_owned(), "can".to_owned()]), ("toy".to_owned(), vec!["duck".to_owned(), "ball".to_owned()])]
+            .into_iter()
+            .collect();
+        let kinds = Kinds::with_site_words(&extra).unwrap();
+        // Added to the kind by another of its names, once; and a new kind.
+        let drink = kinds.named("drink").unwrap();
+        assert!(drink.covers("flute") && drink.covers("bottle"));
+        assert_eq!(drink.members().iter().filter(|m| *m == "can").count(), 1);
+        assert_eq!(kinds.named("toy").unwrap().members(), ["duck", "ball"]);
+        assert!(Kinds::built_in().named("toy").is_none());
+        let empty = [("toy".to_owned(), Vec::new())].into_iter().collect();
+        assert_eq!(Kinds::with_site_words(&empty).unwrap_err(), "the kind \"toy\" lists no head nouns");
     }
 
     #[test]

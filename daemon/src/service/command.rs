@@ -1,9 +1,12 @@
 //! From a `command` payload to a `PlanRequest`: natural-style text or JSON, parsed, the
 //! arms and checks settled, the target resolved against a world snapshot.
 
+use std::sync::Arc;
+
 use clearway_proto::{ArmName, ChecksMode, ErrorCode, ErrorMsg, StructuredCommand, TextCommand, WorldMsg};
 
 use super::backend::PlanningBackend;
+use super::categories::Kinds;
 use super::parser::{parse_command, ParseError};
 use super::payload::check_size;
 use super::resolve::{in_hand, is_movable, objects_still_fitting, resolve_target, TargetQuery};
@@ -85,10 +88,11 @@ fn check_target_fields(spec: &clearway_proto::TargetSpec) -> Result<(), ErrorMsg
     }
 }
 
-fn from_text(text: &str, arms: Option<Vec<ArmName>>, checks: Option<ChecksMode>) -> Result<CommandInput, ErrorMsg> {
+fn from_text(text: &str, arms: Option<Vec<ArmName>>, checks: Option<ChecksMode>, kinds: &Arc<Kinds>) -> Result<CommandInput, ErrorMsg> {
     let parsed = parse_command(text).map_err(parse_error)?;
+    let read = |phrase| TargetQuery::from_phrase_with(phrase, kinds);
     Ok(CommandInput {
-        target: TargetQuery::from_phrase(&parsed.target).excluding(parsed.except.iter().map(TargetQuery::from_phrase).collect()),
+        target: read(&parsed.target).excluding(parsed.except.iter().map(read).collect()),
         arms: settle_arms(text_and_field_arms(parsed.arms, arms)?)?,
         checks: checks.unwrap_or_default(),
         several: parsed.several.map(parse_error),
@@ -101,8 +105,9 @@ fn from_text(text: &str, arms: Option<Vec<ArmName>>, checks: Option<ChecksMode>)
 /// A payload whose first non-blank character is `{` is meant as JSON, so it must be a valid
 /// JSON object: broken JSON is refused with serde's line and column instead of being read as
 /// a sentence. The form is chosen by its key (`task` for a structured command, else `text`),
-/// so that an error names the field of that form that is wrong.
-pub fn decode_command(bytes: &[u8], max_bytes: usize) -> Result<CommandInput, ErrorMsg> {
+/// so that an error names the field of that form that is wrong. Kinds of object are read
+/// with `kinds` (the built-in ones and the config's).
+pub fn decode_command(bytes: &[u8], max_bytes: usize, kinds: &Arc<Kinds>) -> Result<CommandInput, ErrorMsg> {
     check_size(bytes, max_bytes)?;
     let malformed = |message: String| ErrorMsg { code: ErrorCode::MalformedPayload, message };
     const FORMS: &str = "send {\"text\": \"grasp the cup\"} or {\"task\": \"grasp\", \"target\": {\"label\": \"cup\"}}, \
@@ -118,7 +123,7 @@ pub fn decode_command(bytes: &[u8], max_bytes: usize) -> Result<CommandInput, Er
                 let c: StructuredCommand = serde_json::from_slice(bytes)
                     .map_err(|e| malformed(format!("the structured command is not valid: {e}; {FORMS}")))?;
                 check_target_fields(&c.target)?;
-                let target = TargetQuery::from_spec(&c.target)?;
+                let target = TargetQuery::from_spec_with(&c.target, kinds)?;
                 if target.is_empty() {
                     return Err(ErrorMsg { code: ErrorCode::EmptyCommand, message: "the target names no id, label, attribute or place".into() });
                 }
@@ -126,7 +131,7 @@ pub fn decode_command(bytes: &[u8], max_bytes: usize) -> Result<CommandInput, Er
             } else if fields.contains_key("text") {
                 let c: TextCommand =
                     serde_json::from_slice(bytes).map_err(|e| malformed(format!("the text command is not valid: {e}; {FORMS}")))?;
-                from_text(&c.text, c.arms, c.checks)
+                from_text(&c.text, c.arms, c.checks, kinds)
             } else {
                 let keys: Vec<&str> = fields.keys().map(String::as_str).collect();
                 Err(malformed(format!("a command object needs a \"text\" or a \"task\" field (it has {keys:?}); {FORMS}")))
@@ -134,10 +139,10 @@ pub fn decode_command(bytes: &[u8], max_bytes: usize) -> Result<CommandInput, Er
         }
         Err(e) if meant_as_object => Err(malformed(format!("the command starts like a JSON object but is not valid JSON: {e}; {FORMS}"))),
         Ok(serde_json::Value::Array(_)) => Err(malformed(format!("a command is text or a JSON object, not a JSON array; {FORMS}"))),
-        Ok(serde_json::Value::String(text)) => from_text(&text, None, None),
+        Ok(serde_json::Value::String(text)) => from_text(&text, None, None, kinds),
         _ => {
             let text = std::str::from_utf8(bytes).map_err(|e| malformed(format!("the command is not UTF-8 text: {e}")))?;
-            from_text(text, None, None)
+            from_text(text, None, None, kinds)
         }
     }
 }
@@ -263,23 +268,23 @@ mod tests {
 
     #[test]
     fn text_json_text_and_structured_payloads_decode() {
-        let plain = decode_command(b"grasp the green bottle with the right hand", 1000).unwrap();
+        let plain = decode_command(b"grasp the green bottle with the right hand", 1000, &Kinds::built_in()).unwrap();
         assert_eq!(plain.arms, vec![ArmName::Right]);
         assert_eq!(plain.target.attributes.get("color").map(String::as_str), Some("green"));
         assert_eq!(plain.checks, ChecksMode::Full);
-        let json_string = decode_command(br#""grasp the green bottle with the right hand""#, 1000).unwrap();
+        let json_string = decode_command(br#""grasp the green bottle with the right hand""#, 1000, &Kinds::built_in()).unwrap();
         assert_eq!(json_string, plain);
-        let text = decode_command(br#"{"text": "grasp the green bottle", "arms": ["left"], "checks": "heuristic"}"#, 1000).unwrap();
+        let text = decode_command(br#"{"text": "grasp the green bottle", "arms": ["left"], "checks": "heuristic"}"#, 1000, &Kinds::built_in()).unwrap();
         assert_eq!(text.arms, vec![ArmName::Left]);
         assert_eq!(text.checks, ChecksMode::Heuristic);
-        let structured = decode_command(br#"{"task": "grasp", "target": {"id": "T"}}"#, 1000).unwrap();
+        let structured = decode_command(br#"{"task": "grasp", "target": {"id": "T"}}"#, 1000, &Kinds::built_in()).unwrap();
         assert_eq!(structured.target.id.as_deref(), Some("T"));
         assert_eq!(structured.arms, vec![ArmName::Right, ArmName::Left]);
     }
 
     #[test]
     fn a_hand_in_the_text_must_be_one_the_arms_field_allows() {
-        let arms = |b: &[u8]| decode_command(b, 1000).map(|c| c.arms);
+        let arms = |b: &[u8]| decode_command(b, 1000, &Kinds::built_in()).map(|c| c.arms);
         assert_eq!(arms(br#"{"text": "grasp T with the left hand", "arms": ["right", "left"]}"#), Ok(vec![ArmName::Left]));
         assert_eq!(arms(br#"{"text": "grasp T with the left hand", "arms": ["left"]}"#), Ok(vec![ArmName::Left]));
         assert_eq!(arms(br#"{"text": "grasp T", "arms": ["left"]}"#), Ok(vec![ArmName::Left]));
@@ -301,7 +306,7 @@ mod tests {
             (br#"{"task": "grasp", "target": {"label": "cup", "except": [{"label": ""}]}}"#, "the target's \"label\" is blank"),
             (br#"{"task": "grasp", "target": {"label": "cup", "place": {"relation": "between", "of": {"label": "jar"}, "and": {"id": ""}}}}"#, "the target's \"id\" is blank"),
         ] {
-            let err = decode_command(payload, 1000).unwrap_err();
+            let err = decode_command(payload, 1000, &Kinds::built_in()).unwrap_err();
             assert_eq!(err.code, ErrorCode::InvalidValue);
             assert!(err.message.contains(field), "{}", err.message);
         }
@@ -309,7 +314,7 @@ mod tests {
 
     #[test]
     fn bad_payloads_get_their_codes() {
-        let code = |b: &[u8]| decode_command(b, 100).unwrap_err().code;
+        let code = |b: &[u8]| decode_command(b, 100, &Kinds::built_in()).unwrap_err().code;
         assert_eq!(code(b""), ErrorCode::EmptyCommand);
         assert_eq!(code(b"   "), ErrorCode::EmptyCommand);
         assert_eq!(code(b"throw the cup"), ErrorCode::UnknownVerb);
@@ -321,13 +326,13 @@ mod tests {
         assert_eq!(code(&[b'a'; 101]), ErrorCode::PayloadTooLarge);
         assert_eq!(code(b"42"), ErrorCode::UnknownVerb);
         assert_eq!(code(br#"["grasp", "T"]"#), ErrorCode::MalformedPayload);
-        let bom = decode_command("\u{FEFF}{\"text\": \"grasp the green bottle\", \"arms\": [\"left\"]}".as_bytes(), 1000).unwrap();
+        let bom = decode_command("\u{FEFF}{\"text\": \"grasp the green bottle\", \"arms\": [\"left\"]}".as_bytes(), 1000, &Kinds::built_in()).unwrap();
         assert_eq!(bom.arms, vec![ArmName::Left]);
     }
 
     #[test]
     fn broken_json_is_refused_and_errors_name_the_field() {
-        let err = |b: &[u8]| decode_command(b, 1000).unwrap_err();
+        let err = |b: &[u8]| decode_command(b, 1000, &Kinds::built_in()).unwrap_err();
         for broken in [&br#"{"text": "grasp the green bottle",}"#[..], br#"{"text": "grasp T" "arms": ["left"]}"#, b"{'text': 'grasp T'}", b"{grasp T}", br#"  {"task": "grasp", "#] {
             let e = err(broken);
             assert_eq!(e.code, ErrorCode::MalformedPayload, "{}", String::from_utf8_lossy(broken));
@@ -336,8 +341,8 @@ mod tests {
         let e = err(br#"{"text": "grasp T", "arms": ["Left"]}"#);
         assert_eq!(e.code, ErrorCode::MalformedPayload);
         assert!(e.message.contains("text command") && e.message.contains("unknown variant `Left`"), "{}", e.message);
-        let nulls = decode_command(br#"{"text": "grasp T", "arms": null, "checks": null}"#, 1000).unwrap();
-        assert_eq!(nulls, decode_command(br#"{"text": "grasp T"}"#, 1000).unwrap(), "null is \"not given\"");
+        let nulls = decode_command(br#"{"text": "grasp T", "arms": null, "checks": null}"#, 1000, &Kinds::built_in()).unwrap();
+        assert_eq!(nulls, decode_command(br#"{"text": "grasp T"}"#, 1000, &Kinds::built_in()).unwrap(), "null is \"not given\"");
         assert!(err(br#"{"text": null}"#).message.contains("\"text\" must be a string"));
         let e = err(br#"{"text": "grasp T", "checks": 1}"#);
         assert!(e.message.contains(r#"the command's "checks" must be "full" or "heuristic", not 1"#), "{}", e.message);

@@ -65,6 +65,8 @@ pub struct Config {
     pub limits: LimitsSection,
     /// When a waiting plan counts as invalidated by a world change.
     pub replan: ReplanSection,
+    /// How commands are read: the site's words for kinds of object.
+    pub commands: CommandsSection,
     /// The `--demo` run.
     pub demo: DemoSection,
     /// Log output.
@@ -209,6 +211,23 @@ impl ReplanSection {
     /// The rules that tell a waiting plan's world from the current one.
     pub fn staleness(&self) -> Staleness {
         Staleness { radius: self.invalidation_radius, position_tolerance: self.position_tolerance, yaw_tolerance: self.yaw_tolerance }
+    }
+}
+
+/// `commands`: how natural-style commands are read.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct CommandsSection {
+    /// Head nouns (a label's last word) to add to a kind of object, by any of its names, or
+    /// kinds of the site's own: `{"drink": ["flute"], "toy": ["duck", "ball"]}` (default none:
+    /// the built-in kinds alone, see `service::categories`).
+    pub kinds: std::collections::BTreeMap<String, Vec<String>>,
+}
+
+impl CommandsSection {
+    /// The kinds commands are read with: the built-in ones with these words.
+    pub fn kinds(&self) -> Result<crate::service::categories::Kinds, ConfigError> {
+        crate::service::categories::Kinds::with_site_words(&self.kinds).map_err(|message| ConfigError::Value { key: "commands.kinds".into(), message })
     }
 }
 
@@ -365,6 +384,7 @@ impl Config {
                 return Err(value(key, format!("{number} is not a finite {what} >= 0")));
             }
         }
+        self.commands.kinds()?;
         self.planner.validate().map_err(|e| value("planner", e.to_string()))?;
         self.collision.validate().map_err(|e| value("collision", e.to_string()))?;
         self.ik.validate().map_err(|e| value("ik", e.to_string()))?;
@@ -417,6 +437,19 @@ mod tests {
         assert!(err.to_string().contains("max_objetcs"), "{err}");
         let err = Config::from_json5("{zenhoh: {}}", "test").unwrap_err();
         assert!(err.to_string().contains("zenhoh"), "{err}");
+    }
+
+    #[test]
+    fn a_site_adds_kinds_of_object() {
+        let config = Config::from_json5("{commands: {kinds: {Drink: ['Flute'], toy: ['duck']}}}", "t").unwrap();
+        let kinds = config.commands.kinds().unwrap();
+        assert!(kinds.named("drink").unwrap().covers("flute") && kinds.named("toy").unwrap().covers("duck"));
+        // Checked when the config is, with the key named.
+        let err = Config::from_json5("{commands: {kinds: {toy: ['rubber duck']}}}", "t").unwrap_err();
+        assert!(err.to_string().starts_with("invalid config value commands.kinds: the head noun \"rubber duck\" is not one word"), "{err}");
+        assert!(Config::from_json5("{commands: {kinds: {toy: []}}}", "t").is_err());
+        assert!(Config::from_json5("{commands: {kinds: {toy: 'duck'}}}", "t").is_err());
+        assert!(Config::from_json5("{commands: {kind: {}}}", "t").is_err());
     }
 
     #[test]

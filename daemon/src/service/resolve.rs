@@ -6,7 +6,7 @@ use std::fmt;
 
 use clearway_proto::{ErrorCode, ErrorMsg, ObjectMsg, PlaceSpec, TableMsg, TargetSpec, WorldMsg};
 
-use super::categories::{category_named, Category, CATEGORIES};
+use super::categories::{Kind, Kinds, SharedKinds};
 use super::parser::{quoted_list, TargetPhrase, ARTICLES, COLOURS};
 use super::place_words::{
     at_extreme, at_rank, in_between, in_between_half, in_half, in_relation, in_relation_half, ranked_words, ExtremeMeasure, Place, Relation,
@@ -28,7 +28,7 @@ pub struct TargetQuery {
     pub label: Option<String>,
     /// A kind of object the label's last word must be of (structured commands; a sentence
     /// says it as its noun).
-    pub kind: Option<&'static Category>,
+    pub kind: Option<Kind>,
     /// Attributes that must match, values case-insensitive.
     pub attributes: BTreeMap<String, String>,
     /// A word that is the object's id or label (case-insensitive; sentences).
@@ -44,6 +44,8 @@ pub struct TargetQuery {
     /// Objects not meant (sentences): "the cup but not the orange one" leaves out what
     /// "orange one" fits, before any place picks ("the leftmost cup except the orange ones").
     pub except: Vec<TargetQuery>,
+    /// The kinds of object its words are read with (see [`Kinds`]).
+    pub kinds: SharedKinds,
 }
 
 /// A target by where it stands: the object's description and its place.
@@ -105,28 +107,32 @@ fn place_said(object: String, place: &Place<TargetQuery>) -> String {
 }
 
 impl TargetQuery {
-    /// From a parsed sentence: colours become the `color` attribute, and a quoted id is an
-    /// exact id, as in a structured command.
+    /// From a parsed sentence, with the built-in kinds of object.
     pub fn from_phrase(phrase: &TargetPhrase) -> Self {
+        Self::from_phrase_with(phrase, &Kinds::built_in())
+    }
+
+    /// From a parsed sentence, its words read with `kinds`: colours become the `color`
+    /// attribute, and a quoted id is an exact id, as in a structured command.
+    pub fn from_phrase_with(phrase: &TargetPhrase, kinds: &std::sync::Arc<Kinds>) -> Self {
+        let kinds_used = || SharedKinds(kinds.clone());
         if phrase.exact_id {
-            return TargetQuery { id: Some(phrase.noun.clone()), ..Self::default() };
+            return TargetQuery { id: Some(phrase.noun.clone()), kinds: kinds_used(), ..Self::default() };
         }
+        let read = |p: &TargetPhrase| Self::from_phrase_with(p, kinds);
         let place = phrase
             .place
             .as_ref()
             .map(|p| {
                 Box::new(PlaceQuery {
-                    object: Self::from_phrase(&p.object),
-                    place: p.place.map(Self::from_phrase),
-                    within: p.within.as_ref().map(|w| SecondPlace {
-                        place: w.place.map(Self::from_phrase),
-                        as_said: Self::from_phrase(&w.as_said),
-                        before_noun: w.before_noun,
-                    }),
+                    object: read(&p.object),
+                    place: p.place.map(read),
+                    within: p.within.as_ref().map(|w| SecondPlace { place: w.place.map(read), as_said: read(&w.as_said), before_noun: w.before_noun }),
                     always: false,
                 })
             });
-        let mut query = TargetQuery { noun: Some(phrase.noun.clone()), modifiers: phrase.modifiers.clone(), place, ..Self::default() };
+        let mut query =
+            TargetQuery { noun: Some(phrase.noun.clone()), modifiers: phrase.modifiers.clone(), place, kinds: kinds_used(), ..Self::default() };
         if let [only] = phrase.colours.as_slice() {
             query.attributes.insert("color".into(), only.clone());
         } else {
@@ -152,21 +158,27 @@ impl TargetQuery {
     /// From a structured command's target; its place, if it has one, always applies. Errors
     /// on a place that is neither an extreme nor a relation with its other object.
     pub fn from_spec(spec: &TargetSpec) -> Result<Self, ErrorMsg> {
+        Self::from_spec_with(spec, &Kinds::built_in())
+    }
+
+    /// [`TargetQuery::from_spec`] with `kinds` for its `kind` fields.
+    pub fn from_spec_with(spec: &TargetSpec, kinds: &std::sync::Arc<Kinds>) -> Result<Self, ErrorMsg> {
         // Composed, as world names are (see `validate`).
         let composed = |s: &String| -> String { unicode_normalization::UnicodeNormalization::nfc(s.as_str()).collect() };
         let kind = match spec.kind.as_deref().map(|k| folded(k.trim())) {
             None => None,
-            Some(k) => Some(category_of(&k).ok_or_else(|| {
-                let known = CATEGORIES.iter().map(|c| format!("{:?}", c.names[0])).collect::<Vec<_>>().join(", ");
+            Some(k) => Some(kind_of(kinds, &k).cloned().ok_or_else(|| {
+                let known = kinds.iter().map(|c| format!("{:?}", c.name())).collect::<Vec<_>>().join(", ");
                 ErrorMsg { code: ErrorCode::InvalidValue, message: format!("the target's \"kind\": no kind of object is called {k:?}; the kinds are {known}") }
             })?),
         };
-        let except = spec.except.iter().map(Self::from_spec).collect::<Result<Vec<_>, _>>()?;
+        let except = spec.except.iter().map(|e| Self::from_spec_with(e, kinds)).collect::<Result<Vec<_>, _>>()?;
         let base = TargetQuery {
             id: spec.id.as_ref().map(composed),
             label: spec.label.as_ref().map(composed),
             kind,
             attributes: spec.attributes.iter().map(|(k, v)| (composed(k), composed(v))).collect(),
+            kinds: SharedKinds(kinds.clone()),
             ..Self::default()
         }
         .excluding(except);
@@ -176,25 +188,26 @@ impl TargetQuery {
             Some(w) if w.within.is_some() => return Err(place_error("the target's \"place\"", "a \"within\" has no \"within\" of its own")),
             // A structured place always applies: the words as they stand (`as_said`) are
             // never tried first.
-            Some(w) => Some(SecondPlace { place: Self::place_of_spec(w, "the target's \"place\" \"within\"")?, as_said: base.clone(), before_noun: false }),
+            Some(w) => Some(SecondPlace { place: Self::place_of_spec(w, "the target's \"place\" \"within\"", kinds)?, as_said: base.clone(), before_noun: false }),
         };
-        let place = Self::place_of_spec(place, "the target's \"place\"")?;
+        let place = Self::place_of_spec(place, "the target's \"place\"", kinds)?;
         Ok(TargetQuery { place: Some(Box::new(PlaceQuery { object: base.clone(), place, within, always: true })), ..base })
     }
 
     /// A structured place read (`what` names it in errors): an extreme (with its rank) or a
     /// relation with its other object; what it lacks otherwise.
-    fn place_of_spec(place: &PlaceSpec, what: &str) -> Result<Place<TargetQuery>, ErrorMsg> {
+    fn place_of_spec(place: &PlaceSpec, what: &str, kinds: &std::sync::Arc<Kinds>) -> Result<Place<TargetQuery>, ErrorMsg> {
         let wrong = |message: &str| Err(place_error(what, message));
+        let read = |spec: &TargetSpec| Self::from_spec_with(spec, kinds);
         let between = Some(Relation::Between);
         Ok(match (place.extreme, place.rank, place.relation, &place.of, &place.and) {
-            (None, None, Some(Relation::Between), Some(first), Some(second)) => Place::Between(Self::from_spec(first)?, Self::from_spec(second)?),
+            (None, None, Some(Relation::Between), Some(first), Some(second)) => Place::Between(read(first)?, read(second)?),
             (None, None, Some(Relation::Between), _, _) => return wrong("\"between\" names its two other objects in \"of\" and \"and\""),
             (_, _, relation, _, Some(_)) if relation != between => return wrong("\"and\" goes with the relation \"between\" only"),
             (Some(_), Some(0), None, None, _) => return wrong("\"rank\" counts from 1 (the extreme itself)"),
             (Some(extreme), None | Some(1), None, None, _) => Place::Extreme(extreme),
             (Some(extreme), Some(rank), None, None, _) => Place::Ranked(extreme, rank as usize),
-            (None, None, Some(relation), Some(other), _) => Place::Relative(relation, Self::from_spec(other)?),
+            (None, None, Some(relation), Some(other), _) => Place::Relative(relation, read(other)?),
             (Some(_), _, Some(_), _, _) => return wrong("give an \"extreme\" or a \"relation\", not both"),
             (None, _, Some(_), None, _) => return wrong("a \"relation\" names its other object in \"of\""),
             (None, Some(_), Some(_), Some(_), _) => return wrong("\"rank\" goes with an \"extreme\", not a \"relation\""),
@@ -269,7 +282,7 @@ impl TargetQuery {
         if self.label.as_ref().is_some_and(|l| !same_text(l, &object.label)) {
             return false;
         }
-        if self.kind.is_some_and(|kind| !name_words(&object.label).last().is_some_and(|head| kind.covers(head) || singular_forms(head).iter().any(|s| kind.covers(s)))) {
+        if self.kind.as_ref().is_some_and(|kind| !name_words(&object.label).last().is_some_and(|head| kind.covers(head) || singular_forms(head).iter().any(|s| kind.covers(s)))) {
             return false;
         }
         if !self.attributes.iter().all(|(k, v)| self.attribute_matches(object, k, v)) {
@@ -289,7 +302,7 @@ impl TargetQuery {
             }
             // The category stands for the label's head noun: "coffee drink" fits "coffee mug".
             NounReading::Category => {
-                let covered = |head: &String| category_of(&lower).is_some_and(|c| c.covers(head) || singular_forms(head).iter().any(|s| c.covers(s)));
+                let covered = |head: &String| kind_of(&self.kinds.0, &lower).is_some_and(|c| c.covers(head) || singular_forms(head).iter().any(|s| c.covers(s)));
                 label_words.last().is_some_and(covered)
             }
         };
@@ -433,9 +446,10 @@ enum NounReading {
     Category,
 }
 
-/// The category `noun` (lower case) names, itself or as a plural ("drinks", "containers").
-fn category_of(noun: &str) -> Option<&'static Category> {
-    category_named(noun).or_else(|| singular_forms(noun).iter().find_map(|s| category_named(s)))
+/// The kind of `kinds` that `noun` (lower case) names, itself or as a plural ("drinks",
+/// "containers").
+fn kind_of<'k>(kinds: &'k Kinds, noun: &str) -> Option<&'k Kind> {
+    kinds.named(noun).or_else(|| singular_forms(noun).iter().find_map(|s| kinds.named(s)))
 }
 
 /// The singulars an English plural may stand for, loosely: "berries" -> "berry", "boxes" ->
@@ -457,7 +471,7 @@ impl fmt::Display for TargetQuery {
         }
         let mut words: Vec<String> = self.modifiers.clone();
         words.extend(self.attributes.values().cloned());
-        words.extend(self.kind.map(|k| k.names[0].to_owned()));
+        words.extend(self.kind.as_ref().map(|k| k.name().to_owned()));
         words.extend(self.label.iter().cloned());
         words.extend(self.noun.iter().cloned());
         if let Some(id) = &self.id {
@@ -708,14 +722,14 @@ fn near_misses(world: &WorldMsg, query: &TargetQuery) -> String {
     if PRONOUNS.contains(&folded(noun).as_str()) {
         return String::new();
     }
-    let noun_alone = TargetQuery { noun: Some(noun.clone()), ..TargetQuery::default() };
+    let noun_alone = TargetQuery { noun: Some(noun.clone()), kinds: query.kinds.clone(), ..TargetQuery::default() };
     let fitting = matching_among(&world.objects, &world.table, &noun_alone);
     if !fitting.is_empty() && !GENERIC_NOUNS.contains(&folded(noun).as_str()) {
         return format!("; \"{noun}\" alone fits {}", describe_listed(fitting.into_iter()));
     }
     // A kind of object: what it covers, as none of it is there.
-    if let Some(category) = category_of(&folded(noun)) {
-        let members: Vec<&str> = category.members().collect();
+    if let Some(kind) = kind_of(&query.kinds.0, &folded(noun)) {
+        let members = kind.members();
         let shown = members[..members.len().min(CATEGORY_MEMBERS_SHOWN)].join(", ");
         let more = if members.len() > CATEGORY_MEMBERS_SHOWN { ", ..." } else { "" };
         return format!("; \"{noun}\" names a kind of object (labels ending in {shown}{more}), and the table has none");
@@ -730,11 +744,11 @@ fn near_misses(world: &WorldMsg, query: &TargetQuery) -> String {
         _ => 2,
     };
     let mut words: Vec<String> = world.objects.iter().flat_map(|o| name_words(&o.label).into_iter().chain([o.id.clone()])).collect();
-    let on_table = |c: &&Category| {
-        let kind = TargetQuery { noun: Some(c.names[0].to_owned()), ..TargetQuery::default() };
+    let on_table = |k: &&Kind| {
+        let kind = TargetQuery { noun: Some(k.name().to_owned()), kinds: query.kinds.clone(), ..TargetQuery::default() };
         !described_among(&world.objects, &kind).is_empty()
     };
-    words.extend(CATEGORIES.iter().filter(on_table).flat_map(|c| c.names.iter().map(|n| n.to_string())));
+    words.extend(query.kinds.0.iter().filter(on_table).flat_map(|k| k.names().iter().cloned()));
     words.sort();
     words.dedup();
     let mut slips: Vec<(usize, String)> = words
@@ -1293,6 +1307,31 @@ mod tests {
         assert_eq!(resolve_target(&w, &query("ｇｒａｓｐ ｔｈｅ ｂｌｕｅ ｃｕｐ"), no_rank).unwrap().target, "cup_2");
         let spec = TargetSpec { id: None, label: Some("ＣＵＰ".into()), attributes: [("color".to_owned(), "ｂｌｕｅ".to_owned())].into_iter().collect(), place: None, ..Default::default() };
         assert_eq!(resolve_target(&w, &TargetQuery::from_spec(&spec).unwrap(), no_rank).unwrap().target, "cup_2");
+    }
+
+    #[test]
+    fn a_site_s_kinds_are_read_in_sentences_and_structured_targets() {
+        let mut w = world();
+        w.objects.push(obj("d", "rubber duck", "yellow"));
+        w.objects.push(obj("f", "flute", "clear"));
+        let extra = [("toy".to_owned(), vec!["duck".to_owned()]), ("drink".to_owned(), vec!["flute".to_owned()])].into_iter().collect();
+        let kinds = std::sync::Arc::new(Kinds::with_site_words(&extra).unwrap());
+        let said = |text: &str| TargetQuery::from_phrase_with(&parse_command(text).unwrap().target, &kinds);
+        assert_eq!(matching_objects(&w, &said("grasp the toy")), ["d"]);
+        assert_eq!(matching_objects(&w, &said("grasp a toy on the left")), ["d"]);
+        assert!(matching_objects(&w, &said("bring me a drink")).contains(&"f".to_owned()));
+        // The built-in kinds alone know no toy.
+        assert!(matching_objects(&w, &query("grasp the toy")).is_empty());
+        let spec: TargetSpec = serde_json::from_value(serde_json::json!({"kind": "toys"})).unwrap();
+        assert_eq!(matching_objects(&w, &TargetQuery::from_spec_with(&spec, &kinds).unwrap()), ["d"]);
+        assert!(TargetQuery::from_spec(&spec).unwrap_err().message.contains("no kind of object is called \"toys\""));
+        // The error of a kind with nothing of it there, and a slip of its word, use the site's kinds.
+        let mut bare = world();
+        bare.objects.retain(|o| o.id != "d");
+        let err = resolve_target(&bare, &said("grasp a toy"), no_rank).unwrap_err();
+        assert!(err.message.contains("\"toy\" names a kind of object (labels ending in duck), and the table has none"), "{}", err.message);
+        let err = resolve_target(&w, &said("grasp the toi"), no_rank).unwrap_err();
+        assert!(err.message.contains("did you mean \"toy\"?"), "{}", err.message);
     }
 
     #[test]

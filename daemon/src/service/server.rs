@@ -31,6 +31,7 @@ use zenoh::Session;
 
 use super::admission::{Admission, Admitted};
 use super::backend::{PlanRequest, PlanningBackend};
+use super::categories::Kinds;
 use super::command::{decode_command, plan_request, refresh_request};
 use super::config::Config;
 use super::demo::plan_table;
@@ -62,6 +63,8 @@ struct Shared {
     session: Session,
     keys: Keys,
     config: Config,
+    /// The kinds of object commands are read with (built-in and `commands.kinds`).
+    kinds: Arc<Kinds>,
     backend: Arc<dyn PlanningBackend>,
     planning: Semaphore,
     /// Commands and explain requests taken on (`limits.max_pending_requests`).
@@ -531,7 +534,7 @@ impl Shared {
 
     async fn handle_command(self: &Arc<Self>, bytes: Vec<u8>) -> Result<ZBytes, ErrorMsg> {
         let _admitted = self.admit("command")?;
-        let input = decode_command(&bytes, self.config.limits.max_payload_bytes)?;
+        let input = decode_command(&bytes, self.config.limits.max_payload_bytes, &self.kinds)?;
         let (snapshot, busy) = {
             let st = self.lock();
             (st.world.snapshot(), st.plans.busy_arms())
@@ -949,9 +952,11 @@ pub async fn run(
     config.validate()?;
     let keys = Keys::new(&config.robot.name)?;
     let session = zenoh::open(zenoh_config(&config.zenoh)?).await.map_err(|e| ServiceError::zenoh("open the session", e))?;
+    let kinds = Arc::new(config.commands.kinds()?);
     let shared = Arc::new(Shared {
         session: session.clone(),
         keys: keys.clone(),
+        kinds,
         backend,
         planning: Semaphore::new(config.limits.planning_concurrency),
         admission: Admission::new(config.limits.max_pending_requests),
