@@ -68,8 +68,8 @@ pub struct TargetSpec {
     #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
     pub attributes: BTreeMap<String, String>,
     /// A kind of object instead of a label: every object whose label's last word is of it
-    /// ("drink", "drinkware", "container", "fruit", "food", "utensil", "tool", "dish"; a
-    /// sentence says "bring me a drink").
+    /// (built in: "drink", "drinkware", "container", "fruit", "food", "utensil", "tool",
+    /// "dish"; a site adds its own in the daemon's config; a sentence says "bring me a drink").
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub kind: Option<String>,
     /// Objects not meant, left out before the place picks: `[{"attributes": {"color":

@@ -29,12 +29,7 @@ pub struct Category {
 }
 
 impl Category {
-    /// Whether a label whose head noun is `head` (lower case) is of this kind.
-    pub fn covers(&self, head: &str) -> bool {
-        self.members.iter().any(|list| list.contains(&head))
-    }
-
-    /// The head nouns it covers, for error messages: "bottle, can, ...".
+    /// The head nouns it covers: "bottle, can, ...".
     pub fn members(&self) -> impl Iterator<Item = &'static str> + '_ {
         self.members.iter().flat_map(|list| list.iter().copied())
     }
@@ -69,11 +64,6 @@ pub const CATEGORIES: &[Category] = &[
     Category { names: &["tool"], members: &[TOOLS] },
     Category { names: &["dish", "tableware", "crockery", "dishware"], members: &[DISHES] },
 ];
-
-/// The category `word` (lower case, singular) names among the built-in ones, if any.
-pub fn category_named(word: &str) -> Option<&'static Category> {
-    CATEGORIES.iter().find(|c| c.names.contains(&word))
-}
 
 /// A kind of object as a daemon reads it: a built-in [`Category`] with the head nouns a site
 /// added to it, or a kind the site named itself.
@@ -197,15 +187,16 @@ mod tests {
 
     #[test]
     fn a_category_covers_its_members_and_nothing_else() {
-        let drink = category_named("drink").unwrap();
+        let built_in = Kinds::built_in();
+        let drink = built_in.named("drink").unwrap();
         assert!(["bottle", "can", "cup", "glass", "mug", "juice"].iter().all(|h| drink.covers(h)));
         assert!(!drink.covers("box") && !drink.covers("bottles"));
-        let drinkware = category_named("drinkware").unwrap();
+        let drinkware = built_in.named("drinkware").unwrap();
         assert!(drinkware.covers("mug") && !drinkware.covers("bottle"));
-        assert_eq!(category_named("beverage"), Some(drink));
-        assert!(category_named("container").unwrap().covers("jar"));
-        assert!(category_named("food").unwrap().covers("apple") && category_named("fruit").unwrap().covers("orange"));
-        assert_eq!(category_named("bottle"), None);
+        assert_eq!(built_in.named("beverage"), Some(drink));
+        assert!(built_in.named("container").unwrap().covers("jar"));
+        assert!(built_in.named("food").unwrap().covers("apple") && built_in.named("fruit").unwrap().covers("orange"));
+        assert_eq!(built_in.named("bottle"), None);
     }
 
     #[test]
@@ -234,6 +225,7 @@ mod tests {
         names.dedup();
         assert_eq!(names.len(), count);
         // Every purpose stands for a category.
-        assert!(PURPOSES.iter().all(|(_, word)| category_named(word).is_some()));
+        let built_in = Kinds::built_in();
+        assert!(PURPOSES.iter().all(|(_, word)| built_in.named(word).is_some()));
     }
 }
