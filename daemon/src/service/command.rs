@@ -90,9 +90,8 @@ fn check_target_fields(spec: &clearway_proto::TargetSpec) -> Result<(), ErrorMsg
 
 fn from_text(text: &str, arms: Option<Vec<ArmName>>, checks: Option<ChecksMode>, kinds: &Arc<Kinds>) -> Result<CommandInput, ErrorMsg> {
     let parsed = parse_command(text).map_err(parse_error)?;
-    let read = |phrase| TargetQuery::from_phrase_with(phrase, kinds);
     Ok(CommandInput {
-        target: read(&parsed.target).excluding(parsed.except.iter().map(read).collect()),
+        target: TargetQuery::from_command(&parsed, kinds),
         arms: settle_arms(text_and_field_arms(parsed.arms, arms)?)?,
         checks: checks.unwrap_or_default(),
         several: parsed.several.map(parse_error),

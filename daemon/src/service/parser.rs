@@ -26,7 +26,7 @@ use clearway_proto::{ArmName, ErrorCode, Task};
 
 use super::categories::PURPOSES;
 use super::follow_up::{take_follow_up, FollowUp};
-use super::request_words::{take_correction, take_exceptions, without_ease_or_pointing, without_naming, without_request_frame};
+use super::request_words::{run_at, take_correction, take_exceptions, without_ease_or_pointing, without_naming, without_request_frame};
 use super::place_words::{picks_last, picks_one_of, split_place, split_second_place, split_two_adjectives, Place, SecondPlace};
 use super::validate::is_invisible;
 use thiserror::Error;
@@ -789,9 +789,7 @@ fn something_last(tokens: &mut Vec<String>) {
 fn purpose_at(tokens: &[String]) -> Option<(usize, usize, &'static str)> {
     let lower: Vec<String> = tokens.iter().map(|t| t.to_lowercase()).collect();
     (0..lower.len()).filter(|&j| lower[j] == "to").find_map(|j| {
-        let rest = &lower[j + 1..];
-        let says = |words: &[&str]| words.len() <= rest.len() && words.iter().zip(rest).all(|(w, t)| w == t);
-        PURPOSES.iter().find(|(words, _)| says(words)).map(|(words, category)| (j, 1 + words.len(), *category))
+        PURPOSES.iter().find(|(words, _)| run_at(&lower, j + 1, &[words]).is_some()).map(|(words, category)| (j, 1 + words.len(), *category))
     })
 }
 

@@ -10,7 +10,7 @@
 use super::parser::{clause_opener, says_a_place, starts_a_verb, TargetPhrase, ARTICLES, COLOURS, PREPOSITIONS};
 
 /// The length of the first of `runs` that the lower-case `words` have at `i`.
-fn run_at(words: &[String], i: usize, runs: &[&[&str]]) -> Option<usize> {
+pub(super) fn run_at(words: &[String], i: usize, runs: &[&[&str]]) -> Option<usize> {
     runs.iter().find(|run| run.len() <= words.len().saturating_sub(i) && run.iter().zip(&words[i..]).all(|(r, w)| r == w)).map(|run| run.len())
 }
 
@@ -191,7 +191,7 @@ const NAMING: &[&[&str]] = &[
 pub(super) fn without_naming(mut tokens: Vec<String>) -> Vec<String> {
     let lower: Vec<String> = tokens.iter().map(|t| t.to_lowercase()).collect();
     let n = lower.len();
-    if let Some(run) = NAMING.iter().find(|run| run.len() + 1 < n && run.iter().zip(&lower[n - 1 - run.len()..]).all(|(r, w)| r == w)) {
+    if let Some(run) = NAMING.iter().find(|run| run.len() + 1 < n && run_at(&lower, n - 1 - run.len(), &[run]).is_some()) {
         tokens.drain(n - 1 - run.len()..n - 1);
     }
     tokens
@@ -205,10 +205,11 @@ pub(super) fn without_ease_or_pointing(tokens: Vec<String>) -> Vec<String> {
     let mut i = 0;
     let mut eased = false;
     while i < tokens.len() {
+        let ease = run_at(&lower, i, EASE);
         if let Some(len) = run_at(&lower, i, EASE_FOR).filter(|_| eased) {
             i += len;
-        } else if let Some(len) = run_at(&lower, i, EASE).or_else(|| run_at(&lower, i, POINTING)) {
-            eased |= run_at(&lower, i, EASE).is_some();
+        } else if let Some(len) = ease.or_else(|| run_at(&lower, i, POINTING)) {
+            eased |= ease.is_some();
             // "that is" or "is" said before it goes too ("whichever cup is easiest").
             let before: Vec<String> = kept.iter().rev().take(2).rev().map(|t: &String| t.to_lowercase()).collect();
             let opener = match before.as_slice() {

@@ -7,7 +7,7 @@ use std::fmt;
 use clearway_proto::{ErrorCode, ErrorMsg, ObjectMsg, PlaceSpec, TableMsg, TargetSpec, WorldMsg};
 
 use super::categories::{Kind, Kinds, SharedKinds};
-use super::parser::{quoted_list, TargetPhrase, ARTICLES, COLOURS};
+use super::parser::{quoted_list, ParsedCommand, TargetPhrase, ARTICLES, COLOURS};
 use super::place_words::{
     at_extreme, at_rank, in_between, in_between_half, in_half, in_relation, in_relation_half, ranked_words, ExtremeMeasure, Place, Relation,
     RelationTest, SecondPlace,
@@ -107,6 +107,13 @@ fn place_said(object: String, place: &Place<TargetQuery>) -> String {
 }
 
 impl TargetQuery {
+    /// The target of a parsed sentence with the objects it says are not meant, its words read
+    /// with `kinds`.
+    pub fn from_command(parsed: &ParsedCommand, kinds: &std::sync::Arc<Kinds>) -> Self {
+        let read = |phrase| Self::from_phrase_with(phrase, kinds);
+        read(&parsed.target).excluding(parsed.except.iter().map(read).collect())
+    }
+
     /// From a parsed sentence, with the built-in kinds of object.
     pub fn from_phrase(phrase: &TargetPhrase) -> Self {
         Self::from_phrase_with(phrase, &Kinds::built_in())
@@ -269,7 +276,8 @@ impl TargetQuery {
     /// blue cup" then says with "dark"; a structured command's attribute is the whole value.
     fn attribute_matches(&self, object: &ObjectMsg, key: &str, value: &str) -> bool {
         let sentence_colour = self.noun.is_some() && matches!(key, "color" | "colour");
-        let fits = |v: &String| same_text(v, value) || (sentence_colour && name_words(v).iter().any(|w| *w == folded(value)));
+        let said = sentence_colour.then(|| folded(value));
+        let fits = |v: &String| same_text(v, value) || said.as_ref().is_some_and(|said| name_words(v).iter().any(|w| w == said));
         let get = |k: &str| object.attributes.get(k).is_some_and(fits);
         get(key) || (key == "color" && get("colour")) || (key == "colour" && get("color"))
     }
@@ -282,13 +290,13 @@ impl TargetQuery {
         if self.label.as_ref().is_some_and(|l| !same_text(l, &object.label)) {
             return false;
         }
-        if self.kind.as_ref().is_some_and(|kind| !name_words(&object.label).last().is_some_and(|head| kind.covers(head) || singular_forms(head).iter().any(|s| kind.covers(s)))) {
+        let label_words = name_words(&object.label);
+        if self.kind.as_ref().is_some_and(|kind| !is_of_kind(kind, &label_words)) {
             return false;
         }
         if !self.attributes.iter().all(|(k, v)| self.attribute_matches(object, k, v)) {
             return false;
         }
-        let label_words = name_words(&object.label);
         let Some(noun) = &self.noun else {
             return self.modifiers_fit(object, &label_words, NounPlace::Elsewhere);
         };
@@ -301,10 +309,7 @@ impl TargetQuery {
                 last_label_word_is(&lower) || same_text(&object.label, noun) || singular_forms(&lower).iter().any(|s| last_label_word_is(s))
             }
             // The category stands for the label's head noun: "coffee drink" fits "coffee mug".
-            NounReading::Category => {
-                let covered = |head: &String| kind_of(&self.kinds.0, &lower).is_some_and(|c| c.covers(head) || singular_forms(head).iter().any(|s| c.covers(s)));
-                label_words.last().is_some_and(covered)
-            }
+            NounReading::Category => kind_of(&self.kinds.0, &lower).is_some_and(|kind| is_of_kind(kind, &label_words)),
         };
         // A colour alone names what has it: "grasp the green" is "the green one".
         let names_otherwise = match reading {
@@ -444,6 +449,12 @@ enum NounReading {
     /// The noun may also name a kind of object that the label's last word is of ("bring me a
     /// drink" and a label "water bottle"; see [`categories`](super::categories)).
     Category,
+}
+
+/// Whether a label of the words `label_words` (lower case) is of `kind`: its last word, or a
+/// singular of it, is one of the kind's head nouns.
+fn is_of_kind(kind: &Kind, label_words: &[String]) -> bool {
+    label_words.last().is_some_and(|head| kind.covers(head) || singular_forms(head).iter().any(|s| kind.covers(s)))
 }
 
 /// The kind of `kinds` that `noun` (lower case) names, itself or as a plural ("drinks",
@@ -1102,7 +1113,7 @@ mod tests {
         let w = world();
         let meant = |text: &str| {
             let parsed = parse_command(text).unwrap();
-            let q = TargetQuery::from_phrase(&parsed.target).excluding(parsed.except.iter().map(TargetQuery::from_phrase).collect());
+            let q = TargetQuery::from_command(&parsed, &Kinds::built_in());
             matching_objects(&w, &q)
         };
         assert_eq!(meant("grasp a cup that is not white"), ["cup_2"]);
@@ -1116,7 +1127,7 @@ mod tests {
             o.position[1] = y;
         }
         let parsed = parse_command("grasp the leftmost cup except the white ones").unwrap();
-        let q = TargetQuery::from_phrase(&parsed.target).excluding(parsed.except.iter().map(TargetQuery::from_phrase).collect());
+        let q = TargetQuery::from_command(&parsed, &Kinds::built_in());
         assert_eq!(matching_objects(&row, &q), ["cup_2"]);
         assert_eq!(q.to_string(), "cup except white ones on the left");
     }
