@@ -279,7 +279,7 @@ type SectorCache = Arc<Mutex<HashMap<(usize, Arm, usize), Arc<OnceLock<SectorChe
 
 /// The evaluator of one planning problem: the world as perceived, the robot, the parameters,
 /// and every cache. A pure value: its answers depend on its inputs only, never on what its
-/// caches hold. So a clone can answer questions on another thread, and [`Evaluator::absorb`]
+/// caches hold. So a clone can answer questions on another thread, and `Evaluator::absorb`
 /// takes its caches back (the search of a layer runs on several threads that way). The
 /// sector checks are one cache for an evaluator and its clones, and the other large cached
 /// values are shared, so a clone costs the maps, not the IK and collision results in them.
@@ -620,7 +620,7 @@ impl<'a> Evaluator<'a> {
     }
 
     /// [`Evaluator::histogram`] when some sector may be open; none once the sum so far closes
-    /// every sector, or the nearest neighbours alone do ([`Evaluator::closed_by_neighbours`]).
+    /// every sector, or the nearest neighbours alone do (`Evaluator::closed_by_neighbours`).
     /// Terms are never negative, and adding one that is not negative never makes a float sum
     /// smaller, so the rest could not open a sector: the answer is the full histogram's,
     /// found without the terms of the remaining objects. In clutter most objects are closed

@@ -209,7 +209,7 @@ impl JointModel {
     }
 
     /// `frame * motion_transform(value)`, bit for bit: a rotation keeps the frame's
-    /// translation (its own is zero) and is composed by [`then_about`].
+    /// translation (its own is zero) and is composed by `then_about`.
     #[inline(always)]
     pub fn moved(&self, frame: &Isometry3<f64>, value: f64) -> Isometry3<f64> {
         match self.kind {

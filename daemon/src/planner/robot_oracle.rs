@@ -59,7 +59,7 @@ impl PreparedScene {
     }
 }
 
-/// A configuration made ready by [`RobotOracle::prepare_config`] for many collision queries:
+/// A configuration made ready ([`PreparedConfig::plain`], posed on first use) for many collision queries:
 /// for robots with a collision model, its bodies posed once (the planner checks each of its
 /// configurations against several scenes).
 #[derive(Debug, Clone)]

@@ -428,7 +428,7 @@ impl RobotOracle for UrdfRobot {
     }
 
     /// The hand's bodies posed from `tcp` and checked with `margin` less the hand's slack
-    /// (see [`UrdfRobot::hand_hits`]).
+    /// (see `UrdfRobot::hand_hits`).
     fn hand_contacts_at(&self, arm: Arm, tcp: &Isometry3<f64>, scene: &PreparedScene, margin: f64, allow: Option<&str>) -> Option<Vec<Contact>> {
         let env = &*self.environment_of(scene);
         let mut pairs = Vec::new();

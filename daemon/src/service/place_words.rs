@@ -50,6 +50,10 @@
 //! cup" is the largest of the cups in the left half, "the leftmost tall bottle" the leftmost
 //! of the taller half of the bottles.
 //!
+//! Two places after the noun combine so when the first is towards an edge or the robot: "the
+//! jar nearest the front on the left" is read as "the jar on the left nearest the front". A
+//! third place is not read (the resolver says so, see [`says_a_place`]).
+//!
 //! A structured command's target says the same with a `place` (`clearway_proto::PlaceSpec`).
 //!
 //! Objects within [`PLACE_TIE_M`] of the best one by the place's measure (within
@@ -490,6 +494,26 @@ fn extreme_phrase(w: &[&str]) -> Option<Extreme> {
     }
 }
 
+/// The extreme that `relation` to `other` (lower case, articles dropped) means when `other` is
+/// no object: "closest to the front", "nearest the left edge" that edge, "farthest from the
+/// back" the other one, "closest to the middle (of the table)" that middle; "next to you" the
+/// nearest, "to the left of the table" the leftmost. Behind the robot and next to the table
+/// (all is on it) are no place.
+fn towards(relation: Relation, other: &[&str]) -> Option<Extreme> {
+    let edgewise = match relation {
+        Relation::NextTo => edge(other).or_else(|| middle_of(other)),
+        Relation::FarFrom => edge(other).map(|e| e.opposite()),
+        _ => None,
+    };
+    if edgewise.is_some() {
+        return edgewise;
+    }
+    if THE_ROBOT.contains(&other) || other == ["table"] {
+        return relation.to_the_robot().filter(|_| other != ["table"] || relation != Relation::NextTo);
+    }
+    None
+}
+
 /// Splits a target's words (articles dropped) into the object's words and the place they
 /// say, if they say one: `["cup", "on", "left"]` is `(["cup"], Left)`, `["mug", "next",
 /// "to", "green", "bottle"]` is `(["mug"], NextTo ["green", "bottle"])`. The words keep their
@@ -534,24 +558,18 @@ pub fn split_place(tokens: &[String]) -> Option<(Vec<String>, Place<Vec<String>>
                 let at = i + len;
                 return Some((tokens[..i].to_vec(), Place::Between(tokens[at..at + and].to_vec(), tokens[at + and + 1..].to_vec())));
             }
-            // "closest to the front", "nearest the left edge": that edge; "farthest from the
-            // back" the other one; "closest to the middle (of the table)" that middle.
-            let towards = match relation {
-                Relation::NextTo => edge(other).or_else(|| middle_of(other)),
-                Relation::FarFrom => edge(other).map(|e| e.opposite()),
-                _ => None,
-            };
-            if let Some(extreme) = towards {
+            if let Some(extreme) = towards(relation, other) {
                 return Some((tokens[..i].to_vec(), Place::Extreme(extreme)));
             }
-            if THE_ROBOT.contains(&other) || other == ["table"] {
-                // "next to you" is the nearest, "to the left of the table" the leftmost;
-                // behind the robot and next to the table (all is on it) are no place.
-                let extreme = relation.to_the_robot().filter(|_| other != ["table"] || relation != Relation::NextTo);
-                if let Some(extreme) = extreme {
-                    return Some((tokens[..i].to_vec(), Place::Extreme(extreme)));
-                }
-            } else if !other.is_empty() {
+            // "nearest the front on the left", "closest to you on the right": that extreme,
+            // with a place of the object's own after it, read as said the other way round ("the
+            // jar on the left nearest the front"), where the object's words keep it.
+            let then_a_place = (1..other.len()).find_map(|k| towards(relation, &other[..k]).filter(|_| extreme_phrase(&other[k..]).is_some()).map(|e| (e, k)));
+            if let Some((extreme, k)) = then_a_place {
+                let object = tokens[..i].iter().chain(&tokens[i + len + k..]).cloned().collect();
+                return Some((object, Place::Extreme(extreme)));
+            }
+            if !other.is_empty() && !THE_ROBOT.contains(&other) && other != ["table"] {
                 return Some((tokens[..i].to_vec(), Place::Relative(relation, tokens[i + len..].to_vec())));
             }
         }
@@ -650,6 +668,13 @@ pub fn split_two_adjectives(tokens: &[String]) -> Option<TwoAdjectives> {
     Some(TwoAdjectives { object, last: last.extreme, half: half.extreme, as_said: without(tokens, &last) })
 }
 
+/// Whether a target's words (articles dropped) say a place ([`split_place`] or
+/// [`split_two_adjectives`] reads one): left in the object's words of a description with two
+/// places, it is a third, which is not read.
+pub fn says_a_place(tokens: &[String]) -> bool {
+    split_place(tokens).is_some() || split_two_adjectives(tokens).is_some()
+}
+
 /// A second place, said before the noun of an object whose place was said after it: "the
 /// tallest cup on the right", "the big box on the left", "the second largest jar next to the
 /// bottle". Returns the object's words without it, the place, and whether it picks last: a
@@ -659,7 +684,21 @@ pub fn split_two_adjectives(tokens: &[String]) -> Option<TwoAdjectives> {
 /// the noun.
 pub fn split_second_place(tokens: &[String]) -> Option<(Vec<String>, Place<Vec<String>>, bool)> {
     let (object, place) = split_place(tokens).filter(|(_, place)| !matches!(place, Place::Relative(..) | Place::Between(..)))?;
-    let last = picks_last(tokens, &place);
+    // Only the place's own words tell: in "tallest cup on the left" (of "... next to the
+    // box"), "on the left" is a side whatever stands before it.
+    let mut object_words = object.clone();
+    let place_words: Vec<String> = tokens
+        .iter()
+        .filter(|t| match object_words.iter().position(|o| o == *t) {
+            Some(at) => {
+                object_words.remove(at);
+                false
+            }
+            None => true,
+        })
+        .cloned()
+        .collect();
+    let last = picks_last(&place_words, &place);
     Some((object, place, last))
 }
 
@@ -916,6 +955,17 @@ mod tests {
             ("jar furthest back", extreme("jar", Back)),
             ("cup farthest to left", extreme("cup", Left)),
             ("cup at back end of table", extreme("cup", Back)),
+            // Towards an edge or the robot, then a place of the object's own: the latter stays
+            // with the object's words, as when said first ("jar on left nearest front").
+            ("jar nearest front on left", extreme("jar on left", Front)),
+            ("jar on left nearest front", extreme("jar on left", Front)),
+            ("jar closest to front of table at back", extreme("jar at back", Front)),
+            ("cup farthest from back on right", extreme("cup on right", Front)),
+            ("cup closest to you on right", extreme("cup on right", Nearest)),
+            ("cup closest to middle of table on left", extreme("cup on left", TableMiddle)),
+            // A relation's other object may say its own place.
+            ("cup next to box on left", relative("cup", Relation::NextTo, "box on left")),
+            ("cup nearest front door", relative("cup", Relation::NextTo, "front door")),
         ] {
             assert_eq!(split(text), want, "{text}");
         }
@@ -1087,6 +1137,9 @@ mod tests {
         assert_eq!(second("second largest jar"), Some(("jar".into(), Place::Ranked(Extreme::Largest, 2), true)));
         assert_eq!(second("red cup"), None);
         assert_eq!(second("big left cup"), None, "two adjectives are read by split_two_adjectives");
+        // Only the place's own words tell: a superlative before the noun is another place.
+        assert_eq!(second("tallest cup on left"), Some(("tallest cup".into(), Place::Extreme(Extreme::Left), false)));
+        assert_eq!(second("cup on left nearest front"), Some(("cup on left".into(), Place::Extreme(Extreme::Front), true)));
     }
 
     #[test]

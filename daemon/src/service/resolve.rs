@@ -10,7 +10,7 @@ use super::categories::{Kind, Kinds, SharedKinds};
 use super::parser::{quoted_list, ParsedCommand, TargetPhrase, ARTICLES, COLOURS};
 use super::place_words::{
     at_extreme, at_rank, in_between, in_between_half, in_half, in_relation, in_relation_half, ranked_words, ExtremeMeasure, Place, Relation,
-    RelationTest, SecondPlace,
+    says_a_place, RelationTest, SecondPlace,
 };
 
 /// Nouns that name no label: "the red object" matches every red object.
@@ -534,6 +534,13 @@ fn place_failure(world: &WorldMsg, query: &TargetQuery) -> Option<String> {
     let all: Vec<&ObjectMsg> = world.objects.iter().collect();
     let fitting = described_among(all.iter().copied(), &place.object);
     if fitting.is_empty() {
+        let words: Vec<String> = place.object.modifiers.iter().cloned().chain(place.object.noun.clone()).collect();
+        if place.within.is_some() && says_a_place(&words) {
+            return Some(format!(
+                "\"{place}\" says three places, and a description is read with two at most (one before the noun or a rank, and one after it): \"{}\" still says one",
+                place.object
+            ));
+        }
         return Some(format!("no object on the table matches \"{}\" (of \"{place}\")", place.object));
     }
     let Some(within) = &place.within else { return why_none_there(world, place, &place.object.to_string(), &fitting, &place.place) };
@@ -788,7 +795,7 @@ pub fn in_hand(world: &WorldMsg, id: &str) -> Option<String> {
 const DESCRIBED_OBJECTS: usize = 30;
 
 /// "T (green bottle), 0 (red can)": what is on the table, for error messages; past
-/// [`DESCRIBED_OBJECTS`] objects, "and 9970 more", so a crowded world keeps replies short.
+/// `DESCRIBED_OBJECTS` objects, "and 9970 more", so a crowded world keeps replies short.
 pub fn describe_objects(world: &WorldMsg) -> String {
     if world.objects.is_empty() {
         return "nothing (the world is empty)".to_owned();
@@ -1415,6 +1422,9 @@ mod tests {
             ("grasp the left most cup", "cup_1"),
             // On the line from the can (0.45, 0.1) to the bottle (0.8, -0.25): cup_2.
             ("grasp the cup between the red can and the green bottle", "cup_2"),
+            // Towards an edge, then a second place: the same either way round.
+            ("grasp the cup nearest the front on the right", "cup_2"),
+            ("grasp the cup on the right nearest the front", "cup_2"),
             ("grasp the green", "T"),
             ("grasp something red", "0"),
             ("grasp the white one on the left", "cup_1"),
@@ -1513,6 +1523,11 @@ mod tests {
         };
         fails_with("grasp the tallest bottle left of the red can", "no object that fits \"bottle\" (T) stands left of \"red can\" (0)");
         fails_with("grasp the small cup behind the green bottle", "no object that fits \"small cup\" (cup_1) stands behind \"green bottle\" (T)");
+        // A third place is not read, and said so.
+        fails_with(
+            "grasp the tallest cup on the left next to the red can",
+            "\"tallest cup on left next to red can\" says three places, and a description is read with two at most",
+        );
         // The daemon cannot place the speaker.
         fails_with("grasp the cup next to me", "\"cup next to me\" places the target by you, but the daemon does not know where you stand: place it by the robot (\"next to you\")");
         // Between: nothing there, or an end that is nowhere.
@@ -1617,5 +1632,30 @@ mod tests {
         assert_eq!(matching_objects(&w, &q), ["cup_2"]);
         assert!(objects_still_fitting(&w, &q).contains(&"cup_1".to_owned()));
         assert!(!objects_still_fitting(&w, &q).contains(&"T".to_owned()));
+    }
+
+    /// Words a place is said with, and some that are not: the place splitting cuts a
+    /// description at many points, and reorders it for "the closest cup to ...".
+    const PLACE_VOCABULARY: &[&str] = &[
+        "cup", "can", "bottle", "jar", "red", "green", "white", "on", "at", "to", "of", "in", "from", "the", "left", "right",
+        "front", "back", "rear", "middle", "centre", "table", "edge", "side", "nearest", "closest", "farthest", "furthest",
+        "away", "next", "behind", "between", "and", "you", "me", "robot", "tallest", "big", "small", "leftmost", "second",
+        "last", "first", "far", "one", "except", "not", "that", "is", "which",
+    ];
+
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(2000))]
+        /// Any run of those words is answered: a table object, or an error that says why.
+        #[test]
+        fn any_run_of_place_words_resolves_to_an_object_or_says_why(words in proptest::collection::vec(proptest::sample::select(PLACE_VOCABULARY), 1..10)) {
+            let world = spread_world();
+            let text = format!("grasp the {}", words.join(" "));
+            if let Ok(parsed) = parse_command(&text) {
+                match resolve_target(&world, &TargetQuery::from_phrase(&parsed.target), |ids| vec![0.0; ids.len()]) {
+                    Ok(resolution) => proptest::prop_assert!(world.objects.iter().any(|o| o.id == resolution.target), "{text}: {}", resolution.target),
+                    Err(e) => proptest::prop_assert!(e.message.len() > 20, "{text}: {}", e.message),
+                }
+            }
+        }
     }
 }

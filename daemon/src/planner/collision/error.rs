@@ -45,8 +45,7 @@ pub enum CollisionError {
         /// The value given.
         value: f64,
     },
-    /// A table whose extent is empty (min >= max), not finite or beyond
-    /// [`MAX_EXTENT`](super::environment::MAX_EXTENT).
+    /// A table whose extent is empty (min >= max), not finite or beyond 10 km.
     #[error("table extent {axis} = {range:?} is empty, not finite or beyond 10 km")]
     BadTableExtent {
         /// "x" or "y".

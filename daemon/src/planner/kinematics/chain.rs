@@ -329,7 +329,7 @@ impl Chain {
     /// The tip pose, writing the Jacobian columns into `scratch` (no allocation). A scratch
     /// from [`Chain::scratch_at`] must come from a configuration with the same locked prefix.
     ///
-    /// Column c is d(tip twist)/d(q[variables[c]]): the sum over the joints driven by that
+    /// Column c is d(tip twist)/d(q\[variables\[c\]\]): the sum over the joints driven by that
     /// variable of multiplier * (axis x (p_tip - p_joint), axis) for a revolute joint and
     /// multiplier * (axis, 0) for a prismatic one.
     pub fn pose_and_jacobian_into(&self, q_full: &[f64], scratch: &mut ChainScratch) -> Isometry3<f64> {
