@@ -67,7 +67,8 @@ pub struct TargetSpec {
     /// Attributes the object must have ({"color": "green"}).
     #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
     pub attributes: BTreeMap<String, String>,
-    /// A kind of object instead of a label: every object whose label's last word is of it
+    /// A kind of object instead of a label: every object whose label's head noun (its last
+    /// word, or the word before "of", "with" or "for") is of it
     /// (built in: "drink", "drinkware", "container", "fruit", "food", "utensil", "tool",
     /// "dish"; a site adds its own in the daemon's config; a sentence says "bring me a drink").
     #[serde(default, skip_serializing_if = "Option::is_none")]

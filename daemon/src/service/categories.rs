@@ -2,9 +2,10 @@
 //! "something to eat". Perception labels an object by what it is ("water bottle", "mug");
 //! people ask by what it is for.
 //!
-//! A category covers the labels whose head noun (their last word, or its singular) is one of
-//! its members. The members are the usual tabletop labels; a label outside them is simply not
-//! covered, and it can still be named by its label.
+//! A category covers the labels whose head noun (their last word, or the word before a
+//! complement: "bottle" of "bottle of water"; or its singular) is one of its members. The
+//! members are the usual tabletop labels; a label outside them is simply not covered, and it
+//! can still be named by its label.
 //!
 //! The choices, as a robot at a table would read the words:
 //! - a drink is whatever holds one: bottles, cans and cartons, and the cups, glasses and mugs

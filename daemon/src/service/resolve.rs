@@ -311,6 +311,16 @@ impl TargetQuery {
             // The category stands for the label's head noun: "coffee drink" fits "coffee mug".
             NounReading::Category => kind_of(&self.kinds.0, &lower).is_some_and(|kind| is_of_kind(kind, &label_words)),
         };
+        // A label with a complement is also named by its head noun: "the bottle", "the water
+        // bottle" for "bottle of water".
+        let head = complement_head(&label_words).filter(|&at| {
+            let head_is = |word: &str| label_words[at] == word;
+            match reading {
+                NounReading::AsWritten => head_is(&lower),
+                NounReading::Singular => head_is(&lower) || singular_forms(&lower).iter().any(|s| head_is(s)),
+                NounReading::ExactId | NounReading::Category => false,
+            }
+        });
         // A colour alone names what has it: "grasp the green" is "the green one".
         let names_otherwise = match reading {
             NounReading::ExactId => *noun == object.id,
@@ -322,6 +332,7 @@ impl TargetQuery {
             }
         };
         (ends_label && self.modifiers_fit(object, &label_words, NounPlace::LabelEnd))
+            || head.is_some_and(|at| self.modifiers_fit(object, &label_words, NounPlace::Head(at)))
             || (names_otherwise && self.modifiers_fit(object, &label_words, NounPlace::Elsewhere))
             || (reading != NounReading::ExactId && self.says_id_aloud(object, &label_words))
     }
@@ -386,29 +397,31 @@ fn has_colour(object: &ObjectMsg, label_words: &[String], colour: &str) -> bool 
 enum NounPlace {
     /// The noun is the label's last word ("shaker" of "salt and pepper shaker").
     LabelEnd,
+    /// The noun is the head noun of a label with a complement, at this word ("bottle" of
+    /// "bottle of water"; see [`complement_head`]).
+    Head(usize),
     /// The noun is the object's id or a generic noun ("T", "object"): no part of the label.
     Elsewhere,
 }
 
 /// Whether `said`, the label words said before the noun, are words of `label` in its order
 /// and together: right before its last word when the noun is that word ("pepper shaker" fits
-/// "salt and pepper shaker", "salt shaker" does not), anywhere otherwise. Colour words are
+/// "salt and pepper shaker", "salt shaker" does not), right before its head noun or all of its
+/// complement when the noun is the head ("sparkling water bottle" fits "bottle of sparkling
+/// water", "glass bottle" fits "glass bottle of water"), anywhere otherwise. Colour words are
 /// left out on both sides, as colours may be said in any order, and so are the articles,
 /// which a sentence's target drops ("the cup of the day" fits "cup of the day"). Word order
 /// and contiguity are what tell "the salt shaker and the pepper shaker" (two objects) from
 /// "the salt and pepper shaker" (one).
-fn label_words_fit(said: &[&str], label: &[String], noun: NounPlace) -> bool {
+fn label_words_fit<'a>(said: &[&str], label: &'a [String], noun: NounPlace) -> bool {
     if said.is_empty() {
         return true;
     }
-    let before_noun = match noun {
-        NounPlace::LabelEnd => &label[..label.len().saturating_sub(1)],
-        NounPlace::Elsewhere => label,
-    };
-    let words: Vec<&str> = before_noun.iter().map(String::as_str).filter(|w| !COLOURS.contains(w) && !ARTICLES.contains(w)).collect();
+    let unsaid = |words: &'a [String]| -> Vec<&'a str> { words.iter().map(String::as_str).filter(|w| !COLOURS.contains(w) && !ARTICLES.contains(w)).collect() };
     match noun {
-        NounPlace::LabelEnd => words.ends_with(said),
-        NounPlace::Elsewhere => words.windows(said.len()).any(|window| window == said),
+        NounPlace::LabelEnd => unsaid(&label[..label.len().saturating_sub(1)]).ends_with(said),
+        NounPlace::Head(at) => unsaid(&label[..at]).ends_with(said) || unsaid(&label[at + 2..]) == said,
+        NounPlace::Elsewhere => unsaid(label).windows(said.len()).any(|window| window == said),
     }
 }
 
@@ -451,10 +464,24 @@ enum NounReading {
     Category,
 }
 
-/// Whether a label of the words `label_words` (lower case) is of `kind`: its last word, or a
+/// Words that open a label's complement, after its head noun: "bottle of water", "mug with a
+/// handle", "box for screws".
+const COMPLEMENT_WORDS: &[&str] = &["of", "with", "for"];
+
+/// Where the head noun of a label (its lower-case words) with a complement stands: the word
+/// before the first of [`COMPLEMENT_WORDS`] that has words on both sides ("bottle" of "green
+/// bottle of water"); none for a label without one, whose head is its last word.
+fn complement_head(label_words: &[String]) -> Option<usize> {
+    let at = label_words.iter().position(|w| COMPLEMENT_WORDS.contains(&w.as_str()))?;
+    (at > 0 && at + 1 < label_words.len()).then(|| at - 1)
+}
+
+/// Whether a label of the words `label_words` (lower case) is of `kind`: its head noun (its
+/// last word, or the word before its complement: "bottle" of "bottle of water"), or a
 /// singular of it, is one of the kind's head nouns.
 fn is_of_kind(kind: &Kind, label_words: &[String]) -> bool {
-    label_words.last().is_some_and(|head| kind.covers(head) || singular_forms(head).iter().any(|s| kind.covers(s)))
+    let covers = |head: &String| kind.covers(head) || singular_forms(head).iter().any(|s| kind.covers(s));
+    label_words.last().is_some_and(covers) || complement_head(label_words).is_some_and(|at| covers(&label_words[at]))
 }
 
 /// The kind of `kinds` that `noun` (lower case) names, itself or as a plural ("drinks",
@@ -1189,6 +1216,40 @@ mod tests {
         for text in ["grasp the salt and pepper shaker", "grasp the shaker", "grasp the black and white shaker"] {
             assert_eq!(resolve_target(&w, &query(text), no_rank).map(|r| r.target), Ok("s".to_owned()), "{text}");
         }
+    }
+
+    #[test]
+    fn a_label_with_a_complement_is_named_by_its_head_noun_too() {
+        let mut w = world();
+        w.objects = vec![
+            obj("b", "bottle of water", "clear"),
+            obj("g", "glass bottle of sparkling water", "green"),
+            obj("m", "mug with a handle", "white"),
+            obj("c", "cup of the day", "red"),
+            obj("k", "kit for", "grey"),
+        ];
+        let found = |text: &str| matching_objects(&w, &query(text));
+        // The head noun, the words before it, or the whole complement before it.
+        assert_eq!(found("grasp the bottle"), ["b", "g"]);
+        assert_eq!(found("grasp the bottles"), ["b", "g"]);
+        assert_eq!(found("grasp the glass bottle"), ["g"]);
+        assert_eq!(found("grasp the sparkling water bottle"), ["g"]);
+        assert_eq!(found("grasp the green bottle"), ["g"]);
+        assert_eq!(found("grasp the mug"), ["m"]);
+        assert_eq!(found("grasp the cup"), ["c"]);
+        // As before: the whole label, and its last word.
+        assert_eq!(found("grasp the bottle of water"), ["b"]);
+        assert_eq!(found("grasp the water"), ["b", "g"]);
+        // Part of a complement, or words from both sides, are not the label's.
+        assert!(found("grasp the sparkling bottle").is_empty());
+        assert!(found("grasp the glass water bottle").is_empty());
+        // The complement's articles are left out, as a sentence's target drops them.
+        assert_eq!(found("grasp the handle mug"), ["m"]);
+        // A label ending in a complement word has none: its head is its last word.
+        assert_eq!(found("grasp the for"), ["k"]);
+        assert!(found("grasp the kit").is_empty());
+        // A kind reads the head noun: a bottle of water is a drink.
+        assert_eq!(found("bring me a drink"), ["b", "g", "m", "c"]);
     }
 
     #[test]
