@@ -182,6 +182,21 @@ def test_bad_command_is_answered_by_an_error(
     _unchanged(commander, known_world)
 
 
+def test_two_superlatives_before_a_relation_are_read_once(known_world: dict[str, Any], commander: Commander) -> None:
+    # "the nearest closest to ..." once turned round for ever in the place words, until the
+    # daemon's stack overflowed and the process died. Read once, it is answered: the nearest
+    # object closest to the bottle, or an error that says what fits nothing.
+    ids = {o["id"] for o in known_world["objects"]}
+    for text in ("grasp the nearest closest to the green bottle", "grasp the farthest furthest from the red cup"):
+        try:
+            assert commander.command(text, checks="heuristic")["target"] in ids
+        except DaemonError as error:
+            assert error.code == "unknown_target" and "red cup" in error.message, (text, error)
+    plan = commander.command("grasp the green bottle", checks="heuristic")
+    assert plan["target"] == "T"
+    _unchanged(commander, known_world)
+
+
 def test_raw_text_and_raw_bad_payloads_on_command(session: zenoh.Session, known_world: dict[str, Any], commander: Commander) -> None:
     # A payload that is not a JSON object is natural-style text.
     plan = commander.query(KEYS.command, "grasp the green bottle with the right hand",

@@ -20,7 +20,8 @@
 //!   on the) right of", "farthest / furthest (away) from", "far from", then that object's
 //!   description; or "(in) between", then two objects' descriptions joined by "and". "you",
 //!   "yourself" and "the robot" as the other object are the robot: "next to you" is the
-//!   nearest, "left of you" the leftmost.
+//!   nearest, "left of you" the leftmost. Without the object's words ("the nearest to the
+//!   box", "the farthest from the cup") it is any object.
 //!   The other object may be said by its own place, one level deep: "the cup next to the jar
 //!   on the left" is next to the leftmost jar.
 //!
@@ -529,6 +530,15 @@ pub fn split_place(tokens: &[String]) -> Option<(Vec<String>, Place<Vec<String>>
         Some(&("farthest" | "furthest")) => Some("from"),
         _ => None,
     };
+    // "the nearest to the box", "the farthest from the cup": any object so placed.
+    if matches!(w.as_slice(), ["nearest" | "closest", "to", _, ..] | ["farthest" | "furthest", "from", _, ..]) {
+        let any: Vec<String> = std::iter::once("object".to_owned()).chain(tokens.iter().cloned()).collect();
+        return split_place(&any);
+    }
+    // The word moved to the front must not move again: "the nearest closest to the box"
+    // would turn round and round.
+    let moves_again = w.get(1).is_some_and(|second| matches!(*second, "nearest" | "closest" | "farthest" | "furthest"));
+    let preposition = preposition.filter(|_| !moves_again);
     if let Some(at) = preposition.and_then(|p| w.iter().skip(2).position(|word| *word == p)).map(|at| at + 2) {
         let moved: Vec<String> = tokens[1..at].iter().chain(&tokens[..1]).chain(&tokens[at..]).cloned().collect();
         return split_place(&moved);
@@ -953,6 +963,14 @@ mod tests {
             ("jar farthest from back", extreme("jar", Front)),
             ("cup closest to middle of table", extreme("cup", TableMiddle)),
             ("jar furthest back", extreme("jar", Back)),
+            // A superlative with its preposition and no noun: any object.
+            ("nearest to box", relative("object", Relation::NextTo, "box")),
+            ("farthest from green bottle", relative("object", Relation::FarFrom, "green bottle")),
+            ("closest to front", extreme("object", Front)),
+            ("nearest to you", extreme("object", Nearest)),
+            // Two superlatives before "to": read once, not turned round for ever.
+            ("nearest closest to box", relative("nearest", Relation::NextTo, "box")),
+            ("farthest furthest from cup", relative("farthest", Relation::FarFrom, "cup")),
             ("cup farthest to left", extreme("cup", Left)),
             ("cup at back end of table", extreme("cup", Back)),
             // Towards an edge or the robot, then a place of the object's own: the latter stays

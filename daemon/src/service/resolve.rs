@@ -1480,6 +1480,7 @@ mod tests {
             ("grasp the last cup on the right", "cup_2"),
             ("grasp the closest cup to the green bottle", "cup_2"),
             ("grasp the cup nearest the red can", "cup_1"),
+            ("grasp the nearest to the green bottle", "cup_2"),
             ("grasp the left most cup", "cup_1"),
             // On the line from the can (0.45, 0.1) to the bottle (0.8, -0.25): cup_2.
             ("grasp the cup between the red can and the green bottle", "cup_2"),
@@ -1695,20 +1696,25 @@ mod tests {
         assert!(!objects_still_fitting(&w, &q).contains(&"T".to_owned()));
     }
 
-    /// Words a place is said with, and some that are not: the place splitting cuts a
-    /// description at many points, and reorders it for "the closest cup to ...".
+    /// Words a place is said with, and others of a sentence's target: the place splitting
+    /// cuts a description at many points, and reorders it for "the closest cup to ..." (which
+    /// once turned "the nearest closest to the box" round until the stack overflowed).
     const PLACE_VOCABULARY: &[&str] = &[
-        "cup", "can", "bottle", "jar", "red", "green", "white", "on", "at", "to", "of", "in", "from", "the", "left", "right",
-        "front", "back", "rear", "middle", "centre", "table", "edge", "side", "nearest", "closest", "farthest", "furthest",
-        "away", "next", "behind", "between", "and", "you", "me", "robot", "tallest", "big", "small", "leftmost", "second",
-        "last", "first", "far", "one", "except", "not", "that", "is", "which",
+        "cup", "can", "bottle", "jar", "red", "green", "white", "on", "at", "to", "of", "in", "from", "the",
+        "left", "right", "front", "back", "rear", "middle", "centre", "table", "edge", "side", "nearest",
+        "closest", "farthest", "furthest", "away", "next", "behind", "between", "and", "you", "me", "robot",
+        "tallest", "big", "small", "leftmost", "second", "last", "first", "far", "one", "except", "not", "that",
+        "is", "which", "with", "for", "water", "called", "id", "3", "but", "ones", "any", "all", "it", "or",
+        "I", "mean", "third", "2nd", "largest", "smallest", "rightmost", "box", "mug", "please", "hand", "arm",
+        "left-most", "towards", "beside", "by", "near", "close", "colored", "blue", "ish", "something", "drink",
+        "eat", "then", "sorry", "no",
     ];
 
     proptest::proptest! {
-        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(2000))]
+        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(3000))]
         /// Any run of those words is answered: a table object, or an error that says why.
         #[test]
-        fn any_run_of_place_words_resolves_to_an_object_or_says_why(words in proptest::collection::vec(proptest::sample::select(PLACE_VOCABULARY), 1..10)) {
+        fn any_run_of_place_words_resolves_to_an_object_or_says_why(words in proptest::collection::vec(proptest::sample::select(PLACE_VOCABULARY), 1..14)) {
             let world = spread_world();
             let text = format!("grasp the {}", words.join(" "));
             if let Ok(parsed) = parse_command(&text) {
