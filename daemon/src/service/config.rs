@@ -218,9 +218,9 @@ impl ReplanSection {
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct CommandsSection {
-    /// Head nouns (a label's last word) to add to a kind of object, by any of its names, or
-    /// kinds of the site's own: `{"drink": ["flute"], "toy": ["duck", "ball"]}` (default none:
-    /// the built-in kinds alone, see `service::categories`).
+    /// Head nouns (a label's last word, or the word before its complement) to add to a kind of
+    /// object, by any of its names, or kinds of the site's own: `{"drink": ["flute"], "toy":
+    /// ["duck", "ball"]}` (default none: the built-in kinds alone, see `service::categories`).
     pub kinds: std::collections::BTreeMap<String, Vec<String>>,
 }
 

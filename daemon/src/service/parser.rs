@@ -310,7 +310,7 @@ impl TargetPhrase {
                 // A rank said first ("the second largest jar ..."): a place after the noun
                 // ("... on the left", "... next to the bottle") is the half it counts in.
                 // A superlative before the noun would pick last too, and is not read.
-                Place::Ranked(..) => split_place(&object).filter(|(_, p)| !picks_last(&object, p)).map(|(rest, p)| (rest, p, false, false)),
+                Place::Ranked(..) => split_place(&object).filter(|(rest, p)| !picks_last(&object, rest, p)).map(|(rest, p)| (rest, p, false, false)),
                 _ => split_second_place(&object).map(|(rest, p, picks_last)| (rest, p, picks_last, !picks_last)),
             };
             let Some((rest, second, picks_last, before_noun)) = second else {

@@ -53,7 +53,7 @@
 //!
 //! Two places after the noun combine so when the first is towards an edge or the robot: "the
 //! jar nearest the front on the left" is read as "the jar on the left nearest the front". A
-//! third place is not read (the resolver says so, see [`says_a_place`]).
+//! third place is not read, and the resolver says so.
 //!
 //! A structured command's target says the same with a `place` (`clearway_proto::PlaceSpec`).
 //!
@@ -678,13 +678,6 @@ pub fn split_two_adjectives(tokens: &[String]) -> Option<TwoAdjectives> {
     Some(TwoAdjectives { object, last: last.extreme, half: half.extreme, as_said: without(tokens, &last) })
 }
 
-/// Whether a target's words (articles dropped) say a place ([`split_place`] or
-/// [`split_two_adjectives`] reads one): left in the object's words of a description with two
-/// places, it is a third, which is not read.
-pub fn says_a_place(tokens: &[String]) -> bool {
-    split_place(tokens).is_some() || split_two_adjectives(tokens).is_some()
-}
-
 /// A second place, said before the noun of an object whose place was said after it: "the
 /// tallest cup on the right", "the big box on the left", "the second largest jar next to the
 /// bottle". Returns the object's words without it, the place, and whether it picks last: a
@@ -694,31 +687,20 @@ pub fn says_a_place(tokens: &[String]) -> bool {
 /// the noun.
 pub fn split_second_place(tokens: &[String]) -> Option<(Vec<String>, Place<Vec<String>>, bool)> {
     let (object, place) = split_place(tokens).filter(|(_, place)| !matches!(place, Place::Relative(..) | Place::Between(..)))?;
-    // Only the place's own words tell: in "tallest cup on the left" (of "... next to the
-    // box"), "on the left" is a side whatever stands before it.
-    let mut object_words = object.clone();
-    let place_words: Vec<String> = tokens
-        .iter()
-        .filter(|t| match object_words.iter().position(|o| o == *t) {
-            Some(at) => {
-                object_words.remove(at);
-                false
-            }
-            None => true,
-        })
-        .cloned()
-        .collect();
-    let last = picks_last(&place_words, &place);
+    let last = picks_last(tokens, &object, &place);
     Some((object, place, last))
 }
 
-/// Whether `place`, read from `tokens`, picks last when said with another place: a rank, or
-/// an extreme said as a superlative ("tallest", "leftmost"); a plain adjective ("big",
-/// "left") and a relation pick a half first.
-pub fn picks_last<R>(tokens: &[String], place: &Place<R>) -> bool {
+/// Whether `place`, read from `tokens` with `object` the words it left for the object, picks
+/// last when said with another place: a rank, or an extreme said as a superlative
+/// ("tallest", "leftmost"); a plain adjective ("big", "left") and a relation pick a half
+/// first. Only the place's own words tell, those of `tokens` beyond `object`: in "tallest cup
+/// on the left" (of "... next to the box"), "on the left" is a side whatever stands before it.
+pub fn picks_last<R>(tokens: &[String], object: &[String], place: &Place<R>) -> bool {
+    let superlatives = |words: &[String]| words.iter().filter(|t| superlative(&t.to_lowercase())).count();
     match place {
         Place::Ranked(..) => true,
-        Place::Extreme(_) => tokens.iter().any(|t| superlative(&t.to_lowercase())),
+        Place::Extreme(_) => superlatives(tokens) > superlatives(object),
         Place::Relative(..) | Place::Between(..) => false,
     }
 }

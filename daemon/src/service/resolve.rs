@@ -10,7 +10,7 @@ use super::categories::{Kind, Kinds, SharedKinds};
 use super::parser::{quoted_list, ParsedCommand, TargetPhrase, ARTICLES, COLOURS};
 use super::place_words::{
     at_extreme, at_rank, in_between, in_between_half, in_half, in_relation, in_relation_half, ranked_words, ExtremeMeasure, Place, Relation,
-    says_a_place, RelationTest, SecondPlace,
+    split_place, split_two_adjectives, RelationTest, SecondPlace,
 };
 
 /// Nouns that name no label: "the red object" matches every red object.
@@ -26,8 +26,8 @@ pub struct TargetQuery {
     pub id: Option<String>,
     /// Exact label, case-insensitive (structured commands).
     pub label: Option<String>,
-    /// A kind of object the label's last word must be of (structured commands; a sentence
-    /// says it as its noun).
+    /// A kind of object the label's head noun must be of (structured commands; a sentence
+    /// says it as its noun): its last word, or the word before its complement.
     pub kind: Option<Kind>,
     /// Attributes that must match, values case-insensitive.
     pub attributes: BTreeMap<String, String>,
@@ -301,26 +301,21 @@ impl TargetQuery {
             return self.modifiers_fit(object, &label_words, NounPlace::Elsewhere);
         };
         let lower = folded(noun);
-        let last_label_word_is = |word: &str| label_words.last().is_some_and(|w| w == word);
+        // Whether the noun is this label word, as written or (loosely) its plural.
+        let names_word = |word: &String| match reading {
+            NounReading::AsWritten => *word == lower,
+            NounReading::Singular => *word == lower || singular_forms(&lower).contains(word),
+            NounReading::ExactId | NounReading::Category => false,
+        };
         let ends_label = match reading {
             NounReading::ExactId => false,
-            NounReading::AsWritten => last_label_word_is(&lower) || same_text(&object.label, noun),
-            NounReading::Singular => {
-                last_label_word_is(&lower) || same_text(&object.label, noun) || singular_forms(&lower).iter().any(|s| last_label_word_is(s))
-            }
+            NounReading::AsWritten | NounReading::Singular => label_words.last().is_some_and(names_word) || same_text(&object.label, noun),
             // The category stands for the label's head noun: "coffee drink" fits "coffee mug".
             NounReading::Category => kind_of(&self.kinds.0, &lower).is_some_and(|kind| is_of_kind(kind, &label_words)),
         };
         // A label with a complement is also named by its head noun: "the bottle", "the water
         // bottle" for "bottle of water".
-        let head = complement_head(&label_words).filter(|&at| {
-            let head_is = |word: &str| label_words[at] == word;
-            match reading {
-                NounReading::AsWritten => head_is(&lower),
-                NounReading::Singular => head_is(&lower) || singular_forms(&lower).iter().any(|s| head_is(s)),
-                NounReading::ExactId | NounReading::Category => false,
-            }
-        });
+        let head = complement_head(&label_words).filter(|&at| names_word(&label_words[at]));
         // A colour alone names what has it: "grasp the green" is "the green one".
         let names_otherwise = match reading {
             NounReading::ExactId => *noun == object.id,
@@ -469,8 +464,8 @@ enum NounReading {
 const COMPLEMENT_WORDS: &[&str] = &["of", "with", "for"];
 
 /// Where the head noun of a label (its lower-case words) with a complement stands: the word
-/// before the first of [`COMPLEMENT_WORDS`] that has words on both sides ("bottle" of "green
-/// bottle of water"); none for a label without one, whose head is its last word.
+/// before the first of [`COMPLEMENT_WORDS`] when that has words on both sides ("bottle" of
+/// "green bottle of water"); none otherwise ("kit for"), the head then being the last word.
 fn complement_head(label_words: &[String]) -> Option<usize> {
     let at = label_words.iter().position(|w| COMPLEMENT_WORDS.contains(&w.as_str()))?;
     (at > 0 && at + 1 < label_words.len()).then(|| at - 1)
@@ -561,8 +556,7 @@ fn place_failure(world: &WorldMsg, query: &TargetQuery) -> Option<String> {
     let all: Vec<&ObjectMsg> = world.objects.iter().collect();
     let fitting = described_among(all.iter().copied(), &place.object);
     if fitting.is_empty() {
-        let words: Vec<String> = place.object.modifiers.iter().cloned().chain(place.object.noun.clone()).collect();
-        if place.within.is_some() && says_a_place(&words) {
+        if place.within.is_some() && says_a_place_of_its_own(&place.object) {
             return Some(format!(
                 "\"{place}\" says three places, and a description is read with two at most (one before the noun or a rank, and one after it): \"{}\" still says one",
                 place.object
@@ -580,6 +574,13 @@ fn place_failure(world: &WorldMsg, query: &TargetQuery) -> Option<String> {
         return why_none_there(world, place, &place.object.to_string(), &fitting, &within.place);
     }
     why_none_there(world, place, &place.object_said(), &half, &place.place)
+}
+
+/// Whether the words of a sentence's query (its modifiers and noun) still say a place: left
+/// in the object's words of a description with two places, it is a third, which is not read.
+fn says_a_place_of_its_own(query: &TargetQuery) -> bool {
+    let words: Vec<String> = query.modifiers.iter().cloned().chain(query.noun.clone()).collect();
+    split_place(&words).is_some() || split_two_adjectives(&words).is_some()
 }
 
 /// Why none of `fitting` (the objects that fit `described`) stands at `at`, a part of
