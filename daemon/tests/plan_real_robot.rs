@@ -27,7 +27,7 @@ use clearway::planner::urdf_robot::UrdfRobot;
 use clearway::planner::world::{Table, World};
 use clearway_proto::SceneMsg;
 use plan_validator::Validator;
-use support::{fixture_world as fixture, justin, request_of};
+use support::{arms_of, fixture_world as fixture, justin, request_of};
 
 fn request(f: &serde_json::Value) -> PlanRequest {
     request_of(f, Checks::Full)
@@ -192,6 +192,51 @@ fn walled_with_justin_is_blocked_by_the_posts() {
     assert!(reason.blockers.iter().all(|b| b.starts_with("post_")));
 }
 
+/// When no single post reaches the placement influence limit (here raised past every term),
+/// the posts still close every sector together: the answer names the fewest of them
+/// without which a sector would open, and it does open without them.
+#[test]
+fn posts_that_close_the_histogram_only_together_are_named() {
+    use clearway::planner::accessibility::{histogram, Footprint};
+    let robot = justin();
+    let (world, f) = fixture("walled");
+    let params = PlannerParams { placement_influence_fraction: 10.0, ..PlannerParams::default() };
+    let arms = arms_of(&f);
+    let answer = plan(&world, &robot, &params, &request(&f)).unwrap();
+    let reason = answer.infeasible.as_ref().expect("the posts block the bottle");
+    assert_eq!(reason.code, InfeasibleCode::UnmovableBlocker);
+    assert!(reason.message.contains("still close every sector of its histogram"), "{}", reason.message);
+    let posts = world.objects().iter().filter(|o| o.id.starts_with("post_")).count();
+    assert!(!reason.blockers.is_empty() && reason.blockers.len() < posts, "{:?}", reason.blockers);
+    assert!(reason.blockers.iter().all(|b| b.starts_with("post_")), "{:?}", reason.blockers);
+    let target = world.index_of(f["request"]["target"].as_str().unwrap()).unwrap();
+    let footprint = |o: &Object| Footprint { centre: o.centre(), radius: o.footprint_radius() };
+    let opens_without = |gone: &[String]| {
+        let others: Vec<Footprint> = world
+            .objects()
+            .iter()
+            .enumerate()
+            .filter(|&(j, o)| j != target && !o.movable && !gone.contains(&o.id))
+            .map(|(_, o)| footprint(o))
+            .collect();
+        arms.iter().any(|&arm| {
+            histogram(&params, arm, &footprint(&world.objects()[target]), &others).unwrap().iter().any(|&p| p < params.threshold)
+        })
+    };
+    assert!(!opens_without(&[]));
+    assert!(opens_without(&reason.blockers), "{:?}", reason.blockers);
+    println!("walled, no post reaching the limit: {:?}", reason.blockers);
+    // The fewest: no smaller set of posts gone opens a sector.
+    let ids: Vec<String> = world.objects().iter().filter(|o| o.id.starts_with("post_")).map(|o| o.id.clone()).collect();
+    let smaller = reason.blockers.len() - 1;
+    for mask in 0u32..1 << ids.len() {
+        if mask.count_ones() as usize == smaller {
+            let gone: Vec<String> = (0..ids.len()).filter(|&i| mask >> i & 1 == 1).map(|i| ids[i].clone()).collect();
+            assert!(!opens_without(&gone), "{gone:?} gone opens a sector, fewer than {:?}", reason.blockers);
+        }
+    }
+}
+
 /// The search spreads a layer's candidates over threads; the plan must not depend on how
 /// many: every fixture in both modes, and clutter-20 with a third of its objects as the
 /// target (deep trees, several removals), on 1, 2 and 3 threads.
@@ -263,6 +308,51 @@ fn a_world_that_reaches_into_the_robot_is_named_in_the_reason() {
     let alone = world_from_scene(&alone, &Table::default()).unwrap();
     let fine = plan(&alone, &robot, &PlannerParams::default(), &PlanRequest { target: "T".into(), arms: Arm::BOTH.to_vec(), checks: Checks::Full }).unwrap();
     assert!(fine.infeasible.is_none(), "{:?}", fine.infeasible);
+}
+
+/// The left arm reaching across the table for a mug on the right strikes a jar fixed in
+/// place half a metre from the mug, far outside the mug's histogram: the answer is an
+/// unmovable blocker and names the jar (it named no object at all before); with the jar gone
+/// the mug is grasped with that arm; and a movable jar is named as still in the way.
+#[test]
+fn an_unmovable_object_the_arm_strikes_far_from_the_target_is_named() {
+    let robot = justin();
+    let mug = serde_json::json!({"id": "mug", "label": "mug", "position": [0.434, -0.326, 0.0],
+        "shape": {"type": "cylinder", "radius": 0.046, "height": 0.13}});
+    let jar = serde_json::json!({"id": "jar", "label": "jar", "movable": false, "position": [0.509, 0.149, 0.0],
+        "shape": {"type": "box", "size": [0.047, 0.069, 0.195], "yaw": 0.2}});
+    let answer = |objects: serde_json::Value| {
+        let scene: SceneMsg = serde_json::from_value(serde_json::json!({ "objects": objects })).unwrap();
+        let world = world_from_scene(&scene, &Table::default()).unwrap();
+        let request = PlanRequest { target: "mug".into(), arms: vec![Arm::Left], checks: Checks::Full };
+        let plan = plan(&world, &robot, &PlannerParams::default(), &request).unwrap();
+        let msg = plan_to_msg(&plan, "", 0);
+        let params = PlannerParams::default();
+        Validator { world: &world, robot: &robot, params: &params, arms: vec![Arm::Left], heuristic: false }.validate(&msg).unwrap();
+        plan
+    };
+    let reason = answer(serde_json::json!([mug, jar])).infeasible.expect("the jar is in the left arm's way");
+    assert_eq!(reason.code, InfeasibleCode::UnmovableBlocker);
+    assert_eq!(reason.blockers, ["jar"]);
+    assert!(reason.message.contains("the robot touches the unmovable objects [\"jar\"]"), "{}", reason.message);
+    assert!(!reason.message.contains("weigh on its histogram"), "{}", reason.message);
+    let alone = answer(serde_json::json!([mug]));
+    assert!(alone.infeasible.is_none(), "{:?}", alone.infeasible);
+    // A jar that can be moved goes to the lattice spot nearest to it (the placement rules keep
+    // clear of the mug's histogram, not of the arm reaching for it), where it is still in the
+    // way: the reason says so.
+    let mut movable_jar = jar.clone();
+    movable_jar["movable"] = serde_json::json!(true);
+    let reason = answer(serde_json::json!([mug, movable_jar])).infeasible.expect("the jar is still in the way");
+    assert_eq!(reason.code, InfeasibleCode::UnreachableTarget);
+    assert!(
+        reason.message.contains(
+            "in its way at the start: \"jar\" (removable, but at its spot (0.50, 0.15) the robot still touches it in every grasp \
+             that is free with the movable objects gone)"
+        ),
+        "{}",
+        reason.message
+    );
 }
 
 /// A cup too low for a side grasp (method.md grasps at min(0.5 h, h - 0.02)): the reason says
@@ -349,7 +439,9 @@ fn an_obstacle_too_wide_for_the_hand_is_not_removed() {
     let small_hand = PlannerParams { max_grasp_width: 0.095, ..PlannerParams::default() };
     let answer = plan(&world, &robot, &small_hand, &request(&f)).unwrap();
     let reason = answer.infeasible.expect("without the jar's removal, paper-exp1 has no plan");
-    assert!(reason.message.contains("in its way, the hand cannot take \"1\" (at least 0.100 m across between the fingers)"), "{}", reason.message);
+    assert!(reason.message.contains("in its way at the start: "), "{}", reason.message);
+    assert!(reason.message.contains("\"1\" (the hand cannot take it: at least 0.100 m across between the fingers)"), "{}", reason.message);
+    assert!(reason.message.contains("\"2\" (not accessible)"), "{}", reason.message);
     let taken = removed(&small_hand);
     assert!(!taken.contains(&"1".to_string()), "{taken:?}");
     for id in &taken {

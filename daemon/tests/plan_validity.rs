@@ -106,10 +106,16 @@ fn limits_make_the_answer_budget_spent() {
     let robot = ReachSphereRobot::default();
     let (world, _) = fixture_world("clutter-20");
     let request = PlanRequest { target: "bottle_1".into(), arms: vec![Arm::Right, Arm::Left], checks: Checks::Heuristic };
-    for params in [PlannerParams { max_depth: 2, ..PlannerParams::default() }, PlannerParams { max_nodes: 5, ..PlannerParams::default() }] {
+    let limits = [
+        (PlannerParams { max_depth: 2, ..PlannerParams::default() }, "no sequence of up to max_depth 2 removals frees \"bottle_1\""),
+        (PlannerParams { max_nodes: 5, ..PlannerParams::default() }, "no removal sequence frees \"bottle_1\" within max_nodes 5"),
+    ];
+    for (params, says) in limits {
         let plan = plan(&world, &robot, &params, &request).unwrap();
         let reason = plan.infeasible.as_ref().expect("three removals are needed");
         assert_eq!(reason.code, InfeasibleCode::BudgetSpent);
+        // The reason names the limit that stopped the search.
+        assert!(reason.message.starts_with(says), "{}", reason.message);
         assert!(plan.tree.budget_spent);
         assert!(plan.tree.nodes.len() <= params.max_nodes);
         assert!(plan.tree.nodes.iter().all(|n| n.depth <= params.max_depth));

@@ -1038,6 +1038,19 @@ impl Evaluator<'_> {
         let check = self.sector_check(k, arm, sector);
         check.configs.is_some() && !check.summary.always_blocked && !check.summary.blockers.is_empty()
     }
+
+    /// Whether object `j` standing at `spot` blocks `arm` taking `k` from `sector` (which
+    /// reaches IK): what an answer says of an obstacle whose removal leaves `k` blocked.
+    pub fn sector_blocked_by_object_at(&mut self, k: usize, arm: Arm, sector: usize, j: usize, spot: Spot) -> bool {
+        let check = self.sector_check(k, arm, sector);
+        check.configs.is_some() && self.blocked_by_object_at(&check.checked, j, spot)
+    }
+
+    /// The objects (by index) whose perceived position blocks `arm` taking `k` from `sector`:
+    /// what an answer names when those objects cannot be moved.
+    pub fn sector_blockers(&mut self, k: usize, arm: Arm, sector: usize) -> Vec<usize> {
+        self.sector_check(k, arm, sector).summary.blockers.clone()
+    }
 }
 
 #[cfg(test)]

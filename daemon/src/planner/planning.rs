@@ -1,7 +1,9 @@
 //! The entry points of the planning core: `plan`, `explain` and `best_root_p`. Each is a pure
 //! function of (world, robot, parameters, request).
 
-use super::accessibility::{histogram, is_open, Footprint};
+use std::collections::BTreeSet;
+
+use super::accessibility::{histogram, is_open, obstacle_terms, preference_term, Footprint};
 use super::arm::Arm;
 use super::feasibility::{start_posture, Evaluator, State, Whereabouts};
 use super::grasp_poses::{grasp_height, grasp_poses, place_poses};
@@ -348,28 +350,75 @@ fn cannot_be_taken(ev: &mut Evaluator<'_>, state: &State, k: usize, arms: &[Arm]
     (fit.open > 0 && fit.too_wide == fit.open).then(|| format!("at least {:.3} m across between the fingers", fit.narrowest))
 }
 
+/// The fewest unmovable objects without which some sector of the target would open (every
+/// movable object gone): for each sector of each arm, its largest unmovable terms taken
+/// away, largest first, until the sector opens; the sector that needs the fewest wins
+/// (the right arm and the smaller sector first on a tie). Names what closes a histogram
+/// whose sectors are shut by many small terms, none reaching the placement influence limit.
+fn fewest_closing_unmovables(ev: &Evaluator<'_>, target: usize, arms: &[Arm]) -> Vec<usize> {
+    let Some(frame) = ev.frames[target] else { return Vec::new() };
+    let radius = ev.footprints[target].radius;
+    let unmovable: Vec<usize> = (0..ev.world.objects().len()).filter(|&j| j != target && !ev.world.objects()[j].movable).collect();
+    let mut best: Option<Vec<usize>> = None;
+    for &arm in arms {
+        let rows: Vec<Vec<f64>> = unmovable.iter().map(|&j| obstacle_terms(ev.params, &frame, arm, radius, &ev.footprints[j])).collect();
+        for sector in 0..ev.params.sector_count() {
+            let preference = preference_term(ev.params, ev.params.phi(sector));
+            // This sector's terms, largest first (the smaller index on a tie).
+            let column: Vec<f64> = rows.iter().map(|row| row[sector]).collect();
+            let mut by_size: Vec<usize> = (0..column.len()).collect();
+            by_size.sort_by(|&a, &b| column[b].total_cmp(&column[a]).then(a.cmp(&b)));
+            let opens_without = |taken: &[usize]| {
+                let rest: f64 = (0..column.len()).filter(|i| !taken.contains(i)).map(|i| column[i]).sum();
+                is_open(ev.params, preference + rest)
+            };
+            // Fewer than the best so far, or not worth taking further.
+            let most = best.as_ref().map_or(column.len(), |b| b.len().saturating_sub(1));
+            let taken = (0..=most).map(|count| &by_size[..count]).find(|taken| opens_without(taken));
+            if let Some(taken) = taken {
+                let mut ids: Vec<usize> = taken.iter().map(|&i| unmovable[i]).collect();
+                ids.sort_unstable();
+                best = Some(ids);
+            }
+        }
+    }
+    best.unwrap_or(unmovable)
+}
+
 /// Why the search found no leaf. The target is looked at with every movable object gone:
-/// - no open sector then: unmovable objects block it (`UnmovableBlocker`, naming them);
+/// - no open sector then: unmovable objects block it (`UnmovableBlocker`, naming those whose
+///   term reaches the placement influence limit in some sector, or, when the sectors are
+///   closed by many small terms and none reaches it, the fewest without which a sector
+///   would open);
 /// - open sectors, but each fails IK or collides with unmovable objects only: if some open
-///   sector reaches IK and is blocked by unmovable objects alone, `UnmovableBlocker`,
-///   otherwise `UnreachableTarget`;
+///   sector reaches IK and is blocked by unmovable objects alone, `UnmovableBlocker`, naming
+///   those the robot touches there besides those of the histogram (an arm reaching across the
+///   table can strike an object far from the target), otherwise `UnreachableTarget`;
 /// - accessible then: the movable blockers cannot all be taken away, and every removal
-///   sequence leaves the target inaccessible (`UnreachableTarget`).
+///   sequence leaves the target inaccessible (`UnreachableTarget`); the reason lists the
+///   movable objects in its way at the start and what stands against removing each.
 ///
-/// A search stopped by a limit is `BudgetSpent`.
+/// A search stopped by a limit is `BudgetSpent`, and the reason says which limit.
 fn infeasibility(ev: &mut Evaluator<'_>, result: &SearchResult, target: usize, arms: &[Arm]) -> Infeasibility {
     let id = ev.world.objects()[target].id.clone();
     if result.budget_spent {
-        return Infeasibility {
-            code: InfeasibleCode::BudgetSpent,
-            message: format!(
-                "no removal sequence frees {id:?} within max_depth {} and max_nodes {} ({} nodes made)",
+        // Which limit stopped it: the node budget, or the deepest layer allowed.
+        let deepest = result.nodes.iter().map(|node| node.removed.len()).max().unwrap_or(0);
+        let message = if result.nodes.len() >= ev.params.max_nodes {
+            format!(
+                "no removal sequence frees {id:?} within max_nodes {} (the search had reached {deepest} removals deep, \
+                 max_depth {})",
+                ev.params.max_nodes, ev.params.max_depth
+            )
+        } else {
+            format!(
+                "no sequence of up to max_depth {} removals frees {id:?} ({} nodes made, max_nodes {}): a longer one might",
                 ev.params.max_depth,
-                ev.params.max_nodes,
-                result.nodes.len()
-            ),
-            blockers: Vec::new(),
+                result.nodes.len(),
+                ev.params.max_nodes
+            )
         };
+        return Infeasibility { code: InfeasibleCode::BudgetSpent, message, blockers: Vec::new() };
     }
     if !ev.stands_tall_enough(target) {
         let object = &ev.world.objects()[target];
@@ -391,7 +440,12 @@ fn infeasibility(ev: &mut Evaluator<'_>, result: &SearchResult, target: usize, a
     let names = |ev: &Evaluator<'_>, ks: &[usize]| -> Vec<String> { ks.iter().map(|&k| ev.world.objects()[k].id.clone()).collect() };
     let mut any_open = false;
     let mut accessible = false;
-    let mut blocked_by_unmovable = false;
+    // The unmovable objects the robot touches in the open sectors IK reaches.
+    let mut struck = BTreeSet::new();
+    // The movable objects the robot touches at the start in the sectors free without them.
+    let mut in_the_way = BTreeSet::new();
+    // The sectors (by arm) free with the movable objects gone.
+    let mut free_sectors = Vec::new();
     // Sectors that IK reaches but that collide, and how many of those put the arm on the table.
     let (mut colliding, mut on_table) = (0, 0);
     for &arm in arms {
@@ -399,21 +453,53 @@ fn infeasibility(ev: &mut Evaluator<'_>, result: &SearchResult, target: usize, a
         any_open |= access.p.iter().any(|&p| is_open(ev.params, p));
         accessible |= access.chosen.is_some();
         for sector in 0..access.p.len() {
+            if access.ik[sector] == Some(true) && access.collision_free[sector] == Some(true) {
+                // Free with the movable objects gone: those the robot touches there at the
+                // start are in the target's way.
+                let movable = |j: usize| j != target && ev.world.objects()[j].movable;
+                let touched: Vec<usize> = ev.sector_blockers(target, arm, sector).into_iter().filter(|&j| movable(j)).collect();
+                in_the_way.extend(touched);
+                free_sectors.push((arm, sector));
+            }
             if access.ik[sector] == Some(true) && access.collision_free[sector] == Some(false) {
-                blocked_by_unmovable |= ev.sector_blocked_by_objects_only(target, arm, sector);
+                if ev.sector_blocked_by_objects_only(target, arm, sector) {
+                    struck.extend(ev.sector_blockers(target, arm, sector).into_iter().filter(|&j| j != target && clear.is_perceived(j)));
+                }
                 colliding += 1;
                 on_table += usize::from(ev.arm_touches_table_in_sector(target, arm, sector));
             }
         }
     }
-    if !any_open || (!accessible && blocked_by_unmovable) {
-        let influencers = ev.unmovable_influencers(target, arms);
-        let blockers = names(ev, &influencers);
+    if !any_open {
+        let mut closing = ev.unmovable_influencers(target, arms);
+        if closing.is_empty() {
+            closing = fewest_closing_unmovables(ev, target, arms);
+        }
+        let blockers = names(ev, &closing);
         return Infeasibility {
             code: InfeasibleCode::UnmovableBlocker,
-            message: format!("no accessible removal frees {id:?}: it is blocked by unmovable objects {blockers:?}"),
+            message: format!(
+                "no accessible removal frees {id:?}: with every movable object gone, the unmovable objects {blockers:?} still close \
+                 every sector of its histogram"
+            ),
             blockers,
         };
+    }
+    if !accessible && !struck.is_empty() {
+        let influencers = ev.unmovable_influencers(target, arms);
+        let histogram = names(ev, &influencers);
+        let touched = names(ev, &struck.iter().copied().collect::<Vec<_>>());
+        let mut all: BTreeSet<usize> = influencers.into_iter().collect();
+        all.extend(struck);
+        let blockers = names(ev, &all.into_iter().collect::<Vec<_>>());
+        let mut message = format!(
+            "no accessible removal frees {id:?}: with every movable object gone, no open sector passes IK and collision checks, \
+             and in those that IK reaches the robot touches the unmovable objects {touched:?}"
+        );
+        if !histogram.is_empty() {
+            message.push_str(&format!(", and unmovable objects {histogram:?} weigh on its histogram"));
+        }
+        return Infeasibility { code: InfeasibleCode::UnmovableBlocker, message, blockers };
     }
     if !accessible {
         let fit = hand_fit(ev, &clear, target, arms);
@@ -453,15 +539,44 @@ fn infeasibility(ev: &mut Evaluator<'_>, result: &SearchResult, target: usize, a
         "{id:?} would be accessible with the movable objects gone, but no sequence of accessible, placeable removals frees it ({} nodes made)",
         result.nodes.len()
     );
-    // Movable objects in the target's way that the hand cannot take, whatever the scene.
+    // The movable objects in its way at the start (by their terms or by contact), each with
+    // what stands against taking it away first.
     let perceived = State::perceived(n);
-    let stuck: Vec<String> = ev
-        .influencers_where(target, arms, |o| o.movable)
+    in_the_way.extend(ev.influencers_where(target, arms, |o| o.movable));
+    let standing: Vec<String> = in_the_way
         .into_iter()
-        .filter_map(|j| cannot_be_taken(ev, &perceived, j, arms).map(|why| format!("{:?} ({why})", ev.world.objects()[j].id)))
+        .map(|j| format!("{:?} ({})", ev.world.objects()[j].id, first_removal_of(ev, &perceived, target, j, arms, &free_sectors)))
         .collect();
-    if !stuck.is_empty() {
-        message.push_str(&format!("; in its way, the hand cannot take {}", stuck.join(", ")));
+    if !standing.is_empty() {
+        message.push_str(&format!("; in its way at the start: {}", standing.join(", ")));
     }
     Infeasibility { code: InfeasibleCode::UnreachableTarget, message, blockers: Vec::new() }
+}
+
+/// What stands against removing object `k` from `state` on the way to `target`: the hand
+/// cannot take it at all, it is not accessible, no spot of the table is admissible for it,
+/// or nothing ("removable": its removal is in the tree, and it left the target blocked),
+/// and then whether at its spot it still blocks the target's grasps `free_sectors` (those
+/// free with every movable object gone). A spot keeps clear of the target's histogram, not
+/// of the arm that reaches for the target.
+fn first_removal_of(ev: &mut Evaluator<'_>, state: &State, target: usize, k: usize, arms: &[Arm], free_sectors: &[(Arm, usize)]) -> String {
+    if let Some(why) = cannot_be_taken(ev, state, k, arms) {
+        return format!("the hand cannot take it: {why}");
+    }
+    let Some(choice) = ev.object_choice(state, k, arms) else {
+        return "not accessible".to_owned();
+    };
+    match ev.find_spot(state, target, k, choice.arm, choice.sector) {
+        None => format!("accessible to the {} arm, but no spot on the table is admissible for it", choice.arm.as_str()),
+        Some(spot) => {
+            let still = free_sectors.iter().filter(|&&(arm, sector)| ev.sector_blocked_by_object_at(target, arm, sector, k, spot)).count();
+            let c = ev.spot_centre(spot);
+            let at = format!("removable, but at its spot ({:.2}, {:.2}) the robot still touches it", c.x, c.y);
+            match still {
+                0 => "removable".to_owned(),
+                n if n == free_sectors.len() => format!("{at} in every grasp that is free with the movable objects gone"),
+                n => format!("{at} in {n} of the {} grasps that are free with the movable objects gone", free_sectors.len()),
+            }
+        }
+    }
 }
