@@ -156,6 +156,8 @@ fn clutter_20_with_justin_needs_removals() {
     assert!(2 * forearm_in_table >= why.len(), "{forearm_in_table} of {}: {why:?}", why.len());
 }
 
+/// Random scenes pass the validator with Justin: first the generated bottle as the target,
+/// then any movable object of denser, sparser and more fixed scenes, with either arm or both.
 #[test]
 fn random_scenes_with_justin_give_valid_answers() {
     use clearway::planner::random_scene::{random_scene, SceneSpec, TARGET_ID};
@@ -177,6 +179,33 @@ fn random_scenes_with_justin_give_valid_answers() {
     }
     assert!(ok > 0, "no scene was plannable with Justin");
     println!("Justin: {ok} of 40 random scenes planned");
+    let (mut planned, mut infeasible) = (0, 0);
+    for scene in 0..300 {
+        let spec = SceneSpec {
+            others: rng.gen_range(0..35),
+            spread: rng.gen_range(0.08..0.45),
+            unmovable_share: rng.gen_range(0.0..0.3),
+            box_share: rng.gen_range(0.0..0.6),
+            min_gap: rng.gen_range(0.0..0.02),
+        };
+        let world = random_scene(&mut rng, &spec);
+        let movable: Vec<&str> = world.objects().iter().filter(|o| o.movable).map(|o| o.id.as_str()).collect();
+        let target = movable[rng.gen_range(0..movable.len())];
+        let arms = [vec![Arm::Right], vec![Arm::Left], Arm::BOTH.to_vec()][rng.gen_range(0..3)].clone();
+        let req = PlanRequest { target: target.into(), arms: arms.clone(), checks: Checks::Full };
+        let msg = plan_to_msg(&plan(&world, &robot, &params, &req).unwrap(), "", 0);
+        Validator { world: &world, robot: &robot, params: &params, arms, heuristic: false }
+            .validate(&msg)
+            .unwrap_or_else(|e| panic!("scene {scene}, target {target}: {e}"));
+        if msg.status == clearway_proto::PlanOutcome::Ok {
+            planned += 1;
+        } else {
+            infeasible += 1;
+        }
+    }
+    println!("Justin, any target: {planned} planned, {infeasible} infeasible");
+    // Both answers, many times: 141 plans and 159 infeasible answers when this was written.
+    assert!(planned > 50 && infeasible > 50, "{planned} planned, {infeasible} infeasible");
 }
 
 /// walled: the target stands inside a ring of unmovable posts; Justin cannot reach it, and
