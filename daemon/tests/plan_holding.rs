@@ -210,3 +210,59 @@ fn the_robot_resting_at_the_holding_posture_plans_as_the_full_checks_do() {
         assert_eq!(rebased, plan(&holding, &plain, &PlannerParams::default(), &request).unwrap(), "{target}");
     }
 }
+
+/// Random scenes where one hand took an object first (its plan's lift, the object raised with
+/// it): every answer for a second object, plan or infeasible, passes the validator, whose
+/// own accessibility check starts the other arm where it holds. Both answers come many times.
+#[test]
+fn random_scenes_with_a_hand_full_give_valid_answers() {
+    use clearway::planner::random_scene::{random_scene, SceneSpec};
+    use rand::{Rng, SeedableRng};
+    let robot = justin();
+    let params = PlannerParams::default();
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
+    let (mut planned, mut infeasible) = (0, 0);
+    for scene in 0..200 {
+        let spec = SceneSpec {
+            others: rng.gen_range(0..25),
+            spread: rng.gen_range(0.1..0.45),
+            unmovable_share: rng.gen_range(0.0..0.2),
+            box_share: rng.gen_range(0.0..0.6),
+            min_gap: rng.gen_range(0.0..0.02),
+        };
+        let world = random_scene(&mut rng, &spec);
+        let movable: Vec<String> = world.objects().iter().filter(|o| o.movable).map(|o| o.id.clone()).collect();
+        let first = movable[rng.gen_range(0..movable.len())].clone();
+        let taken = plan(&world, &robot, &params, &full(&first, &Arm::BOTH)).unwrap();
+        // A grasp without removals, so that the rest of the world is as perceived.
+        if taken.infeasible.is_some() || taken.steps.len() != 1 {
+            continue;
+        }
+        let step = &taken.steps[0];
+        let at = |kind| step.waypoints.iter().find(|w| w.kind == kind).unwrap();
+        let (grasped, lifted) = (at(WaypointKind::Grasp), at(WaypointKind::Lift));
+        let mut object = world.object(&first).unwrap().clone();
+        let rise = lifted.tcp.translation.vector - grasped.tcp.translation.vector;
+        for (c, d) in object.position.iter_mut().zip(rise.iter()) {
+            *c += d;
+        }
+        let held = HeldObject { arm: step.arm, object, configuration: lifted.joints.clone().unwrap() };
+        let holding = without(&world, &first).holding(vec![held]).unwrap();
+        let others: Vec<String> = holding.objects().iter().filter(|o| o.movable).map(|o| o.id.clone()).collect();
+        if others.is_empty() {
+            continue;
+        }
+        let second = &others[rng.gen_range(0..others.len())];
+        let answer = plan(&holding, &robot, &params, &full(second, &Arm::BOTH)).unwrap();
+        let free = vec![step.arm.other()];
+        let validator = Validator { world: &holding, robot: &robot, params: &params, arms: free, heuristic: false };
+        validator.validate(&plan_to_msg(&answer, "p", 0)).unwrap_or_else(|e| panic!("scene {scene}, {first} held, then {second}: {e}"));
+        if answer.infeasible.is_none() {
+            planned += 1;
+        } else {
+            infeasible += 1;
+        }
+    }
+    println!("a hand full: {planned} planned, {infeasible} infeasible");
+    assert!(planned > 20 && infeasible > 20, "{planned} planned, {infeasible} infeasible");
+}

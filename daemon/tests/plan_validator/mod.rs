@@ -135,8 +135,24 @@ impl Validator<'_> {
         names.iter().map(|n| joints.get(n).copied().ok_or_else(|| format!("joint {n} missing"))).collect()
     }
 
+    /// The robot where a plan starts: at rest, but for an arm that holds an object, which
+    /// stands where it holds it.
+    fn start_posture(&self) -> Vec<f64> {
+        let mut q = self.robot.rest_configuration();
+        let names = self.robot.variable_names();
+        for held in self.world.held() {
+            for (i, n) in names.iter().enumerate() {
+                if n.starts_with(held.arm.as_str()) {
+                    q[i] = held.configuration[i];
+                }
+            }
+        }
+        q
+    }
+
     /// IK and collision for a grasp of `id` by `arm` from `sector` in `objects`, with the
-    /// robot's own IK (pre-grasp from rest), as an independent accessibility check.
+    /// robot's own IK (pre-grasp from where the plan starts), as an independent
+    /// accessibility check.
     pub fn sector_feasible(&self, objects: &Positions, id: &str, arm: Arm, sector: usize) -> bool {
         let o = &objects[id];
         let u = Self::u(o.centre(), arm, self.params.phi(sector));
@@ -145,8 +161,8 @@ impl Validator<'_> {
         pre.translation.vector += Vector3::new(u.x, u.y, 0.0) * self.params.pregrasp_distance;
         let mut lift = g;
         lift.translation.vector.z += self.params.lift_height;
-        let rest = self.robot.rest_configuration();
-        let Some(q1) = self.robot.solve_ik(arm, &pre, &rest) else { return false };
+        let start = self.start_posture();
+        let Some(q1) = self.robot.solve_ik(arm, &pre, &start) else { return false };
         let Some(q2) = self.robot.solve_ik(arm, &g, &q1) else { return false };
         let Some(q3) = self.robot.solve_ik(arm, &lift, &q2) else { return false };
         let scene = self.scene(objects);
