@@ -14,7 +14,7 @@ use clearway::planner::urdf_robot::UrdfRobot;
 use clearway::planner::world::{HeldObject, Object, Shape, World};
 use nalgebra::Isometry3;
 use plan_validator::Validator;
-use support::{fixture, justin, world_of};
+use support::{fixture, holding_after, justin, random_spec, world_of};
 
 /// The `free` fixture: a bottle on the right, a cup and a glass on the left, none in the way.
 fn free_world() -> World {
@@ -40,17 +40,9 @@ fn validate(world: &World, robot: &UrdfRobot, arms: &[Arm], plan: &Plan) {
 /// configuration, the bottle raised as the lift raised the hand.
 fn right_hand_holding_the_bottle(world: &World, robot: &UrdfRobot) -> (World, HeldObject) {
     let grasp = plan(world, robot, &PlannerParams::default(), &full("bottle_1", &[Arm::Right])).unwrap();
-    let step = grasp.steps.last().unwrap();
-    let at = |kind| step.waypoints.iter().find(|w| w.kind == kind).unwrap();
-    let (grasped, lifted) = (at(WaypointKind::Grasp), at(WaypointKind::Lift));
-    let mut bottle = world.object("bottle_1").unwrap().clone();
-    let rise = lifted.tcp.translation.vector - grasped.tcp.translation.vector;
-    for (c, d) in bottle.position.iter_mut().zip(rise.iter()) {
-        *c += d;
-    }
-    assert!(bottle.position[2] > 0.04, "the lift raises the bottle: {:?}", bottle.position);
-    let held = HeldObject { arm: Arm::Right, object: bottle, configuration: lifted.joints.clone().unwrap() };
-    (without(world, "bottle_1").holding(vec![held.clone()]).unwrap(), held)
+    let (holding, held) = holding_after(world, grasp.steps.last().unwrap());
+    assert!(held.object.position[2] > 0.04, "the lift raises the bottle: {:?}", held.object.position);
+    (holding, held)
 }
 
 #[test]
@@ -216,20 +208,22 @@ fn the_robot_resting_at_the_holding_posture_plans_as_the_full_checks_do() {
 /// own accessibility check starts the other arm where it holds. Both answers come many times.
 #[test]
 fn random_scenes_with_a_hand_full_give_valid_answers() {
-    use clearway::planner::random_scene::{random_scene, SceneSpec};
+    let (planned, infeasible) = answers_with_a_hand_full(3, 200);
+    println!("a hand full: {planned} planned, {infeasible} infeasible");
+    assert!(planned > 20 && infeasible > 20, "{planned} planned, {infeasible} infeasible");
+}
+
+/// Plans and infeasible answers for a second object in `scenes` random scenes (seed `seed`)
+/// where a hand holds the first, each through the validator (which panics on a wrong one).
+fn answers_with_a_hand_full(seed: u64, scenes: usize) -> (usize, usize) {
+    use clearway::planner::random_scene::random_scene;
     use rand::{Rng, SeedableRng};
     let robot = justin();
     let params = PlannerParams::default();
-    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
     let (mut planned, mut infeasible) = (0, 0);
-    for scene in 0..200 {
-        let spec = SceneSpec {
-            others: rng.gen_range(0..25),
-            spread: rng.gen_range(0.1..0.45),
-            unmovable_share: rng.gen_range(0.0..0.2),
-            box_share: rng.gen_range(0.0..0.6),
-            min_gap: rng.gen_range(0.0..0.02),
-        };
+    for scene in 0..scenes {
+        let spec = random_spec(&mut rng, 25, 0.2);
         let world = random_scene(&mut rng, &spec);
         let movable: Vec<String> = world.objects().iter().filter(|o| o.movable).map(|o| o.id.clone()).collect();
         let first = movable[rng.gen_range(0..movable.len())].clone();
@@ -239,15 +233,7 @@ fn random_scenes_with_a_hand_full_give_valid_answers() {
             continue;
         }
         let step = &taken.steps[0];
-        let at = |kind| step.waypoints.iter().find(|w| w.kind == kind).unwrap();
-        let (grasped, lifted) = (at(WaypointKind::Grasp), at(WaypointKind::Lift));
-        let mut object = world.object(&first).unwrap().clone();
-        let rise = lifted.tcp.translation.vector - grasped.tcp.translation.vector;
-        for (c, d) in object.position.iter_mut().zip(rise.iter()) {
-            *c += d;
-        }
-        let held = HeldObject { arm: step.arm, object, configuration: lifted.joints.clone().unwrap() };
-        let holding = without(&world, &first).holding(vec![held]).unwrap();
+        let (holding, _) = holding_after(&world, step);
         let others: Vec<String> = holding.objects().iter().filter(|o| o.movable).map(|o| o.id.clone()).collect();
         if others.is_empty() {
             continue;
@@ -256,13 +242,24 @@ fn random_scenes_with_a_hand_full_give_valid_answers() {
         let answer = plan(&holding, &robot, &params, &full(second, &Arm::BOTH)).unwrap();
         let free = vec![step.arm.other()];
         let validator = Validator { world: &holding, robot: &robot, params: &params, arms: free, heuristic: false };
-        validator.validate(&plan_to_msg(&answer, "p", 0)).unwrap_or_else(|e| panic!("scene {scene}, {first} held, then {second}: {e}"));
+        validator.validate(&plan_to_msg(&answer, "p", 0)).unwrap_or_else(|e| panic!("seed {seed}, scene {scene}, {first} held, then {second}: {e}"));
         if answer.infeasible.is_none() {
             planned += 1;
         } else {
             infeasible += 1;
         }
     }
-    println!("a hand full: {planned} planned, {infeasible} infeasible");
-    assert!(planned > 20 && infeasible > 20, "{planned} planned, {infeasible} infeasible");
+    (planned, infeasible)
+}
+
+/// [`answers_with_a_hand_full`] at length, by hand: `SWEEP_SEED` (default 1) and
+/// `SWEEP_SCENES` (default 3000), e.g.
+/// `SWEEP_SEED=2 cargo test --release -p clearway-daemon --test plan_holding -- --ignored --nocapture`.
+#[test]
+#[ignore = "a long sweep, run by hand"]
+fn sweep_random_scenes_with_a_hand_full() {
+    let seed = support::env_number("SWEEP_SEED", 1);
+    let scenes = support::env_number("SWEEP_SCENES", 3000) as usize;
+    let (planned, infeasible) = answers_with_a_hand_full(seed, scenes);
+    println!("seed {seed}, {scenes} scenes, a hand full: {planned} planned, {infeasible} infeasible, all valid");
 }

@@ -27,7 +27,7 @@ use clearway::planner::urdf_robot::UrdfRobot;
 use clearway::planner::world::{Table, World};
 use clearway_proto::SceneMsg;
 use plan_validator::Validator;
-use support::{arms_of, fixture_world as fixture, justin, request_of};
+use support::{arms_of, fixture_world as fixture, justin, random_spec, request_of};
 
 fn request(f: &serde_json::Value) -> PlanRequest {
     request_of(f, Checks::Full)
@@ -179,33 +179,69 @@ fn random_scenes_with_justin_give_valid_answers() {
     }
     assert!(ok > 0, "no scene was plannable with Justin");
     println!("Justin: {ok} of 40 random scenes planned");
-    let (mut planned, mut infeasible) = (0, 0);
-    for scene in 0..300 {
-        let spec = SceneSpec {
-            others: rng.gen_range(0..35),
-            spread: rng.gen_range(0.08..0.45),
-            unmovable_share: rng.gen_range(0.0..0.3),
-            box_share: rng.gen_range(0.0..0.6),
-            min_gap: rng.gen_range(0.0..0.02),
-        };
-        let world = random_scene(&mut rng, &spec);
+    let (planned, infeasible) = answers_for_any_target(2006, 300);
+    println!("Justin, any target: {planned} planned, {infeasible:?} infeasible");
+    // Plans and infeasible answers of both kinds, many times: 171 plans, 93 unreachable
+    // targets, 23 unmovable blockers and 13 spent budgets when this was written.
+    assert!(planned > 50, "{planned} planned");
+    for code in [InfeasibleCode::UnreachableTarget, InfeasibleCode::UnmovableBlocker] {
+        assert!(infeasible.get(&format!("{code:?}")).is_some_and(|&n| n >= 10), "{infeasible:?}");
+    }
+}
+
+/// Answers for any movable object of `scenes` random scenes (seed `seed`) of any density and
+/// share of fixed objects, half of them on a table of other extents and thickness, with
+/// either arm or both, full checks but in one of five: the plans, and the infeasible answers
+/// by code. Each passes the validator, which panics on a wrong one.
+fn answers_for_any_target(seed: u64, scenes: usize) -> (usize, std::collections::BTreeMap<String, usize>) {
+    use clearway::planner::random_scene::random_scene;
+    use rand::{Rng, SeedableRng};
+    let robot = justin();
+    let params = PlannerParams::default();
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+    let (mut planned, mut infeasible) = (0, std::collections::BTreeMap::new());
+    for scene in 0..scenes {
+        let spec = random_spec(&mut rng, 35, 0.3);
+        let mut world = random_scene(&mut rng, &spec);
+        if rng.gen_bool(0.5) {
+            let table = Table {
+                x: [rng.gen_range(0.2..0.45), rng.gen_range(0.75..1.3)],
+                y: [rng.gen_range(-1.0..-0.35), rng.gen_range(0.35..1.0)],
+                thickness: rng.gen_range(0.01..0.1),
+            };
+            let on_it = world.objects().iter().filter(|o| table.contains_circle(o.position[0], o.position[1], o.footprint_radius()));
+            world = World::new(table, on_it.cloned().collect()).unwrap();
+        }
         let movable: Vec<&str> = world.objects().iter().filter(|o| o.movable).map(|o| o.id.as_str()).collect();
+        if movable.is_empty() {
+            continue;
+        }
         let target = movable[rng.gen_range(0..movable.len())];
         let arms = [vec![Arm::Right], vec![Arm::Left], Arm::BOTH.to_vec()][rng.gen_range(0..3)].clone();
-        let req = PlanRequest { target: target.into(), arms: arms.clone(), checks: Checks::Full };
+        let checks = if rng.gen_bool(0.2) { Checks::Heuristic } else { Checks::Full };
+        let req = PlanRequest { target: target.into(), arms: arms.clone(), checks };
         let msg = plan_to_msg(&plan(&world, &robot, &params, &req).unwrap(), "", 0);
-        Validator { world: &world, robot: &robot, params: &params, arms, heuristic: false }
+        Validator { world: &world, robot: &robot, params: &params, arms, heuristic: checks == Checks::Heuristic }
             .validate(&msg)
-            .unwrap_or_else(|e| panic!("scene {scene}, target {target}: {e}"));
-        if msg.status == clearway_proto::PlanOutcome::Ok {
-            planned += 1;
-        } else {
-            infeasible += 1;
+            .unwrap_or_else(|e| panic!("seed {seed}, scene {scene}, target {target} ({checks:?}): {e}"));
+        match &msg.reason {
+            None => planned += 1,
+            Some(reason) => *infeasible.entry(format!("{:?}", reason.code)).or_insert(0) += 1,
         }
     }
-    println!("Justin, any target: {planned} planned, {infeasible} infeasible");
-    // Both answers, many times: 141 plans and 159 infeasible answers when this was written.
-    assert!(planned > 50 && infeasible > 50, "{planned} planned, {infeasible} infeasible");
+    (planned, infeasible)
+}
+
+/// [`answers_for_any_target`] at length, by hand: `SWEEP_SEED` (default 1) and
+/// `SWEEP_SCENES` (default 8000), e.g.
+/// `SWEEP_SEED=2 cargo test --release -p clearway-daemon --test plan_real_robot sweep -- --ignored --nocapture`.
+#[test]
+#[ignore = "a long sweep, run by hand"]
+fn sweep_random_scenes_for_any_target() {
+    let seed = support::env_number("SWEEP_SEED", 1);
+    let scenes = support::env_number("SWEEP_SCENES", 8000) as usize;
+    let (planned, infeasible) = answers_for_any_target(seed, scenes);
+    println!("seed {seed}, {scenes} scenes: {planned} planned, infeasible {infeasible:?}, all valid");
 }
 
 /// walled: the target stands inside a ring of unmovable posts; Justin cannot reach it, and

@@ -10,11 +10,12 @@ use clearway::defaults::JUSTIN_URDF;
 use clearway::planner::arm::Arm;
 use clearway::planner::collision::CollisionParams;
 use clearway::planner::kinematics::IkParams;
-use clearway::planner::plan::{Checks, PlanRequest};
+use clearway::planner::plan::{Checks, PlanRequest, Step, WaypointKind};
+use clearway::planner::random_scene::SceneSpec;
 use clearway::planner::robot_model::RobotModel;
 use clearway::planner::robot_spec::RobotSpec;
 use clearway::planner::urdf_robot::UrdfRobot;
-use clearway::planner::world::{Table, World};
+use clearway::planner::world::{HeldObject, Table, World};
 use clearway_proto::SceneMsg;
 use rand::Rng;
 use serde_json::Value;
@@ -78,4 +79,37 @@ pub fn arms_of(f: &Value) -> Vec<Arm> {
 /// A fixture's request (its target and arms) with `checks`.
 pub fn request_of(f: &Value, checks: Checks) -> PlanRequest {
     PlanRequest { target: f["request"]["target"].as_str().unwrap().to_owned(), arms: arms_of(f), checks }
+}
+
+/// `world` with the object that `step` grasps in its arm's hand, where the step leaves it:
+/// the arm at the lift's configuration, the object raised as the lift raised the hand.
+pub fn holding_after(world: &World, step: &Step) -> (World, HeldObject) {
+    let at = |kind| step.waypoints.iter().find(|w| w.kind == kind).expect("a grasp step has grasp and lift waypoints");
+    let (grasped, lifted) = (at(WaypointKind::Grasp), at(WaypointKind::Lift));
+    let mut object = world.object(&step.object).expect("the step's object is in the world").clone();
+    let rise = lifted.tcp.translation.vector - grasped.tcp.translation.vector;
+    for (c, d) in object.position.iter_mut().zip(rise.iter()) {
+        *c += d;
+    }
+    let held = HeldObject { arm: step.arm, object, configuration: lifted.joints.clone().expect("full checks give joints") };
+    let rest = World::new(*world.table(), world.objects().iter().filter(|o| o.id != step.object).cloned().collect()).unwrap();
+    (rest.holding(vec![held.clone()]).unwrap(), held)
+}
+
+/// A random scene of random density: 0 to `most_others` obstacles within 0.1 to 0.45 m of the
+/// target, up to `most_fixed` of them fixed in place, boxes and cylinders, gaps of 0 to 2 cm.
+pub fn random_spec(rng: &mut impl Rng, most_others: usize, most_fixed: f64) -> SceneSpec {
+    SceneSpec {
+        others: rng.gen_range(0..most_others),
+        spread: rng.gen_range(0.1..0.45),
+        unmovable_share: rng.gen_range(0.0..most_fixed),
+        box_share: rng.gen_range(0.0..0.6),
+        min_gap: rng.gen_range(0.0..0.02),
+    }
+}
+
+/// The number in environment variable `name`, or `default` when it is unset (a long sweep's
+/// knobs). Panics on a value that is not a number.
+pub fn env_number(name: &str, default: u64) -> u64 {
+    std::env::var(name).map_or(default, |v| v.parse().unwrap_or_else(|_| panic!("{name}={v:?} is not a number")))
 }
