@@ -14,7 +14,7 @@ use clearway::planner::urdf_robot::UrdfRobot;
 use clearway::planner::world::{HeldObject, Object, Shape, World};
 use nalgebra::Isometry3;
 use plan_validator::Validator;
-use support::{fixture, holding_after, justin, random_spec, world_of};
+use support::{fixture, holding_after, justin, random_spec, sweep_knobs, without, world_of};
 
 /// The `free` fixture: a bottle on the right, a cup and a glass on the left, none in the way.
 fn free_world() -> World {
@@ -23,11 +23,6 @@ fn free_world() -> World {
 
 fn full(target: &str, arms: &[Arm]) -> PlanRequest {
     PlanRequest { target: target.into(), arms: arms.to_vec(), checks: Checks::Full }
-}
-
-/// `world` without the object `id`.
-fn without(world: &World, id: &str) -> World {
-    World::new(*world.table(), world.objects().iter().filter(|o| o.id != id).cloned().collect()).unwrap()
 }
 
 fn validate(world: &World, robot: &UrdfRobot, arms: &[Arm], plan: &Plan) {
@@ -258,8 +253,7 @@ fn answers_with_a_hand_full(seed: u64, scenes: usize) -> (usize, usize) {
 #[test]
 #[ignore = "a long sweep, run by hand"]
 fn sweep_random_scenes_with_a_hand_full() {
-    let seed = support::env_number("SWEEP_SEED", 1);
-    let scenes = support::env_number("SWEEP_SCENES", 3000) as usize;
+    let (seed, scenes) = sweep_knobs(3000);
     let (planned, infeasible) = answers_with_a_hand_full(seed, scenes);
     println!("seed {seed}, {scenes} scenes, a hand full: {planned} planned, {infeasible} infeasible, all valid");
 }

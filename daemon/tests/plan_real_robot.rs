@@ -27,7 +27,7 @@ use clearway::planner::urdf_robot::UrdfRobot;
 use clearway::planner::world::{Table, World};
 use clearway_proto::SceneMsg;
 use plan_validator::Validator;
-use support::{arms_of, fixture_world as fixture, justin, random_spec, request_of};
+use support::{arms_of, fixture_world as fixture, justin, random_spec, request_of, sweep_knobs};
 
 fn request(f: &serde_json::Value) -> PlanRequest {
     request_of(f, Checks::Full)
@@ -238,8 +238,7 @@ fn answers_for_any_target(seed: u64, scenes: usize) -> (usize, std::collections:
 #[test]
 #[ignore = "a long sweep, run by hand"]
 fn sweep_random_scenes_for_any_target() {
-    let seed = support::env_number("SWEEP_SEED", 1);
-    let scenes = support::env_number("SWEEP_SCENES", 8000) as usize;
+    let (seed, scenes) = sweep_knobs(8000);
     let (planned, infeasible) = answers_for_any_target(seed, scenes);
     println!("seed {seed}, {scenes} scenes: {planned} planned, infeasible {infeasible:?}, all valid");
 }

@@ -364,19 +364,18 @@ fn fewest_closing_unmovables(ev: &Evaluator<'_>, target: usize, arms: &[Arm]) ->
         let rows: Vec<Vec<f64>> = unmovable.iter().map(|&j| obstacle_terms(ev.params, &frame, arm, radius, &ev.footprints[j])).collect();
         for sector in 0..ev.params.sector_count() {
             let preference = preference_term(ev.params, ev.params.phi(sector));
-            // This sector's terms, largest first (the smaller index on a tie).
+            // This sector's terms, largest first (the smaller index on a tie), and what is left
+            // of their sum once the first `count` are taken away (`rest[count]`).
             let column: Vec<f64> = rows.iter().map(|row| row[sector]).collect();
             let mut by_size: Vec<usize> = (0..column.len()).collect();
             by_size.sort_by(|&a, &b| column[b].total_cmp(&column[a]).then(a.cmp(&b)));
-            let opens_without = |taken: &[usize]| {
-                let rest: f64 = (0..column.len()).filter(|i| !taken.contains(i)).map(|i| column[i]).sum();
-                is_open(ev.params, preference + rest)
-            };
-            // Fewer than the best so far, or not worth taking further.
-            let most = best.as_ref().map_or(column.len(), |b| b.len().saturating_sub(1));
-            let taken = (0..=most).map(|count| &by_size[..count]).find(|taken| opens_without(taken));
-            if let Some(taken) = taken {
-                let mut ids: Vec<usize> = taken.iter().map(|&i| unmovable[i]).collect();
+            let mut rest = vec![0.0; column.len() + 1];
+            for count in (0..column.len()).rev() {
+                rest[count] = rest[count + 1] + column[by_size[count]];
+            }
+            let Some(needed) = (0..=column.len()).find(|&count| is_open(ev.params, preference + rest[count])) else { continue };
+            if best.as_ref().is_none_or(|b| needed < b.len()) {
+                let mut ids: Vec<usize> = by_size[..needed].iter().map(|&i| unmovable[i]).collect();
                 ids.sort_unstable();
                 best = Some(ids);
             }
@@ -437,7 +436,7 @@ fn infeasibility(ev: &mut Evaluator<'_>, result: &SearchResult, target: usize, a
             clear.set(j, Whereabouts::Absent);
         }
     }
-    let names = |ev: &Evaluator<'_>, ks: &[usize]| -> Vec<String> { ks.iter().map(|&k| ev.world.objects()[k].id.clone()).collect() };
+    let names = |ev: &Evaluator<'_>, ks: &mut dyn Iterator<Item = usize>| -> Vec<String> { ks.map(|k| ev.world.objects()[k].id.clone()).collect() };
     let mut any_open = false;
     let mut accessible = false;
     // The unmovable objects the robot touches in the open sectors IK reaches.
@@ -475,7 +474,7 @@ fn infeasibility(ev: &mut Evaluator<'_>, result: &SearchResult, target: usize, a
         if closing.is_empty() {
             closing = fewest_closing_unmovables(ev, target, arms);
         }
-        let blockers = names(ev, &closing);
+        let blockers = names(ev, &mut closing.into_iter());
         return Infeasibility {
             code: InfeasibleCode::UnmovableBlocker,
             message: format!(
@@ -487,11 +486,9 @@ fn infeasibility(ev: &mut Evaluator<'_>, result: &SearchResult, target: usize, a
     }
     if !accessible && !struck.is_empty() {
         let influencers = ev.unmovable_influencers(target, arms);
-        let histogram = names(ev, &influencers);
-        let touched = names(ev, &struck.iter().copied().collect::<Vec<_>>());
-        let mut all: BTreeSet<usize> = influencers.into_iter().collect();
-        all.extend(struck);
-        let blockers = names(ev, &all.into_iter().collect::<Vec<_>>());
+        let histogram = names(ev, &mut influencers.iter().copied());
+        let touched = names(ev, &mut struck.iter().copied());
+        let blockers = names(ev, &mut influencers.into_iter().chain(struck).collect::<BTreeSet<_>>().into_iter());
         let mut message = format!(
             "no accessible removal frees {id:?}: with every movable object gone, no open sector passes IK and collision checks, \
              and in those that IK reaches the robot touches the unmovable objects {touched:?}"

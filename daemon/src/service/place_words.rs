@@ -515,6 +515,16 @@ fn towards(relation: Relation, other: &[&str]) -> Option<Extreme> {
     None
 }
 
+/// The preposition a superlative of distance takes before its object: "nearest" / "closest"
+/// "to", "farthest" / "furthest" "from".
+fn preposition_of(word: &str) -> Option<&'static str> {
+    match word {
+        "nearest" | "closest" => Some("to"),
+        "farthest" | "furthest" => Some("from"),
+        _ => None,
+    }
+}
+
 /// Splits a target's words (articles dropped) into the object's words and the place they
 /// say, if they say one: `["cup", "on", "left"]` is `(["cup"], Left)`, `["mug", "next",
 /// "to", "green", "bottle"]` is `(["mug"], NextTo ["green", "bottle"])`. The words keep their
@@ -525,19 +535,15 @@ pub fn split_place(tokens: &[String]) -> Option<(Vec<String>, Place<Vec<String>>
     let n = w.len();
     // "the closest cup to the bottle" is "the cup closest to the bottle", and so for
     // "farthest ... from".
-    let preposition = match w.first() {
-        Some(&("nearest" | "closest")) => Some("to"),
-        Some(&("farthest" | "furthest")) => Some("from"),
-        _ => None,
-    };
+    let preposition = w.first().and_then(|first| preposition_of(first));
     // "the nearest to the box", "the farthest from the cup": any object so placed.
-    if matches!(w.as_slice(), ["nearest" | "closest", "to", _, ..] | ["farthest" | "furthest", "from", _, ..]) {
+    if n > 2 && preposition == Some(w[1]) {
         let any: Vec<String> = std::iter::once("object".to_owned()).chain(tokens.iter().cloned()).collect();
         return split_place(&any);
     }
     // The word moved to the front must not move again: "the nearest closest to the box"
     // would turn round and round.
-    let moves_again = w.get(1).is_some_and(|second| matches!(*second, "nearest" | "closest" | "farthest" | "furthest"));
+    let moves_again = w.get(1).and_then(|second| preposition_of(second)).is_some();
     let preposition = preposition.filter(|_| !moves_again);
     if let Some(at) = preposition.and_then(|p| w.iter().skip(2).position(|word| *word == p)).map(|at| at + 2) {
         let moved: Vec<String> = tokens[1..at].iter().chain(&tokens[..1]).chain(&tokens[at..]).cloned().collect();

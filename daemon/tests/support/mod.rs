@@ -92,8 +92,12 @@ pub fn holding_after(world: &World, step: &Step) -> (World, HeldObject) {
         *c += d;
     }
     let held = HeldObject { arm: step.arm, object, configuration: lifted.joints.clone().expect("full checks give joints") };
-    let rest = World::new(*world.table(), world.objects().iter().filter(|o| o.id != step.object).cloned().collect()).unwrap();
-    (rest.holding(vec![held.clone()]).unwrap(), held)
+    (without(world, &step.object).holding(vec![held.clone()]).unwrap(), held)
+}
+
+/// `world` without the object `id`.
+pub fn without(world: &World, id: &str) -> World {
+    World::new(*world.table(), world.objects().iter().filter(|o| o.id != id).cloned().collect()).unwrap()
 }
 
 /// A random scene of random density: 0 to `most_others` obstacles within 0.1 to 0.45 m of the
@@ -108,8 +112,9 @@ pub fn random_spec(rng: &mut impl Rng, most_others: usize, most_fixed: f64) -> S
     }
 }
 
-/// The number in environment variable `name`, or `default` when it is unset (a long sweep's
-/// knobs). Panics on a value that is not a number.
-pub fn env_number(name: &str, default: u64) -> u64 {
-    std::env::var(name).map_or(default, |v| v.parse().unwrap_or_else(|_| panic!("{name}={v:?} is not a number")))
+/// A long sweep's knobs, from the environment: `SWEEP_SEED` (default 1) and `SWEEP_SCENES`
+/// (default `scenes`). Panics on a value that is not a number.
+pub fn sweep_knobs(scenes: usize) -> (u64, usize) {
+    let number = |name: &str| std::env::var(name).ok().map(|v| v.parse().unwrap_or_else(|_| panic!("{name}={v:?} is not a number")));
+    (number("SWEEP_SEED").unwrap_or(1), number("SWEEP_SCENES").map_or(scenes, |n| n as usize))
 }
