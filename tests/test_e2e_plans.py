@@ -215,6 +215,25 @@ def test_a_place_in_the_words_picks_the_object(perception: PerceptionPublisher, 
     cases["grasp the smallest back mug"] = best_size(half(labelled("mug"), lambda o: o["position"][0], False), lambda o: -volume(o))
     cases["grasp the back small mug"] = best(half(labelled("mug"), lambda o: -volume(o), True), lambda o: o["position"][0])
     assert cases["grasp the smallest back mug"] != cases["grasp the back small mug"], "the order of the adjectives matters here"
+    # Two relations joined by "and": of the objects in both quarters, the nearest to the two
+    # others (the least sum of the distances), said in either order.
+    def quarter(relation: str, o: dict[str, Any], other: dict[str, Any]) -> bool:
+        dx, dy = o["position"][0] - other["position"][0], o["position"][1] - other["position"][1]
+        return {"in front of": -dx > abs(dy), "left of": dy > abs(dx), "behind": dx > abs(dy)}[relation]
+
+    def in_both(candidates: list[dict[str, Any]], first: tuple[str, dict[str, Any]], second: tuple[str, dict[str, Any]]) -> set[str]:
+        both = [o for o in candidates if quarter(first[0], o, first[1]) and quarter(second[0], o, second[1])]
+        return best(both, lambda o: -math.dist(o["position"][:2], first[1]["position"][:2]) - math.dist(o["position"][:2], second[1]["position"][:2]))
+
+    [white_box], [blue_mug] = labelled("box", "white"), labelled("mug", "blue")
+    others = [o for o in labelled("mug") if o is not blue_mug]
+    joined = in_both(others, ("in front of", white_box), ("left of", blue_mug))
+    cases["grasp the mug in front of the white box and left of the blue mug"] = joined
+    cases["grasp the mug to the left of the blue mug and in front of the white box"] = joined
+    def alone(relation: str, other: dict[str, Any]) -> set[str]:
+        return best([o for o in others if quarter(relation, o, other)], lambda o: -math.dist(o["position"][:2], other["position"][:2]))
+
+    assert joined not in (alone("in front of", white_box), alone("left of", blue_mug)), "each place alone picks otherwise here"
     # A relative clause says the same, and an address before the command is dropped.
     cases["Justin, grasp the cup that is on the left"] = cases["grasp the cup on the left"]
     cases["fetch the jar that is black next to the green bottle"] = cases["fetch the black jar next to the green bottle"]

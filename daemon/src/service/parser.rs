@@ -91,6 +91,13 @@ pub enum ParseError {
         /// The first word of the sentence.
         verb: String,
     },
+    /// An object without a verb ("the green bottle", "bottle_1 please"): what to do with it is
+    /// not said, and a robot does not guess it.
+    #[error("the command names an object, {object:?}, but no verb; say what to do with it, e.g. \"grasp {object}\"; known verbs: {}", KNOWN_VERBS.join(", "))]
+    NoVerb {
+        /// The words as said, the object's.
+        object: String,
+    },
     /// A verb without an object.
     #[error("{verb:?} needs an object, e.g. \"{verb} the green bottle\"")]
     NoTarget {
@@ -195,7 +202,7 @@ impl ParseError {
     pub fn code(&self) -> ErrorCode {
         match self {
             ParseError::Empty | ParseError::NoTarget { .. } => ErrorCode::EmptyCommand,
-            ParseError::UnknownVerb { .. } | ParseError::UnsupportedAction { .. } => ErrorCode::UnknownVerb,
+            ParseError::UnknownVerb { .. } | ParseError::NoVerb { .. } | ParseError::UnsupportedAction { .. } => ErrorCode::UnknownVerb,
             ParseError::UnknownHand { .. }
             | ParseError::ConflictingHands { .. }
             | ParseError::SeveralTargets { .. }
@@ -303,6 +310,9 @@ impl TargetPhrase {
     /// cup from the left") are not read. Two adjectives before the noun combine the same way
     /// ("the big left cup", see [`split_two_adjectives`]).
     pub(crate) fn with_place(words: Vec<String>, nested: bool) -> Option<Self> {
+        if let Some(joined) = joined_places(&words, nested) {
+            return Some(TargetPhrase { place: Some(joined), ..TargetPhrase::of_words(words)? });
+        }
         let other = |other: Vec<String>| if nested { TargetPhrase::with_place(other, false) } else { TargetPhrase::of_words(other) };
         let place = split_place(&words).and_then(|(object, place)| {
             let place = place.try_map(other)?;
@@ -319,17 +329,58 @@ impl TargetPhrase {
             let as_said = TargetPhrase::of_words(object)?;
             let second = second.try_map(other)?;
             let (place, within) = if picks_last { (second, place) } else { (place, second) };
-            let within = SecondPlace { place: within, as_said, before_noun };
+            let within = SecondPlace { place: within, as_said, before_noun, jointly: false };
             Some(Box::new(PlacePhrase { object: TargetPhrase::of_words(rest)?, place, within: Some(within) }))
         });
         // Or two adjectives before the noun ("the big left cup").
         let place = place.or_else(|| {
             let two = split_two_adjectives(&words)?;
-            let within = SecondPlace { place: Place::Extreme(two.half), as_said: TargetPhrase::of_words(two.as_said)?, before_noun: true };
+            let within = SecondPlace { place: Place::Extreme(two.half), as_said: TargetPhrase::of_words(two.as_said)?, before_noun: true, jointly: false };
             Some(Box::new(PlacePhrase { object: TargetPhrase::of_words(two.object)?, place: Place::Extreme(two.last), within: Some(within) }))
         });
         Some(TargetPhrase { place, ..TargetPhrase::of_words(words)? })
     }
+}
+
+/// Two places after the noun joined by "and": "the jar behind the box and in front of the
+/// mug", "the cup on the left and near the bottle". Two relations (or betweens) hold
+/// jointly: the object meant is in both, the nearest to the two ([`SecondPlace::jointly`]).
+/// Otherwise, as for two places said without "and", one picks the half of the objects it
+/// points to and the other picks among those: a rank or a superlative picks last; else a
+/// relation picks last over a side or an end of the table (a relation points at one object,
+/// a side at a region); else the place said first picks last.
+/// A third place, before the noun ("the tallest cup on the left and near the box") or joined
+/// on by another "and", stays in the object's words, where the resolver finds it and says
+/// that it is not read.
+fn joined_places(words: &[String], nested: bool) -> Option<Box<PlacePhrase>> {
+    let other = |other: Vec<String>| if nested { TargetPhrase::with_place(other, false) } else { TargetPhrase::of_words(other) };
+    (1..words.len()).filter(|&k| words[k].eq_ignore_ascii_case("and")).find_map(|k| {
+        if !says_a_place(&words[k + 1..]) {
+            return None;
+        }
+        // A third place joined on ("... and right of the mug and behind the can") stays with
+        // the object's words, for the resolver to say that it is not read.
+        let third = (k + 2..words.len()).find(|&j| words[j].eq_ignore_ascii_case("and") && says_a_place(&words[j + 1..]));
+        let said_second = &words[k + 1..third.unwrap_or(words.len())];
+        let unarticled = |said: &[String]| said.iter().filter(|t| !ARTICLES.contains(&t.to_lowercase().as_str())).cloned().collect::<Vec<_>>();
+        let (object, first) = split_place(&words[..k])?;
+        let second_words: Vec<String> = object.iter().cloned().chain(unarticled(said_second)).collect();
+        let (second_object, second) = split_place(&second_words).filter(|(o, _)| *o == object)?;
+        let first_picks_last = match (picks_last(&words[..k], &object, &first), picks_last(&second_words, &second_object, &second)) {
+            (first_last, second_last) if first_last != second_last => first_last,
+            _ => !(matches!(first, Place::Extreme(_)) && matches!(second, Place::Relative(..) | Place::Between(..))),
+        };
+        let relational = |p: &Place<Vec<String>>| matches!(p, Place::Relative(..) | Place::Between(..));
+        let jointly = relational(&first) && relational(&second);
+        let (first, second) = (first.try_map(other)?, second.try_map(other)?);
+        let (place, within) = if first_picks_last || jointly { (first, second) } else { (second, first) };
+        let within = SecondPlace { place: within, as_said: TargetPhrase::of_words(second_words)?, before_noun: false, jointly };
+        let object = match third {
+            Some(j) => object.into_iter().chain(unarticled(&words[j + 1..])).collect(),
+            None => object,
+        };
+        Some(Box::new(PlacePhrase { object: TargetPhrase::of_words(object)?, place, within: Some(within) }))
+    })
 }
 
 /// A parsed sentence.
@@ -627,6 +678,16 @@ fn tokenize_quoted(text: &str) -> Option<Vec<String>> {
     quoted.then_some(tokens)
 }
 
+/// Whether `word` (lower case), said first, opens the description of an object rather than
+/// being a verb: an article or a demonstrative ("the", "that"), a colour, or an id (a word
+/// with a digit or an underscore, "cup_3").
+fn opens_an_object(word: &str) -> bool {
+    ARTICLES.contains(&word)
+        || ["these", "those"].contains(&word)
+        || COLOURS.contains(&word)
+        || word.chars().any(|c| c.is_ascii_digit() || c == '_')
+}
+
 /// Words of an address at most: "Justin", "hey robot", "OK Justin".
 const MAX_ADDRESS_WORDS: usize = 3;
 
@@ -648,7 +709,12 @@ fn without_address(text: &str) -> &str {
         !starts_a_verb(&w) && arms_of(&w).is_none() && !LIMBS.contains(&w.as_str())
     };
     let is_address = (1..=MAX_ADDRESS_WORDS).contains(&head_words.len()) && head_words.iter().all(names_no_verb_nor_hand);
-    if is_address && tokenize(rest).first().is_some_and(starts) {
+    // What follows has a verb, or is an object said without one ("Justin, the jar"): in "the
+    // red mug, please" the mug is no address.
+    let rest_words = tokenize(rest);
+    let has_a_verb = rest_words.iter().any(|w| starts_a_verb(&w.to_lowercase()));
+    let opens = rest_words.first().is_some_and(|w| (has_a_verb && starts(w)) || opens_an_object(&w.to_lowercase()));
+    if is_address && opens {
         rest
     } else {
         text
@@ -950,6 +1016,7 @@ fn parse_tokens(mut tokens: Vec<String>) -> Result<ParsedCommand, ParseError> {
         2 => format!("{first} {second}"),
         1 => first,
         _ if first.is_empty() => return Err(ParseError::Empty),
+        _ if opens_an_object(&first) && !tokens.iter().any(|t| starts_a_verb(&t.to_lowercase())) => return Err(ParseError::NoVerb { object: tokens.join(" ") }),
         _ => return Err(ParseError::UnknownVerb { verb: first }),
     };
     if let Some(FollowUp { action, clause }) = follow_up {
@@ -997,7 +1064,12 @@ fn parse_tokens(mut tokens: Vec<String>) -> Result<ParsedCommand, ParseError> {
     let mut tokens = tokens.into_iter().peekable();
     while let Some(token) = tokens.next() {
         let and = token.eq_ignore_ascii_case("and");
-        if and && (between || (in_clause && !starts_an_object(tokens.peek()))) {
+        // "the jar behind the box and in front of the mug": a second place of one object.
+        let joins_a_place = |tokens: &std::iter::Peekable<std::vec::IntoIter<String>>, current: &Vec<String>| {
+            let said: Vec<String> = tokens.clone().take_while(|t| !is_conjunction(t)).collect();
+            !current.is_empty() && says_a_place(&said)
+        };
+        if and && (between || (in_clause && !starts_an_object(tokens.peek())) || joins_a_place(&tokens, &current)) {
             between = false;
             current.push(token);
         } else if is_conjunction(&token) {
@@ -1330,7 +1402,14 @@ mod tests {
         // Not an address: a verb before the comma, too many words, or no command after it.
         assert_eq!(target("grasp the green bottle, please"), phrase("bottle", &["green"], &[]));
         assert!(matches!(parse_command("the big red shiny cup, grasp it"), Err(ParseError::UnknownVerb { .. })));
-        assert!(matches!(parse_command("Justin, the green bottle"), Err(ParseError::UnknownVerb { verb }) if verb == "justin"));
+        // An object without a verb, with or without an address, is told that it has none.
+        for text in ["Justin, the green bottle", "the green bottle", "the green bottle, please", "green bottle please", "bottle_1"] {
+            let object = text.trim_start_matches("Justin, ").trim_end_matches(", please").trim_end_matches(" please");
+            assert_eq!(parse_command(text), Err(ParseError::NoVerb { object: object.to_owned() }), "{text}");
+        }
+        let e = parse_command("the red mug, please").unwrap_err();
+        assert_eq!(e.code(), ErrorCode::UnknownVerb);
+        assert!(e.to_string().starts_with("the command names an object, \"the red mug\", but no verb; say what to do with it, e.g. \"grasp the red mug\"; known verbs: grasp,"), "{e}");
         assert_eq!(target("give me the green bottle"), phrase("bottle", &["green"], &[]));
         assert_eq!(target("pass me the cup"), phrase("cup", &[], &[]));
     }
@@ -1345,7 +1424,7 @@ mod tests {
         // A superlative picks last, among the half the other place points to.
         let (object, place, within) = read("grasp the tallest cup on the right");
         assert_eq!((object, place), (phrase("cup", &[], &[]), Place::Extreme(Extreme::Tallest)));
-        assert_eq!(within, Some(SecondPlace { place: Place::Extreme(Extreme::Right), as_said: phrase("cup", &[], &["tallest"]), before_noun: false }));
+        assert_eq!(within, Some(SecondPlace { place: Place::Extreme(Extreme::Right), as_said: phrase("cup", &[], &["tallest"]), before_noun: false, jointly: false }));
         // A plain adjective picks the half first.
         let (object, place, within) = read("grasp the big white box on the left");
         assert_eq!((object, place), (phrase("box", &["white"], &[]), Place::Extreme(Extreme::Left)));
@@ -1360,12 +1439,48 @@ mod tests {
         // Two adjectives before the noun: the farther one picks last, a superlative always.
         let (object, place, within) = read("grasp the big left cup");
         assert_eq!((object, place), (phrase("cup", &[], &[]), Place::Extreme(Extreme::Largest)));
-        assert_eq!(within, Some(SecondPlace { place: Place::Extreme(Extreme::Left), as_said: phrase("cup", &[], &["left"]), before_noun: true }));
+        assert_eq!(within, Some(SecondPlace { place: Place::Extreme(Extreme::Left), as_said: phrase("cup", &[], &["left"]), before_noun: true, jointly: false }));
         let (object, place, within) = read("grasp the small rightmost red cup with the left hand");
         assert_eq!((object, place), (phrase("cup", &["red"], &[]), Place::Extreme(Extreme::Right)));
-        assert_eq!(within, Some(SecondPlace { place: Place::Extreme(Extreme::Smallest), as_said: phrase("cup", &["red"], &["small"]), before_noun: true }));
+        assert_eq!(within, Some(SecondPlace { place: Place::Extreme(Extreme::Smallest), as_said: phrase("cup", &["red"], &["small"]), before_noun: true, jointly: false }));
         assert_eq!(parse_command("grasp the small rightmost red cup with the left hand").unwrap().arms, Some(vec![ArmName::Left]));
         assert_eq!(parse_command("grasp the left right cup").unwrap().target.place, None);
+    }
+
+    #[test]
+    fn two_places_joined_by_and_describe_one_object() {
+        use crate::service::place_words::{Extreme, Relation};
+        let read = |text: &str| {
+            let parsed = parse_command(text).unwrap_or_else(|e| panic!("{text}: {e}"));
+            assert_eq!(parsed.several, None, "{text}");
+            let place = parsed.target.place.unwrap();
+            let within = place.within.unwrap();
+            (place.object, place.place, within.place, within.jointly)
+        };
+        let box_ = || phrase("box", &[], &[]);
+        let mug = || phrase("mug", &["blue"], &[]);
+        // Two relations hold jointly, in the order said.
+        assert_eq!(
+            read("grasp the black jar left of the box and right of the blue mug"),
+            (phrase("jar", &["black"], &[]), Place::Relative(Relation::LeftOf, box_()), Place::Relative(Relation::RightOf, mug()), true)
+        );
+        assert_eq!(
+            read("grasp the jar behind the box and in front of the blue mug with the left hand"),
+            (phrase("jar", &[], &[]), Place::Relative(Relation::Behind, box_()), Place::Relative(Relation::InFrontOf, mug()), true)
+        );
+        let (_, place, within, jointly) = read("grasp the cup between the box and the blue mug and next to the box");
+        assert_eq!((place, within, jointly), (Place::Between(box_(), mug()), Place::Relative(Relation::NextTo, box_()), true));
+        // A side picks the half, and the relation picks among those, whichever is said first.
+        for text in ["grasp the cup on the left and near the box", "grasp the cup near the box and on the left"] {
+            assert_eq!(read(text), (phrase("cup", &[], &[]), Place::Relative(Relation::NextTo, box_()), Place::Extreme(Extreme::Left), false), "{text}");
+        }
+        // A superlative picks last.
+        let (_, place, within, jointly) = read("grasp the cup at the back and nearest you");
+        assert_eq!((place, within, jointly), (Place::Extreme(Extreme::Nearest), Place::Extreme(Extreme::Back), false));
+        // What follows "and" names another object: two objects, as before.
+        for text in ["grasp the cup on the left and the jar", "grasp the jar behind the box and the mug next to it"] {
+            assert!(matches!(parse_command(text).unwrap().several, Some(ParseError::SeveralTargets { .. })), "{text}");
+        }
     }
 
     #[test]

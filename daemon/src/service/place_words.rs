@@ -291,6 +291,11 @@ pub struct SecondPlace<R> {
     /// Whether the place was said before the noun ("big" of "the big box on the left"), so
     /// that messages say it in the words said.
     pub before_noun: bool,
+    /// Whether both places are relations (or betweens) joined by "and" ("the jar behind the
+    /// box and left of the mug"): then this one keeps every object it holds for, not a half,
+    /// and the one meant is the nearest to both (see [`nearest_to_both`]), so that the
+    /// order they are said in does not matter.
+    pub jointly: bool,
 }
 
 /// The ordinals read, from "second" on.
@@ -826,6 +831,36 @@ fn between_gaps<'a>(objects: &[&'a ObjectMsg], firsts: &[&ObjectMsg], seconds: &
 /// joining them (within [`PLACE_TIE_M`] of the nearest).
 pub fn in_between<'a>(objects: &[&'a ObjectMsg], firsts: &[&ObjectMsg], seconds: &[&ObjectMsg]) -> Vec<&'a ObjectMsg> {
     nearest(between_gaps(objects, firsts, seconds))
+}
+
+/// Of `objects`, those that `place` holds for, each with its gap: a relation's or a
+/// between's, its other objects found; none for an edge or a size, which have no gap.
+fn gaps_of<'a>(objects: &[&'a ObjectMsg], place: &Place<Vec<&ObjectMsg>>) -> Vec<(&'a ObjectMsg, f64)> {
+    match place {
+        Place::Relative(relation, others) => relation_gaps(objects, *relation, others),
+        Place::Between(firsts, seconds) => between_gaps(objects, firsts, seconds),
+        Place::Extreme(_) | Place::Ranked(..) => Vec::new(),
+    }
+}
+
+/// Of `objects`, every one that `place` (a relation or a between, its other objects found)
+/// holds for: what a place said jointly with another keeps ([`SecondPlace::jointly`]).
+pub fn held_by<'a>(objects: &[&'a ObjectMsg], place: &Place<Vec<&ObjectMsg>>) -> Vec<&'a ObjectMsg> {
+    gaps_of(objects, place).into_iter().map(|(o, _)| o).collect()
+}
+
+/// Of `objects`, those that both `first` and `second` hold for (relations or betweens, their
+/// other objects found), with the least sum of the two gaps (within [`PLACE_TIE_M`] of it):
+/// "the jar behind the box and left of the mug" is, of the jars both behind the box and left
+/// of the mug, the one nearest to the two. For "far from", whose gap is the distance negated,
+/// farther counts as nearer.
+pub fn nearest_to_both<'a>(objects: &[&'a ObjectMsg], first: &Place<Vec<&ObjectMsg>>, second: &Place<Vec<&ObjectMsg>>) -> Vec<&'a ObjectMsg> {
+    let seconds = gaps_of(objects, second);
+    let sums = gaps_of(objects, first)
+        .into_iter()
+        .filter_map(|(o, g)| seconds.iter().find(|(s, _)| std::ptr::eq(*s, o)).map(|&(_, h)| (o, g + h)))
+        .collect();
+    nearest(sums)
 }
 
 /// Of objects with their gaps, those within [`PLACE_TIE_M`] of the least gap.

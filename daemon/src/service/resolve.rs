@@ -9,7 +9,8 @@ use clearway_proto::{ErrorCode, ErrorMsg, ObjectMsg, PlaceSpec, TableMsg, Target
 use super::categories::{Kind, Kinds, SharedKinds};
 use super::parser::{quoted_list, ParsedCommand, TargetPhrase, ARTICLES, COLOURS};
 use super::place_words::{
-    at_extreme, at_rank, in_between, in_between_half, in_half, in_relation, in_relation_half, ranked_words, ExtremeMeasure, Place, Relation,
+    at_extreme, at_rank, held_by, in_between, in_between_half, in_half, in_relation, in_relation_half, nearest_to_both, ranked_words, ExtremeMeasure,
+    Place, Relation,
     split_place, split_two_adjectives, RelationTest, SecondPlace,
 };
 
@@ -18,6 +19,10 @@ const GENERIC_NOUNS: &[&str] = &["object", "objects", "thing", "things", "item",
 
 /// Words for the speaker, whom the daemon cannot place: "the jar next to me".
 const THE_SPEAKER: &[&str] = &["me", "us"];
+
+/// Words for a part of the table's rim, which a relation's other object cannot be ("the cup
+/// closest to the edge"): the rim is said by its sides.
+const TABLE_EDGES: &[&str] = &["edge", "corner", "rim", "border"];
 
 /// A target description, from a sentence or from a structured command.
 #[derive(Debug, Clone, PartialEq, Eq, Default)]
@@ -134,7 +139,7 @@ impl TargetQuery {
                 Box::new(PlaceQuery {
                     object: read(&p.object),
                     place: p.place.map(read),
-                    within: p.within.as_ref().map(|w| SecondPlace { place: w.place.map(read), as_said: read(&w.as_said), before_noun: w.before_noun }),
+                    within: p.within.as_ref().map(|w| SecondPlace { place: w.place.map(read), as_said: read(&w.as_said), before_noun: w.before_noun, jointly: w.jointly }),
                     always: false,
                 })
             });
@@ -195,7 +200,7 @@ impl TargetQuery {
             Some(w) if w.within.is_some() => return Err(place_error("the target's \"place\"", "a \"within\" has no \"within\" of its own")),
             // A structured place always applies: the words as they stand (`as_said`) are
             // never tried first.
-            Some(w) => Some(SecondPlace { place: Self::place_of_spec(w, "the target's \"place\" \"within\"", kinds)?, as_said: base.clone(), before_noun: false }),
+            Some(w) => Some(SecondPlace { place: Self::place_of_spec(w, "the target's \"place\" \"within\"", kinds)?, as_said: base.clone(), before_noun: false, jointly: false }),
         };
         let place = Self::place_of_spec(place, "the target's \"place\"", kinds)?;
         Ok(TargetQuery { place: Some(Box::new(PlaceQuery { object: base.clone(), place, within, always: true })), ..base })
@@ -569,7 +574,7 @@ fn place_failure(world: &WorldMsg, query: &TargetQuery) -> Option<String> {
     if !as_said.is_empty() {
         return why_none_there(world, place, &within.as_said.to_string(), &as_said, &place.place);
     }
-    let half = in_half_of(&all, &world.table, &fitting, &within.place);
+    let half = in_half_of(&all, &world.table, &fitting, within);
     if half.is_empty() {
         return why_none_there(world, place, &place.object.to_string(), &fitting, &within.place);
     }
@@ -594,6 +599,12 @@ fn why_none_there(world: &WorldMsg, place: &PlaceQuery, described: &str, fitting
                 return Some(format!(
                     "\"{place}\" places the target by you, but the daemon does not know where you stand: place it by the robot (\"{} you\") or by an object on the table",
                     relation.words()
+                ));
+            }
+            let edge = other.noun.as_deref().map(str::to_lowercase).filter(|n| TABLE_EDGES.contains(&n.as_str()));
+            if let (true, Some(edge)) = (others.is_empty(), edge) {
+                return Some(format!(
+                    "\"{place}\" places the target by the table's {edge}, which is said by its side: \"on the left\", \"on the right\", \"at the front\" (the robot's side) or \"at the back\""
                 ));
             }
             if others.is_empty() {
@@ -657,7 +668,13 @@ fn placed_among<'a>(objects: impl IntoIterator<Item = &'a ObjectMsg>, table: &Ta
     let all: Vec<&ObjectMsg> = objects.into_iter().collect();
     let as_said = place.as_said_among(&all);
     let fitting = match &place.within {
-        Some(within) if as_said.is_empty() => in_half_of(&all, table, &described_among(all.iter().copied(), &place.object), &within.place),
+        Some(within) if as_said.is_empty() => {
+            let fitting = in_half_of(&all, table, &described_among(all.iter().copied(), &place.object), within);
+            if within.jointly {
+                return nearest_to_both(&fitting, &others_found(&all, table, &place.place), &others_found(&all, table, &within.place));
+            }
+            fitting
+        }
         Some(_) => as_said,
         None => described_among(all.iter().copied(), &place.object),
     };
@@ -671,10 +688,19 @@ fn placed_among<'a>(objects: impl IntoIterator<Item = &'a ObjectMsg>, table: &Ta
     }
 }
 
-/// Of `fitting` (some of `all`), the half that `place` points to: the better half by an
-/// extreme's measure (a rank's too), the nearer half of those in a relation.
-fn in_half_of<'a>(all: &[&'a ObjectMsg], table: &TableMsg, fitting: &[&'a ObjectMsg], place: &Place<TargetQuery>) -> Vec<&'a ObjectMsg> {
-    match place {
+/// `place` with the objects its other descriptions fit in `all`.
+fn others_found<'a>(all: &[&'a ObjectMsg], table: &TableMsg, place: &Place<TargetQuery>) -> Place<Vec<&'a ObjectMsg>> {
+    place.map(|other| matching_among(all.iter().copied(), table, other))
+}
+
+/// Of `fitting` (some of `all`), the half that the second place `within` points to: the
+/// better half by an extreme's measure (a rank's too), the nearer half of those in a
+/// relation; every object it holds for when it is said jointly with the other place.
+fn in_half_of<'a>(all: &[&'a ObjectMsg], table: &TableMsg, fitting: &[&'a ObjectMsg], within: &SecondPlace<TargetQuery>) -> Vec<&'a ObjectMsg> {
+    if within.jointly {
+        return held_by(fitting, &others_found(all, table, &within.place));
+    }
+    match &within.place {
         Place::Extreme(extreme) | Place::Ranked(extreme, _) => in_half(fitting, *extreme, table),
         Place::Relative(relation, other) => in_relation_half(fitting, *relation, &matching_among(all.iter().copied(), table, other)),
         Place::Between(first, second) => {
@@ -915,6 +941,7 @@ pub fn resolve_target(
 mod tests {
     use super::*;
     use crate::service::parser::{parse_command, ParseError};
+    use crate::service::test_objects::cylinder_at;
     use clearway_proto::{ShapeMsg, TableMsg};
 
     fn obj(id: &str, label: &str, color: &str) -> ObjectMsg {
@@ -1515,6 +1542,34 @@ mod tests {
     }
 
     #[test]
+    fn two_relations_joined_by_and_pick_the_object_nearest_to_both() {
+        // jar_1 is behind the box and left of the mug, and nearest to the two (0.18 + 0.34 m);
+        // jar_4 is the nearest behind the box, jar_5 the nearest left of the mug, and jar_3
+        // is in both but farther from them.
+        let mut objects = vec![cylinder_at("box", "box", 0.7, 0.0), cylinder_at("mug", "mug", 0.9, -0.45)];
+        for (id, x, y) in [("jar_1", 0.84, -0.12), ("jar_2", 0.72, 0.3), ("jar_3", 1.0, 0.02), ("jar_4", 0.76, 0.03), ("jar_5", 0.8, -0.3)] {
+            objects.push(cylinder_at(id, "jar", x, y));
+        }
+        let w = WorldMsg { objects, ..world() };
+        let pick = |text: &str| resolve_target(&w, &query(text), no_rank).map(|r| r.target);
+        assert_eq!(pick("grasp the jar behind the box"), Ok("jar_4".into()));
+        assert_eq!(pick("grasp the jar left of the mug"), Ok("jar_5".into()));
+        for text in ["grasp the jar behind the box and left of the mug", "grasp the jar to the left of the mug and behind the box"] {
+            assert_eq!(pick(text), Ok("jar_1".into()), "{text}");
+        }
+        // Nothing stands in front of the mug: the answer says which place holds for none.
+        let e = pick("grasp the jar behind the box and in front of the mug").unwrap_err();
+        assert_eq!(e.code, ErrorCode::UnknownTarget);
+        assert!(e.message.starts_with("no object that fits \"jar\" (jar_1, jar_2, jar_3, jar_4, jar_5) stands in front of \"mug\" (mug)"), "{}", e.message);
+        // Each holds for some jars, but none for both: jar_2 alone is left of the box.
+        let e = pick("grasp the jar left of the box and behind the box").unwrap_err();
+        assert!(e.message.starts_with("no object that fits \"jar behind box\" (jar_1, jar_3, jar_4) stands left of \"box\" (box)"), "{}", e.message);
+        // A third place joined on is not read, and said so.
+        let e = pick("grasp the jar behind the box and left of the mug and next to the box").unwrap_err();
+        assert!(e.message.contains("says three places, and a description is read with two at most"), "{}", e.message);
+    }
+
+    #[test]
     fn a_size_picks_the_largest_or_tallest_of_what_fits() {
         let mut w = spread_world();
         w.objects[4].shape = ShapeMsg::Cylinder { radius: 0.025, height: 0.2 }; // cup_3: tall, 393 cm^3
@@ -1676,6 +1731,8 @@ mod tests {
             e.message
         };
         assert!(message("grasp the cup next to the purple vase").starts_with("no object on the table matches \"purple vase\", which the target is to be next to"));
+        // The table's rim is said by its sides.
+        assert!(message("grasp the cup closest to the edge").starts_with("\"cup next to edge\" places the target by the table's edge, which is said by its side: \"on the left\""));
         assert!(message("grasp the mug on the left").starts_with("no object on the table matches \"mug\" (of \"mug on the left\")"));
         let behind = message("grasp the cup behind the white cup at the back");
         assert!(behind.starts_with("no object that fits \"cup\" (cup_1, cup_2, cup_3) stands behind \"white cup at the back\" (cup_3)"), "{behind}");
