@@ -259,6 +259,9 @@ def test_a_place_in_the_words_picks_the_object(perception: PerceptionPublisher, 
             "label": "glass", "place": {"relation": "far_from", "of": {"label": "bottle", "attributes": {"color": "green"}}}},
         "grasp the tallest cup on the right": {"label": "cup", "place": {"extreme": "tallest", "within": {"extreme": "right"}}},
         "grasp the second largest jar on the left": {"label": "jar", "place": {"extreme": "largest", "rank": 2, "within": {"extreme": "left"}}},
+        "grasp the mug in front of the white box and left of the blue mug": {"label": "mug", "place": {
+            "relation": "in_front_of", "of": {"label": "box", "attributes": {"color": "white"}},
+            "also": {"relation": "left_of", "of": {"label": "mug", "attributes": {"color": "blue"}}}}},
     }
     for text, target in structured.items():
         plan = commander.command({"task": "grasp", "target": target}, checks="heuristic")

@@ -111,6 +111,13 @@ pub struct PlaceSpec {
     /// the objects in it), and always holds the extreme one. It has no `within` of its own.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub within: Option<Box<PlaceSpec>>,
+    /// A second relation that holds together with this one (both relations, or betweens):
+    /// the object in both, the nearest to the two others (the least sum of the distances).
+    /// `{"relation": "behind", "of": {"label": "box"}, "also": {"relation": "left_of", "of":
+    /// {"label": "mug"}}}` is "the one behind the box and left of the mug". Not with
+    /// `within`; it has no `within` or `also` of its own.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub also: Option<Box<PlaceSpec>>,
 }
 
 /// An edge of the table or a size.

@@ -195,14 +195,26 @@ impl TargetQuery {
         }
         .excluding(except);
         let Some(place) = &spec.place else { return Ok(base) };
-        let within = match place.within.as_deref() {
-            None => None,
-            Some(w) if w.within.is_some() => return Err(place_error("the target's \"place\"", "a \"within\" has no \"within\" of its own")),
-            // A structured place always applies: the words as they stand (`as_said`) are
-            // never tried first.
-            Some(w) => Some(SecondPlace { place: Self::place_of_spec(w, "the target's \"place\" \"within\"", kinds)?, as_said: base.clone(), before_noun: false, jointly: false }),
+        let wrong = |message: &str| Err(place_error("the target's \"place\"", message));
+        let relational = |p: &Place<TargetQuery>| matches!(p, Place::Relative(..) | Place::Between(..));
+        let first = Self::place_of_spec(place, "the target's \"place\"", kinds)?;
+        // A structured place always applies: the words as they stand (`as_said`) are never
+        // tried first.
+        let within = match (place.within.as_deref(), place.also.as_deref()) {
+            (None, None) => None,
+            (Some(_), Some(_)) => return wrong("a place has a \"within\" or an \"also\", not both"),
+            (Some(w), None) if w.within.is_some() || w.also.is_some() => return wrong("a \"within\" has no \"within\" of its own, nor an \"also\""),
+            (None, Some(a)) if a.within.is_some() || a.also.is_some() => return wrong("an \"also\" has no \"within\" or \"also\" of its own"),
+            (Some(w), None) => Some(SecondPlace { place: Self::place_of_spec(w, "the target's \"place\" \"within\"", kinds)?, as_said: base.clone(), before_noun: false, jointly: false }),
+            (None, Some(a)) => {
+                let also = Self::place_of_spec(a, "the target's \"place\" \"also\"", kinds)?;
+                if !(relational(&first) && relational(&also)) {
+                    return wrong("an \"also\" joins two relations: give the place and its \"also\" each a \"relation\" (an extreme goes in \"within\")");
+                }
+                Some(SecondPlace { place: also, as_said: base.clone(), before_noun: false, jointly: true })
+            }
         };
-        let place = Self::place_of_spec(place, "the target's \"place\"", kinds)?;
+        let place = first;
         Ok(TargetQuery { place: Some(Box::new(PlaceQuery { object: base.clone(), place, within, always: true })), ..base })
     }
 
@@ -1567,6 +1579,30 @@ mod tests {
         // A third place joined on is not read, and said so.
         let e = pick("grasp the jar behind the box and left of the mug and next to the box").unwrap_err();
         assert!(e.message.contains("says three places, and a description is read with two at most"), "{}", e.message);
+        // A structured place says the same with an "also".
+        use clearway_proto::{PlaceExtreme, PlaceRelation, PlaceSpec, TargetSpec};
+        let labelled = |label: &str| Box::new(TargetSpec { label: Some(label.into()), ..Default::default() });
+        let relation = |relation: PlaceRelation, of: &str| PlaceSpec {
+            extreme: None,
+            rank: None,
+            relation: Some(relation),
+            of: Some(labelled(of)),
+            and: None,
+            within: None,
+            also: None,
+        };
+        let jar = |place: PlaceSpec| TargetSpec { label: Some("jar".into()), place: Some(place), ..Default::default() };
+        let behind_and_left = PlaceSpec { also: Some(Box::new(relation(PlaceRelation::LeftOf, "mug"))), ..relation(PlaceRelation::Behind, "box") };
+        assert_eq!(resolve_target(&w, &TargetQuery::from_spec(&jar(behind_and_left.clone())).unwrap(), no_rank).map(|r| r.target), Ok("jar_1".into()));
+        let left = PlaceSpec { extreme: Some(PlaceExtreme::Left), relation: None, of: None, ..relation(PlaceRelation::Behind, "box") };
+        for (place, words) in [
+            (PlaceSpec { also: Some(Box::new(left.clone())), ..relation(PlaceRelation::Behind, "box") }, "an \"also\" joins two relations"),
+            (PlaceSpec { within: Some(Box::new(left)), ..behind_and_left.clone() }, "a \"within\" or an \"also\", not both"),
+            (PlaceSpec { also: Some(Box::new(behind_and_left.clone())), ..relation(PlaceRelation::NextTo, "box") }, "an \"also\" has no \"within\" or \"also\" of its own"),
+        ] {
+            let e = TargetQuery::from_spec(&jar(place)).unwrap_err();
+            assert!(e.code == ErrorCode::InvalidValue && e.message.contains(words), "{}", e.message);
+        }
     }
 
     #[test]
@@ -1666,7 +1702,7 @@ mod tests {
             place: Some(place),
             ..Default::default()
         };
-        let extreme = |e: PlaceExtreme, rank: Option<u32>| PlaceSpec { extreme: Some(e), rank, relation: None, of: None, and: None, within: None };
+        let extreme = |e: PlaceExtreme, rank: Option<u32>| PlaceSpec { extreme: Some(e), rank, relation: None, of: None, and: None, within: None, also: None };
         // Unlike a sentence's, the place applies although the fields alone fit objects: the
         // three cups would be ranked (`no_rank` panics) without it.
         let pick = |s: &TargetSpec| resolve_target(&w, &TargetQuery::from_spec(s).unwrap(), no_rank).map(|r| r.target);
@@ -1674,7 +1710,7 @@ mod tests {
         assert_eq!(pick(&spec(Some("cup"), extreme(PlaceExtreme::Left, Some(2)))), Ok("cup_3".into()));
         assert_eq!(pick(&spec(None, extreme(PlaceExtreme::Nearest, None))), Ok("0".into()), "a place alone: any object");
         let bottle = TargetSpec { id: None, label: Some("bottle".into()), attributes: Default::default(), place: None, ..Default::default() };
-        let next_to = PlaceSpec { extreme: None, rank: None, relation: Some(PlaceRelation::NextTo), of: Some(Box::new(bottle.clone())), and: None, within: None };
+        let next_to = PlaceSpec { extreme: None, rank: None, relation: Some(PlaceRelation::NextTo), of: Some(Box::new(bottle.clone())), and: None, within: None, also: None };
         assert_eq!(pick(&spec(Some("cup"), next_to.clone())), Ok("cup_2".into()));
         let can = TargetSpec { id: None, label: Some("can".into()), attributes: Default::default(), place: None, ..Default::default() };
         let between = |first: Option<&TargetSpec>, second: Option<&TargetSpec>| PlaceSpec {
@@ -1690,9 +1726,9 @@ mod tests {
             (PlaceSpec { and: Some(Box::new(can.clone())), ..next_to }, "\"and\" goes with the relation \"between\" only"),
             (between(Some(&can), Some(&bottle)), "not both"),
             (extreme(PlaceExtreme::Left, Some(0)), "counts from 1"),
-            (PlaceSpec { extreme: Some(PlaceExtreme::Left), rank: None, relation: Some(PlaceRelation::Behind), of: None, and: None, within: None }, "not both"),
-            (PlaceSpec { extreme: None, rank: None, relation: Some(PlaceRelation::Behind), of: None, and: None, within: None }, "names its other object in \"of\""),
-            (PlaceSpec { extreme: None, rank: None, relation: None, of: None, and: None, within: None }, "give an \"extreme\""),
+            (PlaceSpec { extreme: Some(PlaceExtreme::Left), rank: None, relation: Some(PlaceRelation::Behind), of: None, and: None, within: None, also: None }, "not both"),
+            (PlaceSpec { extreme: None, rank: None, relation: Some(PlaceRelation::Behind), of: None, and: None, within: None, also: None }, "names its other object in \"of\""),
+            (PlaceSpec { extreme: None, rank: None, relation: None, of: None, and: None, within: None, also: None }, "give an \"extreme\""),
         ] {
             let e = TargetQuery::from_spec(&spec(Some("cup"), place)).unwrap_err();
             assert!(e.code == ErrorCode::InvalidValue && e.message.contains(words), "{}", e.message);
