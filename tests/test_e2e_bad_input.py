@@ -147,6 +147,7 @@ BAD_COMMANDS: dict[str, tuple[Any, str]] = {
     "unknown target id": ({"task": "grasp", "target": {"id": "nothing_here"}}, "unknown_target"),
     "unknown verb": ("juggle the green bottle", "unknown_verb"),
     "an object without a verb": ("the green bottle, please", "unknown_verb"),
+    "a command not to act": ("please don't grasp the green bottle", "invalid_value"),
     "empty text": ("", "empty_command"),
     "blank text": ("   ", "empty_command"),
     "wrong type": ({"task": "grasp", "target": {"id": 5}}, "malformed_payload"),

@@ -26,7 +26,9 @@ use clearway_proto::{ArmName, ErrorCode, Task};
 
 use super::categories::PURPOSES;
 use super::follow_up::{take_follow_up, FollowUp};
-use super::request_words::{run_at, take_correction, take_exceptions, without_ease_or_pointing, without_naming, without_request_frame};
+use super::request_words::{
+    run_at, take_correction, take_exceptions, without_closing_courtesy, without_ease_or_pointing, without_naming, without_request_frame,
+};
 use super::place_words::{picks_last, picks_one_of, split_place, split_second_place, split_two_adjectives, Place, SecondPlace};
 use super::validate::is_invisible;
 use thiserror::Error;
@@ -97,6 +99,13 @@ pub enum ParseError {
     NoVerb {
         /// The words as said, the object's.
         object: String,
+    },
+    /// "don't grasp the cup", "never take the mug": a command not to act. Nothing is planned,
+    /// and the answer says how to stop what runs.
+    #[error("the command says not to act ({said:?}), so there is nothing to plan; to stop a plan that waits or runs, cancel it (a put or get on plans/{{plan_id}}/cancel)")]
+    Negated {
+        /// The negation as written.
+        said: String,
     },
     /// A verb without an object.
     #[error("{verb:?} needs an object, e.g. \"{verb} the green bottle\"")]
@@ -208,6 +217,7 @@ impl ParseError {
             | ParseError::SeveralTargets { .. }
             | ParseError::SeveralOfAKind { .. }
             | ParseError::AlternativeTargets { .. }
+            | ParseError::Negated { .. }
             | ParseError::DanglingConjunction { .. } => {
                 ErrorCode::InvalidValue
             }
@@ -545,7 +555,7 @@ fn find_hand_phrase(words: &[String]) -> Option<HandPhrase> {
     let ends_a_phrase =
         |i: usize| i >= words.len() || HAND_CONJUNCTIONS.contains(&word(i)) || PREPOSITIONS.contains(&word(i)) || starts_a_verb(word(i));
     for i in 0..words.len() {
-        let (start, first) = if PREPOSITIONS.contains(&word(i)) {
+        let (start, first) = if PREPOSITIONS.contains(&word(i)) || word(i) == "without" {
             match read_hand_group(words, i + 1, |_| true) {
                 Some(group) => (i, group),
                 None => continue,
@@ -581,6 +591,20 @@ fn find_hand_phrase(words: &[String]) -> Option<HandPhrase> {
                 a.extend(b);
                 a
             });
+        }
+        // "without (using) the left hand", "(but) not with the left hand": the other arms.
+        let mut start = start;
+        let mut negated = word(start) == "without";
+        if start > 0 && word(start - 1) == "without" {
+            (start, negated) = (start - 1, true);
+        } else if start > 0 && word(start - 1) == "not" {
+            (start, negated) = (start - 1, true);
+            if start > 0 && word(start - 1) == "but" {
+                start -= 1;
+            }
+        }
+        if negated {
+            arms = arms.map(|named| [ArmName::Right, ArmName::Left].into_iter().filter(|a| !named.contains(a)).collect()).filter(|rest: &Vec<ArmName>| !rest.is_empty());
         }
         return Some(HandPhrase { start, end, arms });
     }
@@ -676,6 +700,18 @@ fn tokenize_quoted(text: &str) -> Option<Vec<String>> {
     }
     tokens.extend(tokenize(&text[unread..]));
     quoted.then_some(tokens)
+}
+
+/// Words that negate the verb after them: "don't grasp", "never take", "do not pick up".
+const NEGATIONS: &[&[&str]] = &[&["don't"], &["dont"], &["do", "not"], &["never"], &["not"], &["mustn't"], &["shouldn't"], &["no", "need", "to"]];
+
+/// The negation said before the command's verb, if any, as written: "don't" of "please
+/// don't grasp the cup", "never" of "Justin, never take the mug".
+fn negation_before_the_verb(tokens: &[String]) -> Option<String> {
+    let lower: Vec<String> = tokens.iter().map(|t| t.to_lowercase().replace('\u{2019}', "'")).collect();
+    // The verb, or what a wish says instead ("I don't want the cup").
+    let verb = lower.iter().position(|w| starts_a_verb(w) || ["want", "need", "like"].contains(&w.as_str()))?;
+    (0..verb).find_map(|i| run_at(&lower, i, NEGATIONS).map(|len| tokens[i..i + len].join(" ")))
 }
 
 /// Whether `word` (lower case), said first, opens the description of an object rather than
@@ -978,6 +1014,11 @@ fn parse_tokens(mut tokens: Vec<String>) -> Result<ParsedCommand, ParseError> {
     while tokens.len() > 1 && is(&tokens[0], OPENERS) {
         tokens.remove(0);
     }
+    // Before any word is read away as the robot's name ("never grasp the cup").
+    if let Some(said) = negation_before_the_verb(&tokens) {
+        return Err(ParseError::Negated { said });
+    }
+    without_closing_courtesy(&mut tokens);
     // "justin pick up the cup", "robot grasp the jar": an address without its comma, as
     // speech transcripts leave it (see `without_address`).
     if tokens.len() > 2 && names_the_robot(&tokens[0].to_lowercase()) && starts_a_verb(&tokens[1].to_lowercase()) {
@@ -1445,6 +1486,51 @@ mod tests {
         assert_eq!(within, Some(SecondPlace { place: Place::Extreme(Extreme::Smallest), as_said: phrase("cup", &["red"], &["small"]), before_noun: true, jointly: false }));
         assert_eq!(parse_command("grasp the small rightmost red cup with the left hand").unwrap().arms, Some(vec![ArmName::Left]));
         assert_eq!(parse_command("grasp the left right cup").unwrap().target.place, None);
+    }
+
+    #[test]
+    fn a_command_not_to_act_plans_nothing() {
+        for (text, said) in [
+            ("don't grasp the green bottle", "don't"),
+            ("Please do not pick up the cup", "do not"),
+            ("never take the mug", "never"),
+            ("Justin, don\u{2019}t grasp the cup", "don\u{2019}t"),
+            ("could you not grasp the jar", "not"),
+            ("okay, no need to grasp the jar", "no need to"),
+            ("I don't want the green bottle", "don't"),
+        ] {
+            let e = parse_command(text).unwrap_err();
+            assert_eq!(e, ParseError::Negated { said: said.to_owned() }, "{text}");
+            assert_eq!(e.code(), ErrorCode::InvalidValue);
+            assert!(e.to_string().contains("so there is nothing to plan; to stop a plan that waits or runs, cancel it"), "{e}");
+        }
+        // A "not" after the verb is about the object.
+        assert_eq!(target("grasp the bottle that is not red"), phrase("bottle", &[], &[]));
+    }
+
+    #[test]
+    fn a_hand_said_not_to_be_used_leaves_the_other() {
+        for text in [
+            "grasp the green bottle without the left hand",
+            "grasp the green bottle without using your left arm",
+            "grasp the green bottle but not with the left hand",
+            "grasp the green bottle, not with the left hand",
+            "grasp the green bottle with the right hand, not the left hand",
+        ] {
+            let parsed = parse_command(text).unwrap_or_else(|e| panic!("{text}: {e}"));
+            assert_eq!((parsed.target, parsed.arms), (phrase("bottle", &["green"], &[]), Some(vec![ArmName::Right])), "{text}");
+        }
+        assert!(matches!(parse_command("grasp the cup with the left hand but not with the left hand"), Err(ParseError::ConflictingHands { .. })));
+        assert!(matches!(parse_command("grasp the cup without both hands"), Err(ParseError::UnknownHand { .. })));
+    }
+
+    #[test]
+    fn closing_courtesies_and_spoken_corrections_are_read() {
+        for text in ["grasp the green bottle if you can", "grasp the green bottle right away if possible", "grasp the green bottle when you get a chance, thanks"] {
+            assert_eq!(target(text), phrase("bottle", &["green"], &[]), "{text}");
+        }
+        assert_eq!(target("grasp the green bottle, no wait, the red mug"), phrase("mug", &["red"], &[]));
+        assert_eq!(target("grasp the green bottle, wait, the red mug"), phrase("mug", &["red"], &[]));
     }
 
     #[test]

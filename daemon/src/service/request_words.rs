@@ -107,7 +107,39 @@ fn verb_of_gerund(tokens: &mut [String]) {
 
 /// Words that take back the object said before them: "the green bottle, I mean the red mug",
 /// "the cup, sorry, the jar", "the box, or rather the can".
-const CORRECTIONS: &[&[&str]] = &[&["i", "mean"], &["i", "meant"], &["sorry"], &["or", "rather"], &["rather"], &["actually"], &["make", "that"], &["correction"]];
+const CORRECTIONS: &[&[&str]] =
+    &[&["i", "mean"], &["i", "meant"], &["sorry"], &["or", "rather"], &["rather"], &["actually"], &["make", "that"], &["correction"], &["no", "wait"], &["wait"]];
+
+/// Courtesies that close a request, dropped at its end: "grasp the cup if you can", "... if
+/// possible", "... when you get a chance". They leave the command as it is.
+const CLOSING_COURTESIES: &[&[&str]] = &[
+    &["if", "you", "can"],
+    &["if", "you", "could"],
+    &["if", "possible"],
+    &["if", "you", "don't", "mind"],
+    &["if", "you", "would"],
+    &["when", "you", "can"],
+    &["when", "you", "get", "a", "chance"],
+    &["as", "soon", "as", "possible"],
+    &["asap"],
+    &["right", "away"],
+    &["right", "now"],
+    &["at", "once"],
+    &["immediately"],
+];
+
+/// `tokens` without the courtesies that close them ([`CLOSING_COURTESIES`]), as many as
+/// there are ("... right away if you can"); a command of a courtesy alone keeps it.
+pub(super) fn without_closing_courtesy(tokens: &mut Vec<String>) {
+    loop {
+        let lower: Vec<String> = tokens.iter().map(|t| t.to_lowercase().replace('\u{2019}', "'")).collect();
+        let ends_with = |run: &&&[&str]| run.len() < lower.len() && run.iter().zip(&lower[lower.len() - run.len()..]).all(|(r, w)| r == w);
+        match CLOSING_COURTESIES.iter().find(ends_with) {
+            Some(run) => tokens.truncate(tokens.len() - run.len()),
+            None => return,
+        }
+    }
+}
 
 /// Keeps the target's words after the last correction ([`CORRECTIONS`]) that has object
 /// words on both sides of it.
