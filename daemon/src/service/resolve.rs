@@ -20,6 +20,10 @@ const GENERIC_NOUNS: &[&str] = &["object", "objects", "thing", "things", "item",
 /// Words for the speaker, whom the daemon cannot place: "the jar next to me".
 const THE_SPEAKER: &[&str] = &["me", "us"];
 
+/// Parts of an object a person may ask to hold it by ("the mug by the handle"); a grasp's
+/// pose is the planner's (method.md's grasp pose).
+const OBJECT_PARTS: &[&str] = &["handle", "neck", "lid", "cap", "rim", "base", "bottom", "body", "stem", "spout", "top"];
+
 /// Words for a part of the table's rim, which a relation's other object cannot be ("the cup
 /// closest to the edge"): the rim is said by its sides.
 const TABLE_EDGES: &[&str] = &["edge", "corner", "rim", "border"];
@@ -613,6 +617,12 @@ fn why_none_there(world: &WorldMsg, place: &PlaceQuery, described: &str, fitting
                     relation.words()
                 ));
             }
+            let part = other.noun.as_deref().map(str::to_lowercase).filter(|n| OBJECT_PARTS.contains(&n.as_str()));
+            if let (true, Some(part), Relation::NextTo) = (others.is_empty(), &part, relation) {
+                return Some(format!(
+                    "\"{place}\" reads \"by the {part}\" as a part of the object to hold it by, which the planner does not choose: a grasp takes an object round its side, at mid-height, from the sector the accessibility histogram picks; send the command without it"
+                ));
+            }
             let edge = other.noun.as_deref().map(str::to_lowercase).filter(|n| TABLE_EDGES.contains(&n.as_str()));
             if let (true, Some(edge)) = (others.is_empty(), edge) {
                 return Some(format!(
@@ -764,6 +774,34 @@ const PRONOUNS: &[&str] = &["it", "them", "these", "those"];
 fn pronoun_hint(query: &TargetQuery) -> &'static str {
     if query.noun_alone().is_some_and(|n| PRONOUNS.contains(&n.as_str())) {
         " (each command is read on its own, so a pronoun refers to nothing: say the object, e.g. \"grasp the green bottle\")"
+    } else {
+        ""
+    }
+}
+
+/// Words that put an object in or under another ("the cup inside the box"; "on top" too),
+/// which no object of the world is: every one stands on the table.
+const STACKING: &[&str] = &["atop", "inside", "into", "under", "underneath", "beneath", "within"];
+
+/// Sides an approach comes from, after "from": "grasp the bottle from the left".
+const APPROACH_SIDES: &[&str] = &["left", "right", "front", "back", "rear", "side", "behind", "above", "top", "below"];
+
+/// Words that say when or how often, which a command does not: it is planned when it comes,
+/// for one grasp.
+const TIMING: &[&str] = &["later", "soon", "tomorrow", "tonight", "seconds", "minutes", "hours", "twice", "times"];
+
+/// What an error adds for a target whose words say what no description of an object can: an
+/// approach ("from the left", which the planner chooses), a stack ("on top of the box", where
+/// every object stands on the table) or a time ("in 5 seconds", "twice"); empty otherwise.
+fn unreadable_words_hint(query: &TargetQuery) -> &'static str {
+    let words: Vec<String> = query.modifiers.iter().cloned().chain(query.noun.clone()).map(|w| w.to_lowercase()).collect();
+    let has = |set: &[&str]| words.iter().any(|w| set.contains(&w.as_str()));
+    if words.windows(2).any(|pair| pair[0] == "from" && APPROACH_SIDES.contains(&pair[1].as_str())) {
+        " (\"from\" a side says how to approach, which the planner chooses itself: the open sector with the least obstruction that an arm can take the object from; send the command without it)"
+    } else if has(STACKING) || words.windows(2).any(|pair| pair[0] == "on" && pair[1] == "top") {
+        " (every object stands on the table, none on, in or under another: say where it stands, e.g. \"the cup next to the box\")"
+    } else if has(TIMING) {
+        " (a command is planned when it arrives, for one grasp: send it when it is meant, once for each grasp)"
     } else {
         ""
     }
@@ -923,7 +961,12 @@ pub fn resolve_target(
                     // A target in a hand is found: nothing else comes nearer.
                     let held = held_matches(world, query);
                     let near = if held.is_empty() { near_misses(world, query) } else { String::new() };
-                    format!("no object on the table matches \"{query}\"{held}{}{near}; the table has: {}", pronoun_hint(query), describe_objects(world))
+                    format!(
+                        "no object on the table matches \"{query}\"{held}{}{}{near}; the table has: {}",
+                        pronoun_hint(query),
+                        unreadable_words_hint(query),
+                        describe_objects(world)
+                    )
                 }
             },
         }),
@@ -1767,6 +1810,14 @@ mod tests {
             e.message
         };
         assert!(message("grasp the cup next to the purple vase").starts_with("no object on the table matches \"purple vase\", which the target is to be next to"));
+        // What a description of an object cannot say: how to hold it, how to approach it,
+        // that it stands on another, when to grasp it.
+        assert!(message("grasp the red can by the handle").starts_with("\"red can next to handle\" reads \"by the handle\" as a part of the object to hold it by, which the planner does not choose"), "{}", message("grasp the red can by the handle"));
+        let approach = message("grasp the green bottle from the left");
+        assert!(approach.contains("(\"from\" a side says how to approach, which the planner chooses itself"), "{approach}");
+        assert!(message("grasp the cup on top of the can").contains("(every object stands on the table, none on, in or under another"));
+        assert!(message("grasp the green bottle in 5 seconds").contains("(a command is planned when it arrives, for one grasp"));
+        assert!(message("grasp the green bottle twice").contains("(a command is planned when it arrives, for one grasp"));
         // The table's rim is said by its sides.
         assert!(message("grasp the cup closest to the edge").starts_with("\"cup next to edge\" places the target by the table's edge, which is said by its side: \"on the left\""));
         assert!(message("grasp the mug on the left").starts_with("no object on the table matches \"mug\" (of \"mug on the left\")"));
