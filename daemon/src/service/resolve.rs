@@ -99,7 +99,13 @@ impl PlaceQuery {
 
 impl fmt::Display for PlaceQuery {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "{}", place_said(self.object_said(), &self.place))
+        match &self.within {
+            // "jar behind box and left of mug", as said.
+            Some(within) if within.jointly => {
+                write!(f, "{} and {}", place_said(self.object.to_string(), &self.place), place_said(String::new(), &within.place).trim_start())
+            }
+            _ => write!(f, "{}", place_said(self.object_said(), &self.place)),
+        }
     }
 }
 
@@ -1621,7 +1627,7 @@ mod tests {
         assert!(e.message.starts_with("no object that fits \"jar behind box\" (jar_1, jar_3, jar_4) stands left of \"box\" (box)"), "{}", e.message);
         // A third place joined on is not read, and said so.
         let e = pick("grasp the jar behind the box and left of the mug and next to the box").unwrap_err();
-        assert!(e.message.contains("says three places, and a description is read with two at most"), "{}", e.message);
+        assert!(e.message.starts_with("\"jar next to box behind box and left of mug\" says three places, and a description is read with two at most"), "{}", e.message);
         // A structured place says the same with an "also".
         use clearway_proto::{PlaceExtreme, PlaceRelation, PlaceSpec, TargetSpec};
         let labelled = |label: &str| Box::new(TargetSpec { label: Some(label.into()), ..Default::default() });
