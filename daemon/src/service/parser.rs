@@ -592,14 +592,15 @@ fn find_hand_phrase(words: &[String]) -> Option<HandPhrase> {
                 a
             });
         }
-        // "without (using) the left hand", "(but) not with the left hand": the other arms.
+        // "without (using) the left hand", "(but) not with the left hand", "don't use the left
+        // hand": the other arms.
         let mut start = start;
         let mut negated = word(start) == "without";
         if start > 0 && word(start - 1) == "without" {
             (start, negated) = (start - 1, true);
-        } else if start > 0 && word(start - 1) == "not" {
+        } else if start > 0 && ["not", "don't", "dont"].contains(&word(start - 1).replace('\u{2019}', "'").as_str()) {
             (start, negated) = (start - 1, true);
-            if start > 0 && word(start - 1) == "but" {
+            if start > 0 && ["but", "do"].contains(&word(start - 1)) {
                 start -= 1;
             }
         }
@@ -711,7 +712,10 @@ fn negation_before_the_verb(tokens: &[String]) -> Option<String> {
     let lower: Vec<String> = tokens.iter().map(|t| t.to_lowercase().replace('\u{2019}', "'")).collect();
     // The verb, or what a wish says instead ("I don't want the cup").
     let verb = lower.iter().position(|w| starts_a_verb(w) || ["want", "need", "like"].contains(&w.as_str()))?;
-    (0..verb).find_map(|i| run_at(&lower, i, NEGATIONS).map(|len| tokens[i..i + len].join(" ")))
+    // One before a hand phrase negates the hand ("not with the left hand, grasp the cup", "don't
+    // use the left hand to grasp the cup"; see `find_hand_phrase`).
+    let before_a_hand = |at: usize| lower.get(at).is_some_and(|w| PREPOSITIONS.contains(&w.as_str()) || w == "without");
+    (0..verb).find_map(|i| run_at(&lower, i, NEGATIONS).filter(|&len| !before_a_hand(i + len)).map(|len| tokens[i..i + len].join(" ")))
 }
 
 /// Whether `word` (lower case), said first, opens the description of an object rather than
@@ -1516,6 +1520,9 @@ mod tests {
             "grasp the green bottle but not with the left hand",
             "grasp the green bottle, not with the left hand",
             "grasp the green bottle with the right hand, not the left hand",
+            "not with the left hand, grasp the green bottle",
+            "don't use the left hand to grasp the green bottle",
+            "do not use your left arm, grasp the green bottle",
         ] {
             let parsed = parse_command(text).unwrap_or_else(|e| panic!("{text}: {e}"));
             assert_eq!((parsed.target, parsed.arms), (phrase("bottle", &["green"], &[]), Some(vec![ArmName::Right])), "{text}");
