@@ -107,6 +107,12 @@ pub enum ParseError {
         /// The negation as written.
         said: String,
     },
+    /// "grasp the cup, never mind": a command that takes itself back. Nothing is planned.
+    #[error("the command takes itself back ({said:?}), so nothing is planned; send the command that is meant")]
+    Retracted {
+        /// The retraction as written.
+        said: String,
+    },
     /// A verb without an object.
     #[error("{verb:?} needs an object, e.g. \"{verb} the green bottle\"")]
     NoTarget {
@@ -218,6 +224,7 @@ impl ParseError {
             | ParseError::SeveralOfAKind { .. }
             | ParseError::AlternativeTargets { .. }
             | ParseError::Negated { .. }
+            | ParseError::Retracted { .. }
             | ParseError::DanglingConjunction { .. } => {
                 ErrorCode::InvalidValue
             }
@@ -718,6 +725,31 @@ fn negation_before_the_verb(tokens: &[String]) -> Option<String> {
     (0..verb).find_map(|i| run_at(&lower, i, NEGATIONS).filter(|&len| !before_a_hand(i + len)).map(|len| tokens[i..i + len].join(" ")))
 }
 
+/// Words that take back what was said before them, at the end of a command: "grasp the cup,
+/// never mind", "... actually don't", "... scratch that".
+const RETRACTIONS: &[&[&str]] = &[
+    &["never", "mind"],
+    &["nevermind"],
+    &["cancel", "that"],
+    &["cancel", "it"],
+    &["forget", "it"],
+    &["forget", "that"],
+    &["scratch", "that"],
+    &["just", "kidding"],
+    &["don't"],
+    &["dont"],
+    &["do", "not"],
+    &["no", "stop"],
+];
+
+/// The retraction the command ends with, if any, as written ([`RETRACTIONS`]); the command
+/// must say something before it.
+fn retraction_at_the_end(tokens: &[String]) -> Option<String> {
+    let lower: Vec<String> = tokens.iter().map(|t| t.to_lowercase().replace('\u{2019}', "'")).collect();
+    let ends_with = |run: &&&[&str]| run.len() < lower.len() && run.iter().zip(&lower[lower.len() - run.len()..]).all(|(r, w)| r == w);
+    RETRACTIONS.iter().find(ends_with).map(|run| tokens[tokens.len() - run.len()..].join(" "))
+}
+
 /// Whether `word` (lower case), said first, opens the description of an object rather than
 /// being a verb: an article or a demonstrative ("the", "that"), a colour, or an id (a word
 /// with a digit or an underscore, "cup_3").
@@ -1021,6 +1053,9 @@ fn parse_tokens(mut tokens: Vec<String>) -> Result<ParsedCommand, ParseError> {
     // Before any word is read away as the robot's name ("never grasp the cup").
     if let Some(said) = negation_before_the_verb(&tokens) {
         return Err(ParseError::Negated { said });
+    }
+    if let Some(said) = retraction_at_the_end(&tokens) {
+        return Err(ParseError::Retracted { said });
     }
     without_closing_courtesy(&mut tokens);
     // "justin pick up the cup", "robot grasp the jar": an address without its comma, as
@@ -1510,6 +1545,24 @@ mod tests {
         }
         // A "not" after the verb is about the object.
         assert_eq!(target("grasp the bottle that is not red"), phrase("bottle", &[], &[]));
+    }
+
+    #[test]
+    fn a_command_that_takes_itself_back_plans_nothing() {
+        for (text, said) in [
+            ("grasp the green bottle, never mind", "never mind"),
+            ("grasp the green bottle, actually don't", "don't"),
+            ("grasp the green bottle. Scratch that.", "Scratch that"),
+            ("grasp the green bottle, no, stop!", "no stop"),
+            ("pick up the cup, forget it", "forget it"),
+        ] {
+            let e = parse_command(text).unwrap_err();
+            assert_eq!(e, ParseError::Retracted { said: said.to_owned() }, "{text}");
+            assert_eq!(e.code(), ErrorCode::InvalidValue);
+        }
+        // A word of the object is no retraction.
+        assert_eq!(target("grasp the stop sign"), phrase("sign", &[], &["stop"]));
+        assert_eq!(target("grasp the bus stop"), phrase("stop", &[], &["bus"]));
     }
 
     #[test]
