@@ -1528,39 +1528,30 @@ mod tests {
     }
 
     #[test]
-    fn a_command_not_to_act_plans_nothing() {
-        for (text, said) in [
-            ("don't grasp the green bottle", "don't"),
-            ("Please do not pick up the cup", "do not"),
-            ("never take the mug", "never"),
-            ("Justin, don\u{2019}t grasp the cup", "don\u{2019}t"),
-            ("could you not grasp the jar", "not"),
-            ("okay, no need to grasp the jar", "no need to"),
-            ("I don't want the green bottle", "don't"),
+    fn a_command_not_to_act_or_taken_back_plans_nothing() {
+        let negated = |said: &str| ParseError::Negated { said: said.to_owned() };
+        let retracted = |said: &str| ParseError::Retracted { said: said.to_owned() };
+        for (text, refused) in [
+            ("don't grasp the green bottle", negated("don't")),
+            ("Please do not pick up the cup", negated("do not")),
+            ("never take the mug", negated("never")),
+            ("Justin, don\u{2019}t grasp the cup", negated("don\u{2019}t")),
+            ("could you not grasp the jar", negated("not")),
+            ("okay, no need to grasp the jar", negated("no need to")),
+            ("I don't want the green bottle", negated("don't")),
+            ("grasp the green bottle, never mind", retracted("never mind")),
+            ("grasp the green bottle, actually don't", retracted("don't")),
+            ("grasp the green bottle. Scratch that.", retracted("Scratch that")),
+            ("grasp the green bottle, no, stop!", retracted("no stop")),
+            ("pick up the cup, forget it", retracted("forget it")),
         ] {
             let e = parse_command(text).unwrap_err();
-            assert_eq!(e, ParseError::Negated { said: said.to_owned() }, "{text}");
-            assert_eq!(e.code(), ErrorCode::InvalidValue);
-            assert!(e.to_string().contains("so there is nothing to plan; to stop a plan that waits or runs, cancel it"), "{e}");
+            assert_eq!((&e, e.code()), (&refused, ErrorCode::InvalidValue), "{text}");
         }
-        // A "not" after the verb is about the object.
+        let e = parse_command("don't grasp the cup").unwrap_err();
+        assert!(e.to_string().contains("so there is nothing to plan; to stop a plan that waits or runs, cancel it"), "{e}");
+        // A "not" after the verb is about the object, and words of the object are no retraction.
         assert_eq!(target("grasp the bottle that is not red"), phrase("bottle", &[], &[]));
-    }
-
-    #[test]
-    fn a_command_that_takes_itself_back_plans_nothing() {
-        for (text, said) in [
-            ("grasp the green bottle, never mind", "never mind"),
-            ("grasp the green bottle, actually don't", "don't"),
-            ("grasp the green bottle. Scratch that.", "Scratch that"),
-            ("grasp the green bottle, no, stop!", "no stop"),
-            ("pick up the cup, forget it", "forget it"),
-        ] {
-            let e = parse_command(text).unwrap_err();
-            assert_eq!(e, ParseError::Retracted { said: said.to_owned() }, "{text}");
-            assert_eq!(e.code(), ErrorCode::InvalidValue);
-        }
-        // A word of the object is no retraction.
         assert_eq!(target("grasp the stop sign"), phrase("sign", &[], &["stop"]));
         assert_eq!(target("grasp the bus stop"), phrase("stop", &[], &["bus"]));
     }
