@@ -29,7 +29,7 @@ use super::follow_up::{take_follow_up, FollowUp};
 use super::request_words::{
     run_at, take_correction, take_exceptions, without_closing_courtesy, without_ease_or_pointing, without_naming, without_request_frame,
 };
-use super::place_words::{picks_last, picks_one_of, split_place, split_second_place, split_two_adjectives, Place, SecondPlace};
+use super::place_words::{picks_last, picks_one_of, split_place, split_second_place, split_two_adjectives, ExtremeMeasure, Place, SecondPlace};
 use super::validate::is_invisible;
 use thiserror::Error;
 
@@ -383,6 +383,13 @@ fn joined_places(words: &[String], nested: bool) -> Option<Box<PlacePhrase>> {
         let (object, first) = split_place(&words[..k])?;
         let second_words: Vec<String> = object.iter().cloned().chain(unarticled(said_second)).collect();
         let (second_object, second) = split_place(&second_words).filter(|(o, _)| *o == object)?;
+        // "the cup on the left and the right": two ends of one measure are no place, but two
+        // objects.
+        if let (Place::Extreme(a), Place::Extreme(b)) = (&first, &second) {
+            if a.opposite() == *b && a != b {
+                return None;
+            }
+        }
         let first_picks_last = match (picks_last(&words[..k], &object, &first), picks_last(&second_words, &second_object, &second)) {
             (first_last, second_last) if first_last != second_last => first_last,
             _ => !(matches!(first, Place::Extreme(_)) && matches!(second, Place::Relative(..) | Place::Between(..))),
@@ -1146,8 +1153,9 @@ fn parse_tokens(mut tokens: Vec<String>) -> Result<ParsedCommand, ParseError> {
         let and = token.eq_ignore_ascii_case("and");
         // "the jar behind the box and in front of the mug": a second place of one object.
         let joins_a_place = |tokens: &std::iter::Peekable<std::vec::IntoIter<String>>, current: &Vec<String>| {
-            let said: Vec<String> = tokens.clone().take_while(|t| !is_conjunction(t)).collect();
-            !current.is_empty() && says_a_place(&said)
+            let said = tokens.clone().take_while(|t| !is_conjunction(t));
+            let words: Vec<String> = current.iter().cloned().chain(["and".to_owned()]).chain(said).filter(|t| !is(t, ARTICLES)).collect();
+            !current.is_empty() && joined_places(&words, false).is_some()
         };
         if and && (between || (in_clause && !starts_an_object(tokens.peek())) || joins_a_place(&tokens, &current)) {
             between = false;
@@ -1614,8 +1622,9 @@ mod tests {
         // A superlative picks last.
         let (_, place, within, jointly) = read("grasp the cup at the back and nearest you");
         assert_eq!((place, within, jointly), (Place::Extreme(Extreme::Nearest), Place::Extreme(Extreme::Back), false));
-        // What follows "and" names another object: two objects, as before.
-        for text in ["grasp the cup on the left and the jar", "grasp the jar behind the box and the mug next to it"] {
+        // What follows "and" names another object, or the other end of the same measure: two
+        // objects, as before.
+        for text in ["grasp the cup on the left and the jar", "grasp the jar behind the box and the mug next to it", "grasp the cup on the left and the right"] {
             assert!(matches!(parse_command(text).unwrap().several, Some(ParseError::SeveralTargets { .. })), "{text}");
         }
     }
