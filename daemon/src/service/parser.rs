@@ -27,7 +27,8 @@ use clearway_proto::{ArmName, ErrorCode, Task};
 use super::categories::PURPOSES;
 use super::follow_up::{take_follow_up, FollowUp};
 use super::request_words::{
-    run_at, take_correction, take_exceptions, without_closing_courtesy, without_ease_or_pointing, without_naming, without_request_frame,
+    run_at, run_at_the_end, take_correction, take_exceptions, without_closing_courtesy, without_ease_or_pointing, without_naming,
+    without_request_frame,
 };
 use super::place_words::{picks_last, picks_one_of, split_place, split_second_place, split_two_adjectives, ExtremeMeasure, Place, SecondPlace};
 use super::validate::is_invisible;
@@ -753,8 +754,7 @@ const RETRACTIONS: &[&[&str]] = &[
 /// must say something before it.
 fn retraction_at_the_end(tokens: &[String]) -> Option<String> {
     let lower: Vec<String> = tokens.iter().map(|t| t.to_lowercase().replace('\u{2019}', "'")).collect();
-    let ends_with = |run: &&&[&str]| run.len() < lower.len() && run.iter().zip(&lower[lower.len() - run.len()..]).all(|(r, w)| r == w);
-    RETRACTIONS.iter().find(ends_with).map(|run| tokens[tokens.len() - run.len()..].join(" "))
+    run_at_the_end(&lower, RETRACTIONS).map(|len| tokens[tokens.len() - len..].join(" "))
 }
 
 /// Whether `word` (lower case), said first, opens the description of an object rather than

@@ -14,6 +14,12 @@ pub(super) fn run_at(words: &[String], i: usize, runs: &[&[&str]]) -> Option<usi
     runs.iter().find(|run| run.len() <= words.len().saturating_sub(i) && run.iter().zip(&words[i..]).all(|(r, w)| r == w)).map(|run| run.len())
 }
 
+/// The first of `runs` that the lower-case `words` end with, with at least one word before
+/// it, by its length.
+pub(super) fn run_at_the_end(words: &[String], runs: &[&[&str]]) -> Option<usize> {
+    runs.iter().find(|run| run.len() < words.len() && run.iter().zip(&words[words.len() - run.len()..]).all(|(r, w)| r == w)).map(|run| run.len())
+}
+
 /// Words that say how easy the object is to take, dropped: an ambiguous target is the most
 /// accessible one already ("the easiest cup to reach", "the most accessible cup", "whichever
 /// cup is easiest"). Each is a run of words, after an optional "is" or relative clause opener.
@@ -133,9 +139,8 @@ const CLOSING_COURTESIES: &[&[&str]] = &[
 pub(super) fn without_closing_courtesy(tokens: &mut Vec<String>) {
     loop {
         let lower: Vec<String> = tokens.iter().map(|t| t.to_lowercase().replace('\u{2019}', "'")).collect();
-        let ends_with = |run: &&&[&str]| run.len() < lower.len() && run.iter().zip(&lower[lower.len() - run.len()..]).all(|(r, w)| r == w);
-        match CLOSING_COURTESIES.iter().find(ends_with) {
-            Some(run) => tokens.truncate(tokens.len() - run.len()),
+        match run_at_the_end(&lower, CLOSING_COURTESIES) {
+            Some(len) => tokens.truncate(tokens.len() - len),
             None => return,
         }
     }
