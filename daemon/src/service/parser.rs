@@ -27,8 +27,8 @@ use clearway_proto::{ArmName, ErrorCode, Task};
 use super::categories::PURPOSES;
 use super::follow_up::{take_follow_up, FollowUp};
 use super::request_words::{
-    run_at, run_at_the_end, take_correction, take_exceptions, without_closing_courtesy, without_ease_or_pointing, without_naming,
-    without_request_frame,
+    negation_before_the_verb, retraction_at_the_end, run_at, spoken_lower, take_correction, take_exceptions, without_closing_courtesy,
+    without_ease_or_pointing, without_naming, without_request_frame,
 };
 use super::place_words::{picks_last, picks_one_of, split_place, split_second_place, split_two_adjectives, ExtremeMeasure, Place, SecondPlace};
 use super::validate::is_invisible;
@@ -370,6 +370,7 @@ impl TargetPhrase {
 /// A third place, before the noun ("the tallest cup on the left and near the box") or joined
 /// on by another "and", stays in the object's words, where the resolver finds it and says
 /// that it is not read.
+/// `words` are a target's, articles dropped, as [`TargetPhrase::with_place`] takes them.
 fn joined_places(words: &[String], nested: bool) -> Option<Box<PlacePhrase>> {
     let other = |other: Vec<String>| if nested { TargetPhrase::with_place(other, false) } else { TargetPhrase::of_words(other) };
     (1..words.len()).filter(|&k| words[k].eq_ignore_ascii_case("and")).find_map(|k| {
@@ -380,9 +381,8 @@ fn joined_places(words: &[String], nested: bool) -> Option<Box<PlacePhrase>> {
         // the object's words, for the resolver to say that it is not read.
         let third = (k + 2..words.len()).find(|&j| words[j].eq_ignore_ascii_case("and") && says_a_place(&words[j + 1..]));
         let said_second = &words[k + 1..third.unwrap_or(words.len())];
-        let unarticled = |said: &[String]| said.iter().filter(|t| !ARTICLES.contains(&t.to_lowercase().as_str())).cloned().collect::<Vec<_>>();
         let (object, first) = split_place(&words[..k])?;
-        let second_words: Vec<String> = object.iter().cloned().chain(unarticled(said_second)).collect();
+        let second_words: Vec<String> = object.iter().chain(said_second).cloned().collect();
         let (second_object, second) = split_place(&second_words).filter(|(o, _)| *o == object)?;
         // "the cup on the left and the right": two ends of one measure are no place, but two
         // objects.
@@ -401,7 +401,7 @@ fn joined_places(words: &[String], nested: bool) -> Option<Box<PlacePhrase>> {
         let (place, within) = if first_picks_last || jointly { (first, second) } else { (second, first) };
         let within = SecondPlace { place: within, as_said: TargetPhrase::of_words(second_words)?, before_noun: false, jointly };
         let object = match third {
-            Some(j) => object.into_iter().chain(unarticled(&words[j + 1..])).collect(),
+            Some(j) => object.into_iter().chain(words[j + 1..].iter().cloned()).collect(),
             None => object,
         };
         Some(Box::new(PlacePhrase { object: TargetPhrase::of_words(object)?, place, within: Some(within) }))
@@ -558,9 +558,9 @@ fn names_an_object_before(words: &[String], end: usize) -> bool {
     words.get(k..end).is_some_and(|before| before.iter().any(|w| !ARTICLES.contains(&w.as_str())))
 }
 
-/// Finds the first hand phrase in the lower-case `words`: a preposition and a hand ("with the
-/// left hand", "using your right arm", "with right", "with the middle hand"), or a side or
-/// quantifier and a limb that stand apart from the object ("grasp the bottle left hand",
+/// Finds the first hand phrase in the lower-case `words` ([`spoken_lower`]): a preposition
+/// and a hand ("with the left hand", "using your right arm", "with right", "with the middle
+/// hand"), or a side or quantifier and a limb that stand apart from the object ("grasp the bottle left hand",
 /// "both hands, grasp the bottle", but not "grasp the left arm" or "the one arm bandit",
 /// which are objects); then more hands joined by "and", "or" or another preposition ("with
 /// the left hand and the right hand").
@@ -613,7 +613,7 @@ fn find_hand_phrase(words: &[String]) -> Option<HandPhrase> {
         let mut negated = word(start) == "without";
         if start > 0 && word(start - 1) == "without" {
             (start, negated) = (start - 1, true);
-        } else if start > 0 && ["not", "don't", "dont"].contains(&word(start - 1).replace('\u{2019}', "'").as_str()) {
+        } else if start > 0 && ["not", "don't", "dont"].contains(&word(start - 1)) {
             (start, negated) = (start - 1, true);
             if start > 0 && ["but", "do"].contains(&word(start - 1)) {
                 start -= 1;
@@ -652,9 +652,7 @@ fn take_hand_phrases(tokens: &mut Vec<String>) -> Result<Option<Vec<ArmName>>, P
     let canonical = |named: Vec<ArmName>| -> Vec<ArmName> { [ArmName::Right, ArmName::Left].into_iter().filter(|a| named.contains(a)).collect() };
     let mut named: Option<(String, Vec<ArmName>)> = None;
     let mut error: Option<ParseError> = None;
-    loop {
-        let lower: Vec<String> = tokens.iter().map(|t| t.to_lowercase()).collect();
-        let Some(phrase) = find_hand_phrase(&lower) else { break };
+    while let Some(phrase) = find_hand_phrase(&spoken_lower(tokens)) {
         let written = tokens.drain(phrase.start..phrase.end).collect::<Vec<_>>().join(" ");
         match (phrase.arms.map(canonical), &named) {
             (None, _) => {
@@ -716,45 +714,6 @@ fn tokenize_quoted(text: &str) -> Option<Vec<String>> {
     }
     tokens.extend(tokenize(&text[unread..]));
     quoted.then_some(tokens)
-}
-
-/// Words that negate the verb after them: "don't grasp", "never take", "do not pick up".
-const NEGATIONS: &[&[&str]] = &[&["don't"], &["dont"], &["do", "not"], &["never"], &["not"], &["mustn't"], &["shouldn't"], &["no", "need", "to"]];
-
-/// The negation said before the command's verb, if any, as written: "don't" of "please
-/// don't grasp the cup", "never" of "Justin, never take the mug".
-fn negation_before_the_verb(tokens: &[String]) -> Option<String> {
-    let lower: Vec<String> = tokens.iter().map(|t| t.to_lowercase().replace('\u{2019}', "'")).collect();
-    // The verb, or what a wish says instead ("I don't want the cup").
-    let verb = lower.iter().position(|w| starts_a_verb(w) || ["want", "need", "like"].contains(&w.as_str()))?;
-    // One before a hand phrase negates the hand ("not with the left hand, grasp the cup", "don't
-    // use the left hand to grasp the cup"; see `find_hand_phrase`).
-    let before_a_hand = |at: usize| lower.get(at).is_some_and(|w| PREPOSITIONS.contains(&w.as_str()) || w == "without");
-    (0..verb).find_map(|i| run_at(&lower, i, NEGATIONS).filter(|&len| !before_a_hand(i + len)).map(|len| tokens[i..i + len].join(" ")))
-}
-
-/// Words that take back what was said before them, at the end of a command: "grasp the cup,
-/// never mind", "... actually don't", "... scratch that".
-const RETRACTIONS: &[&[&str]] = &[
-    &["never", "mind"],
-    &["nevermind"],
-    &["cancel", "that"],
-    &["cancel", "it"],
-    &["forget", "it"],
-    &["forget", "that"],
-    &["scratch", "that"],
-    &["just", "kidding"],
-    &["don't"],
-    &["dont"],
-    &["do", "not"],
-    &["no", "stop"],
-];
-
-/// The retraction the command ends with, if any, as written ([`RETRACTIONS`]); the command
-/// must say something before it.
-fn retraction_at_the_end(tokens: &[String]) -> Option<String> {
-    let lower: Vec<String> = tokens.iter().map(|t| t.to_lowercase().replace('\u{2019}', "'")).collect();
-    run_at_the_end(&lower, RETRACTIONS).map(|len| tokens[tokens.len() - len..].join(" "))
 }
 
 /// Whether `word` (lower case), said first, opens the description of an object rather than
@@ -951,7 +910,7 @@ pub(crate) fn says_a_place(words: &[String]) -> bool {
 /// the cup"), it is the command's; otherwise the wish is for the object ("I want the green
 /// bottle"), which is "get the green bottle".
 fn without_wish(tokens: &mut Vec<String>) {
-    let lower: Vec<String> = tokens.iter().take(3).map(|t| t.to_lowercase().replace('\u{2019}', "'")).collect();
+    let lower = spoken_lower(&tokens[..tokens.len().min(3)]);
     let w: Vec<&str> = lower.iter().map(String::as_str).collect();
     let len = match w.as_slice() {
         ["i" | "we", "want" | "need", ..] | ["i'd" | "we'd", "like" | "love", ..] => 2,
@@ -1148,15 +1107,16 @@ fn parse_tokens(mut tokens: Vec<String>) -> Result<ParsedCommand, ParseError> {
     let mut between = false;
     let mut in_clause = false;
     let starts_an_object = |t: Option<&String>| t.is_none_or(|t| is(t, ARTICLES) || starts_a_verb(&t.to_lowercase()));
+    // "the jar behind the box and in front of the mug": an "and" before a second place of one
+    // object (what is said up to the next conjunction).
+    let joins_a_place = |tokens: &std::iter::Peekable<std::vec::IntoIter<String>>, current: &Vec<String>| {
+        let said = tokens.clone().take_while(|t| !is_conjunction(t));
+        let words: Vec<String> = current.iter().cloned().chain(["and".to_owned()]).chain(said).filter(|t| !is(t, ARTICLES)).collect();
+        !current.is_empty() && joined_places(&words, false).is_some()
+    };
     let mut tokens = tokens.into_iter().peekable();
     while let Some(token) = tokens.next() {
         let and = token.eq_ignore_ascii_case("and");
-        // "the jar behind the box and in front of the mug": a second place of one object.
-        let joins_a_place = |tokens: &std::iter::Peekable<std::vec::IntoIter<String>>, current: &Vec<String>| {
-            let said = tokens.clone().take_while(|t| !is_conjunction(t));
-            let words: Vec<String> = current.iter().cloned().chain(["and".to_owned()]).chain(said).filter(|t| !is(t, ARTICLES)).collect();
-            !current.is_empty() && joined_places(&words, false).is_some()
-        };
         if and && (between || (in_clause && !starts_an_object(tokens.peek())) || joins_a_place(&tokens, &current)) {
             between = false;
             current.push(token);

@@ -14,6 +14,12 @@ pub(super) fn run_at(words: &[String], i: usize, runs: &[&[&str]]) -> Option<usi
     runs.iter().find(|run| run.len() <= words.len().saturating_sub(i) && run.iter().zip(&words[i..]).all(|(r, w)| r == w)).map(|run| run.len())
 }
 
+/// The words in lower case, with the typographic apostrophe as the typed one ("Don’t" is
+/// "don't"), for the word lists to read.
+pub(super) fn spoken_lower(tokens: &[String]) -> Vec<String> {
+    tokens.iter().map(|t| t.to_lowercase().replace('\u{2019}', "'")).collect()
+}
+
 /// The first of `runs` that the lower-case `words` end with, with at least one word before
 /// it, by its length.
 pub(super) fn run_at_the_end(words: &[String], runs: &[&[&str]]) -> Option<usize> {
@@ -39,7 +45,7 @@ const POINTING: &[&[&str]] = &[&["over", "there"], &["over", "here"], &["there"]
 /// and get the cup", "go get the cup", "try to grasp the cup"; and "give the cup to me" is
 /// "give me the cup" (so "hand", "pass" and "bring").
 pub(super) fn without_request_frame(tokens: &mut Vec<String>) {
-    let lower = |tokens: &[String], n: usize| -> Vec<String> { tokens.iter().take(n).map(|t| t.to_lowercase().replace('\u{2019}', "'")).collect() };
+    let lower = |tokens: &[String], n: usize| spoken_lower(&tokens[..n.min(tokens.len())]);
     let w = lower(tokens, 3);
     let w: Vec<&str> = w.iter().map(String::as_str).collect();
     match w.as_slice() {
@@ -138,12 +144,51 @@ const CLOSING_COURTESIES: &[&[&str]] = &[
 /// there are ("... right away if you can"); a command of a courtesy alone keeps it.
 pub(super) fn without_closing_courtesy(tokens: &mut Vec<String>) {
     loop {
-        let lower: Vec<String> = tokens.iter().map(|t| t.to_lowercase().replace('\u{2019}', "'")).collect();
+        let lower = spoken_lower(tokens);
         match run_at_the_end(&lower, CLOSING_COURTESIES) {
             Some(len) => tokens.truncate(tokens.len() - len),
             None => return,
         }
     }
+}
+
+/// Words that negate the verb after them: "don't grasp", "never take", "do not pick up".
+const NEGATIONS: &[&[&str]] = &[&["don't"], &["dont"], &["do", "not"], &["never"], &["not"], &["mustn't"], &["shouldn't"], &["no", "need", "to"]];
+
+/// The negation said before the command's verb, if any, as written: "don't" of "please
+/// don't grasp the cup", "never" of "Justin, never take the mug".
+pub(super) fn negation_before_the_verb(tokens: &[String]) -> Option<String> {
+    let lower = spoken_lower(tokens);
+    // The verb, or what a wish says instead ("I don't want the cup").
+    let verb = lower.iter().position(|w| starts_a_verb(w) || ["want", "need", "like"].contains(&w.as_str()))?;
+    // One before a hand phrase negates the hand ("not with the left hand, grasp the cup", "don't
+    // use the left hand to grasp the cup"; see `find_hand_phrase`).
+    let before_a_hand = |at: usize| lower.get(at).is_some_and(|w| PREPOSITIONS.contains(&w.as_str()) || w == "without");
+    (0..verb).find_map(|i| run_at(&lower, i, NEGATIONS).filter(|&len| !before_a_hand(i + len)).map(|len| tokens[i..i + len].join(" ")))
+}
+
+/// Words that take back what was said before them, at the end of a command: "grasp the cup,
+/// never mind", "... actually don't", "... scratch that".
+const RETRACTIONS: &[&[&str]] = &[
+    &["never", "mind"],
+    &["nevermind"],
+    &["cancel", "that"],
+    &["cancel", "it"],
+    &["forget", "it"],
+    &["forget", "that"],
+    &["scratch", "that"],
+    &["just", "kidding"],
+    &["don't"],
+    &["dont"],
+    &["do", "not"],
+    &["no", "stop"],
+];
+
+/// The retraction the command ends with, if any, as written ([`RETRACTIONS`]); the command
+/// must say something before it.
+pub(super) fn retraction_at_the_end(tokens: &[String]) -> Option<String> {
+    let lower = spoken_lower(tokens);
+    run_at_the_end(&lower, RETRACTIONS).map(|len| tokens[tokens.len() - len..].join(" "))
 }
 
 /// Keeps the target's words after the last correction ([`CORRECTIONS`]) that has object
@@ -196,7 +241,7 @@ pub(super) fn take_exceptions(tokens: &mut Vec<String>) -> Vec<TargetPhrase> {
             None => true,
         }
     });
-    let lower: Vec<String> = tokens.iter().map(|t| t.to_lowercase().replace('\u{2019}', "'")).collect();
+    let lower = spoken_lower(tokens);
     let object_before = |i: usize| lower[..i].iter().any(|w| !ARTICLES.contains(&w.as_str()));
     let Some((at, len)) = (1..lower.len()).find_map(|i| run_at(&lower, i, EXCEPTIONS).filter(|&len| object_before(i) && i + len < lower.len()).map(|len| (i, len))) else {
         return except;

@@ -623,23 +623,19 @@ fn why_none_there(world: &WorldMsg, place: &PlaceQuery, described: &str, fitting
                     relation.words()
                 ));
             }
-            let part = other.noun.as_deref().map(str::to_lowercase).filter(|n| OBJECT_PARTS.contains(&n.as_str()));
-            if let (true, Some(part), Relation::NextTo) = (others.is_empty(), &part, relation) {
-                return Some(format!(
-                    "\"{place}\" reads \"by the {part}\" as a part of the object to hold it by, which the planner does not choose: a grasp takes an object round its side, at mid-height, from the sector the accessibility histogram picks; send the command without it"
-                ));
-            }
-            let edge = other.noun.as_deref().map(str::to_lowercase).filter(|n| TABLE_EDGES.contains(&n.as_str()));
-            if let (true, Some(edge)) = (others.is_empty(), edge) {
-                return Some(format!(
-                    "\"{place}\" places the target by the table's {edge}, which is said by its side: \"on the left\", \"on the right\", \"at the front\" (the robot's side) or \"at the back\""
-                ));
-            }
             if others.is_empty() {
-                return Some(format!(
-                    "no object on the table matches \"{other}\", which the target is to be {} (\"{place}\")",
-                    relation.words()
-                ));
+                let noun = other.noun.as_deref().map(str::to_lowercase).unwrap_or_default();
+                return Some(if *relation == Relation::NextTo && OBJECT_PARTS.contains(&noun.as_str()) {
+                    format!(
+                        "\"{place}\" reads \"by the {noun}\" as a part of the object to hold it by, which the planner does not choose: a grasp takes an object round its side, at mid-height, from the sector the accessibility histogram picks; send the command without it"
+                    )
+                } else if TABLE_EDGES.contains(&noun.as_str()) {
+                    format!(
+                        "\"{place}\" places the target by the table's {noun}, which is said by its side: \"on the left\", \"on the right\", \"at the front\" (the robot's side) or \"at the back\""
+                    )
+                } else {
+                    format!("no object on the table matches \"{other}\", which the target is to be {} (\"{place}\")", relation.words())
+                });
             }
             let why = match relation {
                 Relation::NextTo => "an object is not next to itself",
